@@ -1,0 +1,419 @@
+"""The case format: every key of case.toml with its type, unit, default, range and meaning.
+
+A case file is TOML with the sections below. Each section is a frozen dataclass whose fields
+carry their schema in ``metadata`` (see :func:`key`); :func:`load_case` reads a file into a
+:class:`Case`, and every problem is a :class:`CaseError` that names the file, the key and what
+was expected. ``modalrub schema`` prints this reference; docs/case-format.md is generated from it.
+
+Defaults are the paper's (Legrand et al. 2009, Table 1, MODEL.md section 2) where the paper
+gives a value; the rest are ours and say where they come from.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import hashlib
+import json
+import math
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any, get_type_hints
+
+__all__ = ["Case", "CaseError", "SECTIONS", "load_case", "parse_case", "reference_markdown"]
+
+
+class CaseError(ValueError):
+    """A case file that does not follow the schema: one line, file, key and what was expected."""
+
+    def __init__(self, path: str | Path, key: str, message: str):
+        self.path, self.key, self.message = str(path), key, message
+        where = f"{self.path}: {key}: " if key else f"{self.path}: "
+        super().__init__(where + message)
+
+
+def key(default, unit: str, doc: str, *, low=None, high=None, choices=None, low_open=False):
+    """A schema entry: a dataclass field whose metadata holds unit, range and description.
+
+    ``low``/``high`` bound numbers (inclusive; ``low_open`` makes the lower bound strict);
+    ``choices`` lists the allowed strings.
+    """
+    meta = {"unit": unit, "doc": doc, "low": low, "high": high, "choices": choices,
+            "low_open": low_open}
+    if isinstance(default, list):
+        return field(default_factory=lambda: tuple(default), metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+@dataclass(frozen=True)
+class Model:
+    """Which structural model, and which nodal diameter is studied."""
+
+    type: str = key("beam", "-", "structural model: the paper's 1D beams reduced to modes "
+                    "('beam'), the same beams in physical coordinates without reduction "
+                    "('beam-full', the reference), or the 2D continuum ('fem')",
+                    choices=("beam", "beam-full", "fem"))
+    nodal_diameter: int = key(4, "-", "k, the nodal diameter of the retained mode pairs",
+                              low=1)
+    casing_max_k: int = key(10, "-", "highest casing nodal diameter in the frequency table",
+                            low=2, high=40)
+
+
+@dataclass(frozen=True)
+class Disk:
+    """The bladed disk: geometry (MODEL.md 3.1) and material (Table 1)."""
+
+    n_blades: int = key(22, "-", "number of blades N (Table 1)", low=3, high=400)
+    tip_radius: float = key(0.4795, "m", "R_b, blade tip radius at rest (Table 1)",
+                            low=0, low_open=True)
+    blade_length: float = key(0.15, "m", "blade length root to tip; not in the paper, "
+                              "calibrated to its critical speeds (docs/calibration.md)",
+                              low=0, low_open=True)
+    blade_thickness: float = key(0.01, "m", "h_b, in-plane blade thickness (Table 1)",
+                                 low=0, low_open=True)
+    width: float = key(0.1, "m", "w, out-of-plane width (Table 1)", low=0, low_open=True)
+    curvature: float = key(1.0, "-", "blade curvature c: 0 straight, 1 nominal (the paper's "
+                           "100%), negative for the opposite bending", low=-2.0, high=2.0)
+    lean: float = key(0.2, "-", "tangential tip offset at c = 1, as a fraction of the blade "
+                      "length; not in the paper (docs/calibration.md)", low=0, high=1.0)
+    hub_radius: float = key(0.2, "m", "inner radius of the disk annulus (2D model only)",
+                            low=0, low_open=True)
+    young: float = key(210e9, "Pa", "Young's modulus E (Table 1, steel)", low=0, low_open=True)
+    density: float = key(7800.0, "kg/m^3", "density rho (Table 1)", low=0, low_open=True)
+    poisson: float = key(0.3, "-", "Poisson's ratio (not in the paper; 2D model only)",
+                         low=0.0, high=0.49)
+    damping: float = key(0.005, "-", "modal damping ratio xi (Table 1)", low=0.0, high=1.0)
+
+
+@dataclass(frozen=True)
+class CasingSection:
+    """The casing ring: geometry and material (Table 1)."""
+
+    radius: float = key(0.4895, "m", "R_c, mean radius of the ring (Table 1)",
+                        low=0, low_open=True)
+    thickness: float = key(0.01, "m", "h_c, radial thickness (Table 1)", low=0, low_open=True)
+    width: float = key(0.1, "m", "w, out-of-plane width (Table 1)", low=0, low_open=True)
+    young: float = key(70e9, "Pa", "Young's modulus E (Table 1, aluminium)",
+                       low=0, low_open=True)
+    density: float = key(2800.0, "kg/m^3", "density rho (Table 1)", low=0, low_open=True)
+    poisson: float = key(0.3, "-", "Poisson's ratio (not in the paper; 2D model only)",
+                         low=0.0, high=0.49)
+    damping: float = key(0.03, "-", "modal damping ratio xi (Table 1)", low=0.0, high=1.0)
+
+
+@dataclass(frozen=True)
+class Beam:
+    """The 1D beam model's discretisation and the disk's spring network (MODEL.md 3.1)."""
+
+    blade_nodes: int = key(10, "-", "nodes per blade (the paper's 10)", low=2, high=200)
+    casing_elements: int = key(40, "-", "curved-beam elements on the casing (the paper's 40)",
+                               low=8, high=2000)
+    root_radial_stiffness: float = key(1e9, "N/m", "spring from each blade root to the "
+                                       "shaft, radial (calibrated, docs/calibration.md)",
+                                       low=0.0)
+    root_tangential_stiffness: float = key(1e9, "N/m", "spring from each blade root to the "
+                                           "shaft, tangential (calibrated)", low=0.0)
+    root_rotational_stiffness: float = key(1e7, "N m/rad", "rotational spring from each "
+                                           "blade root to the shaft (calibrated)", low=0.0)
+    coupling_stiffness: float = key(1e8, "N/m", "spring between neighbouring blade roots, "
+                                    "tangential (calibrated)", low=0.0)
+
+
+@dataclass(frozen=True)
+class Fem:
+    """The 2D continuum model's discretisation (plane stress, dolfinx)."""
+
+    element_order: int = key(2, "-", "Lagrange degree of the triangles", choices=(1, 2))
+    disk_mesh_size: float = key(0.01, "m", "target element size in the disk",
+                                low=0, low_open=True)
+    blade_mesh_size: float = key(0.005, "m", "target element size in the blades",
+                                 low=0, low_open=True)
+    casing_mesh_size: float = key(0.005, "m", "target element size in the casing",
+                                  low=0, low_open=True)
+    sector: bool = key(True, "-", "solve each nodal diameter on one cyclic sector (false: the "
+                       "full annulus)")
+    casing_sectors: int = key(40, "-", "sectors of the casing mesh for its cyclic solve",
+                              low=8, high=1000)
+
+
+@dataclass(frozen=True)
+class Contact:
+    """Blade-tip / casing contact (MODEL.md 4)."""
+
+    clearance: float = key(0.01, "m", "g0, radial gap at rest, R_c - R_b in the paper",
+                           low=0, low_open=True)
+    friction: float = key(0.1, "-", "Coulomb friction coefficient mu (pure sliding)", low=0.0,
+                          high=5.0)
+    method: str = key("lagrange", "-", "contact treatment: forward-increment Lagrange "
+                      "multipliers with the correction in physical interface coordinates "
+                      "('lagrange', the paper's), multipliers solved in the reduced space as a "
+                      "complementarity problem ('lcp'), or a penalty law ('penalty')",
+                      choices=("lagrange", "lcp", "penalty"))
+    penalty_stiffness: float = key(1e8, "N/m", "contact stiffness of the penalty law",
+                                   low=0, low_open=True)
+
+
+@dataclass(frozen=True)
+class Excitation:
+    """The pulse that starts contact (MODEL.md 4.4): a constant force on q_c1."""
+
+    pulse_amplitude: float = key(2000.0, "N", "modal force on q_c1 during the pulse (not in "
+                                 "the paper)", low=0.0)
+    pulse_duration: float = key(1e-4, "s", "pulse length (the paper's 100 microseconds)",
+                                low=0, low_open=True)
+
+
+@dataclass(frozen=True)
+class Time:
+    """Explicit time integration (MODEL.md 4.2)."""
+
+    step: float = key(0.0, "s", "time step h; 0 derives it from the stability limit: "
+                      "h = safety * 2 / omega_max", low=0.0)
+    safety: float = key(0.5, "-", "fraction of the stability limit 2/omega_max used when "
+                        "step = 0", low=0, high=1.0, low_open=True)
+    revolutions: float = key(200.0, "rev", "duration in rotor revolutions at each speed",
+                             low=0, low_open=True)
+    duration: float = key(0.0, "s", "duration in seconds; overrides revolutions when > 0",
+                          low=0.0)
+    output_rate: float = key(20000.0, "Hz", "rate at which results are kept", low=0,
+                             low_open=True)
+
+
+@dataclass(frozen=True)
+class Study:
+    """The speed sweep."""
+
+    speeds: list = key([], "rad/s", "explicit list of rotation speeds; overrides the range")
+    speed_start: float = key(300.0, "rad/s", "first speed of the range", low=0, low_open=True)
+    speed_stop: float = key(400.0, "rad/s", "last speed of the range", low=0, low_open=True)
+    speed_count: int = key(21, "-", "number of speeds in the range", low=1, high=10000)
+    divergence_amplitude: float = key(0.05, "m", "radial displacement above which a run is "
+                                      "stopped and classified divergent", low=0,
+                                      low_open=True)
+
+
+@dataclass(frozen=True)
+class Outputs:
+    """What the report holds."""
+
+    mode_shapes: bool = key(True, "-", "render the mode shapes with pyvista")
+    animations: bool = key(True, "-", "animated GIFs of the travelling waves")
+    histories: int = key(3, "-", "how many speeds get time-history plots", low=0)
+
+
+SECTIONS: dict[str, type] = {
+    "model": Model,
+    "disk": Disk,
+    "casing": CasingSection,
+    "beam": Beam,
+    "fem": Fem,
+    "contact": Contact,
+    "excitation": Excitation,
+    "time": Time,
+    "study": Study,
+    "outputs": Outputs,
+}
+
+
+@dataclass(frozen=True)
+class Case:
+    """A validated case: its directory and one frozen object per section."""
+
+    path: Path
+    model: Model
+    disk: Disk
+    casing: CasingSection
+    beam: Beam
+    fem: Fem
+    contact: Contact
+    excitation: Excitation
+    time: Time
+    study: Study
+    outputs: Outputs
+
+    @property
+    def directory(self) -> Path:
+        return self.path.parent
+
+    @property
+    def out(self) -> Path:
+        return self.directory / "out"
+
+    @property
+    def name(self) -> str:
+        return self.directory.name
+
+    def speeds(self) -> tuple[float, ...]:
+        """The swept rotation speeds (rad/s)."""
+        s = self.study
+        if s.speeds:
+            return tuple(float(v) for v in s.speeds)
+        if s.speed_count == 1:
+            return (float(s.speed_start),)
+        step = (s.speed_stop - s.speed_start) / (s.speed_count - 1)
+        return tuple(float(s.speed_start + i * step) for i in range(s.speed_count))
+
+    def section_digest(self, *names: str) -> str:
+        """Content hash of the named sections (what a stage reads)."""
+        data = {n: dataclasses.asdict(getattr(self, n)) for n in names}
+        return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
+
+    def replace(self, **sections) -> Case:
+        return dataclasses.replace(self, **sections)
+
+
+def _expected(meta: dict, typ) -> str:
+    name = {int: "an integer", float: "a number", str: "a string", bool: "true or false",
+            list: "a list of numbers"}[typ]
+    if meta["choices"] is not None:
+        return "one of " + ", ".join(repr(c) for c in meta["choices"])
+    lo, hi = meta["low"], meta["high"]
+    if lo is not None and hi is not None:
+        return f"{name} in {'(' if meta['low_open'] else '['}{lo}, {hi}]"
+    if lo is not None:
+        return f"{name} {'>' if meta['low_open'] else '>='} {lo}"
+    return name
+
+
+def _check_value(path, dotted: str, value: Any, typ, meta: dict):
+    if typ is bool:
+        ok = isinstance(value, bool)
+    elif typ is int:
+        ok = isinstance(value, int) and not isinstance(value, bool)
+    elif typ is float:
+        ok = isinstance(value, int | float) and not isinstance(value, bool)
+        if ok:
+            value = float(value)
+            ok = math.isfinite(value)
+    elif typ is str:
+        ok = isinstance(value, str)
+    elif typ is list:
+        ok = isinstance(value, list) and all(
+            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+            and v > 0 for v in value)
+        if ok:
+            value = tuple(float(v) for v in value)
+    else:  # pragma: no cover - schema error
+        raise TypeError(typ)
+    if ok and meta["choices"] is not None:
+        ok = value in meta["choices"]
+    if ok and typ in (int, float):
+        lo, hi = meta["low"], meta["high"]
+        if lo is not None and (value < lo or (meta["low_open"] and value == lo)):
+            ok = False
+        if hi is not None and value > hi:
+            ok = False
+    if not ok:
+        raise CaseError(path, dotted, f"expected {_expected(meta, typ)}, got {value!r}")
+    return value
+
+
+def _did_you_mean(word: str, options) -> str:
+    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def _build_section(path, name: str, cls: type, table: Any):
+    if not isinstance(table, dict):
+        raise CaseError(path, name, "expected a table (a [section])")
+    hints = get_type_hints(cls)
+    known = {f.name: f for f in fields(cls)}
+    for k in table:
+        if k not in known:
+            raise CaseError(path, f"{name}.{k}", "unknown key" + _did_you_mean(k, known))
+    values = {}
+    for k, v in table.items():
+        values[k] = _check_value(path, f"{name}.{k}", v, hints[k], known[k].metadata)
+    return cls(**values)
+
+
+def _check_consistency(path, case: Case) -> None:
+    d, m = case.disk, case.model
+    if d.blade_length >= d.tip_radius:
+        raise CaseError(path, "disk.blade_length", f"expected less than disk.tip_radius "
+                        f"({d.tip_radius}), got {d.blade_length}")
+    if d.hub_radius >= d.tip_radius - d.blade_length:
+        raise CaseError(path, "disk.hub_radius", "expected less than the blade root radius "
+                        f"(tip_radius - blade_length = {d.tip_radius - d.blade_length:g}), "
+                        f"got {d.hub_radius}")
+    if not 2 * m.nodal_diameter < d.n_blades:
+        raise CaseError(path, "model.nodal_diameter", "expected an integer in "
+                        f"[2, {(d.n_blades - 1) // 2}] (below N/2 for N = {d.n_blades}), "
+                        f"got {m.nodal_diameter}")
+    if m.nodal_diameter < 2:
+        raise CaseError(path, "model.nodal_diameter", "expected an integer >= 2 (the casing "
+                        f"has no flexural k = 1 mode), got {m.nodal_diameter}")
+    if m.casing_max_k < m.nodal_diameter:
+        raise CaseError(path, "model.casing_max_k", "expected at least model.nodal_diameter "
+                        f"({m.nodal_diameter}), got {m.casing_max_k}")
+    s = case.study
+    if not s.speeds and s.speed_count > 1 and s.speed_stop <= s.speed_start:
+        raise CaseError(path, "study.speed_stop", f"expected more than study.speed_start "
+                        f"({s.speed_start}), got {s.speed_stop}")
+
+
+def parse_case(text: str, path: str | Path = "case.toml") -> Case:
+    """Validate the TOML text of a case file. Raises :class:`CaseError`."""
+    path = Path(path)
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise CaseError(path, "", f"not valid TOML: {err}") from None
+    for name in raw:
+        if name not in SECTIONS:
+            raise CaseError(path, name, "unknown section" + _did_you_mean(name, SECTIONS))
+    sections = {name: _build_section(path, name, cls, raw.get(name, {}))
+                for name, cls in SECTIONS.items()}
+    case = Case(path=path.resolve(), **sections)
+    _check_consistency(path, case)
+    return case
+
+
+def load_case(path: str | Path) -> Case:
+    """Read and validate a case: a case.toml file or a directory holding one."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / "case.toml"
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise CaseError(path, "", "no such case file") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise CaseError(path, "", f"cannot read: {err}") from None
+    return parse_case(text, path)
+
+
+def _format_default(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, tuple):
+        return "[" + ", ".join(f"{v:g}" for v in value) + "]"
+    if isinstance(value, float):
+        return f"{value:g}"
+    return str(value)
+
+
+def reference_markdown() -> str:
+    """The case-format reference (docs/case-format.md is this text)."""
+    lines = ["# The case format", "",
+             "Generated by `modalrub schema`; do not edit (the source is "
+             "`modalrub/schema.py`).", "",
+             "A case is a directory holding `case.toml`; every key is optional and has the "
+             "default below. Unknown keys, wrong types and out-of-range values are errors "
+             "that name the file and the key.", ""]
+    for name, cls in SECTIONS.items():
+        hints = get_type_hints(cls)
+        lines += [f"## [{name}]", "", (cls.__doc__ or "").strip(), "",
+                  "| key | type | unit | default | allowed | meaning |",
+                  "|---|---|---|---|---|---|"]
+        for f in fields(cls):
+            meta, typ = f.metadata, hints[f.name]
+            default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+            allowed = _expected(meta, typ)
+            lines.append(f"| `{f.name}` | {typ.__name__} | {meta['unit']} | "
+                         f"`{_format_default(default)}` | {allowed} | {meta['doc']} |")
+        lines.append("")
+    return "\n".join(lines)

@@ -1,0 +1,55 @@
+"""The pipeline's stages: what each reads, what it writes, and the library call that does it.
+
+A stage is a module with a :class:`Stage` description and a ``run(case, *, jobs, progress)``
+function that reads the previous stage's files under ``case.out``, writes its own outputs
+atomically (``rom.atomic_path``) and returns its fragment of ``out/summary.json``.
+The driver (``modalrub.driver``) decides when a stage is up to date from the case sections it
+reads, the files it reads and the source of the packages it uses.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from modalrub.schema import Case
+
+__all__ = ["Stage", "StageNotImplemented", "stages_for"]
+
+
+class StageNotImplemented(RuntimeError):
+    """Raised by a stage that cannot run for this case yet; nothing is written."""
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One step of the pipeline.
+
+    name : the stage's name on the command line.
+    sections : the case sections it reads (a change reruns it).
+    packages : the top-level packages whose source it runs (a change reruns it).
+    inputs : case -> the files it reads (outputs of earlier stages).
+    outputs : case -> the files it writes (all of them; ``out/summary.json`` is the driver's).
+    run : case, jobs, progress -> summary fragment (a JSON-able dict).
+    """
+
+    name: str
+    sections: tuple[str, ...]
+    packages: tuple[str, ...]
+    inputs: Callable[[Case], list[Path]]
+    outputs: Callable[[Case], list[Path]]
+    run: Callable[..., dict]
+
+
+ORDER = ("mesh", "modes", "rom", "simulate", "report")
+
+
+def stages_for(case: Case) -> list[Stage]:
+    """The stages of a case's pipeline, in order (``mesh`` only for the 2D model)."""
+    from modalrub.stages import mesh, modes, report, rom, simulate
+
+    chain = [modes.STAGE, rom.STAGE, simulate.STAGE, report.STAGE]
+    if case.model.type == "fem":
+        chain.insert(0, mesh.STAGE)
+    return chain

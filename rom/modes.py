@@ -1,0 +1,189 @@
+"""The modes of one structure, as the ``modes`` stage writes them (out/modes/<name>.npz).
+
+Whatever the structural model (the beam model or the 2D continuum), the ``modes`` stage hands
+the rest of the pipeline one :class:`StructureModes` per structure: the frequency table by
+nodal diameter, the retained k-nodal-diameter pair (mass-normalised, not yet oriented), the
+linear operators that sample a dof vector at the contact interface, optionally the mass and
+stiffness matrices (the beam model gives them: the physical contact correction and the
+full-order reference need them), and what a plot needs to draw the mode shapes.
+
+Frames (MODEL.md 3.1, 4.1): the disk's interface points are the N blade tips, angles in the
+rotating frame; the casing's are points of its contact line, angles in the fixed frame.
+Radial displacement is positive outward, tangential positive counter-clockwise.
+
+Interpolation rules along the casing (``interpolation``):
+- ``"points"``: values only at the points (the disk's blade tips);
+- ``"hermite"``: the points are the nodes of curved-beam elements of equal length; between
+  nodes i and i+1, with s in [0, 1], a field is the cubic Hermite interpolant of the nodal
+  values and of the nodal derivatives d/ds given by the ``*_slope`` operators (units: m per
+  unit of s, i.e. already multiplied by the element length);
+- ``"fourier"``: equally spaced points of a smooth periodic field, interpolated by its
+  trigonometric (FFT) interpolant.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import scipy.sparse as sp
+
+from rom.files import atomic_path
+
+__all__ = ["StructureModes", "read_modes", "write_modes", "FORMAT_VERSION"]
+
+FORMAT_VERSION = 1
+_INTERPOLATIONS = ("points", "hermite", "fourier")
+_OPERATORS = ("radial_op", "tangential_op", "radial_slope_op", "tangential_slope_op",
+              "mass", "stiffness")
+
+
+@dataclass(frozen=True)
+class StructureModes:
+    """Modes of one structure.
+
+    Parameters
+    ----------
+    name : "disk" or "casing".
+    model : "beam" or "fem".
+    ks : (m,) nodal diameters of the frequency table.
+    frequencies : (m,) rad/s, the lowest pair's frequency for each k in ``ks``.
+    k : the retained nodal diameter.
+    omega : (2,) rad/s, the retained pair's two frequencies.
+    damping : modal damping ratio xi of the structure.
+    pair : (ndof, 2) the retained pair, mass-normalised and M-orthogonal.
+    angles : (n,) rad, angles of the interface points.
+    radius : m, radius of the interface points at rest.
+    interpolation : "points", "hermite" or "fourier" (module docstring).
+    radial_op, tangential_op : (n, ndof) sparse, dof vector -> radial / tangential
+        displacement at the interface points (m).
+    radial_slope_op, tangential_slope_op : (n, ndof) sparse or None; d/ds at the points
+        ("hermite" only).
+    mass, stiffness : (ndof, ndof) sparse or None; the structure's matrices.
+    points : (p, 2) m, undeformed coordinates of the plot points.
+    cells : (c, v) int, plot cells over ``points`` (v = 2 lines, v = 3 or 6 triangles).
+    pair_displacement : (p, 2, 2) m, [point, x/y, mode] displacement of the pair.
+    info : short provenance strings (discretisation, mesh, solver).
+    """
+
+    name: str
+    model: str
+    ks: np.ndarray
+    frequencies: np.ndarray
+    k: int
+    omega: np.ndarray
+    damping: float
+    pair: np.ndarray
+    angles: np.ndarray
+    radius: float
+    interpolation: str
+    radial_op: sp.csr_matrix
+    tangential_op: sp.csr_matrix
+    points: np.ndarray
+    cells: np.ndarray
+    pair_displacement: np.ndarray
+    radial_slope_op: sp.csr_matrix | None = None
+    tangential_slope_op: sp.csr_matrix | None = None
+    mass: sp.csr_matrix | None = None
+    stiffness: sp.csr_matrix | None = None
+    info: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        def fail(what):
+            raise ValueError(f"StructureModes({self.name!r}): {what}")
+
+        if self.name not in ("disk", "casing"):
+            fail("name must be 'disk' or 'casing'")
+        if self.interpolation not in _INTERPOLATIONS:
+            fail(f"interpolation must be one of {_INTERPOLATIONS}")
+        ndof = self.pair.shape[0]
+        if self.pair.ndim != 2 or self.pair.shape[1] != 2:
+            fail(f"pair must be (ndof, 2), got {self.pair.shape}")
+        if self.ks.shape != self.frequencies.shape or self.ks.ndim != 1:
+            fail("ks and frequencies must be 1D arrays of one length")
+        if self.omega.shape != (2,):
+            fail("omega must have shape (2,)")
+        n = self.angles.shape[0]
+        for name in _OPERATORS[:4]:
+            op = getattr(self, name)
+            if op is None:
+                if not name.endswith("slope_op") or self.interpolation == "hermite":
+                    fail(f"{name} is required")
+                continue
+            if op.shape != (n, ndof):
+                fail(f"{name} must be (n_points, ndof) = {(n, ndof)}, got {op.shape}")
+        for name in _OPERATORS[4:]:
+            op = getattr(self, name)
+            if op is not None and op.shape != (ndof, ndof):
+                fail(f"{name} must be (ndof, ndof), got {op.shape}")
+        if self.pair_displacement.shape != (self.points.shape[0], 2, 2):
+            fail("pair_displacement must be (n_points, 2, 2)")
+        arrays = [self.frequencies, self.omega, self.pair, self.angles, self.points,
+                  self.pair_displacement]
+        if not all(np.all(np.isfinite(a)) for a in arrays):
+            fail("non-finite values")
+
+    @property
+    def ndof(self) -> int:
+        return self.pair.shape[0]
+
+    def frequency(self, k: int) -> float:
+        """The lowest pair's frequency for nodal diameter k (rad/s)."""
+        hit = np.flatnonzero(self.ks == k)
+        if not hit.size:
+            raise KeyError(f"{self.name}: no nodal diameter {k} in the frequency table")
+        return float(self.frequencies[hit[0]])
+
+
+def _pack_sparse(prefix: str, op) -> dict:
+    op = sp.csr_matrix(op)
+    return {f"{prefix}.data": op.data, f"{prefix}.indices": op.indices,
+            f"{prefix}.indptr": op.indptr, f"{prefix}.shape": np.array(op.shape)}
+
+
+def _unpack_sparse(z, prefix: str):
+    if f"{prefix}.data" not in z:
+        return None
+    return sp.csr_matrix((z[f"{prefix}.data"], z[f"{prefix}.indices"], z[f"{prefix}.indptr"]),
+                         shape=tuple(z[f"{prefix}.shape"]))
+
+
+def write_modes(path: str | Path, modes: StructureModes) -> None:
+    """Write atomically: a temporary file in the same folder, renamed when complete."""
+    path = Path(path)
+    data = {"format_version": np.array(FORMAT_VERSION), "name": np.array(modes.name),
+            "model": np.array(modes.model), "ks": modes.ks, "frequencies": modes.frequencies,
+            "k": np.array(modes.k), "omega": modes.omega, "damping": np.array(modes.damping),
+            "pair": modes.pair, "angles": modes.angles, "radius": np.array(modes.radius),
+            "interpolation": np.array(modes.interpolation), "points": modes.points,
+            "cells": modes.cells, "pair_displacement": modes.pair_displacement,
+            "info_keys": np.array(list(modes.info), dtype=str),
+            "info_values": np.array([str(v) for v in modes.info.values()], dtype=str)}
+    for name in _OPERATORS:
+        op = getattr(modes, name)
+        if op is not None:
+            data.update(_pack_sparse(name, op))
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, **data)
+
+
+def read_modes(path: str | Path) -> StructureModes:
+    """Read and validate a modes file; a wrong or damaged file raises ValueError."""
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            version = int(z["format_version"])
+            if version != FORMAT_VERSION:
+                raise ValueError(f"{path}: format_version {version}, expected {FORMAT_VERSION}")
+            ops = {name: _unpack_sparse(z, name) for name in _OPERATORS}
+            return StructureModes(
+                name=str(z["name"]), model=str(z["model"]), ks=z["ks"],
+                frequencies=z["frequencies"], k=int(z["k"]), omega=z["omega"],
+                damping=float(z["damping"]), pair=z["pair"], angles=z["angles"],
+                radius=float(z["radius"]), interpolation=str(z["interpolation"]),
+                points=z["points"], cells=z["cells"], pair_displacement=z["pair_displacement"],
+                info=dict(zip(z["info_keys"].tolist(), z["info_values"].tolist(), strict=True)),
+                **ops)
+    except (KeyError, OSError, EOFError) as err:
+        raise ValueError(f"{path}: not a readable modes file ({err})") from None

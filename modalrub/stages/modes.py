@@ -1,12 +1,19 @@
 """The ``modes`` stage: frequencies by nodal diameter and the retained pair of each structure.
 
-Writes out/modes/disk.npz and out/modes/casing.npz (``rom.StructureModes``).
+Writes out/modes/disk.npz and out/modes/casing.npz (``rom.StructureModes``); the model's own
+code lives in ``_modes_beam`` (the 1D beam model, for "beam" and "beam-full") and
+``_modes_fem`` (the 2D continuum).
 """
 
 from __future__ import annotations
 
+import importlib
+
 from modalrub.schema import Case
 from modalrub.stages import Stage, StageNotImplemented
+from rom import write_modes
+
+_BACKENDS = {"beam": "_modes_beam", "beam-full": "_modes_beam", "fem": "_modes_fem"}
 
 
 def outputs(case: Case):
@@ -21,8 +28,32 @@ def inputs(case: Case):
 
 
 def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
-    raise StageNotImplemented(f"the modes stage for model = '{case.model.type}' is not "
-                              "implemented yet (issues 3 and 5)")
+    name = _BACKENDS[case.model.type]
+    try:
+        backend = importlib.import_module(f"modalrub.stages.{name}")
+    except ModuleNotFoundError as err:
+        if err.name != f"modalrub.stages.{name}":
+            raise
+        raise StageNotImplemented(f"the modes stage for model = '{case.model.type}' is not "
+                                  "implemented yet (issues 3 and 5)") from None
+    disk, casing = backend.compute(case, progress=progress)
+    disk_path, casing_path = outputs(case)
+    write_modes(disk_path, disk)
+    write_modes(casing_path, casing)
+    k = case.model.nodal_diameter
+    omega_c, omega_bd = casing.frequency(k), disk.frequency(k)
+    return {
+        "model": case.model.type,
+        "frequencies": {
+            "casing": {str(int(kk)): float(w) for kk, w in zip(casing.ks, casing.frequencies)},
+            "disk": {str(int(kk)): float(w) for kk, w in zip(disk.ks, disk.frequencies)},
+        },
+        "nodal_diameter": k,
+        "omega_c": omega_c,
+        "omega_bd": omega_bd,
+        # MODEL.md 1: the casing's forward wave meets the disk's counter-rotating wave
+        "critical_speed_analytic": (omega_c + omega_bd) / k,
+    }
 
 
 STAGE = Stage(name="modes", sections=("model", "disk", "casing", "beam", "fem"),

@@ -1,0 +1,173 @@
+"""The ``modalrub`` command line.
+
+    modalrub run CASE... [--until STAGE] [--jobs N] [--force]
+    modalrub status CASE...
+    modalrub clean CASE...
+    modalrub show CASE...
+    modalrub schema [--output FILE]
+
+Exit status: 0 success, 1 a stage failed, 2 a bad case file or bad arguments.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from modalrub.schema import Case, CaseError, load_case, reference_markdown
+from modalrub.stages import ORDER
+
+__all__ = ["main"]
+
+
+def _load_all(paths: list[str]) -> list[Case]:
+    return [load_case(p) for p in paths]
+
+
+def _cmd_run(args) -> int:
+    from modalrub import driver
+
+    if args.jobs < 1:
+        raise CaseError("--jobs", "", f"expected a positive integer, got {args.jobs}")
+    return driver.run_cases(_load_all(args.case), until=args.until, jobs=args.jobs,
+                            force=args.force)
+
+
+def _cmd_status(args) -> int:
+    from modalrub import driver
+
+    for case in _load_all(args.case):
+        print(f"{case.name} ({case.directory}):")
+        for st in driver.status(case):
+            why = f"  ({'; '.join(st.reasons)})" if st.reasons else ""
+            print(f"  {st.name:<9} {st.state}{why}")
+    return 0
+
+
+def _cmd_clean(args) -> int:
+    from modalrub import driver
+
+    for case in _load_all(args.case):
+        removed = driver.clean(case)
+        print(f"{case.name}: removed {len(removed)} entries from {case.out}")
+    return 0
+
+
+def _fmt(value, spec=".2f", missing="-"):
+    return missing if value is None else format(value, spec)
+
+
+def _cmd_show(args) -> int:
+    from modalrub import driver
+
+    for case in _load_all(args.case):
+        path = driver.summary_path(case)
+        if not path.is_file():
+            print(f"{case.name}: no results yet (run: modalrub run {case.directory})")
+            continue
+        s = json.loads(path.read_text())
+        k = case.model.nodal_diameter
+        print(f"{case.name}: model {case.model.type}, N = {case.disk.n_blades}, k = {k}")
+        stale = [n for n, st in s.get("stages", {}).items() if st != "up to date"]
+        if stale:
+            print(f"  not up to date: {', '.join(stale)}")
+        if "frequencies" in s:
+            f = s["frequencies"]
+            ks = sorted({int(x) for x in f["casing"]} | {int(x) for x in f["disk"]})
+            print("  natural frequencies of the lowest pairs (rad/s):")
+            print("     k    casing      disk")
+            for kk in ks:
+                print(f"  {kk:4d} {_fmt(f['casing'].get(str(kk)), '9.2f', '        -')}"
+                      f" {_fmt(f['disk'].get(str(kk)), '9.2f', '        -')}")
+            print(f"  omega_c = {s['omega_c']:.2f} rad/s, omega_bd = {s['omega_bd']:.2f} "
+                  f"rad/s, critical speed (omega_c + omega_bd)/k = "
+                  f"{s['critical_speed_analytic']:.2f} rad/s")
+        if "sweep" in s:
+            print("  speed sweep:")
+            print("    Omega (rad/s)  motion             casing max (m)  disk max (m)  "
+                  "contact")
+            for r in s["sweep"]:
+                print(f"    {r['omega']:13.2f}  {r['motion']:<18} "
+                      f"{r['max_amplitude_casing']:14.3e}  {r['max_amplitude_disk']:12.3e}  "
+                      f"{r['contact_fraction']:7.1%}")
+            crit = s.get("critical_speed_numerical")
+            print(f"  lowest swept speed not damped: "
+                  f"{'none' if crit is None else f'{crit:.2f} rad/s'}")
+        report = case.out / "report" / "index.html"
+        if report.is_file() and s.get("stages", {}).get("report") == "up to date":
+            print(f"  report: {report}")
+    return 0
+
+
+def _cmd_schema(args) -> int:
+    text = reference_markdown()
+    if args.output:
+        Path(args.output).write_text(text + "\n")
+    else:
+        print(text)
+    return 0
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="modalrub",
+        description="Predict blade-tip / casing modal interaction: for an engine case, the "
+                    "rotation speeds at which the interaction is damped, sustained or "
+                    "divergent.")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    r = sub.add_parser("run", help="bring cases up to date, stage by stage",
+                       description="Run the stages of each case that are not up to date "
+                                   f"(stages in order: {', '.join(ORDER)}; 'mesh' only for "
+                                   "model = 'fem').")
+    r.add_argument("case", nargs="+", help="case directory (holding case.toml) or file")
+    r.add_argument("--until", choices=ORDER, help="stop after this stage")
+    r.add_argument("--jobs", "-j", type=int, default=1,
+                   help="worker processes for the speed sweep and for several cases")
+    r.add_argument("--force", action="store_true", help="rerun stages even if up to date")
+    r.set_defaults(func=_cmd_run)
+
+    s = sub.add_parser("status", help="which stages are up to date, stale or missing, and why",
+                       description="For each stage: up to date, stale (and why) or missing.")
+    s.add_argument("case", nargs="+")
+    s.set_defaults(func=_cmd_status)
+
+    c = sub.add_parser("clean", help="delete a case's out/ folder",
+                       description="Delete everything the driver made for the case (out/).")
+    c.add_argument("case", nargs="+")
+    c.set_defaults(func=_cmd_clean)
+
+    w = sub.add_parser("show", help="the case's results in words",
+                       description="Frequencies, critical speeds and the motion at each "
+                                   "swept speed, from out/summary.json.")
+    w.add_argument("case", nargs="+")
+    w.set_defaults(func=_cmd_show)
+
+    m = sub.add_parser("schema", help="the case.toml reference",
+                       description="Print every case.toml key with its type, unit, default, "
+                                   "allowed range and meaning (Markdown).")
+    m.add_argument("--output", "-o", help="write to this file instead of the terminal")
+    m.set_defaults(func=_cmd_schema)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except CaseError as err:
+        print(f"modalrub: {err}", file=sys.stderr)
+        return 2
+    except Exception as err:  # driver-level refusals (busy case, bad --until)
+        from modalrub.driver import CaseBusy
+
+        if isinstance(err, CaseBusy | ValueError):
+            print(f"modalrub: {err}", file=sys.stderr)
+            return 2
+        raise
+
+
+if __name__ == "__main__":
+    sys.exit(main())

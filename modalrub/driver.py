@@ -1,0 +1,309 @@
+"""The make-style driver: each case's stages as doit tasks.
+
+A stage is up to date when the case sections it reads, the source of the packages it runs, the
+files it reads and the files it wrote are all unchanged since it last succeeded (content
+hashes, not timestamps: doit's MD5 checker for the inputs, a hash of each output recorded by
+the task itself). The task database lives in the case's ``out/`` (``out/.doit.sqlite``), so
+deleting ``out/`` starts afresh. Stages write to temporary names and rename when complete, and
+doit records a task only after it succeeded, so an interrupted run leaves nothing that is
+taken as finished.
+
+``out/summary.json`` gathers the summary fragments of the stages that are up to date; it is
+rewritten after every run.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import hashlib
+import json
+import sys
+from collections.abc import Iterator
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+from doit.cmd_base import TaskLoader2
+from doit.dependency import Dependency, MD5Checker, SqliteDB
+from doit.doit_cmd import DoitMain
+from doit.exceptions import TaskFailed
+from doit.reporter import ConsoleReporter
+from doit.task import Task
+from doit.tools import config_changed
+
+from modalrub.schema import Case
+from modalrub.stages import ORDER, Stage, StageNotImplemented, stages_for
+from rom import atomic_path
+
+__all__ = ["StageStatus", "CaseBusy", "run_cases", "status", "clean", "summary_path"]
+
+_ROOT = Path(__file__).resolve().parent.parent
+_DB = ".doit.sqlite"
+_FRAGMENTS = ".stages"
+
+
+class CaseBusy(RuntimeError):
+    """Another process is running this case."""
+
+
+# Errors a stage raises for bad input or an impossible request: reported in one line.
+_EXPECTED_ERRORS = (StageNotImplemented, ValueError, FileNotFoundError)
+
+
+def summary_path(case: Case) -> Path:
+    return case.out / "summary.json"
+
+
+def _fragment_path(case: Case, stage: Stage) -> Path:
+    return case.out / _FRAGMENTS / f"{stage.name}.json"
+
+
+def _file_digest(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _code_digest(stage: Stage) -> str:
+    """Hash of the source the stage runs: its packages, the stage module and the schema."""
+    files = [_ROOT / "modalrub" / "schema.py", _ROOT / "modalrub" / "stages" / "__init__.py"]
+    files += sorted((_ROOT / "modalrub" / "stages").glob(f"*{stage.name}*.py"))
+    for pkg in stage.packages:
+        files += sorted((_ROOT / pkg).rglob("*.py"))
+    h = hashlib.sha256()
+    for f in files:
+        h.update(str(f.relative_to(_ROOT)).encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def _outputs_unchanged(task, values) -> bool:
+    """doit uptodate: every output still has the hash recorded when the stage wrote it."""
+    recorded = values.get("outputs")
+    if not recorded:
+        return False
+    for name, digest in recorded.items():
+        path = Path(name)
+        if not path.is_file() or _file_digest(path) != digest:
+            return False
+    return True
+
+
+def _action(case: Case, stage: Stage, jobs: int, progress: bool):
+    try:
+        fragment = stage.run(case, jobs=jobs, progress=progress)
+    except _EXPECTED_ERRORS as err:
+        return TaskFailed(f"{case.name}: {stage.name}: {err}")
+    missing = [str(p) for p in stage.outputs(case) if not p.is_file()]
+    if missing:  # a stage that did not write what it declares must not look finished
+        return TaskFailed(f"{case.name}: {stage.name}: did not write {', '.join(missing)}")
+    with atomic_path(_fragment_path(case, stage)) as tmp:
+        tmp.write_text(json.dumps(fragment, indent=1))
+    return {"outputs": {str(p): _file_digest(p) for p in stage.outputs(case)}}
+
+
+def _tasks(case: Case, *, jobs: int = 1, progress: bool = False) -> list[Task]:
+    tasks = []
+    previous = None
+    for stage in stages_for(case):
+        config = {"sections": case.section_digest(*stage.sections),
+                  "code": _code_digest(stage)}
+        tasks.append(Task(
+            name=stage.name,
+            actions=[(_action, (case, stage, jobs, progress))],
+            file_dep=[str(p) for p in stage.inputs(case)],
+            targets=[str(p) for p in stage.outputs(case)],
+            task_dep=[previous] if previous else [],
+            uptodate=[config_changed(config), _outputs_unchanged],
+            verbosity=2,
+            doc=(Stage.__doc__ or "").splitlines()[0],
+        ))
+        previous = stage.name
+    return tasks
+
+
+class _Reporter(ConsoleReporter):
+    """One line per stage; a failing stage's message alone, without a traceback."""
+
+    def execute_task(self, task):
+        self.write(f"  run  {task.name}\n")
+
+    def skip_uptodate(self, task):
+        self.write(f"  ok   {task.name} (up to date)\n")
+
+    def add_failure(self, task, fail):
+        self.failures.append({"task": task, "exception": fail})
+        message = fail.message if isinstance(fail, TaskFailed) else fail.get_msg()
+        sys.stderr.write(f"modalrub: {message.strip()}\n")
+
+    def complete_run(self):
+        for msg in self.runtime_errors:
+            sys.stderr.write(f"modalrub: {msg}\n")
+
+
+class _Loader(TaskLoader2):
+    def __init__(self, case: Case, tasks: list[Task]):
+        super().__init__()
+        self.case, self.tasks = case, tasks
+
+    def setup(self, opt_values):
+        pass
+
+    def load_doit_config(self):
+        return {"dep_file": str(self.case.out / _DB), "backend": "sqlite3",
+                "reporter": _Reporter, "check_file_uptodate": "md5"}
+
+    def load_tasks(self, cmd, pos_args):
+        return self.tasks
+
+
+@contextlib.contextmanager
+def _case_lock(case: Case) -> Iterator[None]:
+    case.out.mkdir(parents=True, exist_ok=True)
+    with open(case.out / ".lock", "w") as fh:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise CaseBusy(f"{case.directory}: another modalrub process is running this "
+                           "case") from None
+        yield
+
+
+def _selected(case: Case, until: str | None) -> list[str]:
+    names = [s.name for s in stages_for(case)]
+    if until is None:
+        return names
+    if until not in ORDER:
+        raise ValueError(f"unknown stage '{until}' (stages: {', '.join(ORDER)})")
+    if until not in names:
+        raise ValueError(f"{case.name}: the {until} stage is not part of model = "
+                         f"'{case.model.type}' (stages: {', '.join(names)})")
+    return names[: names.index(until) + 1]
+
+
+def run_case(case: Case, *, until: str | None = None, jobs: int = 1, force: bool = False,
+             progress: bool = True) -> int:
+    """Bring one case up to date (to ``until``); returns 0 on success, 1 on failure."""
+    selected = _selected(case, until)
+    print(f"{case.name}:", flush=True)
+    with _case_lock(case):
+        tasks = _tasks(case, jobs=jobs, progress=progress)
+        args = ["run", *(["--always-execute"] if force else []), *selected]
+        code = DoitMain(_Loader(case, tasks)).run(args)
+        write_summary(case)
+    return 0 if code == 0 else 1
+
+
+def _run_case_quiet(case, until, jobs, force):
+    return run_case(case, until=until, jobs=jobs, force=force, progress=False)
+
+
+def run_cases(cases: list[Case], *, until: str | None = None, jobs: int = 1,
+              force: bool = False) -> int:
+    """Run several cases; with ``jobs`` > 1 and several cases, cases run side by side."""
+    for case in cases:
+        _selected(case, until)  # bad --until fails before anything runs
+    if len(cases) == 1 or jobs == 1:
+        codes = [run_case(c, until=until, jobs=jobs, force=force) for c in cases]
+    else:
+        workers = min(jobs, len(cases))
+        per_case = max(1, jobs // workers)
+        with ProcessPoolExecutor(workers) as pool:
+            codes = list(pool.map(_run_case_quiet, cases, [until] * len(cases),
+                                  [per_case] * len(cases), [force] * len(cases)))
+    return max(codes, default=0)
+
+
+@dataclass(frozen=True)
+class StageStatus:
+    """A stage's state: "up to date", "stale" (will rerun) or "missing" (never run)."""
+
+    name: str
+    state: str
+    reasons: tuple[str, ...]
+
+
+def _describe(reasons: dict, task: Task) -> list[str]:
+    out = []
+    for key, arg in reasons.items():
+        if key == "uptodate_false":
+            names = {getattr(u[0], "__name__", type(u[0]).__name__) for u in arg}
+            if any("config_changed" in n for n in names):
+                out.append("case sections or code changed")
+            if "_outputs_unchanged" in names:
+                out.append("its outputs changed or are missing")
+        elif key == "missing_target":
+            out.append("missing " + ", ".join(Path(p).name for p in arg))
+        elif key == "changed_file_dep":
+            out.append("input changed: " + ", ".join(Path(p).name for p in arg))
+        elif key == "missing_file_dep":
+            out.append("input missing: " + ", ".join(Path(p).name for p in arg))
+        elif key == "has_no_dependencies":
+            continue
+        else:
+            out.append(key.replace("_", " "))
+    return out
+
+
+def status(case: Case) -> list[StageStatus]:
+    """What ``run`` would do for each stage, and why."""
+    tasks = _tasks(case)
+    db = case.out / _DB
+    if not db.exists():
+        return [StageStatus(t.name, "missing", ("never run",)) for t in tasks]
+    dep = Dependency(SqliteDB, str(db), checker_cls=MD5Checker)
+    try:
+        by_name = {t.name: t for t in tasks}
+        result, upstream_stale = [], False
+        for t in tasks:
+            t.init_options()
+            s = dep.get_status(t, by_name, get_log=True)
+            never = dep.get_values(t.name) == {}
+            if s.status == "up-to-date" and not upstream_stale:
+                result.append(StageStatus(t.name, "up to date", ()))
+                continue
+            if never:
+                result.append(StageStatus(t.name, "missing", ("never run",)))
+            else:
+                reasons = _describe(s.reasons, t) if s.status != "up-to-date" else []
+                if upstream_stale:
+                    reasons.append("an earlier stage will rerun")
+                result.append(StageStatus(t.name, "stale", tuple(reasons)))
+            upstream_stale = True
+    finally:
+        dep.close()
+    return result
+
+
+def write_summary(case: Case) -> dict:
+    """Rewrite out/summary.json from the fragments of the stages that are up to date."""
+    merged = {"case": case.name, "stages": {}}
+    for st, stage in zip(status(case), stages_for(case), strict=True):
+        merged["stages"][st.name] = st.state
+        frag = _fragment_path(case, stage)
+        if st.state == "up to date" and frag.is_file():
+            merged.update(json.loads(frag.read_text()))
+    with atomic_path(summary_path(case)) as tmp:
+        tmp.write_text(json.dumps(merged, indent=1) + "\n")
+    return merged
+
+
+def clean(case: Case) -> list[Path]:
+    """Remove everything the driver made for a case (its ``out/``)."""
+    import shutil
+
+    removed = []
+    if case.out.exists():
+        with _case_lock(case):
+            for p in sorted(case.out.iterdir()):
+                if p.name == ".lock":
+                    continue
+                shutil.rmtree(p) if p.is_dir() else p.unlink()
+                removed.append(p)
+        (case.out / ".lock").unlink(missing_ok=True)
+        with contextlib.suppress(OSError):
+            case.out.rmdir()
+    return removed

@@ -190,6 +190,9 @@ def run_case(case: Case, *, until: str | None = None, jobs: int = 1, force: bool
     selected = _selected(case, until)
     print(f"{case.name}:", flush=True)
     with _case_lock(case):
+        # temporaries of an interrupted run: no process owns them while we hold the lock
+        for tmp in case.out.rglob(".*.tmp"):
+            tmp.unlink()
         tasks = _tasks(case, jobs=jobs, progress=progress)
         args = ["run", *(["--always-execute"] if force else []), *selected]
         code = DoitMain(_Loader(case, tasks)).run(args)

@@ -45,8 +45,8 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     return {
         "model": case.model.type,
         "frequencies": {
-            "casing": {str(int(kk)): float(w) for kk, w in zip(casing.ks, casing.frequencies)},
-            "disk": {str(int(kk)): float(w) for kk, w in zip(disk.ks, disk.frequencies)},
+            "casing": {str(int(kk)): float(w) for kk, w in zip(casing.ks, casing.frequencies, strict=True)},
+            "disk": {str(int(kk)): float(w) for kk, w in zip(disk.ks, disk.frequencies, strict=True)},
         },
         "nodal_diameter": k,
         "omega_c": omega_c,

@@ -27,6 +27,11 @@ def inputs(case: Case):
     return []
 
 
+def _table(modes) -> dict[str, float]:
+    """Frequency table keyed by nodal diameter as a string (the summary.json format)."""
+    return {str(int(k)): float(w) for k, w in zip(modes.ks, modes.frequencies, strict=True)}
+
+
 def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     name = _BACKENDS[case.model.type]
     try:
@@ -44,10 +49,7 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     omega_c, omega_bd = casing.frequency(k), disk.frequency(k)
     return {
         "model": case.model.type,
-        "frequencies": {
-            "casing": {str(int(kk)): float(w) for kk, w in zip(casing.ks, casing.frequencies, strict=True)},
-            "disk": {str(int(kk)): float(w) for kk, w in zip(disk.ks, disk.frequencies, strict=True)},
-        },
+        "frequencies": {"casing": _table(casing), "disk": _table(disk)},
         "nodal_diameter": k,
         "omega_c": omega_c,
         "omega_bd": omega_bd,

@@ -12,7 +12,7 @@ from rom import StructureModes
 
 R_C, R_B, BLADE = 0.4895, 0.4795, 0.15  # Table 1 radii (MODEL.md 2); blade length: schema default
 K, N = 4, 22
-OMEGA_C, OMEGA_BD = 457.2, 498.0  # thin-ring k = 4 (MODEL.md 2) and the disk value it implies
+OMEGA_C, OMEGA_BD = 876.6, 498.0  # thin-ring k = 4 and the disk value it implies (MODEL.md 2)
 
 
 def _polar_to_xy(theta, ur, ut):

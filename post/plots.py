@@ -1,0 +1,279 @@
+"""The paper's plots with matplotlib (Agg, no display): each function takes results, returns a
+:class:`matplotlib.figure.Figure` and computes nothing but what it draws.
+
+Frames (MODEL.md 1): in the fixed frame the casing's k-nodal-diameter waves travel at
++- omega_c / k and the disk's at Omega +- omega_bd / k; the casing's forward wave meets the
+disk's counter-rotating wave at Omega_ct = (omega_c + omega_bd) / k.
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Sequence
+
+import matplotlib as mpl
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from post.data import MOTIONS, SweepTable, TimeHistory
+
+__all__ = ["MOTION_COLORS", "figure_png", "plot_contact_forces", "plot_gaps",
+           "plot_interaction_diagram", "plot_modal_coordinates", "plot_nodal_diameter_diagram",
+           "plot_sweep"]
+
+#: one colour per motion class, used by every plot and the report's table
+MOTION_COLORS = {"damped": "#2c7bb6", "sustained": "#e69f00", "divergent": "#d7191c",
+                 "permanent_contact": "#7b3294"}
+
+# The paper's figures: serif type, thin black lines, ticks inside, boxed axes.
+_STYLE = {
+    "font.family": "serif",
+    "font.serif": ["DejaVu Serif"],
+    "mathtext.fontset": "dejavuserif",
+    "font.size": 9,
+    "axes.linewidth": 0.8,
+    "axes.labelsize": 9,
+    "axes.titlesize": 9,
+    "lines.linewidth": 0.7,
+    "xtick.direction": "in",
+    "ytick.direction": "in",
+    "xtick.top": True,
+    "ytick.right": True,
+    "legend.frameon": False,
+    "legend.fontsize": 8,
+    "savefig.dpi": 110,
+}
+
+
+def _figure(width: float, height: float) -> Figure:
+    """A figure of ``width`` x ``height`` inches on its own Agg canvas (no pyplot state)."""
+    fig = Figure(figsize=(width, height), layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def figure_png(fig: Figure, *, dpi: float = 110) -> bytes:
+    """The figure as PNG bytes."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    return buf.getvalue()
+
+
+def _motion_legend(ax, motions: Sequence[str], **kw) -> None:
+    handles = [mpl.lines.Line2D([], [], ls="none", marker="o", ms=5, color=MOTION_COLORS[m],
+                                label=m.replace("_", " ")) for m in MOTIONS if m in motions]
+    if handles:
+        ax.legend(handles=handles, **kw)
+
+
+def plot_modal_coordinates(history: TimeHistory, *, title: str = "") -> Figure:
+    """The four modal coordinates vs time: casing q_c1, q_c2 (top), disk q_b1, q_b2 (bottom).
+
+    The paper's layout: one panel per coordinate, black lines, shared time axis.
+    """
+    labels = (r"$q_{c1}$", r"$q_{c2}$", r"$q_{b1}$", r"$q_{b2}$")
+    with mpl.rc_context(_STYLE):
+        fig = _figure(7.0, 4.6)
+        axes = fig.subplots(2, 2, sharex=True)
+        for i, ax in enumerate(axes.flat):
+            ax.plot(history.time, history.q[:, i], color="k")
+            ax.set_ylabel(labels[i])
+            ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 3))
+            ax.set_xlim(history.time[0], history.time[-1])
+        axes[0, 0].set_title("casing, mode 1")
+        axes[0, 1].set_title("casing, mode 2")
+        axes[1, 0].set_title("bladed disk, mode 1")
+        axes[1, 1].set_title("bladed disk, mode 2")
+        for ax in axes[1]:
+            ax.set_xlabel("time (s)")
+        fig.suptitle(title or _history_title(history))
+    return fig
+
+
+def _history_title(history: TimeHistory) -> str:
+    text = rf"$\Omega$ = {history.omega:.1f} rad/s"
+    return text + (f", {history.motion.replace('_', ' ')}" if history.motion else "")
+
+
+def plot_gaps(history: TimeHistory, *, clearance: float | None = None, zoom_revolutions: float = 3.0,
+              title: str = "") -> Figure:
+    """Every blade's tip gap vs time (mm), one line per blade coloured by blade index.
+
+    Top: the whole run; bottom: its last ``zoom_revolutions`` rotor revolutions, where single
+    blades can be told apart. ``clearance`` (m), when given, is drawn as the gap at rest.
+    """
+    t = history.time
+    n = history.n_blades
+    colors = mpl.colormaps["viridis"](np.linspace(0, 1, n))
+    zoom_start = t[-1] - zoom_revolutions * 2 * np.pi / history.omega if history.omega > 0 \
+        else t[0]
+    zoom = t >= max(zoom_start, t[0])
+    with mpl.rc_context(_STYLE):
+        fig = _figure(7.0, 5.0)
+        axes = fig.subplots(2, 1)
+        for ax, sel in ((axes[0], slice(None)), (axes[1], zoom)):
+            for j in range(n):
+                ax.plot(t[sel], 1e3 * history.gap[sel, j], color=colors[j], lw=0.5)
+            ax.axhline(0.0, color="k", lw=0.8)
+            if clearance is not None:
+                ax.axhline(1e3 * clearance, color="0.4", lw=0.8, ls="--",
+                           label="clearance at rest")
+            ax.set_xlim(t[sel][0], t[sel][-1])
+            ax.set_ylabel("blade-tip gap (mm)")
+        axes[1].set_xlabel("time (s)")
+        if clearance is not None:
+            axes[0].legend(loc="upper right")
+        axes[1].set_title(f"last {zoom_revolutions:g} revolutions")
+        sm = mpl.cm.ScalarMappable(norm=mpl.colors.Normalize(1, n), cmap="viridis")
+        fig.colorbar(sm, ax=axes, label="blade", pad=0.01, aspect=40)
+        axes[0].set_title(title or f"{_history_title(history)}: gaps of the {n} blades")
+    return fig
+
+
+def plot_contact_forces(history: TimeHistory, *, title: str = "") -> Figure:
+    """Contact forces: the sum over blades vs time, and a blade-by-time map of each force."""
+    with mpl.rc_context(_STYLE):
+        fig = _figure(7.0, 4.6)
+        top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(1, 1.3))
+        t, f = history.time, history.normal_force
+        top.plot(t, f.sum(axis=1), color="k")
+        top.set_ylabel("total normal force (N)")
+        top.set_xlim(t[0], t[-1])
+        n = history.n_blades
+        vmax = float(f.max()) if f.max() > 0 else 1.0
+        image = bottom.imshow(f.T, aspect="auto", origin="lower", interpolation="nearest",
+                              extent=(t[0], t[-1], 0.5, n + 0.5), cmap="magma_r",
+                              vmin=0.0, vmax=vmax)
+        bottom.set_xlabel("time (s)")
+        bottom.set_ylabel("blade")
+        fig.colorbar(image, ax=bottom, label="normal force (N)", pad=0.01, aspect=20)
+        top.set_title(title or f"{_history_title(history)}: contact forces")
+    return fig
+
+
+def plot_interaction_diagram(*, omega_c: float, omega_bd: float, k: int,
+                             sweep: SweepTable | None = None,
+                             critical_speed_numerical: float | None = None,
+                             speed_range: tuple[float, float] | None = None) -> Figure:
+    """Wave speeds in the fixed frame vs rotation speed Omega (MODEL.md 1).
+
+    Casing waves +- omega_c / k (horizontal), disk waves Omega +- omega_bd / k (slope 1), the
+    crossing Omega_ct = (omega_c + omega_bd) / k marked; the swept speeds, when given, sit on
+    the counter-rotating disk wave coloured by their motion.
+
+    Parameters
+    ----------
+    omega_c, omega_bd : rad/s, frequencies of the retained casing and disk pairs.
+    k : nodal diameter.
+    sweep : the swept speeds and their motions.
+    critical_speed_numerical : rad/s, the simulated critical speed, drawn when given.
+    speed_range : (low, high) rad/s of the Omega axis; default: around Omega_ct and the sweep.
+    """
+    ct = (omega_c + omega_bd) / k
+    if speed_range is None:
+        lo, hi = 0.0, 1.6 * ct
+        if sweep is not None:
+            lo, hi = min(lo, sweep.omega.min()), max(hi, 1.1 * sweep.omega.max())
+        speed_range = (lo, hi)
+    w = np.linspace(*speed_range, 2)
+    with mpl.rc_context(_STYLE):
+        fig = _figure(6.0, 4.2)
+        ax = fig.subplots()
+        ax.plot(w, np.full(2, omega_c / k), color="k", lw=1.2,
+                label=r"casing, forward $\omega_c/k$")
+        ax.plot(w, np.full(2, -omega_c / k), color="k", lw=1.2, ls=":",
+                label=r"casing, backward $-\omega_c/k$")
+        ax.plot(w, w + omega_bd / k, color="0.45", lw=1.2, ls="--",
+                label=r"disk, forward $\Omega + \omega_{bd}/k$")
+        ax.plot(w, w - omega_bd / k, color="0.45", lw=1.2,
+                label=r"disk, counter-rotating $\Omega - \omega_{bd}/k$")
+        ax.plot([ct], [omega_c / k], marker="o", ms=8, mfc="none", mec="k", mew=1.4, ls="none")
+        ax.axvline(ct, color="k", lw=0.6, ls="-.")
+        ax.annotate(rf"$\Omega_{{ct}}$ = {ct:.1f} rad/s", xy=(ct, omega_c / k),
+                    xytext=(8, -16), textcoords="offset points")
+        if critical_speed_numerical is not None:
+            ax.axvline(critical_speed_numerical, color=MOTION_COLORS["divergent"], lw=0.8,
+                       ls="--", label=f"simulated critical speed {critical_speed_numerical:.1f}")
+        if sweep is not None:
+            for m in MOTIONS:
+                sel = np.array([s == m for s in sweep.motion])
+                if sel.any():
+                    ax.scatter(sweep.omega[sel], sweep.omega[sel] - omega_bd / k, s=22,
+                               color=MOTION_COLORS[m], zorder=3, edgecolors="k",
+                               linewidths=0.4)
+        ax.set_xlim(*speed_range)
+        ax.set_xlabel(r"rotation speed $\Omega$ (rad/s)")
+        ax.set_ylabel("wave speed in the fixed frame (rad/s)")
+        ax.set_title(f"interaction diagram, k = {k}")
+        first = ax.legend(loc="upper left")
+        if sweep is not None:
+            ax.add_artist(first)
+            _motion_legend(ax, sweep.motion, loc="lower right", title="swept speeds")
+    return fig
+
+
+def plot_nodal_diameter_diagram(*, casing_ks: np.ndarray, casing_frequencies: np.ndarray,
+                                disk_ks: np.ndarray, disk_frequencies: np.ndarray,
+                                k: int | None = None, n_blades: int | None = None) -> Figure:
+    """Natural frequency (rad/s) vs nodal diameter for the casing and the bladed disk.
+
+    ``k``, when given, marks the retained nodal diameter; ``n_blades`` draws the disk's
+    N/2 limit.
+    """
+    with mpl.rc_context(_STYLE):
+        fig = _figure(6.0, 4.0)
+        ax = fig.subplots()
+        ax.plot(casing_ks, casing_frequencies, "o-", color="k", ms=4, label="casing")
+        ax.plot(disk_ks, disk_frequencies, "s--", color="0.45", ms=4, mfc="none",
+                label="bladed disk")
+        if k is not None:
+            ax.axvline(k, color=MOTION_COLORS["divergent"], lw=0.8, ls=":",
+                       label=f"retained k = {k}")
+        if n_blades is not None:
+            ax.axvline(n_blades / 2, color="0.6", lw=0.8, ls="-.", label=f"N/2 = {n_blades / 2:g}")
+        ax.set_xlabel("nodal diameter k")
+        ax.set_ylabel(r"natural frequency $\omega$ (rad/s)")
+        ax.set_xticks(np.union1d(casing_ks, disk_ks).astype(int))
+        ax.set_title("nodal-diameter diagram")
+        ax.legend(loc="upper left")
+    return fig
+
+
+def plot_sweep(sweep: SweepTable, *, critical_speed_analytic: float | None = None,
+               critical_speed_numerical: float | None = None,
+               divergence_amplitude: float | None = None) -> Figure:
+    """Largest radial displacement of the casing and of the disk vs Omega, by motion class.
+
+    The critical speeds (rad/s) and the divergence threshold (m) are drawn when given.
+    """
+    with mpl.rc_context(_STYLE):
+        fig = _figure(7.0, 4.6)
+        axes = fig.subplots(2, 1, sharex=True)
+        for ax, amp, name in ((axes[0], sweep.max_amplitude_casing, "casing"),
+                              (axes[1], sweep.max_amplitude_disk, "bladed disk")):
+            ax.plot(sweep.omega, 1e3 * amp, color="0.6", lw=0.7, zorder=1)
+            for m in MOTIONS:
+                sel = np.array([s == m for s in sweep.motion])
+                if sel.any():
+                    ax.scatter(sweep.omega[sel], 1e3 * amp[sel], s=24, color=MOTION_COLORS[m],
+                               edgecolors="k", linewidths=0.4, zorder=3)
+            if critical_speed_analytic is not None:
+                ax.axvline(critical_speed_analytic, color="k", lw=0.7, ls="-.",
+                           label=rf"analytic $\Omega_{{ct}}$ = {critical_speed_analytic:.1f}")
+            if critical_speed_numerical is not None:
+                ax.axvline(critical_speed_numerical, color=MOTION_COLORS["divergent"], lw=0.8,
+                           ls="--", label=f"simulated {critical_speed_numerical:.1f}")
+            if divergence_amplitude is not None:
+                ax.axhline(1e3 * divergence_amplitude, color="0.5", lw=0.6, ls=":",
+                           label="divergence threshold")
+            positive = amp[amp > 0]
+            if positive.size and positive.max() / positive.min() > 100:
+                ax.set_yscale("log")
+            ax.set_ylabel(f"max amplitude, {name} (mm)")
+        axes[1].set_xlabel(r"rotation speed $\Omega$ (rad/s)")
+        axes[0].set_title(f"speed sweep, {len(sweep)} speeds")
+        if critical_speed_analytic is not None or critical_speed_numerical is not None:
+            axes[0].legend(loc="upper left")
+        _motion_legend(axes[1], sweep.motion, loc="upper left")
+    return fig

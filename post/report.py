@@ -1,0 +1,221 @@
+"""The case report: one self-contained HTML page (images embedded as data URIs, no network).
+
+:func:`build_report` only lays out what it is given: the figures are already rendered (PNG or
+GIF bytes), the numbers already computed. The page holds the key results, the frequency table,
+the sweep table, every figure and the case's parameters.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from post.data import SweepTable
+from post.plots import MOTION_COLORS
+
+__all__ = ["Parameter", "ReportImage", "build_report"]
+
+_MIME = {"png": "image/png", "gif": "image/gif"}
+
+
+@dataclass(frozen=True)
+class ReportImage:
+    """One image of the report.
+
+    group : the report section it belongs to (sections appear in first-seen order).
+    title, caption : plain text.
+    data : the encoded image (PNG or GIF bytes).
+    kind : "png" or "gif".
+    key : a short identifier, used as the element id (``fig-<key>``).
+    """
+
+    group: str
+    key: str
+    title: str
+    caption: str
+    data: bytes
+    kind: str = "png"
+
+    def __post_init__(self):
+        if self.kind not in _MIME:
+            raise ValueError(f"ReportImage {self.key!r}: kind must be one of {tuple(_MIME)}")
+        if not self.data:
+            raise ValueError(f"ReportImage {self.key!r}: no image data")
+
+    def data_uri(self) -> str:
+        return f"data:{_MIME[self.kind]};base64,{base64.b64encode(self.data).decode('ascii')}"
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One case key: section, name, value (as written), unit and meaning."""
+
+    section: str
+    name: str
+    value: str
+    unit: str
+    doc: str
+
+
+_CSS = """
+body { font-family: Georgia, 'DejaVu Serif', serif; margin: 0 auto; max-width: 1180px;
+       padding: 1em 2em 4em; color: #1d1d1d; background: #fff; line-height: 1.4; }
+h1 { font-size: 1.7em; margin-bottom: 0.1em; }
+h2 { border-bottom: 1px solid #bbb; padding-bottom: 0.15em; margin-top: 1.8em; }
+.sub { color: #555; margin-top: 0; }
+table { border-collapse: collapse; margin: 0.6em 0 1em; font-size: 0.92em; }
+th, td { border: 1px solid #ccc; padding: 0.25em 0.7em; text-align: right; }
+th { background: #f1f1f1; }
+td.l, th.l { text-align: left; }
+.keys td:first-child { text-align: left; }
+.motion { display: inline-block; padding: 0 0.5em; border-radius: 0.6em; color: #fff;
+          font-size: 0.9em; }
+.note { background: #fff6dc; border-left: 4px solid #e69f00; padding: 0.5em 1em; }
+figure { margin: 1.2em 0; }
+figure img { max-width: 100%; height: auto; border: 1px solid #e3e3e3; }
+figcaption { color: #444; font-size: 0.92em; max-width: 900px; }
+.gifs { display: flex; flex-wrap: wrap; gap: 1.5em; }
+nav a { margin-right: 1em; }
+"""
+
+
+def _e(text) -> str:
+    return html.escape(str(text))
+
+
+def _fmt(value, digits: int = 2, none: str = "-") -> str:
+    if value is None:
+        return none
+    return f"{value:.{digits}f}"
+
+
+def _motion_badge(motion: str) -> str:
+    color = MOTION_COLORS.get(motion, "#777")
+    return f'<span class="motion" style="background:{color}">{_e(motion.replace("_", " "))}</span>'
+
+
+def _key_results(results: Mapping) -> str:
+    rows = []
+    k = results.get("nodal_diameter")
+    wc, wb = results.get("omega_c"), results.get("omega_bd")
+
+    def hz(w):
+        return "" if w is None else f" ({w / (2 * np.pi):.2f} Hz)"
+
+    rows.append(("model", _e(results.get("model", "-"))))
+    rows.append(("nodal diameter k", _e(k if k is not None else "-")))
+    if "n_blades" in results:
+        rows.append(("number of blades N", _e(results["n_blades"])))
+    rows.append(("casing frequency &omega;<sub>c</sub>", f"{_fmt(wc)} rad/s{hz(wc)}"))
+    rows.append(("bladed-disk frequency &omega;<sub>bd</sub>", f"{_fmt(wb)} rad/s{hz(wb)}"))
+    rows.append(("analytic critical speed &Omega;<sub>ct</sub> = (&omega;<sub>c</sub> + "
+                 "&omega;<sub>bd</sub>) / k",
+                 f"{_fmt(results.get('critical_speed_analytic'))} rad/s"))
+    num = results.get("critical_speed_numerical")
+    rows.append(("simulated critical speed",
+                 f"{_fmt(num)} rad/s" if num is not None else "not determined"))
+    body = "".join(f"<tr><td>{a}</td><td>{b}</td></tr>" for a, b in rows)
+    return f'<table class="keys">{body}</table>'
+
+
+def _frequency_table(frequencies: Mapping[str, Mapping[str, float]], k) -> str:
+    casing, disk = frequencies.get("casing", {}), frequencies.get("disk", {})
+    ks = sorted({int(x) for x in casing} | {int(x) for x in disk})
+    head = ("<tr><th>k</th><th>casing (rad/s)</th><th>casing (Hz)</th>"
+            "<th>bladed disk (rad/s)</th><th>bladed disk (Hz)</th></tr>")
+    rows = []
+    for kk in ks:
+        c, d = casing.get(str(kk)), disk.get(str(kk))
+        style = ' style="font-weight:bold;background:#eef4fb"' if kk == k else ""
+        rows.append(f"<tr{style}><td>{kk}</td><td>{_fmt(c)}</td>"
+                    f"<td>{_fmt(None if c is None else c / (2 * np.pi))}</td>"
+                    f"<td>{_fmt(d)}</td><td>{_fmt(None if d is None else d / (2 * np.pi))}</td>"
+                    "</tr>")
+    return f"<table>{head}{''.join(rows)}</table>"
+
+
+def _sweep_table(sweep: SweepTable) -> str:
+    head = ("<tr><th>&Omega; (rad/s)</th><th class='l'>motion</th>"
+            "<th>max casing amplitude (mm)</th><th>max disk amplitude (mm)</th>"
+            "<th>contact fraction (%)</th></tr>")
+    rows = [f"<tr><td>{w:.2f}</td><td class='l'>{_motion_badge(m)}</td><td>{1e3 * ac:.4g}</td>"
+            f"<td>{1e3 * ad:.4g}</td><td>{100 * cf:.1f}</td></tr>"
+            for w, m, ac, ad, cf in zip(sweep.omega, sweep.motion, sweep.max_amplitude_casing,
+                                        sweep.max_amplitude_disk, sweep.contact_fraction,
+                                        strict=True)]
+    return f"<table>{head}{''.join(rows)}</table>"
+
+
+def _parameters(parameters: Sequence[Parameter]) -> str:
+    out = []
+    for section in dict.fromkeys(p.section for p in parameters):
+        rows = "".join(f"<tr><td class='l'><code>{_e(p.name)}</code></td><td>{_e(p.value)}</td>"
+                       f"<td class='l'>{_e(p.unit)}</td><td class='l'>{_e(p.doc)}</td></tr>"
+                       for p in parameters if p.section == section)
+        out.append(f"<h3>[{_e(section)}]</h3><table><tr><th class='l'>key</th><th>value</th>"
+                   f"<th class='l'>unit</th><th class='l'>meaning</th></tr>{rows}</table>")
+    return "".join(out)
+
+
+def _image(img: ReportImage) -> str:
+    return (f'<figure id="fig-{_e(img.key)}"><img src="{img.data_uri()}" alt="{_e(img.title)}">'
+            f"<figcaption><b>{_e(img.title)}.</b> {_e(img.caption)}</figcaption></figure>")
+
+
+def build_report(*, title: str, results: Mapping, images: Sequence[ReportImage],
+                 parameters: Sequence[Parameter] = (), sweep: SweepTable | None = None,
+                 notes: Sequence[str] = ()) -> str:
+    """The report page as a string.
+
+    Parameters
+    ----------
+    title : the case's name.
+    results : "model", "nodal_diameter", "n_blades", "omega_c", "omega_bd",
+        "critical_speed_analytic", "critical_speed_numerical" (None when unknown) and
+        "frequencies" {"casing": {"k": rad/s}, "disk": {...}}; missing keys show as "-".
+    images : the figures, grouped by ``ReportImage.group``; consecutive GIFs sit side by side.
+    parameters : the case's keys.
+    sweep : the speed sweep, or None when there is none (the page says so).
+    notes : remarks shown at the top (what is missing and why).
+    """
+    parts = [f"<h1>{_e(title)}</h1>",
+             '<p class="sub">modalrub case report: bladed disk / casing modal interaction '
+             "through blade-tip contact</p>"]
+    groups = list(dict.fromkeys(i.group for i in images))
+    nav = ['<a href="#results">results</a>', '<a href="#sweep">sweep</a>']
+    nav += [f'<a href="#g{n}">{_e(g)}</a>' for n, g in enumerate(groups)]
+    nav.append('<a href="#parameters">parameters</a>')
+    parts.append(f"<nav>{''.join(nav)}</nav>")
+    parts += [f'<p class="note">{_e(n)}</p>' for n in notes]
+    parts.append('<h2 id="results">Key results</h2>')
+    parts.append(_key_results(results))
+    parts.append("<h3>Frequencies by nodal diameter</h3>")
+    parts.append(_frequency_table(results.get("frequencies", {}),
+                                  results.get("nodal_diameter")))
+    parts.append('<h2 id="sweep">Speed sweep</h2>')
+    if sweep is None:
+        parts.append('<p class="note" id="no-sweep">No speed sweep results for this case: the '
+                     "simulate stage has not produced them, so the motion classes, the "
+                     "simulated critical speed and the time histories are not shown.</p>")
+    else:
+        counts = {m: sweep.motion.count(m) for m in dict.fromkeys(sweep.motion)}
+        parts.append("<p>" + ", ".join(f"{_motion_badge(m)} &times; {c}"
+                                       for m, c in counts.items()) + "</p>")
+        parts.append(_sweep_table(sweep))
+    for n, group in enumerate(groups):
+        parts.append(f'<h2 id="g{n}">{_e(group)}</h2>')
+        members = [i for i in images if i.group == group]
+        gifs = [i for i in members if i.kind == "gif"]
+        parts += [_image(i) for i in members if i.kind != "gif"]
+        if gifs:
+            parts.append('<div class="gifs">' + "".join(_image(i) for i in gifs) + "</div>")
+    parts.append('<h2 id="parameters">Case parameters</h2>')
+    parts.append(_parameters(parameters) if parameters else "<p>not given</p>")
+    body = "\n".join(parts)
+    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+            f"<title>{_e(title)}: modalrub report</title><style>{_CSS}</style></head>"
+            f"<body>\n{body}\n</body></html>\n")

@@ -1,1 +1,23 @@
-"""contact"""
+"""Blade-tip / casing contact on the modal interface: integrators, classification, results.
+
+Sees the structures only through ``rom.ModalInterface``. The result-reading API for plots
+and reports is in :mod:`contact.results` (``read_sweep``, ``SweepResult``,
+``SimulationResult``).
+"""
+
+from contact.results import (
+                             MOTIONS,
+                             RESULT_FORMAT_VERSION,
+                             STATUSES,
+                             SimulationResult,
+                             SweepResult,
+                             read_simulation,
+                             read_sweep,
+                             simulation_filename,
+                             write_simulation,
+                             write_sweep,
+)
+
+__all__ = ["MOTIONS", "RESULT_FORMAT_VERSION", "STATUSES", "SimulationResult", "SweepResult",
+           "read_simulation", "read_sweep", "simulation_filename", "write_simulation",
+           "write_sweep"]

@@ -1,6 +1,24 @@
 """The modal interface: what the contact integrator sees of a structure (numpy only)."""
 
+from rom.build import (
+                       FullOrderBasis,
+                       full_interface,
+                       orient_pair,
+                       pattern_coefficients,
+                       reduced_interface,
+                       spectral_slopes,
+)
 from rom.files import atomic_path
+from rom.interface import (
+                       INTERFACE_FORMAT_VERSION,
+                       ModalInterface,
+                       StructureInterface,
+                       read_interface,
+                       write_interface,
+)
 from rom.modes import StructureModes, read_modes, write_modes
 
-__all__ = ["StructureModes", "atomic_path", "read_modes", "write_modes"]
+__all__ = ["FullOrderBasis", "INTERFACE_FORMAT_VERSION", "ModalInterface", "StructureInterface",
+           "StructureModes", "atomic_path", "full_interface", "orient_pair",
+           "pattern_coefficients", "read_interface", "read_modes", "reduced_interface",
+           "spectral_slopes", "write_interface", "write_modes"]

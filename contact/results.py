@@ -1,0 +1,244 @@
+"""The simulate stage's files and the API that reads them (out/sim/).
+
+Layout of a case's ``out/sim/``:
+
+- ``speed-000.npz``, ``speed-001.npz``, ...: one :class:`SimulationResult` per swept speed, in
+  the order of the sweep;
+- ``sweep.npz``: the :class:`SweepResult` (one row per speed, and the file names).
+
+Reading::
+
+    from contact import read_sweep
+    sweep = read_sweep("cases/paper-n22-k4/out")      # the case's out/ or its out/sim/
+    sweep.omega, sweep.motion, sweep.critical_speed_numerical
+    run = sweep.simulation(3)                          # a SimulationResult, read on demand
+    run.time, run.q, run.gap, run.normal_force, run.tangential_force
+
+Arrays (SI units; n output times, N blades):
+
+- ``time`` (n,) s; ``q`` (n, 4) the modal coordinates [q_c1, q_c2, q_b1, q_b2] (mass-
+  normalised, sqrt(kg) m); the casing's in the fixed frame, the disk's in the rotating frame;
+- ``gap`` (n, N) m: blade j's radial gap g_j (MODEL.md 4.1) after the contact correction;
+- ``normal_force`` (n, N) N: the contact force lambda_j >= 0, averaged over the output
+  interval (each output sample is the impulse over the interval divided by its length);
+  ``tangential_force`` = friction * normal_force (pure sliding; it drags the casing forward
+  and brakes the blade).
+
+Motions: "damped", "sustained", "divergent", "permanent_contact" (docs/contact.md);
+status: "completed", "diverged" (stopped at the divergence threshold), "nonfinite" (stopped
+when the state stopped being finite; the outputs up to there are kept).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from rom.files import atomic_path
+
+__all__ = ["MOTIONS", "RESULT_FORMAT_VERSION", "STATUSES", "SimulationResult", "SweepResult",
+           "read_simulation", "read_sweep", "simulation_filename", "write_simulation",
+           "write_sweep"]
+
+RESULT_FORMAT_VERSION = 1
+MOTIONS = ("damped", "sustained", "divergent", "permanent_contact")
+STATUSES = ("completed", "diverged", "nonfinite")
+
+
+def simulation_filename(index: int) -> str:
+    """The file name of the index-th speed of a sweep."""
+    return f"speed-{index:03d}.npz"
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """One run at one rotation speed.
+
+    Parameters
+    ----------
+    omega : rad/s rotation speed.
+    time : (n,) s output times.
+    q : (n, 4) modal coordinates [q_c1, q_c2, q_b1, q_b2].
+    gap : (n, N) m blade gaps after correction.
+    normal_force : (n, N) N contact forces, averaged over the output interval.
+    blade_angles : (N,) rad tip angles theta_j (rotating frame).
+    friction : Coulomb coefficient mu.
+    step : s time step of the integration.
+    method : "lagrange", "lcp" or "penalty".
+    model : "beam", "beam-full" or "fem".
+    motion : one of MOTIONS.
+    status : one of STATUSES.
+    stats : numbers of the run (steps, contact_steps, contact_fraction, max_penetration,
+        max_amplitude_casing, max_amplitude_disk, growth_rate, ...), floats.
+    """
+
+    omega: float
+    time: np.ndarray
+    q: np.ndarray
+    gap: np.ndarray
+    normal_force: np.ndarray
+    blade_angles: np.ndarray
+    friction: float
+    step: float
+    method: str
+    model: str
+    motion: str
+    status: str
+    stats: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        n, nb = self.time.shape[0], self.blade_angles.shape[0]
+        if self.time.ndim != 1 or self.q.shape != (n, 4):
+            raise ValueError(f"SimulationResult: time must be (n,) and q (n, 4), got "
+                             f"{self.time.shape} and {self.q.shape}")
+        for name in ("gap", "normal_force"):
+            if getattr(self, name).shape != (n, nb):
+                raise ValueError(f"SimulationResult: {name} must be {(n, nb)}, got "
+                                 f"{getattr(self, name).shape}")
+        if self.motion not in MOTIONS or self.status not in STATUSES:
+            raise ValueError(f"SimulationResult: motion {self.motion!r} or status "
+                             f"{self.status!r} unknown")
+        for name in ("time", "q", "gap", "normal_force"):
+            if not np.all(np.isfinite(getattr(self, name))):
+                raise ValueError(f"SimulationResult: non-finite values in {name}")
+
+    @property
+    def tangential_force(self) -> np.ndarray:
+        """(n, N) N friction force magnitude, mu times the normal force."""
+        return self.friction * self.normal_force
+
+    @property
+    def n_blades(self) -> int:
+        return self.blade_angles.shape[0]
+
+
+def write_simulation(path: str | Path, r: SimulationResult) -> None:
+    """Write one run atomically (gaps and forces stored as float32)."""
+    data = {"format_version": np.array(RESULT_FORMAT_VERSION), "omega": np.array(r.omega),
+            "time": r.time, "q": r.q, "gap": r.gap.astype(np.float32),
+            "normal_force": r.normal_force.astype(np.float32),
+            "blade_angles": r.blade_angles, "friction": np.array(r.friction),
+            "step": np.array(r.step), "method": np.array(r.method),
+            "model": np.array(r.model), "motion": np.array(r.motion),
+            "status": np.array(r.status), "stats": np.array(json.dumps(r.stats))}
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, **data)
+
+
+def _check_version(path, z):
+    version = int(z["format_version"])
+    if version != RESULT_FORMAT_VERSION:
+        raise ValueError(f"{path}: format_version {version}, expected {RESULT_FORMAT_VERSION}")
+
+
+def read_simulation(path: str | Path) -> SimulationResult:
+    """Read one run; a wrong or damaged file raises ValueError."""
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            _check_version(path, z)
+            return SimulationResult(
+                omega=float(z["omega"]), time=z["time"], q=z["q"],
+                gap=z["gap"].astype(float), normal_force=z["normal_force"].astype(float),
+                blade_angles=z["blade_angles"], friction=float(z["friction"]),
+                step=float(z["step"]), method=str(z["method"]), model=str(z["model"]),
+                motion=str(z["motion"]), status=str(z["status"]),
+                stats=json.loads(str(z["stats"])))
+    except (KeyError, OSError, EOFError) as err:
+        raise ValueError(f"{path}: not a readable simulation file ({err})") from None
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """A speed sweep: one row per speed, in the sweep's order.
+
+    Parameters
+    ----------
+    directory : the out/sim/ folder the files live in.
+    omega : (s,) rad/s.
+    motion : (s,) motion names.
+    max_amplitude_casing, max_amplitude_disk : (s,) m, largest radial displacement of the
+        casing (at its interface points) and of the blade tips over each run.
+    contact_fraction : (s,) fraction of the time steps with at least one blade in contact.
+    growth_rate : (s,) 1/s, fitted growth rate of the amplitude envelope over the run's last
+        part (negative: decaying).
+    files : (s,) file names of the runs in ``directory``.
+    critical_speed_numerical : the lowest swept speed whose motion is not damped, or None.
+    info : method, model, step, friction, ... of the sweep.
+    """
+
+    directory: Path
+    omega: np.ndarray
+    motion: tuple
+    max_amplitude_casing: np.ndarray
+    max_amplitude_disk: np.ndarray
+    contact_fraction: np.ndarray
+    growth_rate: np.ndarray
+    files: tuple
+    critical_speed_numerical: float | None
+    info: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        s = self.omega.shape[0]
+        for name in ("max_amplitude_casing", "max_amplitude_disk", "contact_fraction",
+                     "growth_rate"):
+            if getattr(self, name).shape != (s,):
+                raise ValueError(f"SweepResult: {name} must be ({s},)")
+        if len(self.motion) != s or len(self.files) != s:
+            raise ValueError("SweepResult: one motion and one file per speed")
+        if any(m not in MOTIONS for m in self.motion):
+            raise ValueError(f"SweepResult: unknown motion in {self.motion}")
+
+    def __len__(self) -> int:
+        return self.omega.shape[0]
+
+    def simulation(self, index: int) -> SimulationResult:
+        """The index-th run, read from its file."""
+        return read_simulation(self.directory / self.files[index])
+
+    def rows(self) -> list[dict]:
+        """The summary.json "sweep" list."""
+        return [{"omega": float(self.omega[i]), "motion": self.motion[i],
+                 "max_amplitude_casing": float(self.max_amplitude_casing[i]),
+                 "max_amplitude_disk": float(self.max_amplitude_disk[i]),
+                 "contact_fraction": float(self.contact_fraction[i])}
+                for i in range(len(self))]
+
+
+def write_sweep(path: str | Path, sweep: SweepResult) -> None:
+    """Write sweep.npz atomically."""
+    crit = sweep.critical_speed_numerical
+    data = {"format_version": np.array(RESULT_FORMAT_VERSION), "omega": sweep.omega,
+            "motion": np.array(sweep.motion, dtype=str),
+            "max_amplitude_casing": sweep.max_amplitude_casing,
+            "max_amplitude_disk": sweep.max_amplitude_disk,
+            "contact_fraction": sweep.contact_fraction, "growth_rate": sweep.growth_rate,
+            "files": np.array(sweep.files, dtype=str),
+            "critical_speed_numerical": np.array(np.nan if crit is None else crit),
+            "info": np.array(json.dumps(sweep.info))}
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, **data)
+
+
+def read_sweep(out_dir: str | Path) -> SweepResult:
+    """Read a sweep: ``out_dir`` is a case's out/ folder or its out/sim/ folder."""
+    out_dir = Path(out_dir)
+    directory = out_dir if (out_dir / "sweep.npz").exists() else out_dir / "sim"
+    path = directory / "sweep.npz"
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            _check_version(path, z)
+            crit = float(z["critical_speed_numerical"])
+            return SweepResult(
+                directory=directory, omega=z["omega"], motion=tuple(z["motion"].tolist()),
+                max_amplitude_casing=z["max_amplitude_casing"],
+                max_amplitude_disk=z["max_amplitude_disk"],
+                contact_fraction=z["contact_fraction"], growth_rate=z["growth_rate"],
+                files=tuple(z["files"].tolist()),
+                critical_speed_numerical=None if np.isnan(crit) else crit,
+                info=json.loads(str(z["info"])))
+    except (KeyError, OSError, EOFError) as err:
+        raise ValueError(f"{path}: not a readable sweep file ({err})") from None

@@ -1,0 +1,240 @@
+"""The modal interface (out/rom.npz): everything the contact integrator sees of the structures.
+
+For each structure (casing, disk) a :class:`StructureInterface` holds m retained modes
+(m = 2 for the reduced model: the oriented k-nodal-diameter pair; all modes for the
+full-order reference) sampled at the contact interface:
+
+- the disk: the N blade tips, angles theta_j (rotating frame), radius R_b, the modes' radial
+  and tangential tip displacements (N, m);
+- the casing: n points of its contact line, equally spaced from ``angles[0]`` (fixed frame),
+  radius R_c, the modes' radial and tangential displacements (n, m) and their derivatives
+  d/ds along each element (m per unit of s, s in [0, 1] between points i and i + 1): a field at
+  angle beta in element i is the cubic Hermite interpolant
+
+      f(s) = H1(s) f_i + H2(s) f'_i + H3(s) f_{i+1} + H4(s) f'_{i+1},
+      H1 = 1 - 3s^2 + 2s^3, H2 = s - 2s^2 + s^3, H3 = 3s^2 - 2s^3, H4 = -s^2 + s^3.
+
+  A beam casing gives these slopes directly ("hermite"); for a smooth periodic field
+  ("fourier") they are the exact derivatives of its trigonometric interpolant, so the Hermite
+  rule reproduces that interpolant to O((2 pi / n)^4).
+- ``flexibility``: where the model gives its mass matrix, the interface block of M^-1,
+  S M^-1 S^T, with S the sampling rows stacked as [radial; tangential] for the disk (2N rows)
+  and [radial; radial slope; tangential; tangential slope] for the casing (4n rows). The
+  paper's physical-coordinate contact correction needs it (MODEL.md 4.2, 4.3).
+
+Frames and signs: radial positive outward, tangential positive counter-clockwise. Modal
+coordinates are mass-normalised: M_m = I, K_m = diag(omega^2), D_m = diag(2 xi omega).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from rom.files import atomic_path
+
+__all__ = ["INTERFACE_FORMAT_VERSION", "ModalInterface", "StructureInterface",
+           "read_interface", "write_interface"]
+
+INTERFACE_FORMAT_VERSION = 1
+# tolerance of the orthonormality checks on read (mass Gram matrix of the retained modes)
+_GRAM_TOL = 1e-6
+_ARRAYS = ("omega", "damping", "angles", "radial", "tangential", "radial_slope",
+           "tangential_slope", "flexibility", "gram")
+
+
+@dataclass(frozen=True)
+class StructureInterface:
+    """m modes of one structure sampled at its contact interface (module docstring).
+
+    Parameters
+    ----------
+    name : "disk" or "casing".
+    omega : (m,) rad/s natural frequencies.
+    damping : (m,) modal damping ratios xi.
+    angles : (n,) rad, interface points (disk: blade tips, rotating frame; casing: equally
+        spaced points of the contact line, fixed frame).
+    radius : m, radius of the interface points at rest.
+    radial, tangential : (n, m) m per unit modal coordinate.
+    radial_slope, tangential_slope : (n, m) d/ds per element (casing), None for the disk.
+    flexibility : (p, p) interface block of M^-1 (1/kg), p = 2n (disk) or 4n (casing); None
+        when the model does not give its mass matrix.
+    gram : (m, m) P^T M P of the retained modes, where the mass is known (else None).
+    """
+
+    name: str
+    omega: np.ndarray
+    damping: np.ndarray
+    angles: np.ndarray
+    radius: float
+    radial: np.ndarray
+    tangential: np.ndarray
+    radial_slope: np.ndarray | None = None
+    tangential_slope: np.ndarray | None = None
+    flexibility: np.ndarray | None = None
+    gram: np.ndarray | None = None
+
+    def __post_init__(self):
+        def fail(what):
+            raise ValueError(f"StructureInterface({self.name!r}): {what}")
+
+        if self.name not in ("disk", "casing"):
+            fail("name must be 'disk' or 'casing'")
+        m = self.omega.shape[0] if self.omega.ndim == 1 else -1
+        if m < 1:
+            fail(f"omega must be a non-empty 1D array, got shape {self.omega.shape}")
+        if self.damping.shape != (m,):
+            fail(f"damping must be ({m},), got {self.damping.shape}")
+        if self.angles.ndim != 1 or self.angles.size < 1:
+            fail("angles must be a non-empty 1D array")
+        n = self.angles.size
+        for name in ("radial", "tangential"):
+            if getattr(self, name).shape != (n, m):
+                fail(f"{name} must be (n_points, n_modes) = {(n, m)}, "
+                     f"got {getattr(self, name).shape}")
+        slopes = (self.radial_slope, self.tangential_slope)
+        if self.name == "casing":
+            for name, arr in zip(("radial_slope", "tangential_slope"), slopes, strict=True):
+                if arr is None or arr.shape != (n, m):
+                    fail(f"{name} must be (n_points, n_modes) = {(n, m)}")
+            if n < 3:
+                fail("the casing needs at least 3 interface points")
+            spacing = np.diff(self.angles)
+            if not np.allclose(spacing, 2 * np.pi / n, rtol=1e-9, atol=1e-12):
+                fail("casing interface points must be equally spaced over 2 pi, increasing")
+        elif any(a is not None for a in slopes):
+            fail("the disk's interface has no slopes")
+        p = (4 if self.name == "casing" else 2) * n
+        if self.flexibility is not None:
+            if self.flexibility.shape != (p, p):
+                fail(f"flexibility must be {(p, p)}, got {self.flexibility.shape}")
+            if not np.allclose(self.flexibility, self.flexibility.T,
+                               rtol=1e-8, atol=1e-12 * np.abs(self.flexibility).max()):
+                fail("flexibility (an inverse mass block) must be symmetric")
+        if self.gram is not None:
+            if self.gram.shape != (m, m):
+                fail(f"gram must be {(m, m)}, got {self.gram.shape}")
+            err = np.abs(self.gram - np.eye(m)).max()
+            if err > _GRAM_TOL:
+                fail(f"modes are not mass-orthonormal: |P^T M P - I| = {err:.2e} "
+                     f"> {_GRAM_TOL:g}")
+        if not (self.radius > 0 and np.isfinite(self.radius)):
+            fail("radius must be positive")
+        if np.any(self.omega < 0) or np.any(self.damping < 0):
+            fail("omega and damping must be non-negative")
+        for name in _ARRAYS:
+            arr = getattr(self, name)
+            if arr is not None and not np.all(np.isfinite(arr)):
+                fail(f"non-finite values in {name}")
+
+    @property
+    def n_modes(self) -> int:
+        return self.omega.size
+
+    @property
+    def n_points(self) -> int:
+        return self.angles.size
+
+    def sampling(self) -> np.ndarray:
+        """(p, m): the stacked interface rows, in the order of ``flexibility``."""
+        rows = [self.radial, self.tangential] if self.name == "disk" else \
+            [self.radial, self.radial_slope, self.tangential, self.tangential_slope]
+        return np.vstack(rows)
+
+    def residual_flexibility_min(self) -> float | None:
+        """Smallest eigenvalue of flexibility - S S^T, relative to the largest of flexibility.
+
+        M^-1 = sum over all modes of phi phi^T, so the retained modes' part S S^T can never
+        exceed it: a clearly negative value means an inconsistent file.
+        """
+        if self.flexibility is None:
+            return None
+        s = self.sampling()
+        resid = self.flexibility - s @ s.T
+        top = np.abs(np.linalg.eigvalsh(self.flexibility)).max()
+        return float(np.linalg.eigvalsh(resid).min() / top) if top > 0 else 0.0
+
+
+@dataclass(frozen=True)
+class ModalInterface:
+    """The modal interface of one case: both structures and provenance.
+
+    Parameters
+    ----------
+    casing, disk : the two structures' interfaces.
+    k : the nodal diameter of the retained pairs.
+    model : "beam", "beam-full" or "fem".
+    info : provenance (source hashes, discretisation, orientation checks), strings.
+    """
+
+    casing: StructureInterface
+    disk: StructureInterface
+    k: int
+    model: str
+    info: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.casing.name != "casing" or self.disk.name != "disk":
+            raise ValueError("ModalInterface: casing and disk interfaces swapped or misnamed")
+        if self.k < 1:
+            raise ValueError(f"ModalInterface: k must be >= 1, got {self.k}")
+
+    @property
+    def n_blades(self) -> int:
+        return self.disk.n_points
+
+    @property
+    def omega_max(self) -> float:
+        return float(max(self.casing.omega.max(), self.disk.omega.max()))
+
+
+def _pack(prefix: str, s: StructureInterface) -> dict:
+    data = {f"{prefix}.name": np.array(s.name), f"{prefix}.radius": np.array(s.radius)}
+    for name in _ARRAYS:
+        arr = getattr(s, name)
+        if arr is not None:
+            data[f"{prefix}.{name}"] = np.asarray(arr, dtype=float)
+    return data
+
+
+def _unpack(z, prefix: str) -> StructureInterface:
+    arrays = {name: (z[f"{prefix}.{name}"] if f"{prefix}.{name}" in z else None)
+              for name in _ARRAYS}
+    return StructureInterface(name=str(z[f"{prefix}.name"]),
+                              radius=float(z[f"{prefix}.radius"]), **arrays)
+
+
+def write_interface(path: str | Path, interface: ModalInterface) -> None:
+    """Write out/rom.npz atomically (a temporary file renamed when complete)."""
+    path = Path(path)
+    data = {"format_version": np.array(INTERFACE_FORMAT_VERSION), "k": np.array(interface.k),
+            "model": np.array(interface.model),
+            "info_keys": np.array(list(interface.info), dtype=str),
+            "info_values": np.array([str(v) for v in interface.info.values()], dtype=str)}
+    data.update(_pack("casing", interface.casing))
+    data.update(_pack("disk", interface.disk))
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, **data)
+
+
+def read_interface(path: str | Path) -> ModalInterface:
+    """Read and validate a modal interface file; a wrong or damaged file raises ValueError."""
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            version = int(z["format_version"])
+            if version != INTERFACE_FORMAT_VERSION:
+                raise ValueError(f"{path}: format_version {version}, expected "
+                                 f"{INTERFACE_FORMAT_VERSION}")
+            casing, disk = _unpack(z, "casing"), _unpack(z, "disk")
+            info = dict(zip(z["info_keys"].tolist(), z["info_values"].tolist(), strict=True))
+            return ModalInterface(casing=casing, disk=disk, k=int(z["k"]),
+                                  model=str(z["model"]), info=info)
+    except (KeyError, OSError, EOFError) as err:
+        raise ValueError(f"{path}: not a readable modal interface file ({err})") from None
+    except ValueError as err:
+        if str(err).startswith(str(path)):
+            raise
+        raise ValueError(f"{path}: {err}") from None

@@ -1,0 +1,182 @@
+"""Real-cyclic reduction of a sector to one nodal diameter, and expansion to the full structure.
+
+MODEL.md 3.2. The structure is N copies of a sector turned by multiples of a = 2 pi / N. In
+sector n the dof values, expressed in the frame turned by n a, are (the cosine and sine copies
+of the k-nodal-diameter pair, n = 0 .. N-1)
+
+    u_n^1 = x_c cos(n k a) - x_s sin(n k a),     u_n^2 = x_s cos(n k a) + x_c sin(n k a).
+
+The right cut of sector n is the left cut of sector n + 1; with Q(a) the rotation of the
+Cartesian dof pairs of a node, continuity of mode 1 and mode 2 ties the sector's right cut to
+its left cut:
+
+    x_c,R = Q(a) (cos(k a) x_c,L - sin(k a) x_s,L),
+    x_s,R = Q(a) (cos(k a) x_s,L + sin(k a) x_c,L).
+
+The independent unknowns z = [z_c, z_s] are the interior and left-cut dofs (minus the clamped
+ones) of the two copies; T maps them to [x_c, x_s], and K_k = T^T diag(K, K) T,
+M_k = T^T diag(M, M) T. Every eigenvalue of (K_k, M_k) is double: z = [z_c, z_s] and
+[-z_s, z_c] are the two members of the pair.
+
+Dof layout everywhere: 2 i + c for node i, Cartesian component c (x, y).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+__all__ = ["cyclic_transformation", "reduce", "expand_pair", "full_matrix", "sector_layout",
+           "SectorLayout", "rotation_blocks"]
+
+
+@dataclass(frozen=True)
+class SectorLayout:
+    """Which sector nodes are independent.
+
+    n_nodes : nodes of the sector mesh.
+    left, right : (m,) paired cut nodes, right[i] = Q(a) left[i].
+    fixed : (f,) clamped nodes (zero displacement).
+    angle : a, the sector angle (rad).
+    """
+
+    n_nodes: int
+    left: np.ndarray
+    right: np.ndarray
+    fixed: np.ndarray
+    angle: float
+
+    @property
+    def independent_nodes(self) -> np.ndarray:
+        """Nodes that carry unknowns: not on the right cut, not clamped (sorted)."""
+        mask = np.ones(self.n_nodes, bool)
+        mask[self.right] = False
+        mask[self.fixed] = False
+        return np.flatnonzero(mask)
+
+    @property
+    def owned_nodes(self) -> np.ndarray:
+        """Nodes a sector contributes to the full mesh: all but the right cut (sorted)."""
+        mask = np.ones(self.n_nodes, bool)
+        mask[self.right] = False
+        return np.flatnonzero(mask)
+
+
+def sector_layout(n_nodes: int, left, right, fixed, angle: float) -> SectorLayout:
+    left, right = np.asarray(left, int), np.asarray(right, int)
+    if left.shape != right.shape:
+        raise ValueError("left and right cuts must have the same number of nodes")
+    return SectorLayout(n_nodes, left, right, np.asarray(fixed, int), float(angle))
+
+
+def rotation_blocks(n_nodes: int, angle: float) -> sp.csr_matrix:
+    """(2 n, 2 n) block-diagonal rotation of every node's Cartesian pair by ``angle``."""
+    c, s = np.cos(angle), np.sin(angle)
+    i = np.arange(n_nodes)
+    rows = np.concatenate([2 * i, 2 * i, 2 * i + 1, 2 * i + 1])
+    cols = np.concatenate([2 * i, 2 * i + 1, 2 * i, 2 * i + 1])
+    vals = np.repeat([c, -s, s, c], n_nodes)
+    return sp.csr_matrix((vals, (rows, cols)), shape=(2 * n_nodes, 2 * n_nodes))
+
+
+def cyclic_transformation(layout: SectorLayout, k: int) -> sp.csr_matrix:
+    """T: (4 n, 2 p) sparse, z = [z_c, z_s] (p independent dofs each) -> [x_c, x_s] (2 n each)."""
+    n = layout.n_nodes
+    ind = layout.independent_nodes
+    col_of = np.full(n, -1)
+    col_of[ind] = np.arange(len(ind))
+    p = 2 * len(ind)
+    ka = k * layout.angle
+    rows, cols, vals = [], [], []
+    # independent dofs: identity in both copies
+    dofs = (2 * ind[:, None] + np.arange(2)).ravel()
+    cidx = (2 * col_of[ind][:, None] + np.arange(2)).ravel()
+    for copy in (0, 1):
+        rows.append(copy * 2 * n + dofs)
+        cols.append(copy * p + cidx)
+        vals.append(np.ones(len(dofs)))
+    # right cut: Q(a) (cos ka x_L - sin ka x_L') with (c, s) copies
+    free = col_of[layout.left] >= 0
+    lft, rgt = layout.left[free], layout.right[free]
+    q = np.array([[np.cos(layout.angle), -np.sin(layout.angle)],
+                  [np.sin(layout.angle), np.cos(layout.angle)]])
+    cka, ska = np.cos(ka), np.sin(ka)
+    for i in range(2):  # component of the right-cut dof
+        for j in range(2):  # component of the left-cut dof
+            r = 2 * rgt + i
+            cl = 2 * col_of[lft] + j
+            # x_c,R = Q (cka zc_L - ska zs_L);  x_s,R = Q (cka zs_L + ska zc_L)
+            for copy_row, copy_col, factor in ((0, 0, cka), (0, 1, -ska), (1, 1, cka),
+                                               (1, 0, ska)):
+                rows.append(copy_row * 2 * n + r)
+                cols.append(copy_col * p + cl)
+                vals.append(np.full(len(r), q[i, j] * factor))
+    rows, cols, vals = map(np.concatenate, (rows, cols, vals))
+    keep = vals != 0.0
+    return sp.csr_matrix((vals[keep], (rows[keep], cols[keep])), shape=(4 * n, 2 * p))
+
+
+def reduce(K: sp.spmatrix, M: sp.spmatrix, T: sp.spmatrix) -> tuple[sp.csr_matrix,
+                                                                     sp.csr_matrix]:
+    """K_k = T^T diag(K, K) T and M_k likewise (symmetric, (2 p, 2 p))."""
+    Kd, Md = sp.block_diag((K, K), format="csr"), sp.block_diag((M, M), format="csr")
+    Kk, Mk = (T.T @ Kd @ T).tocsr(), (T.T @ Md @ T).tocsr()
+    return ((Kk + Kk.T) * 0.5).tocsr(), ((Mk + Mk.T) * 0.5).tocsr()
+
+
+def expand_pair(layout: SectorLayout, n_sectors: int, k: int, T: sp.spmatrix,
+                z: np.ndarray) -> np.ndarray:
+    """The pair on the full mesh from one eigenvector z of (K_k, M_k).
+
+    The full mesh is numbered as :func:`meshing.mesh.full_mesh` does: sector n owns the nodes
+    n * m + j, j over the sector's owned nodes (all but its right cut), in order.
+
+    Returns
+    -------
+    (2 N m, 2): column 0 from (x_c, x_s), column 1 from (-x_s, x_c) (mode 1 turned by a
+    quarter wavelength, pi / (2 k)), scaled so that each is mass-normalised on the full
+    structure when z is M_k-normalised (factor sqrt(2 / N), valid for 0 < 2 k < N).
+    """
+    n = layout.n_nodes
+    x = T @ z
+    xc, xs = x[:2 * n].reshape(-1, 2), x[2 * n:].reshape(-1, 2)
+    own = layout.owned_nodes
+    out = np.empty((n_sectors, len(own), 2, 2))
+    for s in range(n_sectors):
+        c, si = np.cos(s * k * layout.angle), np.sin(s * k * layout.angle)
+        u1 = xc[own] * c - xs[own] * si
+        u2 = xs[own] * c + xc[own] * si
+        q = np.array([[np.cos(s * layout.angle), -np.sin(s * layout.angle)],
+                      [np.sin(s * layout.angle), np.cos(s * layout.angle)]])
+        out[s, :, :, 0] = u1 @ q.T
+        out[s, :, :, 1] = u2 @ q.T
+    return out.reshape(-1, 2) * np.sqrt(2.0 / n_sectors)
+
+
+def full_matrix(layout: SectorLayout, n_sectors: int, A: sp.spmatrix) -> sp.csr_matrix:
+    """Assemble a sector matrix over the full mesh (rotated copies, cut dofs shared).
+
+    A is the sector's (2 n, 2 n) matrix of an isotropic operator (so that the copy of sector
+    s is Q(s a) A Q(s a)^T in the global frame). Node numbering as in :func:`expand_pair`.
+    """
+    n = layout.n_nodes
+    own = layout.owned_nodes
+    m = len(own)
+    local = np.full(n, -1)
+    local[own] = np.arange(m)
+    partner = np.full(n, -1)
+    partner[layout.right] = layout.left
+    blocks = []
+    A = sp.csr_matrix(A)
+    for s in range(n_sectors):
+        gl = s * m + local
+        on_r = layout.right
+        gl[on_r] = ((s + 1) % n_sectors) * m + local[partner[on_r]]
+        dof = (2 * gl[:, None] + np.arange(2)).ravel()
+        E = sp.csr_matrix((np.ones(2 * n), (dof, np.arange(2 * n))),
+                          shape=(2 * n_sectors * m, 2 * n))
+        Q = rotation_blocks(n, s * layout.angle)
+        blocks.append(E @ Q @ A @ Q.T @ E.T)
+    return sp.csr_matrix(sum(blocks[1:], blocks[0]))

@@ -67,8 +67,9 @@ class Disk:
     n_blades: int = key(22, "-", "number of blades N (Table 1)", low=3, high=400)
     tip_radius: float = key(0.4795, "m", "R_b, blade tip radius at rest (Table 1)",
                             low=0, low_open=True)
-    blade_length: float = key(0.15, "m", "blade length root to tip; not in the paper, "
-                              "calibrated to its critical speeds (docs/calibration.md)",
+    blade_length: float = key(0.2, "m", "blade length root to tip; not in the paper, "
+                              "chosen with the springs so that the beam model gives its "
+                              "critical speeds for k = 3, 4, 5 (docs/calibration.md)",
                               low=0, low_open=True)
     blade_thickness: float = key(0.01, "m", "h_b, in-plane blade thickness (Table 1)",
                                  low=0, low_open=True)
@@ -76,7 +77,8 @@ class Disk:
     curvature: float = key(1.0, "-", "blade curvature c: 0 straight, 1 nominal (the paper's "
                            "100%), negative for the opposite bending", low=-2.0, high=2.0)
     lean: float = key(0.2, "-", "tangential tip offset at c = 1, as a fraction of the blade "
-                      "length; not in the paper (docs/calibration.md)", low=0, high=1.0)
+                      "length; not in the paper, fixed before the spring calibration "
+                      "(docs/calibration.md)", low=0, high=1.0)
     hub_radius: float = key(0.2, "m", "inner radius of the disk annulus (2D model only)",
                             low=0, low_open=True)
     young: float = key(210e9, "Pa", "Young's modulus E (Table 1, steel)", low=0, low_open=True)
@@ -110,14 +112,18 @@ class Beam:
     casing_elements: int = key(40, "-", "curved-beam elements on the casing (the paper's 40)",
                                low=8, high=2000)
     root_radial_stiffness: float = key(1e9, "N/m", "spring from each blade root to the "
-                                       "shaft, radial (calibrated, docs/calibration.md)",
+                                       "shaft, radial (stiff, fixed before the calibration, "
+                                       "docs/calibration.md)",
                                        low=0.0)
-    root_tangential_stiffness: float = key(1e9, "N/m", "spring from each blade root to the "
-                                           "shaft, tangential (calibrated)", low=0.0)
-    root_rotational_stiffness: float = key(1e7, "N m/rad", "rotational spring from each "
-                                           "blade root to the shaft (calibrated)", low=0.0)
-    coupling_stiffness: float = key(1e8, "N/m", "spring between neighbouring blade roots, "
-                                    "tangential (calibrated)", low=0.0)
+    root_tangential_stiffness: float = key(1.67e5, "N/m", "spring from each blade root to "
+                                           "the shaft, tangential (calibrated to the paper's "
+                                           "critical speeds, docs/calibration.md)", low=0.0)
+    root_rotational_stiffness: float = key(1.49e4, "N m/rad", "rotational spring from each "
+                                           "blade root to the shaft (calibrated, "
+                                           "docs/calibration.md)", low=0.0)
+    coupling_stiffness: float = key(4.85e5, "N/m", "spring between neighbouring blade "
+                                    "roots, along their chord (calibrated, "
+                                    "docs/calibration.md)", low=0.0)
 
 
 @dataclass(frozen=True)

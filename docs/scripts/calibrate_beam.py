@@ -1,0 +1,66 @@
+"""Calibrate the beam model's free disk parameters to the paper's critical speeds.
+
+Reproduces docs/calibration.md: with Table 1 unchanged, the blade length L and the lean fixed,
+and a stiff radial root spring, the three remaining springs (root tangential, root rotational,
+root-to-root coupling) are found by least squares in log space so that
+Omega_ct = (omega_c + omega_bd) / k matches the paper's 301.56, 343.58, 390.37 rad/s for
+k = 3, 4, 5; the result is rounded to three significant digits and checked again.
+
+    .venv/bin/python docs/scripts/calibrate_beam.py [--length 0.2] [--lean 0.2]
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from beam import bladed_disk, lowest_frequencies, ring
+from meshing.geometry import BladedDisk, Casing
+
+KS = np.array([3, 4, 5])
+PAPER = np.array([301.56, 343.58, 390.37])  # Legrand et al. 2009, Omega_ct (MODEL.md 2)
+ROOT_RADIAL = 1e9  # N/m: stiff; the lowest family is tangential blade bending
+
+
+def disk_frequencies(length, lean, tangential, rotational, coupling, ks=KS, curvature=1.0):
+    disk = BladedDisk(n_blades=22, tip_radius=0.4795, blade_length=length,
+                      blade_thickness=0.01, width=0.1, curvature=curvature, lean=lean,
+                      hub_radius=0.1)
+    s = bladed_disk(disk, n_nodes=10, young=210e9, density=7800.0, root_radial=ROOT_RADIAL,
+                    root_tangential=tangential, root_rotational=rotational,
+                    coupling=coupling)
+    return lowest_frequencies(s, ks)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--length", type=float, default=0.2)
+    p.add_argument("--lean", type=float, default=0.2)
+    args = p.parse_args()
+    casing = ring(Casing(radius=0.4895, thickness=0.01, width=0.1), n_elements=40,
+                  young=70e9, density=2800.0)
+    omega_c = lowest_frequencies(casing, KS)
+    target = KS * PAPER - omega_c
+    print("casing omega_c (rad/s):", np.round(omega_c, 2))
+    print("target omega_bd (rad/s):", np.round(target, 2))
+
+    def residual(logp):
+        return disk_frequencies(args.length, args.lean, *np.exp(logp)) / target - 1
+
+    fit = least_squares(residual, np.log([1e6, 1e5, 1e6]))
+    springs = np.array([float(f"{v:.3g}") for v in np.exp(fit.x)])
+    omega_bd = disk_frequencies(args.length, args.lean, *springs)
+    omega_ct = (omega_c + omega_bd) / KS
+    print(f"L = {args.length} m, lean = {args.lean}, root radial = {ROOT_RADIAL:g} N/m")
+    print("root tangential, rotational, coupling:", ", ".join(f"{v:.3g}" for v in springs))
+    for k, w, om, ref in zip(KS, omega_bd, omega_ct, PAPER, strict=True):
+        print(f"k = {k}: omega_bd = {w:.2f}, Omega_ct = {om:.2f} (paper {ref}), "
+              f"error {100 * (om / ref - 1):+.3f}%")
+    table = disk_frequencies(args.length, args.lean, *springs, ks=np.arange(12))
+    print("disk k = 0..11:", np.round(table, 1))
+
+
+if __name__ == "__main__":
+    main()

@@ -16,7 +16,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from post.data import MOTIONS, SweepTable, TimeHistory
+from contact import MOTIONS, SimulationResult, SweepResult
 
 __all__ = ["MOTION_COLORS", "figure_png", "plot_contact_forces", "plot_gaps",
            "plot_interaction_diagram", "plot_modal_coordinates", "plot_nodal_diameter_diagram",
@@ -67,7 +67,7 @@ def _motion_legend(ax, motions: Sequence[str], **kw) -> None:
         ax.legend(handles=handles, **kw)
 
 
-def plot_modal_coordinates(history: TimeHistory, *, title: str = "") -> Figure:
+def plot_modal_coordinates(history: SimulationResult, *, title: str = "") -> Figure:
     """The four modal coordinates vs time: casing q_c1, q_c2 (top), disk q_b1, q_b2 (bottom).
 
     The paper's layout: one panel per coordinate, black lines, shared time axis.
@@ -91,13 +91,13 @@ def plot_modal_coordinates(history: TimeHistory, *, title: str = "") -> Figure:
     return fig
 
 
-def _history_title(history: TimeHistory) -> str:
+def _history_title(history: SimulationResult) -> str:
     text = rf"$\Omega$ = {history.omega:.1f} rad/s"
     return text + (f", {history.motion.replace('_', ' ')}" if history.motion else "")
 
 
-def plot_gaps(history: TimeHistory, *, clearance: float | None = None, zoom_revolutions: float = 3.0,
-              title: str = "") -> Figure:
+def plot_gaps(history: SimulationResult, *, clearance: float | None = None,
+              zoom_revolutions: float = 3.0, title: str = "") -> Figure:
     """Every blade's tip gap vs time (mm), one line per blade coloured by blade index.
 
     Top: the whole run; bottom: its last ``zoom_revolutions`` rotor revolutions, where single
@@ -131,7 +131,7 @@ def plot_gaps(history: TimeHistory, *, clearance: float | None = None, zoom_revo
     return fig
 
 
-def plot_contact_forces(history: TimeHistory, *, title: str = "") -> Figure:
+def plot_contact_forces(history: SimulationResult, *, title: str = "") -> Figure:
     """Contact forces: the sum over blades vs time, and a blade-by-time map of each force."""
     with mpl.rc_context(_STYLE):
         fig = _figure(7.0, 4.6)
@@ -153,7 +153,7 @@ def plot_contact_forces(history: TimeHistory, *, title: str = "") -> Figure:
 
 
 def plot_interaction_diagram(*, omega_c: float, omega_bd: float, k: int,
-                             sweep: SweepTable | None = None,
+                             sweep: SweepResult | None = None,
                              critical_speed_numerical: float | None = None,
                              speed_range: tuple[float, float] | None = None) -> Figure:
     """Wave speeds in the fixed frame vs rotation speed Omega (MODEL.md 1).
@@ -240,23 +240,26 @@ def plot_nodal_diameter_diagram(*, casing_ks: np.ndarray, casing_frequencies: np
     return fig
 
 
-def plot_sweep(sweep: SweepTable, *, critical_speed_analytic: float | None = None,
+def plot_sweep(sweep: SweepResult, *, critical_speed_analytic: float | None = None,
                critical_speed_numerical: float | None = None,
                divergence_amplitude: float | None = None) -> Figure:
     """Largest radial displacement of the casing and of the disk vs Omega, by motion class.
 
     The critical speeds (rad/s) and the divergence threshold (m) are drawn when given.
     """
+    order = np.argsort(sweep.omega, kind="stable")
+    omega = sweep.omega[order]
+    motion = [sweep.motion[i] for i in order]
     with mpl.rc_context(_STYLE):
         fig = _figure(7.0, 4.6)
         axes = fig.subplots(2, 1, sharex=True)
-        for ax, amp, name in ((axes[0], sweep.max_amplitude_casing, "casing"),
-                              (axes[1], sweep.max_amplitude_disk, "bladed disk")):
-            ax.plot(sweep.omega, 1e3 * amp, color="0.6", lw=0.7, zorder=1)
+        for ax, amp, name in ((axes[0], sweep.max_amplitude_casing[order], "casing"),
+                              (axes[1], sweep.max_amplitude_disk[order], "bladed disk")):
+            ax.plot(omega, 1e3 * amp, color="0.6", lw=0.7, zorder=1)
             for m in MOTIONS:
-                sel = np.array([s == m for s in sweep.motion])
+                sel = np.array([s == m for s in motion])
                 if sel.any():
-                    ax.scatter(sweep.omega[sel], 1e3 * amp[sel], s=24, color=MOTION_COLORS[m],
+                    ax.scatter(omega[sel], 1e3 * amp[sel], s=24, color=MOTION_COLORS[m],
                                edgecolors="k", linewidths=0.4, zorder=3)
             if critical_speed_analytic is not None:
                 ax.axvline(critical_speed_analytic, color="k", lw=0.7, ls="-.",

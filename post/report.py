@@ -14,10 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from post.data import SweepTable
+from contact import MOTIONS, SweepResult
 from post.plots import MOTION_COLORS
 
-__all__ = ["Parameter", "ReportImage", "build_report"]
+__all__ = ["Parameter", "ReportImage", "build_report", "representative_speeds"]
 
 _MIME = {"png": "image/png", "gif": "image/gif"}
 
@@ -98,6 +98,29 @@ def _motion_badge(motion: str) -> str:
     return f'<span class="motion" style="background:{color}">{_e(motion.replace("_", " "))}</span>'
 
 
+def representative_speeds(sweep: SweepResult, count: int, *, reference: float) -> list[int]:
+    """Indices of up to ``count`` swept speeds worth a time-history plot.
+
+    First one speed per motion class present (the one nearest ``reference``, rad/s, e.g. the
+    critical speed; divergent, sustained, permanent contact, damped), then the remaining
+    speeds nearest ``reference``. Returned in order of increasing speed.
+    """
+    order = ("divergent", "sustained", "permanent_contact", "damped")
+    assert set(order) == set(MOTIONS)
+    distance = np.abs(np.asarray(sweep.omega) - reference)
+    chosen: list[int] = []
+    for m in order:
+        idx = [i for i, s in enumerate(sweep.motion) if s == m]
+        if idx and len(chosen) < count:
+            chosen.append(min(idx, key=lambda i: distance[i]))
+    for i in np.argsort(distance, kind="stable"):
+        if len(chosen) >= count:
+            break
+        if int(i) not in chosen:
+            chosen.append(int(i))
+    return sorted(chosen, key=lambda i: sweep.omega[i])
+
+
 def _key_results(results: Mapping) -> str:
     rows = []
     k = results.get("nodal_diameter")
@@ -138,15 +161,17 @@ def _frequency_table(frequencies: Mapping[str, Mapping[str, float]], k) -> str:
     return f"<table>{head}{''.join(rows)}</table>"
 
 
-def _sweep_table(sweep: SweepTable) -> str:
+def _sweep_table(sweep: SweepResult) -> str:
     head = ("<tr><th>&Omega; (rad/s)</th><th class='l'>motion</th>"
             "<th>max casing amplitude (mm)</th><th>max disk amplitude (mm)</th>"
             "<th>contact fraction (%)</th></tr>")
+    order = np.argsort(sweep.omega, kind="stable")
     rows = [f"<tr><td>{w:.2f}</td><td class='l'>{_motion_badge(m)}</td><td>{1e3 * ac:.4g}</td>"
             f"<td>{1e3 * ad:.4g}</td><td>{100 * cf:.1f}</td></tr>"
-            for w, m, ac, ad, cf in zip(sweep.omega, sweep.motion, sweep.max_amplitude_casing,
-                                        sweep.max_amplitude_disk, sweep.contact_fraction,
-                                        strict=True)]
+            for w, m, ac, ad, cf in zip(sweep.omega[order], [sweep.motion[i] for i in order],
+                                        sweep.max_amplitude_casing[order],
+                                        sweep.max_amplitude_disk[order],
+                                        sweep.contact_fraction[order], strict=True)]
     return f"<table>{head}{''.join(rows)}</table>"
 
 
@@ -167,7 +192,7 @@ def _image(img: ReportImage) -> str:
 
 
 def build_report(*, title: str, results: Mapping, images: Sequence[ReportImage],
-                 parameters: Sequence[Parameter] = (), sweep: SweepTable | None = None,
+                 parameters: Sequence[Parameter] = (), sweep: SweepResult | None = None,
                  notes: Sequence[str] = ()) -> str:
     """The report page as a string.
 

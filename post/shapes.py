@@ -87,6 +87,7 @@ def _add_structure(plotter: pv.Plotter, modes: StructureModes, displacement: np.
     deformed.points[:, :2] += magnification * displacement
     deformed["|u| / max|u|"] = np.linalg.norm(displacement, axis=1) / umax
     kw = {"line_width": _LINE_WIDTH} if base.n_lines else {"show_edges": False}
+    kw["lighting"] = False  # flat colours: the colour is the colour map's, not shaded
     bar = {"title": "magnitude", "vertical": True, "position_x": 0.885,
            "position_y": 0.12, "height": 0.72, "width": 0.035, "n_labels": 3, "fmt": "%.1f",
            "title_font_size": 12, "label_font_size": 11, "color": "black"}

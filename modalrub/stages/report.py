@@ -1,19 +1,205 @@
-"""The ``report`` stage: plots, mode shapes and out/report/index.html."""
+"""The ``report`` stage: plots, mode shapes and out/report/index.html.
+
+Reads the modes files (frequencies, the retained pairs and their plot data) and the simulate
+stage's outputs (the sweep and the time histories); writes one self-contained page,
+out/report/index.html, with every image embedded. ``out/summary.json`` is the driver's and is
+rewritten after the run, so the report reads the stage files themselves, not the summary.
+"""
 
 from __future__ import annotations
 
-from modalrub.schema import Case
-from modalrub.stages import Stage, StageNotImplemented, modes, simulate
+import dataclasses
+from pathlib import Path
+
+from modalrub.schema import SECTIONS, Case
+from modalrub.stages import Stage, modes, simulate
+from rom import StructureModes, atomic_path, read_modes
 
 
 def outputs(case: Case):
     return [case.out / "report" / "index.html"]
 
 
+def _format(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return f"{value:g}"
+    if isinstance(value, tuple):
+        return "[" + ", ".join(f"{v:g}" for v in value) + "]"
+    return str(value)
+
+
+def _parameters(case: Case):
+    from post import Parameter
+
+    skip = {"fem"} if case.model.type != "fem" else {"beam"}
+    rows = []
+    for name in SECTIONS:
+        if name in skip:
+            continue
+        section = getattr(case, name)
+        for f in dataclasses.fields(section):
+            rows.append(Parameter(section=name, name=f.name,
+                                  value=_format(getattr(section, f.name)),
+                                  unit=f.metadata["unit"], doc=f.metadata["doc"]))
+    return rows
+
+
+def _frequency_results(case: Case, disk: StructureModes, casing: StructureModes) -> dict:
+    k = case.model.nodal_diameter
+    omega_c, omega_bd = casing.frequency(k), disk.frequency(k)
+    return {
+        "model": case.model.type,
+        "nodal_diameter": k,
+        "n_blades": case.disk.n_blades,
+        "omega_c": omega_c,
+        "omega_bd": omega_bd,
+        # MODEL.md 1, as the modes stage reports it
+        "critical_speed_analytic": (omega_c + omega_bd) / k,
+        "critical_speed_numerical": None,
+        "frequencies": {m.name: {str(int(kk)): float(w)
+                                 for kk, w in zip(m.ks, m.frequencies, strict=True)}
+                        for m in (casing, disk)},
+    }
+
+
+def _load_simulation(case: Case, critical_speed_analytic: float):
+    """(sweep or None, [SimulationResult] to plot, notes): what the simulate stage left.
+
+    The runs plotted are ``outputs.histories`` speeds chosen around the simulated critical
+    speed (the analytic one when the sweep found none).
+    """
+    from contact import read_sweep
+    from post import representative_speeds
+
+    path = simulate.outputs(case)[0]
+    where = path.relative_to(case.directory)
+    if not path.is_file():
+        return None, [], [f"{where} is missing: the simulate stage has not run for this case."]
+    try:
+        sweep = read_sweep(case.out)
+    except ValueError as err:
+        return None, [], [f"{where} could not be read ({err})."]
+    if not len(sweep):
+        return None, [], [f"{where} holds no speeds."]
+    notes, runs = [], []
+    reference = sweep.critical_speed_numerical
+    if reference is None:
+        reference = critical_speed_analytic
+    for i in representative_speeds(sweep, case.outputs.histories, reference=reference):
+        try:
+            runs.append(sweep.simulation(i))
+        except ValueError as err:
+            notes.append(f"time history at {sweep.omega[i]:.2f} rad/s not shown: {err}")
+    return sweep, runs, notes
+
+
+def _images(case: Case, disk, casing, results, sweep, histories):
+    import post
+
+    k = results["nodal_diameter"]
+    ct = results["critical_speed_analytic"]
+    num = results["critical_speed_numerical"]
+    out = []
+
+    def fig(group, key, title, caption, figure):
+        out.append(post.ReportImage(group=group, key=key, title=title, caption=caption,
+                                    data=post.figure_png(figure)))
+
+    fig("Diagrams", "nodal-diameter", "Nodal-diameter diagram",
+        "Lowest natural frequency of each nodal diameter k for the casing and the bladed disk "
+        f"({results['model']} model); the retained pair is k = {k}.",
+        post.plot_nodal_diameter_diagram(casing_ks=casing.ks,
+                                         casing_frequencies=casing.frequencies,
+                                         disk_ks=disk.ks, disk_frequencies=disk.frequencies,
+                                         k=k, n_blades=case.disk.n_blades))
+    hi = max(case.speeds())
+    fig("Diagrams", "interaction", "Interaction diagram",
+        "Wave speeds in the fixed frame against the rotation speed: the casing's waves "
+        "+-omega_c/k and the disk's Omega +- omega_bd/k. The casing's forward wave meets the "
+        f"disk's counter-rotating wave at Omega_ct = {ct:.2f} rad/s (circle); dots are the "
+        "swept speeds coloured by the simulated motion.",
+        post.plot_interaction_diagram(omega_c=results["omega_c"], omega_bd=results["omega_bd"],
+                                      k=k, sweep=sweep, critical_speed_numerical=num,
+                                      speed_range=(0.0, max(1.25 * hi, 1.25 * ct))))
+    if sweep is not None:
+        fig("Diagrams", "sweep", "Sweep summary",
+            "Largest radial displacement of the casing and of the disk at each swept speed, "
+            "coloured by motion class; the dotted line is the divergence threshold.",
+            post.plot_sweep(sweep, critical_speed_analytic=ct, critical_speed_numerical=num,
+                            divergence_amplitude=case.study.divergence_amplitude))
+    if case.outputs.mode_shapes:
+        for m in (disk, casing):
+            img = post.render_pair(m)
+            out.append(post.ReportImage(
+                group="Mode shapes", key=f"shape-{m.name}",
+                title=f"{'Bladed disk' if m.name == 'disk' else 'Casing'}, k = {m.k} pair",
+                caption="Deformed shape of each mode of the retained pair (colour: "
+                        "displacement magnitude over its maximum) over the undeformed outline "
+                        "(grey); thin lines are the k nodal diameters. The displacement is "
+                        "magnified to 12% of the outer radius.",
+                data=_png(img)))
+    if case.outputs.animations:
+        for m in (disk, casing):
+            out.append(post.ReportImage(
+                group="Mode shapes", key=f"wave-{m.name}", kind="gif",
+                title=f"{'Bladed disk' if m.name == 'disk' else 'Casing'} travelling wave",
+                caption="mode 1 cos(wt) + mode 2 sin(wt) over one period.",
+                data=post.render_travelling_wave(m)))
+    for h in histories:
+        omega = h.omega
+        group = f"Time histories at Omega = {omega:.2f} rad/s"
+        label = f"{omega:.2f} rad/s" + (f", {h.motion.replace('_', ' ')}" if h.motion else "")
+        fig(group, f"q-{omega:.2f}", f"Modal coordinates, {label}",
+            "The four modal coordinates: casing q_c1, q_c2 and bladed disk q_b1, q_b2 (disk in "
+            "the rotating frame).", post.plot_modal_coordinates(h))
+        fig(group, f"gaps-{omega:.2f}", f"Blade-tip gaps, {label}",
+            "Gap of every blade; zero is contact.",
+            post.plot_gaps(h, clearance=case.contact.clearance))
+        fig(group, f"forces-{omega:.2f}", f"Contact forces, {label}",
+            "Total normal contact force and the force on each blade over time.",
+            post.plot_contact_forces(h))
+    return out
+
+
+def _png(image) -> bytes:
+    import io
+
+    import imageio.v3 as iio
+
+    buf = io.BytesIO()
+    iio.imwrite(buf, image, extension=".png")
+    return buf.getvalue()
+
+
+def _read_modes(path: Path) -> StructureModes:
+    try:
+        return read_modes(path)
+    except ValueError as err:  # name the file whatever the reader says
+        if str(path) in str(err):
+            raise
+        raise ValueError(f"{path}: not a readable modes file ({err})") from None
+
+
 def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
-    raise StageNotImplemented("the report stage is not implemented yet (issue 6)")
+    import post
+
+    disk, casing = (_read_modes(p) for p in modes.outputs(case))
+    results = _frequency_results(case, disk, casing)
+    sweep, histories, notes = _load_simulation(case, results["critical_speed_analytic"])
+    if sweep is not None:
+        results["critical_speed_numerical"] = sweep.critical_speed_numerical
+    images = _images(case, disk, casing, results, sweep, histories)
+    page = post.build_report(title=case.name, results=results, images=images,
+                             parameters=_parameters(case), sweep=sweep, notes=notes)
+    target = outputs(case)[0]
+    with atomic_path(target) as tmp:
+        Path(tmp).write_text(page, encoding="utf-8")
+    return {}
 
 
-STAGE = Stage(name="report", sections=("outputs",), packages=("post",),
+# the page lists every case key, so any section change redraws it
+STAGE = Stage(name="report", sections=tuple(SECTIONS), packages=("post", "rom", "contact"),
               inputs=lambda case: modes.outputs(case) + simulate.outputs(case),
               outputs=outputs, run=run)

@@ -1,0 +1,144 @@
+"""The report: a self-contained page (every image a data URI), written atomically by the
+report stage, useful without a sweep, and rendered by headless Chromium with every image
+loaded."""
+
+from __future__ import annotations
+
+import base64
+import re
+import shutil
+import tempfile
+from pathlib import Path
+
+import pytest
+
+import post
+from modalrub.schema import load_case
+from modalrub.stages import report
+from tests.post.synthetic import write_case
+
+CHROMIUM, CHROMEDRIVER = Path("/usr/bin/chromium"), Path("/usr/bin/chromedriver")
+_PNG = base64.b64decode(  # a 1 x 1 PNG
+    "iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mP8z8DwHwAFBQIAX8jx0gAAAABJRU5ErkJggg==")
+
+
+def _results():
+    return {"model": "beam", "nodal_diameter": 4, "n_blades": 22, "omega_c": 876.6,
+            "omega_bd": 498.0, "critical_speed_analytic": 343.65,
+            "critical_speed_numerical": None,
+            "frequencies": {"casing": {"2": 161.6, "4": 876.6}, "disk": {"4": 498.0}}}
+
+
+def test_build_report_embeds_every_image(sweep):
+    images = [post.ReportImage(group="g", key=f"i{n}", title=f"image {n}", caption="c",
+                               data=_PNG) for n in range(3)]
+    page = post.build_report(title="case <x>", results=_results(), images=images, sweep=sweep)
+    srcs = re.findall(r'<img src="([^"]+)"', page)
+    assert len(srcs) == 3 and all(s.startswith("data:image/png;base64,") for s in srcs)
+    assert base64.b64decode(srcs[0].split(",", 1)[1]) == _PNG
+    assert "case &lt;x&gt;" in page  # escaped
+    assert "http" not in page  # nothing to fetch
+    assert page.count("<tr>") - page.count("<tr><th") >= len(sweep)
+    assert "no-sweep" not in page
+
+
+def test_build_report_without_sweep_says_so():
+    page = post.build_report(title="c", results=_results(), images=[], sweep=None)
+    assert 'id="no-sweep"' in page
+    assert "not determined" in page  # the simulated critical speed
+
+
+def test_report_image_checks_its_input():
+    with pytest.raises(ValueError, match="kind"):
+        post.ReportImage(group="g", key="k", title="t", caption="c", data=_PNG, kind="jpg")
+    with pytest.raises(ValueError, match="no image"):
+        post.ReportImage(group="g", key="k", title="t", caption="c", data=b"")
+
+
+@pytest.fixture(scope="module")
+def stage_reports():
+    """The report stage run on a synthetic case with a sweep and on one without."""
+    root = Path(tempfile.mkdtemp(prefix="modalrub-report-"))
+    pages = {}
+    for name, with_sweep in (("sweep", True), ("bare", False)):
+        case = load_case(write_case(root / name, sweep=with_sweep))
+        assert report.run(case, jobs=1, progress=False) == {}
+        pages[name] = case
+    yield pages
+    shutil.rmtree(root)
+
+
+@pytest.mark.slow
+def test_report_stage_writes_one_self_contained_page(stage_reports):
+    case = stage_reports["sweep"]
+    out = case.out / "report"
+    assert sorted(p.name for p in out.iterdir()) == ["index.html"]  # no temporaries left
+    page = (out / "index.html").read_text()
+    srcs = re.findall(r'<img src="([^"]+)"', page)
+    # 3 diagrams + 2 pair images + 2 GIFs + 3 figures for each of outputs.histories runs
+    assert len(srcs) == 3 + 2 + 2 + 3 * case.outputs.histories
+    assert all(s.startswith(("data:image/png;base64,", "data:image/gif;base64,")) for s in srcs)
+    assert sum(s.startswith("data:image/gif") for s in srcs) == 2
+    for key in ("blade_length", "friction", "speed_count"):  # the parameters table
+        assert f"<code>{key}</code>" in page
+
+
+@pytest.mark.slow
+def test_report_stage_without_sweep(stage_reports):
+    page = (stage_reports["bare"].out / "report" / "index.html").read_text()
+    assert 'id="no-sweep"' in page and "sweep.npz is missing" in page
+    srcs = re.findall(r'<img src="([^"]+)"', page)
+    assert len(srcs) == 2 + 2 + 2  # diagrams without the sweep summary, shapes, GIFs
+
+
+def test_report_stage_bad_modes_file_writes_nothing(tmp_path):
+    case = load_case(write_case(tmp_path, sweep=False))
+    (case.out / "modes" / "disk.npz").write_bytes(b"not a modes file")
+    with pytest.raises(ValueError, match="disk.npz"):
+        report.run(case)
+    assert not (case.out / "report" / "index.html").exists()
+
+
+def _chromium():
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    opts = webdriver.ChromeOptions()
+    opts.binary_location = str(CHROMIUM)
+    profile = tempfile.mkdtemp(prefix="modalrub-chromium-")
+    for arg in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                "--no-first-run", "--disable-background-networking",
+                "--disable-component-update", "--disable-sync", f"--user-data-dir={profile}",
+                "--window-size=1280,1000"):
+        opts.add_argument(arg)
+    return webdriver.Chrome(service=Service(str(CHROMEDRIVER)), options=opts), profile
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not (CHROMIUM.exists() and CHROMEDRIVER.exists()),
+                    reason="Debian's chromium and chromium-driver (tools/setup.sh --test)")
+def test_report_renders_in_headless_chromium(stage_reports):
+    driver, profile = _chromium()
+    try:
+        for name, case in stage_reports.items():
+            page = case.out / "report" / "index.html"
+            driver.get(page.as_uri())
+            assert driver.title == f"{case.name}: modalrub report"
+            assert driver.execute_script("return document.readyState") == "complete"
+            images = driver.execute_script(
+                "return Array.from(document.images).map(i => "
+                "[i.complete, i.naturalWidth, i.naturalHeight, i.alt])")
+            expected = len(re.findall(r"<img ", page.read_text()))
+            assert len(images) == expected > 0
+            broken = [alt for ok, w, h, alt in images if not (ok and w > 0 and h > 0)]
+            assert not broken, f"{name}: images not loaded: {broken}"
+            # the page lays out: tables and headings have size
+            height = driver.execute_script("return document.body.scrollHeight")
+            assert height > 2000
+            text = driver.find_element("tag name", "body").text
+            assert "Key results" in text and "Case parameters" in text
+            if name == "bare":
+                assert "No speed sweep results" in text
+    finally:
+        driver.quit()
+        shutil.rmtree(profile, ignore_errors=True)

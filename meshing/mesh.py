@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -371,7 +372,11 @@ def write_msh(path: str | Path, mesh: MeshData) -> None:
             model.setPhysicalName(0, ptag, name)
         gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
         gmsh.option.setNumber("Mesh.SaveAll", 0)
-        gmsh.write(str(path) if path.suffix == ".msh" else str(path) + ".msh")
+        if path.suffix == ".msh":
+            gmsh.write(str(path))
+        else:  # gmsh picks the format from the extension
+            gmsh.write(str(path) + ".msh")
+            os.replace(str(path) + ".msh", path)
 
 
 def read_msh(path: str | Path) -> MeshData:

@@ -114,3 +114,18 @@ def test_too_many_casing_diameters_for_the_mesh_is_a_case_error(tmp_path):
     case = _case(tmp_path, '[model]\ncasing_max_k = 12\n[beam]\ncasing_elements = 20\n')
     with pytest.raises(CaseError, match="casing_max_k"):
         compute(case)
+
+
+def test_the_rom_orientation_leaves_the_exported_pairs_as_they_are(tmp_path):
+    # rom.build.orient_pair re-checks MODEL.md 3.3 independently (least-squares cos/sin fit,
+    # polar factor): on our pairs its turn must be the identity
+    from rom.build import orient_pair, reduced_interface
+
+    disk, casing = compute(_case(tmp_path, '[model]\nnodal_diameter = 5\n'))
+    for s in (disk, casing):
+        pair, check = orient_pair(s)
+        assert check["oriented_by"] == "radial"
+        assert check["fit_residual"] < 1e-10
+        np.testing.assert_allclose(pair, s.pair, atol=1e-9 * np.abs(s.pair).max())
+    rom = reduced_interface(disk, casing)
+    assert rom.k == 5

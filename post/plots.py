@@ -232,6 +232,10 @@ def plot_nodal_diameter_diagram(*, casing_ks: np.ndarray, casing_frequencies: np
                        label=f"retained k = {k}")
         if n_blades is not None:
             ax.axvline(n_blades / 2, color="0.6", lw=0.8, ls="-.", label=f"N/2 = {n_blades / 2:g}")
+        values = np.concatenate([casing_frequencies, disk_frequencies])
+        values = values[values > 0]
+        if values.size and values.max() > 10 * values.min():  # the casing's k^2 growth
+            ax.set_yscale("log")
         ax.set_xlabel("nodal diameter k")
         ax.set_ylabel(r"natural frequency $\omega$ (rad/s)")
         ax.set_xticks(np.union1d(casing_ks, disk_ks).astype(int))

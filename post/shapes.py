@@ -50,12 +50,13 @@ def _outline(mesh: pv.PolyData) -> pv.PolyData:
 def nodal_diameter_angles(modes: StructureModes, mode: int) -> np.ndarray:
     """Angles (rad, in [0, pi)) of the k nodal diameters of one mode of the pair.
 
-    The radial displacement of the plot points is fitted by a cos(k theta) + b sin(k theta)
+    The radial displacement of the outermost plot points (within 2% of the largest radius:
+    the blade tips, the casing's outer line) is fitted by a cos(k theta) + b sin(k theta)
     (least squares); its zeros, theta = (phi + pi/2 + m pi) / k, are the nodal diameters.
     """
     x, u = modes.points, modes.pair_displacement[:, :, mode]
     r = np.hypot(x[:, 0], x[:, 1])
-    keep = r > 1e-9 * r.max()
+    keep = r >= 0.98 * r.max()
     theta = np.arctan2(x[keep, 1], x[keep, 0])
     radial = (u[keep, 0] * x[keep, 0] + u[keep, 1] * x[keep, 1]) / r[keep]
     basis = np.column_stack([np.cos(modes.k * theta), np.sin(modes.k * theta)])

@@ -73,7 +73,7 @@ def _load_simulation(case: Case, critical_speed_analytic: float):
     from contact import read_sweep
     from post import representative_speeds
 
-    path = simulate.outputs(case)[0]
+    path = next(p for p in simulate.outputs(case) if p.name == "sweep.npz")
     where = path.relative_to(case.directory)
     if not path.is_file():
         return None, [], [f"{where} is missing: the simulate stage has not run for this case."]

@@ -141,6 +141,10 @@ class Fem:
                        "full annulus)")
     casing_sectors: int = key(40, "-", "sectors of the casing mesh for its cyclic solve",
                               low=8, high=1000)
+    casing_interface_points: int = key(128, "-", "equally spaced points of the casing's "
+                                       "contact surface in the modal interface (the FE field "
+                                       "interpolated there; more than 2 model.nodal_diameter)",
+                                       low=8, high=4096)
 
 
 @dataclass(frozen=True)

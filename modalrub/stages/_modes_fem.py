@@ -6,8 +6,9 @@ dolfinx + SLEPc (``fem``: one cyclic sector per k, or the full annulus when
 - disk: clamped at the hub; interface = the N blade-tip points (the mid-points of the tip
   edges, blade j at theta_j = 2 pi j / N), radial / tangential in the polar frame there;
 - casing: free (its three rigid-body modes never enter: the cyclic problems with k >= 2 have
-  none); interface = the vertices of the inner face (the contact surface, radius
-  R_c - h_c / 2), equally spaced, "fourier" interpolation.
+  none); interface = ``fem.casing_interface_points`` equally spaced points of the inner face
+  (the contact surface, radius R_c - h_c / 2, starting at theta = 0), where the FE field is
+  interpolated by the face edges' shape functions; "fourier" interpolation between them.
 Mass and stiffness are the full-mesh matrices, clamped dofs decoupled (unit mass, zero
 stiffness), so that physical-coordinate corrections and full-order runs can use them.
 """
@@ -19,26 +20,73 @@ import scipy.sparse as sp
 
 from fem import Material, cyclic_modes, full_annulus_modes
 from meshing.mesh import full_mesh, read_msh
-from modalrub.schema import Case
+from modalrub.schema import Case, CaseError
 from modalrub.stages import mesh as mesh_stage
 from rom import StructureModes
 
-__all__ = ["compute", "interface_operators"]
+__all__ = ["compute", "face_interpolation", "interface_operators"]
 
 
-def interface_operators(nodes: np.ndarray, angles: np.ndarray, ndof: int
+def interface_operators(nodes, angles: np.ndarray, ndof: int
                         ) -> tuple[sp.csr_matrix, sp.csr_matrix]:
-    """(n, ndof) radial and tangential displacement at nodes seen at polar angles ``angles``.
+    """(n, ndof) radial and tangential displacement at points seen at polar angles ``angles``.
 
+    nodes : (n,) node indices (the field at the nodes), or an (n, nnodes) sparse matrix of
+        interpolation weights (the field between nodes).
     u_r = cos(t) u_x + sin(t) u_y, u_t = -sin(t) u_x + cos(t) u_y (dof 2 i + c).
     """
-    n = len(nodes)
-    rows = np.repeat(np.arange(n), 2)
-    cols = (2 * nodes[:, None] + np.arange(2)).ravel()
-    c, s = np.cos(angles), np.sin(angles)
-    radial = sp.csr_matrix((np.stack([c, s], 1).ravel(), (rows, cols)), shape=(n, ndof))
-    tangential = sp.csr_matrix((np.stack([-s, c], 1).ravel(), (rows, cols)), shape=(n, ndof))
-    return radial, tangential
+    n = len(angles)
+    if not sp.issparse(nodes):
+        nodes = np.asarray(nodes)
+        nodes = sp.csr_matrix((np.ones(n), (np.arange(n), nodes)), shape=(n, ndof // 2))
+    W = sp.csr_matrix(nodes)
+    c, s = sp.diags(np.cos(angles)), sp.diags(np.sin(angles))
+    ex = sp.kron(W, sp.csr_matrix([[1.0, 0.0]]), format="csr")  # u_x at the points
+    ey = sp.kron(W, sp.csr_matrix([[0.0, 1.0]]), format="csr")
+    return (c @ ex + s @ ey).tocsr(), (-s @ ex + c @ ey).tocsr()
+
+
+def face_interpolation(points: np.ndarray, cells: np.ndarray, face: np.ndarray,
+                       angles: np.ndarray) -> sp.csr_matrix:
+    """(n, nnodes) weights of the FE field on a circular face at polar angles ``angles``.
+
+    The face's element edges must be equally spaced in angle (the casing's transfinite inner
+    face); on the edge from vertex angle t0 to t1, xi = (t - t0) / (t1 - t0) and the weights
+    are the edge's Lagrange shape functions (P1: 1 - xi, xi; P2: (1 - xi)(1 - 2 xi),
+    xi (2 xi - 1) and 4 xi (1 - xi) for the mid-edge node).
+    """
+    face = np.asarray(face)
+    corners = np.unique(cells[:, :3])
+    verts = np.intersect1d(face, corners)
+    mids = np.setdiff1d(face, corners)
+    ang = lambda i: np.mod(np.arctan2(points[i, 1], points[i, 0]), 2 * np.pi)  # noqa: E731
+    tv = ang(verts)
+    order = np.argsort(tv)
+    verts, tv = verts[order], tv[order]
+    ne = len(verts)
+    step = 2 * np.pi / ne
+    if np.abs(np.diff(tv) - step).max() > 1e-9 or len(mids) not in (0, ne):
+        raise ValueError("the contact face's edges are not equally spaced in angle")
+    rel = np.mod(angles - tv[0], 2 * np.pi) / step
+    edge = np.minimum(np.floor(rel).astype(int), ne - 1)
+    xi = rel - edge
+    v0, v1 = verts[edge], verts[(edge + 1) % ne]
+    rows = np.arange(len(angles))
+    if len(mids) == 0:
+        data = [(v0, 1 - xi), (v1, xi)]
+    else:
+        tm = ang(mids)
+        mid_of_edge = np.empty(ne, int)
+        mid_of_edge[np.minimum(np.floor(np.mod(tm - tv[0], 2 * np.pi) / step).astype(int),
+                               ne - 1)] = mids
+        data = [(v0, (1 - xi) * (1 - 2 * xi)), (v1, xi * (2 * xi - 1)),
+                (mid_of_edge[edge], 4 * xi * (1 - xi))]
+    cols = np.concatenate([d[0] for d in data])
+    vals = np.concatenate([d[1] for d in data])
+    W = sp.csr_matrix((vals, (np.tile(rows, len(data)), cols)),
+                      shape=(len(angles), len(points)))
+    W.eliminate_zeros()
+    return W
 
 
 def _read(case: Case):
@@ -101,22 +149,19 @@ def compute(case: Case, *, progress: bool = False) -> tuple[StructureModes, Stru
     expected = d.tip_radius * np.stack([np.cos(theta), np.sin(theta)], 1)
     if np.abs(df.points[tips] - expected).max() > 1e-9:
         raise ValueError("disk mesh: the tip nodes are not at (R_b, theta_j)")
-    # casing interface: inner-face vertices, sorted by angle, equally spaced
-    contact = cf.groups["contact"]
-    vertices = np.unique(cf.cells[:, :3])
-    contact = np.intersect1d(contact, vertices)
-    phi = np.mod(np.arctan2(cf.points[contact, 1], cf.points[contact, 0]), 2 * np.pi)
-    order = np.argsort(phi)
-    contact, phi = contact[order], phi[order]
-    step = 2 * np.pi / len(phi)
-    if np.abs(np.diff(phi) - step).max() > 1e-9:
-        raise ValueError("casing mesh: the contact-surface vertices are not equally spaced")
+    # casing interface: equally spaced points of the inner face, FE field interpolated
+    n_pts = f.casing_interface_points
+    if not n_pts > 2 * case.model.nodal_diameter:
+        raise CaseError(case.path, "fem.casing_interface_points", "expected more than 2 "
+                        f"model.nodal_diameter = {2 * case.model.nodal_diameter}, got {n_pts}")
+    phi = 2 * np.pi * np.arange(n_pts) / n_pts
+    weights = face_interpolation(cf.points, cf.cells, cf.groups["contact"], phi)
     sizes = {"disk": f"disk {f.disk_mesh_size:g} m, blade {f.blade_mesh_size:g} m",
              "casing": f"{f.casing_mesh_size:g} m, {f.casing_sectors} sectors"}
     disk = _structure("disk", case, df, disk_res, angles=theta, nodes=tips,
                       radius=d.tip_radius, interpolation="points", damping=d.damping,
                       extra={"mesh": sizes["disk"], "clamped": "hub"})
-    casing = _structure("casing", case, cf, casing_res, angles=phi, nodes=contact,
+    casing = _structure("casing", case, cf, casing_res, angles=phi, nodes=weights,
                         radius=case.casing.radius - case.casing.thickness / 2,
                         interpolation="fourier", damping=c.damping,
                         extra={"mesh": sizes["casing"], "clamped": "none (free)"})

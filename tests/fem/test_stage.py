@@ -1,0 +1,90 @@
+"""The FEM path through the pipeline: the mesh and modes stages on the paper case, coarse."""
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("dolfinx")
+
+from modalrub.schema import load_case  # noqa: E402
+from modalrub.stages import mesh as mesh_stage  # noqa: E402
+from modalrub.stages import modes as modes_stage  # noqa: E402
+from modalrub.stages._modes_fem import face_interpolation  # noqa: E402
+from rom import read_modes  # noqa: E402
+from rom.build import reduced_interface  # noqa: E402
+
+pytestmark = pytest.mark.fem
+
+CASE = Path(__file__).resolve().parents[2] / "cases" / "paper-n22-k4-fem"
+
+
+@pytest.fixture(scope="module")
+def coarse_case(tmp_path_factory):
+    case = load_case(CASE)
+    fem = dataclasses.replace(case.fem, disk_mesh_size=0.03, blade_mesh_size=0.01)
+    path = tmp_path_factory.mktemp("fem-case") / "case.toml"
+    return case.replace(path=path, fem=fem)
+
+
+@pytest.fixture(scope="module")
+def summary(coarse_case):
+    frag = mesh_stage.run(coarse_case)
+    frag.update(modes_stage.run(coarse_case))
+    return frag
+
+
+def test_files_and_summary(coarse_case, summary):
+    for path in mesh_stage.outputs(coarse_case) + modes_stage.outputs(coarse_case):
+        assert path.is_file()
+    assert not list(coarse_case.out.rglob("*.tmp"))
+    assert summary["model"] == "fem"
+    k = coarse_case.model.nodal_diameter
+    assert sorted(summary["frequencies"]["disk"], key=int) == [str(i) for i in range(1, 11)]
+    assert sorted(summary["frequencies"]["casing"], key=int) == [str(i) for i in range(2, 11)]
+    # headline: the casing's k = 4 frequency is the thin ring's (MODEL.md 2: 876.6 rad/s)
+    c = coarse_case.casing
+    ring = math.sqrt(c.young * c.thickness**2 / 12 / (c.density * c.radius**4)) * k * (
+        k * k - 1) / math.sqrt(k * k + 1)
+    assert summary["omega_c"] == pytest.approx(ring, rel=0.01)
+    assert summary["critical_speed_analytic"] == pytest.approx(
+        (summary["omega_c"] + summary["omega_bd"]) / k)
+
+
+def test_modes_files_feed_the_rom(coarse_case, summary):
+    disk, casing = (read_modes(p) for p in modes_stage.outputs(coarse_case))
+    n = coarse_case.disk.n_blades
+    assert disk.model == casing.model == "fem"
+    assert disk.angles.shape == (n,) and disk.interpolation == "points"
+    assert casing.angles.shape == (coarse_case.fem.casing_interface_points,)
+    assert casing.interpolation == "fourier"
+    assert casing.radius == pytest.approx(coarse_case.casing.radius
+                                          - coarse_case.casing.thickness / 2)
+    for m in (disk, casing):
+        np.testing.assert_allclose(m.pair.T @ m.mass @ m.pair, np.eye(2), atol=1e-9)
+        # the plot data are the pair itself on the full mesh's nodes
+        np.testing.assert_array_equal(m.pair_displacement.reshape(-1, 2), m.pair)
+    rom = reduced_interface(disk, casing)
+    assert rom.model == "fem" and rom.k == coarse_case.model.nodal_diameter
+    assert rom.info["disk.fit_residual"] < 1e-9  # tip samples of a cyclic mode: exact
+    assert rom.info["casing.fit_residual"] < 1e-5  # interpolated between P2 face nodes
+
+
+def test_face_interpolation_reproduces_quadratics():
+    """Edge shape functions reproduce polynomials of their degree in the edge coordinate."""
+    n = 12
+    t = 2 * np.pi * np.arange(2 * n) / (2 * n)
+    pts = np.stack([np.cos(t), np.sin(t)], 1)
+    cells = np.array([[2 * i, (2 * i + 2) % (2 * n), 2 * i, 2 * i + 1, 2 * i + 1, 2 * i + 1]
+                      for i in range(n)])  # only the corner/face roles matter here
+    W = face_interpolation(pts, cells, np.arange(2 * n), np.linspace(0.05, 6.2, 40))
+    np.testing.assert_allclose(W.sum(axis=1), 1.0, atol=1e-14)
+    # on each edge the field f = (t - t0)^2 is reproduced exactly
+    edge = 2 * np.pi / n
+    angles = np.linspace(0.05, 6.2, 40)
+    t0 = np.floor(angles / edge) * edge
+    f_nodes = lambda a0: np.mod(t - a0, 2 * np.pi) ** 2  # noqa: E731
+    got = np.array([W[i] @ f_nodes(t0[i]) for i in range(40)]).ravel()
+    np.testing.assert_allclose(got, (angles - t0) ** 2, atol=1e-12)

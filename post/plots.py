@@ -131,8 +131,22 @@ def plot_gaps(history: SimulationResult, *, clearance: float | None = None,
     return fig
 
 
-def plot_contact_forces(history: SimulationResult, *, title: str = "") -> Figure:
-    """Contact forces: the sum over blades vs time, and a blade-by-time map of each force."""
+def _max_pool(values: np.ndarray, bins: int) -> np.ndarray:
+    """(n, m) -> (min(n, bins), m): the largest value of each of ``bins`` consecutive time
+    windows, so that short impacts stay visible once the image is downsampled for display."""
+    n = values.shape[0]
+    if n <= bins:
+        return values
+    edges = np.linspace(0, n, bins + 1).astype(int)
+    return np.maximum.reduceat(values, edges[:-1], axis=0)
+
+
+def plot_contact_forces(history: SimulationResult, *, title: str = "",
+                        columns: int = 800) -> Figure:
+    """Contact forces: the sum over blades vs time, and a blade-by-time map of each force.
+
+    The map shows, for each of ``columns`` time windows, the largest force of the window.
+    """
     with mpl.rc_context(_STYLE):
         fig = _figure(7.0, 4.6)
         top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(1, 1.3))
@@ -140,14 +154,18 @@ def plot_contact_forces(history: SimulationResult, *, title: str = "") -> Figure
         top.plot(t, f.sum(axis=1), color="k")
         top.set_ylabel("total normal force (N)")
         top.set_xlim(t[0], t[-1])
+        top.set_ylim(bottom=0.0)
+        top.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4))
         n = history.n_blades
         vmax = float(f.max()) if f.max() > 0 else 1.0
-        image = bottom.imshow(f.T, aspect="auto", origin="lower", interpolation="nearest",
-                              extent=(t[0], t[-1], 0.5, n + 0.5), cmap="magma_r",
-                              vmin=0.0, vmax=vmax)
+        image = bottom.imshow(_max_pool(f, columns).T, aspect="auto", origin="lower",
+                              interpolation="nearest", extent=(t[0], t[-1], 0.5, n + 0.5),
+                              cmap="magma_r", vmin=0.0, vmax=vmax)
         bottom.set_xlabel("time (s)")
         bottom.set_ylabel("blade")
-        fig.colorbar(image, ax=bottom, label="normal force (N)", pad=0.01, aspect=20)
+        cbar = fig.colorbar(image, ax=bottom, label="largest normal force (N)", pad=0.01,
+                            aspect=20)
+        cbar.formatter.set_powerlimits((-3, 4))
         top.set_title(title or f"{_history_title(history)}: contact forces")
     return fig
 

@@ -32,6 +32,7 @@ when the state stopped being finite; the outputs up to there are kept).
 from __future__ import annotations
 
 import json
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -147,7 +148,7 @@ def read_simulation(path: str | Path) -> SimulationResult:
                 step=float(z["step"]), method=str(z["method"]), model=str(z["model"]),
                 motion=str(z["motion"]), status=str(z["status"]),
                 stats=json.loads(str(z["stats"])))
-    except (KeyError, OSError, EOFError) as err:
+    except (KeyError, OSError, EOFError, zipfile.BadZipFile) as err:
         raise ValueError(f"{path}: not a readable simulation file ({err})") from None
 
 
@@ -240,5 +241,5 @@ def read_sweep(out_dir: str | Path) -> SweepResult:
                 files=tuple(z["files"].tolist()),
                 critical_speed_numerical=None if np.isnan(crit) else crit,
                 info=json.loads(str(z["info"])))
-    except (KeyError, OSError, EOFError) as err:
+    except (KeyError, OSError, EOFError, zipfile.BadZipFile) as err:
         raise ValueError(f"{path}: not a readable sweep file ({err})") from None

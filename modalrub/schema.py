@@ -168,8 +168,11 @@ class Contact:
 class Excitation:
     """The pulse that starts contact (MODEL.md 4.4): a constant force on q_c1."""
 
-    pulse_amplitude: float = key(2000.0, "N", "modal force on q_c1 during the pulse (not in "
-                                 "the paper)", low=0.0)
+    pulse_amplitude: float = key(0.0, "N", "modal force on q_c1 during the pulse (not in "
+                                 "the paper); 0 derives it from pulse_reach", low=0.0)
+    pulse_reach: float = key(2.0, "-", "when pulse_amplitude = 0: the force is the one whose "
+                             "free casing response peaks at this multiple of the clearance "
+                             "(so that the pulse starts contact)", low=0, low_open=True)
     pulse_duration: float = key(1e-4, "s", "pulse length (the paper's 100 microseconds)",
                                 low=0, low_open=True)
 
@@ -182,6 +185,10 @@ class Time:
                       "h = safety * 2 / omega_max", low=0.0)
     safety: float = key(0.5, "-", "fraction of the stability limit 2/omega_max used when "
                         "step = 0", low=0, high=1.0, low_open=True)
+    steps_per_passage: int = key(100, "-", "when step = 0, the step is also at most the "
+                                 "blade passing period 2 pi / (N Omega) over this number "
+                                 "(accuracy: the stability limit of a reduced model is far "
+                                 "longer)", low=1, high=100000)
     revolutions: float = key(200.0, "rev", "duration in rotor revolutions at each speed",
                              low=0, low_open=True)
     duration: float = key(0.0, "s", "duration in seconds; overrides revolutions when > 0",

@@ -28,6 +28,7 @@ coordinates are mass-normalised: M_m = I, K_m = diag(omega^2), D_m = diag(2 xi o
 
 from __future__ import annotations
 
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -232,7 +233,7 @@ def read_interface(path: str | Path) -> ModalInterface:
             info = dict(zip(z["info_keys"].tolist(), z["info_values"].tolist(), strict=True))
             return ModalInterface(casing=casing, disk=disk, k=int(z["k"]),
                                   model=str(z["model"]), info=info)
-    except (KeyError, OSError, EOFError) as err:
+    except (KeyError, OSError, EOFError, zipfile.BadZipFile) as err:
         raise ValueError(f"{path}: not a readable modal interface file ({err})") from None
     except ValueError as err:
         if str(err).startswith(str(path)):

@@ -1,0 +1,104 @@
+"""Motion classification of one run (the rules and their justification: docs/contact.md).
+
+From the outputs of a run, over its last part (``tail`` of the duration):
+
+1. ``divergent``: the run was stopped at the divergence threshold, or the amplitude envelope
+   grows over the tail by more than ``growth_factor`` (fitted exponential rate times the tail
+   length > ln growth_factor) while blades still touch.
+2. ``damped``: no blade touches during the tail. Without contact the two structures are free,
+   linear and damped (xi > 0), so the motion can only decay.
+3. ``permanent_contact``: blades touch during the tail, N/k is an integer, every blade is
+   either in contact nearly all the tail or nearly never (duty within ``duty_band`` of 1 or
+   0), and the disk is static in its rotating frame (the disk coordinates' standard
+   deviation over the tail below ``static_tolerance`` of their mean magnitude).
+4. ``sustained``: blades touch during the tail and the envelope stays bounded.
+
+The amplitude is the radial one, in metres: the casing's sqrt(q_c1^2 + q_c2^2) times its
+pattern's peak per unit coordinate, likewise for the disk; the envelope is its running
+maximum over windows of ``window`` seconds (at least one period of the slowest retained mode,
+so that a standing wave's beating does not read as growth or decay).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Classification", "classify", "envelope"]
+
+
+@dataclass(frozen=True)
+class Classification:
+    """motion, fitted tail growth rate (1/s), contact duty over the tail, whole-run contact
+    fraction (of output samples with a contact force)."""
+
+    motion: str
+    growth_rate: float
+    tail_contact: float
+    contact_fraction: float
+    static_disk: bool
+    blade_duty_min_max: tuple
+
+
+def envelope(time: np.ndarray, amplitude: np.ndarray, window: float):
+    """Window maxima of ``amplitude``: (centre times, maxima), windows of ``window`` s."""
+    if time.size < 2:
+        return time.copy(), amplitude.copy()
+    dt = time[1] - time[0]
+    per = max(1, int(round(window / dt)))
+    count = amplitude.size // per
+    if count == 0:
+        return time[:1], amplitude.max(keepdims=True)
+    a = amplitude[:count * per].reshape(count, per).max(axis=1)
+    t = time[:count * per].reshape(count, per).mean(axis=1)
+    return t, a
+
+
+def classify(*, time: np.ndarray, q: np.ndarray, normal_force: np.ndarray, status: str,
+             n_blades: int, k: int, casing_scale: float, disk_scale: float, window: float,
+             tail: float = 0.3, growth_factor: float = 2.0, duty_band: float = 0.05,
+             static_tolerance: float = 0.05) -> Classification:
+    """Classify a run (module docstring).
+
+    Parameters
+    ----------
+    time : (n,) s; q : (n, 4) pair coordinates; normal_force : (n, N) N.
+    status : the run's status ("completed", "diverged", "nonfinite").
+    casing_scale, disk_scale : m per unit modal coordinate, peak radial pattern values.
+    window : s, envelope window.
+    """
+    touching = normal_force > 0.0
+    any_touch = touching.any(axis=1)
+    contact_fraction = float(any_touch.mean()) if any_touch.size else 0.0
+    amp = np.maximum(casing_scale * np.hypot(q[:, 0], q[:, 1]),
+                     disk_scale * np.hypot(q[:, 2], q[:, 3]))
+    start = time[-1] - tail * (time[-1] - time[0]) if time.size else 0.0
+    in_tail = time >= start
+    tail_touch = float(any_touch[in_tail].mean()) if in_tail.any() else 0.0
+    et, ea = envelope(time[in_tail], amp[in_tail], window)
+    good = ea > 0
+    if good.sum() >= 3:
+        rate = float(np.polyfit(et[good], np.log(ea[good]), 1)[0])
+    else:
+        rate = 0.0
+    duty = touching[in_tail].mean(axis=0) if in_tail.any() else np.zeros(n_blades)
+    qd = q[in_tail, 2:]
+    mean = np.abs(qd.mean(axis=0))
+    static = bool(qd.shape[0] > 1 and np.all(qd.std(axis=0) <= static_tolerance
+                                             * max(float(np.hypot(*mean)), 1e-300)))
+    span = time[-1] - start if time.size else 0.0
+    if status != "completed":
+        motion = "divergent"
+    elif tail_touch == 0.0:
+        motion = "damped"
+    elif rate * span > np.log(growth_factor):
+        motion = "divergent"
+    elif (n_blades % k == 0 and duty.max() >= 1 - duty_band
+          and np.all((duty <= duty_band) | (duty >= 1 - duty_band)) and static):
+        motion = "permanent_contact"
+    else:
+        motion = "sustained"
+    return Classification(motion=motion, growth_rate=rate, tail_contact=tail_touch,
+                          contact_fraction=contact_fraction, static_disk=static,
+                          blade_duty_min_max=(float(duty.min()), float(duty.max())))

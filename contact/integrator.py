@@ -1,0 +1,199 @@
+"""One run at one rotation speed on a modal interface (orchestration of :mod:`contact.kernel`).
+
+:func:`simulate` checks its inputs, derives the arrays the compiled loop needs from a
+:class:`rom.ModalInterface`, refuses a time step above the explicit stability limit, runs the
+loop and returns a :class:`Run`. The step is h < 2 / omega_max of what is integrated: the
+retained modes' highest frequency, raised for the penalty law by its contact stiffness
+(:func:`stability_limit`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from contact import kernel
+from rom.interface import ModalInterface
+
+__all__ = ["METHODS", "Run", "StepTooLarge", "contact_bounds", "simulate", "stability_limit"]
+
+METHODS = {"lagrange": 0, "lcp": 1, "penalty": 2}
+_STATUS = {kernel.STATUS_COMPLETED: "completed", kernel.STATUS_DIVERGED: "diverged",
+           kernel.STATUS_NONFINITE: "nonfinite"}
+
+
+class StepTooLarge(ValueError):
+    """The time step exceeds the explicit stability limit."""
+
+
+@dataclass(frozen=True)
+class Run:
+    """What one call of :func:`simulate` returns.
+
+    time : (n,) s; q : (n, 4) pair coordinates; gap, normal_force : (n, N) m, N;
+    status : "completed", "diverged" or "nonfinite"; stats : kernel statistics (floats,
+    names in ``kernel.STAT_NAMES``) plus ``step`` and ``stability_limit`` (s).
+    """
+
+    time: np.ndarray
+    q: np.ndarray
+    gap: np.ndarray
+    normal_force: np.ndarray
+    status: str
+    stats: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        n = self.time.shape[0]
+        if self.q.shape != (n, 4) or self.gap.shape[0] != n or \
+                self.normal_force.shape != self.gap.shape:
+            raise ValueError("Run: inconsistent output shapes")
+
+
+def _casing_arrays(face: ModalInterface):
+    c = face.casing
+    return (np.ascontiguousarray(c.radial), np.ascontiguousarray(c.radial_slope),
+            np.ascontiguousarray(c.tangential), np.ascontiguousarray(c.tangential_slope))
+
+
+def _hermite_weights(s: np.ndarray) -> np.ndarray:
+    return np.stack([1 - 3 * s**2 + 2 * s**3, s - 2 * s**2 + s**3, 3 * s**2 - 2 * s**3,
+                     -s**2 + s**3], axis=-1)
+
+
+def contact_bounds(face: ModalInterface, samples: int = 256) -> np.ndarray:
+    """(2,) m: largest radial interface displacement per unit norm of the casing's and of
+    the disk's modal coordinates (casing: over the Hermite interpolant, sampled on
+    ``samples`` points per element, with a 1% margin)."""
+    vc, dvc, _, _ = _casing_arrays(face)
+    w = _hermite_weights(np.linspace(0.0, 1.0, samples))
+    nxt = np.roll(np.arange(vc.shape[0]), -1)
+    vals = (w[:, None, 0, None] * vc[None] + w[:, None, 1, None] * dvc[None]
+            + w[:, None, 2, None] * vc[nxt][None] + w[:, None, 3, None] * dvc[nxt][None])
+    casing = float(np.sqrt((vals**2).sum(axis=-1)).max()) * 1.01
+    disk = float(np.sqrt((face.disk.radial**2).sum(axis=1)).max()) * 1.01
+    return np.array([casing, disk])
+
+
+def _gap_gradients(face: ModalInterface, offset: float) -> np.ndarray:
+    """(N, m) gap gradients G_N,j with the blades at theta_j + offset, at rest."""
+    c, d = face.casing, face.disk
+    n = c.n_points
+    x = ((d.angles + offset - c.angles[0]) / (2 * np.pi)) % 1.0 * n
+    e = np.minimum(np.floor(x).astype(int), n - 1)
+    s = x - e
+    e1 = (e + 1) % n
+    w = _hermite_weights(s)
+    cas = (w[:, 0, None] * c.radial[e] + w[:, 1, None] * c.radial_slope[e]
+           + w[:, 2, None] * c.radial[e1] + w[:, 3, None] * c.radial_slope[e1])
+    return np.hstack([cas, -d.radial])
+
+
+def stability_limit(face: ModalInterface, *, method: str, penalty_stiffness: float) -> float:
+    """The largest stable step 2 / omega_max (s) of what is integrated.
+
+    For the penalty law omega_max^2 is the largest eigenvalue of diag(omega^2) + k_p G^T G
+    with every blade in contact (G the (N, m) gap gradients), over 16 positions of the
+    blades within one blade spacing: an upper estimate of the law's stiffening.
+    """
+    omega = np.concatenate([face.casing.omega, face.disk.omega])
+    top = float(omega.max()) ** 2
+    if method == "penalty":
+        spacing = 2 * np.pi / face.n_blades
+        for offset in np.linspace(0.0, spacing, 16, endpoint=False):
+            g = _gap_gradients(face, offset)
+            stiff = np.diag(omega**2) + penalty_stiffness * g.T @ g
+            top = max(top, float(np.linalg.eigvalsh(stiff).max()))
+    return 2.0 / math.sqrt(top) if top > 0 else math.inf
+
+
+def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: float,
+             method: str, step: float, duration: float, output_rate: float,
+             pulse_amplitude: float, pulse_duration: float, divergence_amplitude: float,
+             penalty_stiffness: float = 1e8, pulse: np.ndarray | None = None,
+             to_pair: np.ndarray | None = None, initial_displacement: np.ndarray | None = None,
+             initial_velocity: np.ndarray | None = None, lcp_iterations: int = 200,
+             lcp_tolerance: float | None = None) -> Run:
+    """Integrate the contact dynamics at one rotation speed.
+
+    Parameters
+    ----------
+    face : the modal interface (m modes in all, casing first).
+    speed : rad/s rotation speed Omega (counter-clockwise > 0).
+    clearance : m, gap at rest g0; friction : Coulomb coefficient mu.
+    method : "lagrange", "lcp" or "penalty" (module :mod:`contact.kernel`).
+    step : s, time step h (refused above :func:`stability_limit`).
+    duration : s; output_rate : Hz (outputs every round(1 / (rate h)) steps, at least 1).
+    pulse_amplitude : N, constant modal force on q_c1 during ``pulse_duration`` s (or along
+        the generalised force direction ``pulse`` (m,) when given).
+    divergence_amplitude : m, radial amplitude that stops the run.
+    to_pair : (4, m) output projection (identity for the 4-mode ROM).
+    initial_displacement, initial_velocity : (m,) state at t = 0 (default rest).
+    lcp_iterations, lcp_tolerance : Gauss-Seidel sweeps and tolerance (m, default
+        1e-9 clearance) of the "lcp" method.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {tuple(METHODS)}, got {method!r}")
+    for name, value in (("step", step), ("duration", duration), ("output_rate", output_rate),
+                        ("clearance", clearance), ("divergence_amplitude",
+                                                   divergence_amplitude)):
+        if not (value > 0 and math.isfinite(value)):
+            raise ValueError(f"{name} must be positive and finite, got {value}")
+    c, d = face.casing, face.disk
+    mc, mb = c.n_modes, d.n_modes
+    m = mc + mb
+    limit = stability_limit(face, method=method, penalty_stiffness=penalty_stiffness)
+    if step >= limit:
+        raise StepTooLarge(f"time step {step:.4g} s is above the explicit stability limit "
+                           f"2/omega_max = {limit:.4g} s of the {method} model "
+                           f"(omega_max = {2 / limit:.4g} rad/s)")
+    if method == "lagrange" and (c.flexibility is None or d.flexibility is None):
+        raise ValueError("contact.method = 'lagrange' needs the interface block of the "
+                         f"inverse mass matrix, which model {face.model!r} does not provide; "
+                         "use 'lcp' or 'penalty'")
+    vc, dvc, uc, duc = _casing_arrays(face)
+    omega = np.concatenate([c.omega, d.omega])
+    xi = np.concatenate([c.damping, d.damping])
+    n_steps = int(math.ceil(duration / step - 1e-9))
+    out_every = max(1, int(round(1.0 / (output_rate * step))))
+    n_out = n_steps // out_every + 2
+    if pulse is None:
+        pulse = np.zeros(m)
+        pulse[0] = 1.0
+    pulse = np.asarray(pulse, dtype=float) * pulse_amplitude
+    pulse_steps = int(round(pulse_duration / step))
+    q0 = np.zeros(m) if initial_displacement is None else np.array(initial_displacement, float)
+    v0 = np.zeros(m) if initial_velocity is None else np.array(initial_velocity, float)
+    # q_{-1} from Taylor: q0 - h v0 + h^2/2 a0 (second-order start)
+    f0 = pulse if pulse_steps > 0 else np.zeros(m)
+    a0 = f0 - 2 * xi * omega * v0 - omega**2 * q0
+    qm1 = q0 - step * v0 + 0.5 * step**2 * a0
+    if to_pair is None:
+        if m != 4:
+            raise ValueError("to_pair is required when the interface has more than 4 modes")
+        to_pair = np.eye(4)
+    fc = c.flexibility if method == "lagrange" else np.zeros((1, 1))
+    fb = d.flexibility if method == "lagrange" else np.zeros((1, 1))
+    tol = 1e-9 * clearance if lcp_tolerance is None else lcp_tolerance
+    nb = d.n_points
+    t_out = np.zeros(n_out)
+    q_out = np.zeros((n_out, 4))
+    gap_out = np.zeros((n_out, nb))
+    f_out = np.zeros((n_out, nb))
+    stats = np.zeros(len(kernel.STAT_NAMES))
+    kernel.integrate(omega, xi, mc, float(c.angles[0]), vc, dvc, uc, duc,
+                     np.ascontiguousarray(d.angles, dtype=float),
+                     np.ascontiguousarray(d.radial), np.ascontiguousarray(d.tangential),
+                     float(d.radius), float(clearance), float(friction), float(speed),
+                     float(step), n_steps, out_every, q0, qm1, pulse, pulse_steps,
+                     METHODS[method], float(penalty_stiffness), np.ascontiguousarray(fc),
+                     np.ascontiguousarray(fb), contact_bounds(face),
+                     float(divergence_amplitude), np.ascontiguousarray(to_pair, dtype=float),
+                     int(lcp_iterations), float(tol), t_out, q_out, gap_out, f_out, stats)
+    info = dict(zip(kernel.STAT_NAMES, (float(v) for v in stats), strict=True))
+    k = int(info["outputs"])
+    info.update(step=float(step), stability_limit=float(limit), steps_requested=n_steps,
+                output_every=out_every)
+    return Run(time=t_out[:k], q=q_out[:k], gap=gap_out[:k], normal_force=f_out[:k],
+               status=_STATUS[int(info["status"])], stats=info)

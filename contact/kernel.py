@@ -1,0 +1,488 @@
+"""The compiled time loop: explicit central differences in modal coordinates with contact.
+
+Equations (MODEL.md 4.2-4.3), for the m = m_c + m_b modal coordinates q (casing first):
+
+    q'' + diag(2 xi omega) q' + diag(omega^2) q = f(t) + sum_j lambda_j (G_N,j + mu G_T,j)
+
+with central differences, a = 1 / (1/h^2 + xi omega / h) per mode:
+
+    prediction   q_p = a * ((2/h^2 - omega^2) q_n + (xi omega / h - 1/h^2) q_{n-1} + f_n)
+    correction   q_{n+1} = q_p + b * sum_j lambda_j (G_N,j + mu G_T,j)
+
+with b = a for the reduced-space treatments and b = h^2 for the physical one (the projection
+P^T M of the physical correction h^2 M^-1 C lambda, MODEL.md 4.2 with [M/h^2]^-1: the
+physical damping matrix beyond the retained modes is not known).
+
+G_N,j is the gradient of blade j's gap g_j = g0 + v_c(beta_j) - u_b^j with respect to q
+(casing part: the Hermite-interpolated radial casing patterns at beta_j; disk part: minus the
+radial tip pattern), G_T,j the sliding-friction direction (casing part: the tangential
+casing patterns at beta_j, pushing the casing forward; disk part: minus the tangential tip
+pattern, braking the blade). beta_j = Omega t + theta_j + v_b^j / R_b is frozen at the
+prediction within a step (the gap is linear in q at fixed beta).
+
+The multipliers lambda >= 0 (N, force) come from one of three treatments (``method``):
+
+0. "lagrange" (the paper's): lambda from the physical interface flexibility F = S M^-1 S^T,
+   W_ij = h^2 c_N,i^T F (c_N,j + mu c_T,j), W_AA lambda_A = -g_A on the active set A, which
+   starts with the penetrating blades, drops a blade with lambda < 0 and adds one that the
+   correction would make penetrate. The physical correction is then projected on the modes.
+1. "lcp": the same complementarity in the reduced space, W = G_N diag(a) (G_N + mu G_T)^T
+   (rank <= m < N), solved by projected Gauss-Seidel over all blades: the reduced model's
+   gaps after correction are >= 0 with lambda g = 0, to the tolerance ``lcp_tol``.
+2. "penalty": lambda_j = k_p max(-g_j, 0) from the state q_n, applied as a force of step n.
+
+No I/O, no Python per step; all outputs go into preallocated arrays.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = ["STAT_NAMES", "STATUS_COMPLETED", "STATUS_DIVERGED", "STATUS_NONFINITE",
+           "integrate"]
+
+STATUS_COMPLETED, STATUS_DIVERGED, STATUS_NONFINITE = 0, 1, 2
+STAT_NAMES = ("steps", "status", "outputs", "contact_steps", "blade_contact_steps",
+              "max_penetration", "max_amplitude_casing", "max_amplitude_disk",
+              "max_multiplier", "solver_failures")
+_NSTAT = len(STAT_NAMES)
+
+
+@njit(cache=True)
+def _locate(beta, ang0, n):
+    """Element index e and local coordinate s in [0, 1) of angle beta on n equal elements."""
+    two_pi = 2.0 * np.pi
+    x = (beta - ang0) / two_pi
+    x = (x - np.floor(x)) * n
+    e = int(np.floor(x))
+    if e >= n:
+        e = n - 1
+    return e, x - e
+
+
+@njit(cache=True)
+def _gaps(x, t, mc, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw, g):
+    """Gaps of all blades at state x and time t; stores element index and Hermite weights."""
+    nb, mb = rb.shape
+    n = vc.shape[0]
+    for j in range(nb):
+        ub = 0.0
+        vt = 0.0
+        for l in range(mb):
+            ub += rb[j, l] * x[mc + l]
+            vt += tb[j, l] * x[mc + l]
+        beta = omega_rot * t + theta[j] + vt / rtip
+        e, s = _locate(beta, ang0, n)
+        e1 = e + 1 if e + 1 < n else 0
+        s2 = s * s
+        s3 = s2 * s
+        h0 = 1.0 - 3.0 * s2 + 2.0 * s3
+        h1 = s - 2.0 * s2 + s3
+        h2 = 3.0 * s2 - 2.0 * s3
+        h3 = -s2 + s3
+        v = 0.0
+        for l in range(mc):
+            v += x[l] * (h0 * vc[e, l] + h1 * dvc[e, l] + h2 * vc[e1, l] + h3 * dvc[e1, l])
+        eidx[j] = e
+        hw[j, 0] = h0
+        hw[j, 1] = h1
+        hw[j, 2] = h2
+        hw[j, 3] = h3
+        g[j] = g0 + v - ub
+
+
+@njit(cache=True)
+def _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt):
+    """G_N,j and G_T,j (m,) from the stored element and weights of blade j."""
+    n = vc.shape[0]
+    e = eidx[j]
+    e1 = e + 1 if e + 1 < n else 0
+    h0, h1, h2, h3 = hw[j, 0], hw[j, 1], hw[j, 2], hw[j, 3]
+    for l in range(mc):
+        gn[l] = h0 * vc[e, l] + h1 * dvc[e, l] + h2 * vc[e1, l] + h3 * dvc[e1, l]
+        gt[l] = h0 * uc[e, l] + h1 * duc[e, l] + h2 * uc[e1, l] + h3 * duc[e1, l]
+    for l in range(rb.shape[1]):
+        gn[mc + l] = -rb[j, l]
+        gt[mc + l] = -tb[j, l]
+
+
+@njit(cache=True)
+def _w_physical(i, j, eidx, hw, n, nb, fc, fb, mu, h2):
+    """W_ij = h^2 c_N,i^T F (c_N,j + mu c_T,j) from the interface flexibility blocks."""
+    ei = eidx[i]
+    ej = eidx[j]
+    ei1 = ei + 1 if ei + 1 < n else 0
+    ej1 = ej + 1 if ej + 1 < n else 0
+    ri0, ri1, ri2, ri3 = ei, n + ei, ei1, n + ei1
+    rj = (ej, n + ej, ej1, n + ej1)
+    tj = (2 * n + ej, 3 * n + ej, 2 * n + ej1, 3 * n + ej1)
+    w = 0.0
+    for b in range(4):
+        hb = hw[j, b]
+        acc = (hw[i, 0] * (fc[ri0, rj[b]] + mu * fc[ri0, tj[b]])
+               + hw[i, 1] * (fc[ri1, rj[b]] + mu * fc[ri1, tj[b]])
+               + hw[i, 2] * (fc[ri2, rj[b]] + mu * fc[ri2, tj[b]])
+               + hw[i, 3] * (fc[ri3, rj[b]] + mu * fc[ri3, tj[b]]))
+        w += hb * acc
+    # disk: c_N = -1 on radial dof i, c_T = -1 on tangential dof j
+    w += fb[i, j] + mu * fb[i, nb + j]
+    return h2 * w
+
+
+@njit(cache=True)
+def _solve_dense(a, b, k):
+    """Solve the leading k x k block of a x = b in place (partial pivoting); False if singular."""
+    for c in range(k):
+        p = c
+        big = abs(a[c, c])
+        for r in range(c + 1, k):
+            if abs(a[r, c]) > big:
+                big = abs(a[r, c])
+                p = r
+        if big == 0.0:
+            return False
+        if p != c:
+            for cc in range(k):
+                tmp = a[c, cc]
+                a[c, cc] = a[p, cc]
+                a[p, cc] = tmp
+            tmp = b[c]
+            b[c] = b[p]
+            b[p] = tmp
+        for r in range(c + 1, k):
+            f = a[r, c] / a[c, c]
+            if f != 0.0:
+                for cc in range(c, k):
+                    a[r, cc] -= f * a[c, cc]
+                b[r] -= f * b[c]
+    for c in range(k - 1, -1, -1):
+        s = b[c]
+        for cc in range(c + 1, k):
+            s -= a[c, cc] * b[cc]
+        b[c] = s / a[c, c]
+    return True
+
+
+@njit(cache=True)
+def _lagrange(g, eidx, hw, n, nb, fc, fb, mu, h2, lam, active, wmat, rhs, tol):
+    """Active-set solve of W_AA lambda_A = -g_A with lambda >= 0 and no new penetration.
+
+    Returns the number of solver failures (0 or 1). lam (N,) is overwritten.
+    """
+    na = 0
+    for j in range(nb):
+        lam[j] = 0.0
+        if g[j] < 0.0:
+            active[na] = j
+            na += 1
+    for _ in range(2 * nb + 2):
+        if na == 0:
+            return 0
+        for a in range(na):
+            for b in range(na):
+                wmat[a, b] = _w_physical(active[a], active[b], eidx, hw, n, nb, fc, fb, mu, h2)
+            rhs[a] = -g[active[a]]
+        if not _solve_dense(wmat, rhs, na):
+            for j in range(nb):
+                lam[j] = 0.0
+            return 1
+        worst = -1
+        low = 0.0
+        for a in range(na):
+            if rhs[a] < low:
+                low = rhs[a]
+                worst = a
+        if worst >= 0:  # drop the most negative multiplier
+            active[worst] = active[na - 1]
+            na -= 1
+            continue
+        for j in range(nb):
+            lam[j] = 0.0
+        for a in range(na):
+            lam[active[a]] = rhs[a]
+        # would the correction make an inactive blade penetrate?
+        worst = -1
+        low = -tol
+        for i in range(nb):
+            if lam[i] > 0.0:
+                continue
+            inside = False
+            for a in range(na):
+                if active[a] == i:
+                    inside = True
+            if inside:
+                continue
+            gi = g[i]
+            for a in range(na):
+                gi += _w_physical(i, active[a], eidx, hw, n, nb, fc, fb, mu, h2) * rhs[a]
+            if gi < low:
+                low = gi
+                worst = i
+        if worst < 0:
+            return 0
+        active[na] = worst
+        na += 1
+    return 1
+
+
+@njit(cache=True)
+def _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, amod, lam, gnall, gtall, force,
+         iters, tol):
+    """Projected Gauss-Seidel for lambda >= 0, w = g + W lambda >= 0, lambda w = 0 with the
+    reduced W = G_N diag(a) (G_N + mu G_T)^T, kept in low-rank form through the modal force.
+
+    force (m,) returns sum_j lambda_j (G_N,j + mu G_T,j). Returns 1 if not converged.
+    """
+    nb = g.shape[0]
+    m = force.shape[0]
+    for j in range(nb):
+        _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gnall[j], gtall[j])
+        lam[j] = 0.0
+    for l in range(m):
+        force[l] = 0.0
+    for _ in range(iters):
+        worst = 0.0
+        for j in range(nb):
+            w = g[j]
+            d = 0.0
+            dn = 0.0
+            for l in range(m):
+                w += gnall[j, l] * amod[l] * force[l]
+                d += gnall[j, l] * amod[l] * (gnall[j, l] + mu * gtall[j, l])
+                dn += gnall[j, l] * amod[l] * gnall[j, l]
+            if d <= 1e-3 * dn:
+                d = dn
+            if d <= 0.0:
+                continue
+            new = lam[j] - w / d
+            if new < 0.0:
+                new = 0.0
+            delta = new - lam[j]
+            if delta != 0.0:
+                for l in range(m):
+                    force[l] += delta * (gnall[j, l] + mu * gtall[j, l])
+                lam[j] = new
+            viol = -w if new == 0.0 else abs(w + delta * d)
+            if viol > worst:
+                worst = viol
+        if worst <= tol:
+            return 0
+    return 1
+
+
+@njit(cache=True)
+def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu, omega_rot,
+              h, n_steps, out_every, q0, qm1, pulse, pulse_steps, method, kpen, fc, fb,
+              bound, div_amp, to_pair, lcp_iters, lcp_tol, t_out, q_out, gap_out, f_out,
+              stats):
+    """Integrate ``n_steps`` steps; fill the outputs every ``out_every`` steps.
+
+    Parameters
+    ----------
+    omega, xi : (m,) rad/s and damping ratios, casing modes first (mc of them).
+    ang0 : rad, angle of casing point 0; vc, dvc, uc, duc : (n, mc) casing radial and
+        tangential values and d/ds at the n equally spaced points (m).
+    theta : (N,) rad blade angles; rb, tb : (N, m - mc) radial / tangential tip patterns (m).
+    rtip : m tip radius; g0 : m clearance; mu : friction; omega_rot : rad/s rotation speed.
+    h : s step; n_steps : steps; out_every : steps between outputs.
+    q0, qm1 : (m,) state at steps 0 and -1; pulse : (m,) force during the first
+        ``pulse_steps`` steps.
+    method : 0 lagrange, 1 lcp, 2 penalty; kpen : N/m penalty stiffness.
+    fc, fb : (4n, 4n), (2N, 2N) interface flexibility blocks (1/kg), for method 0.
+    bound : (2,) m per unit q, bounds of the casing's and the disk's radial interface
+        displacement per unit norm of their coordinates: no blade can touch while
+        g0 > bound[0] |q_c| + bound[1] |q_b| (the gaps are then not evaluated).
+    div_amp : m, radial amplitude at which the run stops (diverged).
+    to_pair : (4, m) output projection to the pair coordinates.
+    lcp_iters, lcp_tol : Gauss-Seidel sweeps and tolerance (m) of method 1.
+    t_out (k,), q_out (k, 4), gap_out (k, N), f_out (k, N) : outputs, k >= n_steps //
+        out_every + 2 (every out_every steps and the last step); f_out is the contact force
+        averaged over each output interval.
+    stats : (len(STAT_NAMES),) filled on return.
+    """
+    m = omega.shape[0]
+    nb = theta.shape[0]
+    n = vc.shape[0]
+    h2 = h * h
+    amod = np.empty(m)
+    c1 = np.empty(m)
+    c2 = np.empty(m)
+    for l in range(m):
+        amod[l] = 1.0 / (1.0 / h2 + xi[l] * omega[l] / h)
+        c1[l] = 2.0 / h2 - omega[l] * omega[l]
+        c2[l] = xi[l] * omega[l] / h - 1.0 / h2
+    q = q0.copy()
+    qp = qm1.copy()
+    qn = np.empty(m)
+    fext = np.zeros(m)
+    eidx = np.zeros(nb, dtype=np.int64)
+    hw = np.zeros((nb, 4))
+    g = np.empty(nb)
+    lam = np.zeros(nb)
+    fsum = np.zeros(nb)
+    active = np.zeros(nb + 1, dtype=np.int64)
+    wmat = np.zeros((nb + 1, nb + 1))
+    rhs = np.zeros(nb + 1)
+    gn = np.empty(m)
+    gt = np.empty(m)
+    gnall = np.empty((nb, m))
+    gtall = np.empty((nb, m))
+    force = np.zeros(m)
+    dq = np.zeros(m)
+    contact_steps = 0
+    blade_steps = 0
+    max_pen = 0.0
+    max_cas = 0.0
+    max_disk = 0.0
+    max_lam = 0.0
+    failures = 0
+    status = STATUS_COMPLETED
+    n_out = 0
+    window = 0
+    pen_active = False  # penalty: forces of the current state are non-zero
+    steps_done = 0
+
+    for step in range(n_steps + 1):
+        t = step * h
+        if step % out_every == 0 or step == n_steps:
+            # output of the state q at time t
+            finite = True
+            for l in range(m):
+                if not np.isfinite(q[l]):
+                    finite = False
+            if not finite:
+                status = STATUS_NONFINITE
+                break
+            _gaps(q, t, mc, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw, g)
+            t_out[n_out] = t
+            for r in range(4):
+                s = 0.0
+                for l in range(m):
+                    s += to_pair[r, l] * q[l]
+                q_out[n_out, r] = s
+            amp_d = 0.0
+            for j in range(nb):
+                gap_out[n_out, j] = g[j]
+                f_out[n_out, j] = fsum[j] / window if window > 0 else 0.0
+                fsum[j] = 0.0
+                ub = 0.0
+                for l in range(m - mc):
+                    ub += rb[j, l] * q[mc + l]
+                if abs(ub) > amp_d:
+                    amp_d = abs(ub)
+            amp_c = 0.0
+            for i in range(n):
+                v = 0.0
+                for l in range(mc):
+                    v += vc[i, l] * q[l]
+                if abs(v) > amp_c:
+                    amp_c = abs(v)
+            window = 0
+            n_out += 1
+            if amp_c > max_cas:
+                max_cas = amp_c
+            if amp_d > max_disk:
+                max_disk = amp_d
+            if amp_c > div_amp or amp_d > div_amp:
+                status = STATUS_DIVERGED
+                break
+        if step == n_steps:
+            break
+        # external force of step `step`
+        for l in range(m):
+            fext[l] = pulse[l] if step < pulse_steps else 0.0
+        if method == 2 and pen_active:
+            for j in range(nb):
+                if lam[j] > 0.0:
+                    _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt)
+                    for l in range(m):
+                        fext[l] += lam[j] * (gn[l] + mu * gt[l])
+        # 1. prediction
+        for l in range(m):
+            qn[l] = amod[l] * (c1[l] * q[l] + c2[l] * qp[l] + fext[l])
+        t1 = t + h
+        # 2. gaps, unless no blade can reach the casing
+        nc = 0.0
+        nd = 0.0
+        for l in range(mc):
+            nc += qn[l] * qn[l]
+        for l in range(mc, m):
+            nd += qn[l] * qn[l]
+        reach = bound[0] * np.sqrt(nc) + bound[1] * np.sqrt(nd)
+        touching = False
+        if reach >= g0:
+            _gaps(qn, t1, mc, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw, g)
+            if method == 2:
+                pen_active = False
+                for j in range(nb):
+                    lam[j] = kpen * (-g[j]) if g[j] < 0.0 else 0.0
+                    if -g[j] > max_pen:
+                        max_pen = -g[j]
+                    if lam[j] > 0.0:
+                        pen_active = True
+                        touching = True
+            else:
+                for j in range(nb):
+                    if g[j] < 0.0:
+                        touching = True
+                        break
+        elif method == 2:
+            if pen_active:
+                for j in range(nb):
+                    lam[j] = 0.0
+            pen_active = False
+        # 3. correction
+        if touching and method != 2:
+            if method == 0:
+                failures += _lagrange(g, eidx, hw, n, nb, fc, fb, mu, h2, lam, active, wmat,
+                                      rhs, 1e-12 * g0)
+                for l in range(m):
+                    force[l] = 0.0
+                for j in range(nb):
+                    if lam[j] > 0.0:
+                        _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt)
+                        for l in range(m):
+                            force[l] += lam[j] * (gn[l] + mu * gt[l])
+            else:
+                failures += _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, amod, lam,
+                                 gnall, gtall, force, lcp_iters, lcp_tol)
+            for l in range(m):
+                # lagrange: the projection of the physical correction h^2 M^-1 C lambda;
+                # lcp: the modal scheme's own response a * force
+                dq[l] = (h2 if method == 0 else amod[l]) * force[l]
+                qn[l] += dq[l]
+            # gaps after correction (beta frozen), for the statistics
+            for j in range(nb):
+                _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt)
+                gj = g[j]
+                for l in range(m):
+                    gj += gn[l] * dq[l]
+                if -gj > max_pen:
+                    max_pen = -gj
+        if touching:
+            contact_steps += 1
+            for j in range(nb):
+                if lam[j] > 0.0:
+                    blade_steps += 1
+                    fsum[j] += lam[j]
+                    if lam[j] > max_lam:
+                        max_lam = lam[j]
+            if method != 2:
+                for j in range(nb):
+                    lam[j] = 0.0
+        window += 1
+        for l in range(m):
+            qp[l] = q[l]
+            q[l] = qn[l]
+        steps_done = step + 1
+    stats[0] = steps_done
+    stats[1] = status
+    stats[2] = n_out
+    stats[3] = contact_steps
+    stats[4] = blade_steps
+    stats[5] = max_pen
+    stats[6] = max_cas
+    stats[7] = max_disk
+    stats[8] = max_lam
+    stats[9] = failures

@@ -1,0 +1,202 @@
+"""Speed sweeps: one run per rotation speed, in parallel, each written to its own file.
+
+:func:`run_speed` integrates and classifies one speed; :func:`run_sweep` runs a list of
+speeds with ``jobs`` worker processes (``concurrent.futures``), writes
+``speed-XXX.npz`` per speed and ``sweep.npz`` (:mod:`contact.results`) and returns the
+:class:`~contact.results.SweepResult`.
+
+Derived numbers (reason beside them):
+
+- the time step, when ``step`` = 0: h = min(safety * 2 / omega_max, T_pass / steps_per_passage),
+  the stability limit of what is integrated and an accuracy bound: T_pass = 2 pi / (N Omega),
+  the blade passing period, over which a blade crosses about one casing element;
+- the duration: ``duration`` s, or ``revolutions`` * 2 pi / Omega;
+- the pulse amplitude, when ``pulse_amplitude`` = 0: the constant modal force F on q_c1 whose
+  free (undamped) response after the pulse of length tau reaches ``pulse_reach`` times the
+  clearance at the casing's peak: alpha_c 2 (F / omega_c^2) |sin(omega_c tau / 2)| =
+  reach g0, alpha_c the casing's radial pattern peak per unit coordinate.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from contact.classify import classify
+from contact.integrator import simulate, stability_limit
+from contact.results import (
+    SimulationResult,
+    SweepResult,
+    simulation_filename,
+    write_simulation,
+    write_sweep,
+)
+from rom.interface import ModalInterface
+
+__all__ = ["RunSettings", "critical_speed", "derive_pulse", "derive_step", "run_speed",
+           "run_sweep"]
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """Everything of a run but the speed (SI units; the case keys of the same names)."""
+
+    clearance: float
+    friction: float
+    method: str = "lagrange"
+    penalty_stiffness: float = 1e8
+    step: float = 0.0
+    safety: float = 0.5
+    steps_per_passage: int = 100
+    revolutions: float = 200.0
+    duration: float = 0.0
+    output_rate: float = 20000.0
+    pulse_amplitude: float = 0.0
+    pulse_reach: float = 2.0
+    pulse_duration: float = 1e-4
+    divergence_amplitude: float = 0.05
+    model: str = "beam"
+
+    def __post_init__(self):
+        if self.method not in ("lagrange", "lcp", "penalty"):
+            raise ValueError(f"RunSettings: unknown method {self.method!r}")
+        if self.step < 0 or self.duration < 0 or self.pulse_amplitude < 0:
+            raise ValueError("RunSettings: step, duration and pulse_amplitude must be >= 0")
+
+
+def derive_step(face: ModalInterface, settings: RunSettings, speed: float,
+                reference_face: ModalInterface | None = None) -> float:
+    """The time step at ``speed`` (module docstring); ``step`` > 0 is returned as given.
+
+    ``reference_face``, when given, also bounds the step by its stability limit (so that the
+    ROM and the full-order reference can share one step).
+    """
+    if settings.step > 0:
+        return settings.step
+    faces = [face] + ([reference_face] if reference_face is not None else [])
+    limit = min(stability_limit(f, method=settings.method,
+                                penalty_stiffness=settings.penalty_stiffness) for f in faces)
+    passage = 2 * math.pi / (face.n_blades * speed) / settings.steps_per_passage
+    return min(settings.safety * limit, passage)
+
+
+def derive_pulse(face: ModalInterface, settings: RunSettings) -> float:
+    """The pulse amplitude (N) on q_c1 (module docstring); a given one is returned as is."""
+    if settings.pulse_amplitude > 0:
+        return settings.pulse_amplitude
+    omega = float(face.casing.omega[0])
+    alpha = float(np.abs(face.casing.radial[:, 0]).max())
+    tau = settings.pulse_duration
+    gain = 2 * abs(math.sin(omega * tau / 2)) / omega**2 if omega > 0 else tau**2
+    return settings.pulse_reach * settings.clearance / (alpha * gain)
+
+
+def _scales(face: ModalInterface):
+    """Peak radial pattern values (m per unit coordinate) of the casing's and disk's pair."""
+    return float(np.abs(face.casing.radial).max()), float(np.abs(face.disk.radial).max())
+
+
+def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
+              pulse: np.ndarray | None = None, to_pair: np.ndarray | None = None,
+              rom_face: ModalInterface | None = None, step: float | None = None
+              ) -> SimulationResult:
+    """Integrate and classify one speed.
+
+    ``rom_face`` (the reduced interface) gives the pulse amplitude, the radial scales of the
+    pair coordinates and the step bound when ``face`` is the full-order one (then ``pulse``
+    and ``to_pair`` come from ``rom.FullOrderBasis``). ``step`` overrides the derived step.
+    """
+    rom = face if rom_face is None else rom_face
+    h = step if step is not None else derive_step(face, settings, speed)
+    duration = settings.duration if settings.duration > 0 else \
+        settings.revolutions * 2 * math.pi / speed
+    run = simulate(face, speed=speed, clearance=settings.clearance,
+                   friction=settings.friction, method=settings.method, step=h,
+                   duration=duration, output_rate=settings.output_rate,
+                   pulse_amplitude=derive_pulse(rom, settings),
+                   pulse_duration=settings.pulse_duration,
+                   divergence_amplitude=settings.divergence_amplitude,
+                   penalty_stiffness=settings.penalty_stiffness, pulse=pulse, to_pair=to_pair)
+    casing_scale, disk_scale = _scales(rom)
+    slowest = float(min(rom.casing.omega.min(), rom.disk.omega.min()))
+    window = max(2 * math.pi / slowest, 2 * math.pi / speed)
+    cls = classify(time=run.time, q=run.q, normal_force=run.normal_force, status=run.status,
+                   n_blades=face.n_blades, k=face.k, casing_scale=casing_scale,
+                   disk_scale=disk_scale, window=window)
+    stats = dict(run.stats)
+    stats.update(contact_fraction=float(stats["contact_steps"] / max(stats["steps"], 1.0)),
+                 growth_rate=cls.growth_rate, tail_contact=cls.tail_contact,
+                 static_disk=float(cls.static_disk), duration=float(duration),
+                 pulse_amplitude=float(derive_pulse(rom, settings)),
+                 blade_duty_min=cls.blade_duty_min_max[0],
+                 blade_duty_max=cls.blade_duty_min_max[1])
+    return SimulationResult(omega=float(speed), time=run.time, q=run.q, gap=run.gap,
+                            normal_force=run.normal_force,
+                            blade_angles=np.asarray(face.disk.angles, dtype=float),
+                            friction=settings.friction, step=float(h), method=settings.method,
+                            model=settings.model, motion=cls.motion, status=run.status,
+                            stats=stats)
+
+
+def _worker(args):
+    face, settings, speed, path, extra = args
+    result = run_speed(face, settings, speed, **extra)
+    write_simulation(path, result)
+    s = result.stats
+    return (result.motion, s["max_amplitude_casing"], s["max_amplitude_disk"],
+            s["contact_fraction"], s["growth_rate"], result.step)
+
+
+def critical_speed(omega, motion) -> float | None:
+    """The lowest speed whose motion is not damped (None if all are damped)."""
+    hits = [float(w) for w, m in zip(omega, motion, strict=True) if m != "damped"]
+    return min(hits) if hits else None
+
+
+def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory: str | Path,
+              jobs: int = 1, progress: bool = False, **extra) -> SweepResult:
+    """Run every speed, write the files into ``directory``, return the sweep.
+
+    ``extra`` goes to :func:`run_speed` (pulse, to_pair, rom_face, step).
+    """
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    speeds = [float(s) for s in speeds]
+    files = [simulation_filename(i) for i in range(len(speeds))]
+    tasks = [(face, settings, w, directory / f, extra) for w, f in zip(speeds, files,
+                                                                          strict=True)]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=len(tasks), desc="simulate", unit="speed")
+    rows = []
+    if jobs <= 1 or len(tasks) == 1:
+        for task in tasks:
+            rows.append(_worker(task))
+            if bar is not None:
+                bar.update()
+    else:
+        workers = min(jobs, len(tasks), os.cpu_count() or 1)
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = [pool.submit(_worker, task) for task in tasks]
+            for fut in futures:
+                rows.append(fut.result())
+                if bar is not None:
+                    bar.update()
+    if bar is not None:
+        bar.close()
+    motion = tuple(r[0] for r in rows)
+    col = lambda i: np.array([r[i] for r in rows], dtype=float)  # noqa: E731
+    info = asdict(settings)
+    info.update(steps=col(5).tolist(), k=face.k, n_blades=face.n_blades)
+    sweep = SweepResult(directory=directory, omega=np.array(speeds), motion=motion,
+                        max_amplitude_casing=col(1), max_amplitude_disk=col(2),
+                        contact_fraction=col(3), growth_rate=col(4), files=tuple(files),
+                        critical_speed_numerical=critical_speed(speeds, motion), info=info)
+    write_sweep(directory / "sweep.npz", sweep)
+    return sweep

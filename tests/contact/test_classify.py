@@ -1,0 +1,65 @@
+"""Motion classification rules (contact/classify.py, docs/contact.md) on constructed runs."""
+
+import numpy as np
+
+from contact.classify import classify, envelope
+
+T = np.linspace(0.0, 2.0, 4001)
+W = 500.0  # rad/s, a mode's frequency
+N, K = 22, 2
+
+
+def _q(amplitude, static_disk=False):
+    q = np.zeros((T.size, 4))
+    q[:, 0] = amplitude * np.cos(W * T)
+    q[:, 1] = amplitude * np.sin(W * T)
+    if static_disk:
+        q[:, 2:] = [0.01, 0.005]
+    else:
+        q[:, 2] = amplitude * np.cos(0.7 * W * T)
+    return q
+
+
+def _classify(q, force, status="completed"):
+    return classify(time=T, q=q, normal_force=force, status=status, n_blades=N, k=K,
+                    casing_scale=0.47, disk_scale=0.03, window=4 * np.pi / W)
+
+
+def test_no_contact_in_the_tail_is_damped():
+    force = np.zeros((T.size, N))
+    force[:50, 3] = 1e3  # impacts right after the pulse only
+    c = _classify(_q(0.02 * np.exp(-5 * T)), force)
+    assert c.motion == "damped" and c.tail_contact == 0.0
+    assert abs(c.growth_rate + 5) < 0.5  # the fitted rate is the decay exp(-5 t)
+
+
+def test_growth_with_contact_is_divergent():
+    force = np.zeros((T.size, N))
+    force[::7, 5] = 1e3
+    assert _classify(_q(1e-3 * np.exp(2 * T)), force).motion == "divergent"
+    # a run stopped at the threshold is divergent whatever its envelope
+    assert _classify(_q(np.full(T.size, 1e-3)), force, "diverged").motion == "divergent"
+
+
+def test_bounded_intermittent_contact_is_sustained():
+    force = np.zeros((T.size, N))
+    force[::7, :] = 1e3  # every blade touches now and then
+    c = _classify(_q(np.full(T.size, 0.02)), force)
+    assert c.motion == "sustained"
+    assert abs(c.growth_rate) < 0.1
+
+
+def test_same_blades_always_touching_static_disk_is_permanent_contact():
+    force = np.zeros((T.size, N))
+    force[:, ::11] = 500.0  # N/k = 11: blades 0 and 11 pressed all the time
+    c = _classify(_q(np.full(T.size, 0.02), static_disk=True), force)
+    assert c.motion == "permanent_contact"
+    # the same pattern with a vibrating disk is not permanent contact
+    assert _classify(_q(np.full(T.size, 0.02)), force).motion == "sustained"
+
+
+def test_envelope_window_maxima():
+    t = np.linspace(0, 1, 1001)
+    a = np.abs(np.sin(20 * np.pi * t))
+    et, ea = envelope(t, a, 0.1)
+    assert et.size == 10 and np.all(ea > 0.99)

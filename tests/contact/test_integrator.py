@@ -1,0 +1,183 @@
+"""Verification of the contact integrator: rates and invariants (MODEL.md 4)."""
+
+import numpy as np
+import pytest
+
+from contact.integrator import StepTooLarge, simulate, stability_limit
+from rom import StructureInterface, reduced_interface
+from tests.rom.synthetic import casing_modes, disk_modes, interface, one_blade, rigid_casing
+
+G0 = 0.01
+
+
+def _run(face, **kw):
+    args = dict(speed=340.0, clearance=G0, friction=0.3, method="lagrange", step=1e-5,
+                duration=0.05, output_rate=1e5, pulse_amplitude=0.0, pulse_duration=1e-4,
+                divergence_amplitude=0.05)
+    args.update(kw)
+    return simulate(face, **args)
+
+
+def test_free_damped_oscillator_order_two():
+    # no contact (clearance 1 m): each coordinate is q0 exp(-xi w t) (cos(wd t) +
+    # xi w / wd sin(wd t)), the damped oscillator released from rest at q0 (closed form)
+    face = reduced_interface(disk_modes(), casing_modes())
+    omega = np.concatenate([face.casing.omega, face.disk.omega])
+    xi = np.concatenate([face.casing.damping, face.disk.damping])
+    q0 = np.array([1e-3, -2e-3, 3e-3, 1e-3])
+    t_end = 0.02
+    steps = np.array([4e-5, 2e-5, 1e-5, 5e-6])
+    errors = []
+    for h in steps:
+        run = _run(face, clearance=1.0, step=h, duration=t_end, output_rate=1 / (50 * h),
+                   initial_displacement=q0)
+        assert run.stats["contact_steps"] == 0
+        t = run.time[:, None]
+        wd = omega * np.sqrt(1 - xi**2)
+        exact = q0 * np.exp(-xi * omega * t) * (np.cos(wd * t) + xi * omega / wd
+                                                 * np.sin(wd * t))
+        errors.append(np.abs(run.q - exact).max())
+    order = np.polyfit(np.log(steps), np.log(errors), 1)[0]
+    assert abs(order - 2) < 0.1, (order, errors)
+
+
+def test_step_above_stability_limit_is_refused():
+    face = reduced_interface(disk_modes(), casing_modes())
+    limit = 2 / face.omega_max  # explicit central differences (MODEL.md 4.2)
+    assert stability_limit(face, method="lagrange", penalty_stiffness=1e8) == \
+        pytest.approx(limit)
+    with pytest.raises(StepTooLarge, match=f"{limit:.4g} s"):
+        _run(face, step=1.01 * limit)
+    # the penalty law stiffens the system: its limit is shorter
+    assert stability_limit(face, method="penalty", penalty_stiffness=1e8) < limit
+
+
+def _residual_forces(run, face, h, method):
+    """Generalised contact forces from the discrete equation of motion (every step output):
+    r_n = (q_{n+1} - 2 q_n + q_{n-1})/h^2 + D (q_{n+1} - q_{n-1})/2h + K q_n.
+
+    The physical correction ("lagrange", contact.kernel) moves q by h^2 P^T C lambda instead
+    of a P^T C lambda, a = 1/(1/h^2 + xi omega/h): its force is r / (1 + xi omega h)."""
+    q = run.q
+    omega = np.concatenate([face.casing.omega, face.disk.omega])
+    xi = np.concatenate([face.casing.damping, face.disk.damping])
+    acc = (q[2:] - 2 * q[1:-1] + q[:-2]) / h**2
+    vel = (q[2:] - q[:-2]) / (2 * h)
+    r = acc + 2 * xi * omega * vel + omega**2 * q[1:-1]
+    force = r / (1 + xi * omega * h) if method == "lagrange" else r
+    return force, r, vel
+
+
+@pytest.mark.parametrize("method", ["lagrange", "lcp"])
+def test_one_blade_on_rigid_casing(method):
+    blade = one_blade()
+    face = interface(rigid_casing(), blade)
+    h, mu = 1e-5, 0.4
+    v0 = np.array([0.0, 0.0, 20.0, 5.0])  # outward tip velocity: it hits the casing
+    run = _run(face, method=method, step=h, duration=0.08, output_rate=1 / h, friction=mu,
+               initial_velocity=v0)
+    lam = run.normal_force[:, 0]
+    assert run.stats["contact_steps"] >= 3
+    # active gap after correction is zero to round-off, never negative; lambda >= 0
+    assert run.gap.min() > -1e-12 * G0
+    touching = lam > 0
+    assert np.abs(run.gap[touching, 0]).max() < 1e-12 * G0
+    assert lam.min() >= 0
+    # physical tip forces from the disk's modal residual: r = R^T f_r + T^T f_t
+    force, r, vel = _residual_forces(run, face, h, method)
+    tip = np.vstack([blade.radial, blade.tangential])  # (2, 2): rows radial, tangential
+    f = np.linalg.solve(tip.T, force[:, 2:].T).T  # (n, 2): radial, tangential tip forces
+    fr, ft = f[:, 0], f[:, 1]
+    # the recorded lambda is the contact force of the step that produced state n+1
+    lam_step = lam[2:]
+    np.testing.assert_allclose(-fr, lam_step, atol=1e-9 * lam.max())
+    # tangential force = mu times the normal one, braking the blade (negative tangential)
+    np.testing.assert_allclose(ft, mu * fr, atol=1e-9 * lam.max())
+    # energy balance with the scheme's energy at half steps (kinetic from (q_{n+1} - q_n)/h,
+    # strain from w^2 q_n q_{n+1}): E - E0 = work of the contact and friction forces, computed
+    # from the physical lambda and tip motions, minus the damping loss
+    omega, xi = blade.omega, blade.damping
+    q = run.q[:, 2:]
+    half = (q[1:] - q[:-1]) / h
+    energy = 0.5 * (half**2).sum(1) + 0.5 * (omega**2 * q[1:] * q[:-1]).sum(1)
+    ub, vb = q @ blade.radial[0], q @ blade.tangential[0]
+    scale = 1 + xi * omega * h if method == "lagrange" else np.ones(2)
+    dub, dvb = (ub[2:] - ub[:-2]) / 2, (vb[2:] - vb[:-2]) / 2
+    # contact work on the blade: -lambda radially, -mu lambda tangentially (braking);
+    # the physical correction's factor (1 + xi w h) is per mode, applied on the modal split
+    dq = (q[2:] - q[:-2]) / 2
+    w_contact = -lam_step * (dq * (blade.radial[0] + mu * blade.tangential[0]) * scale).sum(1)
+    w_damp = (2 * xi * omega * vel[:, 2:] * dq).sum(1) * 1.0
+    work = np.cumsum(w_contact - w_damp)
+    e0 = energy[0]
+    assert work[-1] < -0.05 * e0  # contact and damping did take energy out
+    assert abs(dub @ lam_step) > 0.01 * e0  # the normal force did work (impacts)
+    assert abs(dvb @ lam_step) > 0  # so did friction
+    balance = energy[1:] - work
+    assert np.abs(balance - e0).max() < 0.01 * e0
+
+
+def test_action_and_reaction_on_a_flexible_casing():
+    # one blade against the synthetic ring's two modes: the physical forces on the casing at
+    # the contact point and on the blade tip are equal and opposite (Newton's third law)
+    ring = reduced_interface(disk_modes(), casing_modes()).casing
+    blade = one_blade(theta=0.05)
+    face = interface(ring, blade)
+    h = 1e-5
+    run = _run(face, method="lcp", step=h, duration=0.03, output_rate=1 / h, friction=0.5,
+               initial_velocity=np.array([0.0, 0.0, 25.0, 4.0]), speed=0.0)
+    assert run.stats["contact_steps"] > 3
+    r, _, _ = _residual_forces(run, face, h, "lcp")
+    touching = run.normal_force[2:, 0] > 0
+    tip = np.vstack([blade.radial, blade.tangential])
+    f_blade = np.linalg.solve(tip.T, r[touching, 2:].T).T
+    # the casing patterns at the contact angle beta = theta + v_b / R_b (speed 0)
+    vt = run.q[1:-1][touching, 2:] @ blade.tangential[0]
+    beta = blade.angles[0] + vt / blade.radius
+    k = face.k
+    alpha = 0.47  # synthetic ring: v = alpha cos, u = -alpha sin / k (tests/rom/synthetic)
+    rows = np.stack([np.stack([alpha * np.cos(k * beta), alpha * np.sin(k * beta)], -1),
+                     np.stack([-alpha * np.sin(k * beta) / k, alpha * np.cos(k * beta) / k],
+                              -1)], axis=1)  # (n, 2 [radial, tangential], 2 modes)
+    f_casing = np.linalg.solve(np.transpose(rows, (0, 2, 1)), r[touching, :2][..., None])[..., 0]
+    scale = np.abs(f_blade).max()
+    # Hermite interpolation of the ring between nodes: relative error O((2 pi/40)^4 k^4)
+    np.testing.assert_allclose(f_casing, -f_blade, atol=5e-3 * scale)
+    assert np.all(f_casing[:, 0] > 0)  # the casing is pushed outward
+    assert np.all(f_casing[:, 1] > 0)  # and dragged forward (counter-clockwise)
+
+
+def test_penalty_force_follows_the_penetration():
+    blade = one_blade()
+    face = interface(rigid_casing(), blade)
+    kp, h = 1e6, 2e-6
+    run = _run(face, method="penalty", penalty_stiffness=kp, step=h, duration=0.02,
+               output_rate=1 / h, friction=0.2, initial_velocity=np.array([0, 0, 20.0, 5.0]))
+    lam, gap = run.normal_force[:, 0], run.gap[:, 0]
+    assert lam.max() > 0 and gap.min() < 0
+    # lambda_n = k_p max(-g_n, 0) of the state q_n (applied as the force of step n)
+    np.testing.assert_allclose(lam, kp * np.maximum(-gap, 0), rtol=1e-9, atol=1e-9 * lam.max())
+    # and it is the force the modal dynamics felt during step n: residual of step n
+    force, _, _ = _residual_forces(run, face, h, "penalty")
+    tip = np.vstack([blade.radial, blade.tangential])
+    f = np.linalg.solve(tip.T, force[:, 2:].T).T
+    np.testing.assert_allclose(-f[:, 0], lam[1:-1], atol=1e-7 * lam.max())  # round-off of /h^2
+
+
+def test_divergent_run_stops_early_without_nan():
+    face = interface(rigid_casing(), one_blade())
+    run = _run(face, clearance=1.0, divergence_amplitude=1e-3, duration=1.0,
+               initial_velocity=np.array([0, 0, 5.0, 0]))
+    assert run.status == "diverged"
+    assert run.stats["steps"] < run.stats["steps_requested"]
+    assert np.all(np.isfinite(run.q)) and np.abs(run.q[-1]).max() > 0
+    assert run.stats["max_amplitude_disk"] > 1e-3
+
+
+def test_lagrange_needs_the_flexibility():
+    disk = one_blade()
+    bare = StructureInterface(name="disk", omega=disk.omega, damping=disk.damping,
+                              angles=disk.angles, radius=disk.radius, radial=disk.radial,
+                              tangential=disk.tangential)
+    with pytest.raises(ValueError, match="inverse mass"):
+        _run(interface(rigid_casing(), bare), method="lagrange")

@@ -1,0 +1,85 @@
+"""Sweeps in parallel, their files and the reading API; the paper case end to end."""
+
+import dataclasses
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from contact import read_simulation, read_sweep
+from contact.sweep import RunSettings, derive_pulse, derive_step, run_sweep
+from modalrub.schema import load_case
+from rom import reduced_interface
+from tests.rom.synthetic import casing_modes, disk_modes
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def face():
+    return reduced_interface(disk_modes(), casing_modes())
+
+
+def test_derived_step_and_pulse(face):
+    s = RunSettings(clearance=0.01, friction=0.1, safety=0.5, steps_per_passage=50)
+    speed = 300.0
+    # h = min(safety 2 / omega_max, 2 pi / (N Omega) / steps_per_passage)
+    expected = min(0.5 * 2 / face.omega_max, 2 * np.pi / (22 * speed) / 50)
+    assert derive_step(face, s, speed) == pytest.approx(expected)
+    # the derived pulse drives the free casing to pulse_reach * clearance: check by the
+    # closed-form response of an undamped oscillator to a rectangular pulse
+    f = derive_pulse(face, s)
+    w, tau = face.casing.omega[0], s.pulse_duration
+    assert 0.47 * 2 * f / w**2 * abs(np.sin(w * tau / 2)) == pytest.approx(2 * 0.01)
+
+
+def test_parallel_sweep_files_and_reader(tmp_path, face):
+    s = RunSettings(clearance=0.01, friction=0.3, method="lcp", revolutions=3.0,
+                    output_rate=5000.0)
+    speeds = [250.0, 300.0, 350.0]
+    sweep = run_sweep(face, s, speeds, directory=tmp_path, jobs=2)
+    back = read_sweep(tmp_path)
+    assert back.files == ("speed-000.npz", "speed-001.npz", "speed-002.npz")
+    np.testing.assert_array_equal(back.omega, speeds)
+    assert back.motion == sweep.motion
+    for i, w in enumerate(speeds):
+        r = back.simulation(i)
+        assert r.omega == w and r.q.shape[1] == 4 and r.gap.shape[1] == 22
+        assert r.time[-1] == pytest.approx(3 * 2 * np.pi / w, rel=1e-3)
+        assert np.all(np.isfinite(r.gap)) and r.normal_force.min() >= 0
+        np.testing.assert_array_equal(r.tangential_force, 0.3 * r.normal_force)
+        assert r.stats["max_penetration"] < 1e-9 * 0.01  # lcp: exact for the ROM
+    with pytest.raises(ValueError, match="not a readable"):
+        read_simulation(tmp_path / "missing.npz")
+
+
+@pytest.mark.slow
+def test_paper_case_end_to_end(tmp_path):
+    case_dir = tmp_path / "paper-n22-k4"
+    case_dir.mkdir()
+    shutil.copy(ROOT / "cases" / "paper-n22-k4" / "case.toml", case_dir / "case.toml")
+    case = load_case(case_dir)
+    case = case.replace(study=dataclasses.replace(case.study, speeds=(300.0, 345.0)),
+                        time=dataclasses.replace(case.time, revolutions=10.0))
+    from modalrub.stages import modes, rom, simulate
+    modes.run(case)
+    fragment = rom.run(case)
+    assert fragment["rom"]["k"] == 4
+    out = simulate.run(case, jobs=1)
+    assert sorted(out) == ["critical_speed_numerical", "sweep"]
+    json.dumps(out)
+    assert [row["omega"] for row in out["sweep"]] == [300.0, 345.0]
+    for row in out["sweep"]:
+        assert set(row) == {"omega", "motion", "max_amplitude_casing", "max_amplitude_disk",
+                            "contact_fraction"}
+        # the derived pulse drives the casing past the clearance: contact happens
+        assert row["max_amplitude_casing"] > case.contact.clearance
+        assert 0 < row["contact_fraction"] <= 1
+    for path in simulate.outputs(case):
+        assert path.exists()
+    crit = out["critical_speed_numerical"]
+    motions = [row["motion"] for row in out["sweep"]]
+    assert crit == next((r["omega"] for r in out["sweep"] if r["motion"] != "damped"), None)
+    assert read_sweep(case.out).motion == tuple(motions)

@@ -206,7 +206,8 @@ def plot_interaction_diagram(*, omega_c: float, omega_bd: float, k: int,
                 label=r"disk, forward $\Omega + \omega_{bd}/k$")
         ax.plot(w, w - omega_bd / k, color="0.45", lw=1.2,
                 label=r"disk, counter-rotating $\Omega - \omega_{bd}/k$")
-        ax.plot([ct], [omega_c / k], marker="o", ms=8, mfc="none", mec="k", mew=1.4, ls="none")
+        ax.plot([ct], [omega_c / k], marker="o", ms=9, mfc="none", mec="k", mew=1.5, ls="none",
+                zorder=4)
         ax.axvline(ct, color="k", lw=0.6, ls="-.")
         ax.annotate(rf"$\Omega_{{ct}}$ = {ct:.1f} rad/s", xy=(ct, omega_c / k),
                     xytext=(8, -16), textcoords="offset points")
@@ -227,7 +228,8 @@ def plot_interaction_diagram(*, omega_c: float, omega_bd: float, k: int,
         first = ax.legend(loc="upper left")
         if sweep is not None:
             ax.add_artist(first)
-            _motion_legend(ax, sweep.motion, loc="lower right", title="swept speeds")
+            _motion_legend(ax, sweep.motion, loc="lower right", bbox_to_anchor=(1.0, 0.1),
+                           title="swept speeds")
     return fig
 
 

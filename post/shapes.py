@@ -118,8 +118,9 @@ def render_pair(modes: StructureModes, *, amplification: float = 0.12,
     """
     magnification, umax = _scale(modes, amplification)
     radius = float(np.hypot(modes.points[:, 0], modes.points[:, 1]).max())
-    plotter = pv.Plotter(off_screen=True, shape=(1, 2), window_size=list(window_size),
-                         border=False)
+    with pv.vtk_verbosity("error"):  # VTK's X-display probe warns before it falls back
+        plotter = pv.Plotter(off_screen=True, shape=(1, 2), window_size=list(window_size),
+                             border=False)
     try:
         plotter.set_background("white")
         for m in range(2):
@@ -158,7 +159,8 @@ def render_travelling_wave(modes: StructureModes, *, frames: int = 24,
     radius = float(np.hypot(modes.points[:, 0], modes.points[:, 1]).max())
     u1, u2 = modes.pair_displacement[:, :, 0], modes.pair_displacement[:, :, 1]
     phases = 2 * np.pi * np.arange(frames) / frames
-    plotter = pv.Plotter(off_screen=True, window_size=list(window_size), border=False)
+    with pv.vtk_verbosity("error"):
+        plotter = pv.Plotter(off_screen=True, window_size=list(window_size), border=False)
     images = []
     try:
         plotter.set_background("white")

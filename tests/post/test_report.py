@@ -15,9 +15,9 @@ import pytest
 import post
 from modalrub.schema import load_case
 from modalrub.stages import report
+from tests.post.screenshot import CHROMEDRIVER, CHROMIUM, chromium
 from tests.post.synthetic import write_case
 
-CHROMIUM, CHROMEDRIVER = Path("/usr/bin/chromium"), Path("/usr/bin/chromedriver")
 _PNG = base64.b64decode(  # a 1 x 1 PNG
     "iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mP8z8DwHwAFBQIAX8jx0gAAAABJRU5ErkJggg==")
 
@@ -99,26 +99,11 @@ def test_report_stage_bad_modes_file_writes_nothing(tmp_path):
     assert not (case.out / "report" / "index.html").exists()
 
 
-def _chromium():
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
-
-    opts = webdriver.ChromeOptions()
-    opts.binary_location = str(CHROMIUM)
-    profile = tempfile.mkdtemp(prefix="modalrub-chromium-")
-    for arg in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-                "--no-first-run", "--disable-background-networking",
-                "--disable-component-update", "--disable-sync", f"--user-data-dir={profile}",
-                "--window-size=1280,1000"):
-        opts.add_argument(arg)
-    return webdriver.Chrome(service=Service(str(CHROMEDRIVER)), options=opts), profile
-
-
 @pytest.mark.slow
 @pytest.mark.skipif(not (CHROMIUM.exists() and CHROMEDRIVER.exists()),
                     reason="Debian's chromium and chromium-driver (tools/setup.sh --test)")
 def test_report_renders_in_headless_chromium(stage_reports):
-    driver, profile = _chromium()
+    driver, profile = chromium()
     try:
         for name, case in stage_reports.items():
             page = case.out / "report" / "index.html"

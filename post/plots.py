@@ -100,19 +100,21 @@ def plot_gaps(history: SimulationResult, *, clearance: float | None = None,
               zoom_revolutions: float = 3.0, title: str = "") -> Figure:
     """Every blade's tip gap vs time (mm), one line per blade coloured by blade index.
 
-    Top: the whole run; bottom: its last ``zoom_revolutions`` rotor revolutions, where single
-    blades can be told apart. ``clearance`` (m), when given, is drawn as the gap at rest.
+    Top: the whole run; below it, when the run lasts more than twice that long, its last
+    ``zoom_revolutions`` rotor revolutions, where single blades can be told apart.
+    ``clearance`` (m), when given, is drawn as the gap at rest.
     """
     t = history.time
     n = history.n_blades
     colors = mpl.colormaps["viridis"](np.linspace(0, 1, n))
-    zoom_start = t[-1] - zoom_revolutions * 2 * np.pi / history.omega if history.omega > 0 \
-        else t[0]
-    zoom = t >= max(zoom_start, t[0])
+    window = zoom_revolutions * 2 * np.pi / history.omega if history.omega > 0 else np.inf
+    panels = [("", slice(None))]
+    if t[-1] - t[0] > 2 * window:
+        panels.append((f"last {zoom_revolutions:g} revolutions", t >= t[-1] - window))
     with mpl.rc_context(_STYLE):
-        fig = _figure(7.0, 5.0)
-        axes = fig.subplots(2, 1)
-        for ax, sel in ((axes[0], slice(None)), (axes[1], zoom)):
+        fig = _figure(7.0, 2.0 + 1.5 * len(panels))
+        axes = np.atleast_1d(fig.subplots(len(panels), 1))
+        for ax, (label, sel) in zip(axes, panels, strict=True):
             for j in range(n):
                 ax.plot(t[sel], 1e3 * history.gap[sel, j], color=colors[j], lw=0.5)
             ax.axhline(0.0, color="k", lw=0.8)
@@ -121,12 +123,13 @@ def plot_gaps(history: SimulationResult, *, clearance: float | None = None,
                            label="clearance at rest")
             ax.set_xlim(t[sel][0], t[sel][-1])
             ax.set_ylabel("blade-tip gap (mm)")
-        axes[1].set_xlabel("time (s)")
+            if label:
+                ax.set_title(label)
+        axes[-1].set_xlabel("time (s)")
         if clearance is not None:
             axes[0].legend(loc="upper right")
-        axes[1].set_title(f"last {zoom_revolutions:g} revolutions")
         sm = mpl.cm.ScalarMappable(norm=mpl.colors.Normalize(1, n), cmap="viridis")
-        fig.colorbar(sm, ax=axes, label="blade", pad=0.01, aspect=40)
+        fig.colorbar(sm, ax=list(axes), label="blade", pad=0.01, aspect=20 * len(panels))
         axes[0].set_title(title or f"{_history_title(history)}: gaps of the {n} blades")
     return fig
 
@@ -145,7 +148,8 @@ def plot_contact_forces(history: SimulationResult, *, title: str = "",
                         columns: int = 800) -> Figure:
     """Contact forces: the sum over blades vs time, and a blade-by-time map of each force.
 
-    The map shows, for each of ``columns`` time windows, the largest force of the window.
+    The map shows, for each of ``columns`` time windows, the largest force of the window
+    (square-root colour scale, so that light impacts show beside heavy ones).
     """
     with mpl.rc_context(_STYLE):
         fig = _figure(7.0, 4.6)
@@ -160,7 +164,7 @@ def plot_contact_forces(history: SimulationResult, *, title: str = "",
         vmax = float(f.max()) if f.max() > 0 else 1.0
         image = bottom.imshow(_max_pool(f, columns).T, aspect="auto", origin="lower",
                               interpolation="nearest", extent=(t[0], t[-1], 0.5, n + 0.5),
-                              cmap="magma_r", vmin=0.0, vmax=vmax)
+                              cmap="magma_r", norm=mpl.colors.PowerNorm(0.5, 0.0, vmax))
         bottom.set_xlabel("time (s)")
         bottom.set_ylabel("blade")
         cbar = fig.colorbar(image, ax=bottom, label="largest normal force (N)", pad=0.01,

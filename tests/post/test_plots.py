@@ -34,6 +34,7 @@ def _figures(casing, disk, history, sweep):
     return {
         "modal": (post.plot_modal_coordinates(history), (7.0, 4.6)),
         "gaps": (post.plot_gaps(history, clearance=0.01), (7.0, 5.0)),
+        "gaps-short": (post.plot_gaps(history, zoom_revolutions=100), (7.0, 3.5)),
         "forces": (post.plot_contact_forces(history), (7.0, 4.6)),
         "interaction": (post.plot_interaction_diagram(omega_c=OMEGA_C, omega_bd=OMEGA_BD, k=K,
                                                       sweep=sweep), (6.0, 4.2)),
@@ -46,7 +47,8 @@ def _figures(casing, disk, history, sweep):
     }
 
 
-@pytest.mark.parametrize("name", ["modal", "gaps", "forces", "interaction", "nodal", "sweep"])
+@pytest.mark.parametrize("name", ["modal", "gaps", "gaps-short", "forces", "interaction",
+                                  "nodal", "sweep"])
 def test_every_figure_is_a_valid_nonblank_png(name, casing, disk, history, sweep):
     fig, size = _figures(casing, disk, history, sweep)[name]
     _check_image(fig, size)
@@ -101,6 +103,13 @@ def test_gaps_one_line_per_blade_in_mm(history):
     blades = [ln for ln in top.lines if len(ln.get_xdata()) == len(history.time)]
     assert len(blades) == history.n_blades
     assert blades[5].get_ydata() == pytest.approx(1e3 * history.gap[:, 5], rel=1e-6)
+    # the zoom panel spans the last 3 revolutions, 3 * 2 pi / Omega
+    lo, hi = fig.axes[1].get_xlim()
+    dt = history.time[1] - history.time[0]
+    assert hi == pytest.approx(history.time[-1])
+    assert hi - lo == pytest.approx(3 * 2 * np.pi / history.omega, abs=dt)
+    # a run shorter than twice the window gets the whole-run panel only (+ the colour bar)
+    assert len(post.plot_gaps(history, zoom_revolutions=100).axes) == 2
 
 
 def test_representative_speeds_cover_every_motion(sweep):

@@ -164,14 +164,15 @@ def _frequency_table(frequencies: Mapping[str, Mapping[str, float]], k) -> str:
 def _sweep_table(sweep: SweepResult) -> str:
     head = ("<tr><th>&Omega; (rad/s)</th><th class='l'>motion</th>"
             "<th>max casing amplitude (mm)</th><th>max disk amplitude (mm)</th>"
-            "<th>contact fraction (%)</th></tr>")
+            "<th>contact fraction (%)</th><th>growth rate (1/s)</th></tr>")
     order = np.argsort(sweep.omega, kind="stable")
     rows = [f"<tr><td>{w:.2f}</td><td class='l'>{_motion_badge(m)}</td><td>{1e3 * ac:.4g}</td>"
-            f"<td>{1e3 * ad:.4g}</td><td>{100 * cf:.1f}</td></tr>"
-            for w, m, ac, ad, cf in zip(sweep.omega[order], [sweep.motion[i] for i in order],
-                                        sweep.max_amplitude_casing[order],
-                                        sweep.max_amplitude_disk[order],
-                                        sweep.contact_fraction[order], strict=True)]
+            f"<td>{1e3 * ad:.4g}</td><td>{100 * cf:.1f}</td><td>{g:.3g}</td></tr>"
+            for w, m, ac, ad, cf, g in zip(sweep.omega[order], [sweep.motion[i] for i in order],
+                                           sweep.max_amplitude_casing[order],
+                                           sweep.max_amplitude_disk[order],
+                                           sweep.contact_fraction[order],
+                                           sweep.growth_rate[order], strict=True)]
     return f"<table>{head}{''.join(rows)}</table>"
 
 
@@ -186,6 +187,23 @@ def _parameters(parameters: Sequence[Parameter]) -> str:
     return "".join(out)
 
 
+def _value(v) -> str:
+    if isinstance(v, list | tuple) and v and all(isinstance(x, int | float) for x in v):
+        return f"{min(v):.4g} to {max(v):.4g} ({len(v)} values)"
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return str(v)
+
+
+def _provenance(provenance: Mapping[str, Mapping]) -> str:
+    out = []
+    for name, info in provenance.items():
+        rows = "".join(f"<tr><td class='l'>{_e(k)}</td><td class='l'>{_e(_value(v))}</td></tr>"
+                       for k, v in info.items())
+        out.append(f"<h3>{_e(name)}</h3><table>{rows}</table>")
+    return "".join(out)
+
+
 def _image(img: ReportImage) -> str:
     return (f'<figure id="fig-{_e(img.key)}"><img src="{img.data_uri()}" alt="{_e(img.title)}">'
             f"<figcaption><b>{_e(img.title)}.</b> {_e(img.caption)}</figcaption></figure>")
@@ -193,6 +211,7 @@ def _image(img: ReportImage) -> str:
 
 def build_report(*, title: str, results: Mapping, images: Sequence[ReportImage],
                  parameters: Sequence[Parameter] = (), sweep: SweepResult | None = None,
+                 provenance: Mapping[str, Mapping] | None = None,
                  notes: Sequence[str] = ()) -> str:
     """The report page as a string.
 
@@ -205,6 +224,8 @@ def build_report(*, title: str, results: Mapping, images: Sequence[ReportImage],
     images : the figures, grouped by ``ReportImage.group``; consecutive GIFs sit side by side.
     parameters : the case's keys.
     sweep : the speed sweep, or None when there is none (the page says so).
+    provenance : {title: {key: value}}: how each result was obtained (the models'
+        discretisation and solver, the sweep's settings); numeric lists show as a range.
     notes : remarks shown at the top (what is missing and why).
     """
     parts = [f"<h1>{_e(title)}</h1>",
@@ -213,6 +234,8 @@ def build_report(*, title: str, results: Mapping, images: Sequence[ReportImage],
     groups = list(dict.fromkeys(i.group for i in images))
     nav = ['<a href="#results">results</a>', '<a href="#sweep">sweep</a>']
     nav += [f'<a href="#g{n}">{_e(g)}</a>' for n, g in enumerate(groups)]
+    if provenance:
+        nav.append('<a href="#provenance">models and runs</a>')
     nav.append('<a href="#parameters">parameters</a>')
     parts.append(f"<nav>{''.join(nav)}</nav>")
     parts += [f'<p class="note">{_e(n)}</p>' for n in notes]
@@ -238,6 +261,9 @@ def build_report(*, title: str, results: Mapping, images: Sequence[ReportImage],
         parts += [_image(i) for i in members if i.kind != "gif"]
         if gifs:
             parts.append('<div class="gifs">' + "".join(_image(i) for i in gifs) + "</div>")
+    if provenance:
+        parts.append('<h2 id="provenance">Models and runs</h2>')
+        parts.append(_provenance(provenance))
     parts.append('<h2 id="parameters">Case parameters</h2>')
     parts.append(_parameters(parameters) if parameters else "<p>not given</p>")
     body = "\n".join(parts)

@@ -191,8 +191,12 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     if sweep is not None:
         results["critical_speed_numerical"] = sweep.critical_speed_numerical
     images = _images(case, disk, casing, results, sweep, histories)
+    provenance = {f"{m.name} modes ({m.model} model)": m.info for m in (disk, casing)}
+    if sweep is not None:
+        provenance["speed sweep"] = sweep.info
     page = post.build_report(title=case.name, results=results, images=images,
-                             parameters=_parameters(case), sweep=sweep, notes=notes)
+                             parameters=_parameters(case), sweep=sweep, provenance=provenance,
+                             notes=notes)
     target = outputs(case)[0]
     with atomic_path(target) as tmp:
         Path(tmp).write_text(page, encoding="utf-8")

@@ -32,7 +32,8 @@ def _results():
 def test_build_report_embeds_every_image(sweep):
     images = [post.ReportImage(group="g", key=f"i{n}", title=f"image {n}", caption="c",
                                data=_PNG) for n in range(3)]
-    page = post.build_report(title="case <x>", results=_results(), images=images, sweep=sweep)
+    page = post.build_report(title="case <x>", results=_results(), images=images, sweep=sweep,
+                             provenance={"run": {"steps": [1e-6, 3e-6, 2e-6], "method": "m"}})
     srcs = re.findall(r'<img src="([^"]+)"', page)
     assert len(srcs) == 3 and all(s.startswith("data:image/png;base64,") for s in srcs)
     assert base64.b64decode(srcs[0].split(",", 1)[1]) == _PNG
@@ -40,6 +41,7 @@ def test_build_report_embeds_every_image(sweep):
     assert "http" not in page  # nothing to fetch
     assert page.count("<tr>") - page.count("<tr><th") >= len(sweep)
     assert "no-sweep" not in page
+    assert "1e-06 to 3e-06 (3 values)" in page  # a list of numbers shows as its range
 
 
 def test_build_report_without_sweep_says_so():

@@ -167,7 +167,7 @@ def _sweep_table(sweep: SweepResult) -> str:
             "<th>contact fraction (%)</th><th>growth rate (1/s)</th></tr>")
     order = np.argsort(sweep.omega, kind="stable")
     rows = [f"<tr><td>{w:.2f}</td><td class='l'>{_motion_badge(m)}</td><td>{1e3 * ac:.4g}</td>"
-            f"<td>{1e3 * ad:.4g}</td><td>{100 * cf:.1f}</td><td>{g:.3g}</td></tr>"
+            f"<td>{1e3 * ad:.4g}</td><td>{100 * cf:.3g}</td><td>{g:.3g}</td></tr>"
             for w, m, ac, ad, cf, g in zip(sweep.omega[order], [sweep.motion[i] for i in order],
                                            sweep.max_amplitude_casing[order],
                                            sweep.max_amplitude_disk[order],

@@ -11,6 +11,8 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+import numpy as np
+
 from modalrub.schema import SECTIONS, Case
 from modalrub.stages import Stage, modes, simulate
 from rom import StructureModes, atomic_path, read_modes
@@ -117,8 +119,8 @@ def _images(case: Case, disk, casing, results, sweep, histories):
     hi = max(case.speeds())
     fig("Diagrams", "interaction", "Interaction diagram",
         "Wave speeds in the fixed frame against the rotation speed: the casing's waves "
-        "+-omega_c/k and the disk's Omega +- omega_bd/k. The casing's forward wave meets the "
-        f"disk's counter-rotating wave at Omega_ct = {ct:.2f} rad/s (circle); dots are the "
+        "±ωc/k and the disk's Ω ± ωbd/k. The casing's forward wave meets "
+        f"the disk's counter-rotating wave at Ωct = {ct:.2f} rad/s (circle); dots are the "
         "swept speeds coloured by the simulated motion.",
         post.plot_interaction_diagram(omega_c=results["omega_c"], omega_bd=results["omega_bd"],
                                       k=k, sweep=sweep, critical_speed_numerical=num,
@@ -145,11 +147,13 @@ def _images(case: Case, disk, casing, results, sweep, histories):
             out.append(post.ReportImage(
                 group="Mode shapes", key=f"wave-{m.name}", kind="gif",
                 title=f"{'Bladed disk' if m.name == 'disk' else 'Casing'} travelling wave",
-                caption="mode 1 cos(wt) + mode 2 sin(wt) over one period.",
+                caption="Mode 1 cos(ωt) + mode 2 sin(ωt) over one period "
+                        f"({2 * np.pi / m.omega[0] * 1e3:.2f} ms); the pattern turns by "
+                        "one wavelength, 2π/k.",
                 data=post.render_travelling_wave(m)))
     for h in histories:
         omega = h.omega
-        group = f"Time histories at Omega = {omega:.2f} rad/s"
+        group = f"Time histories at Ω = {omega:.2f} rad/s"
         label = f"{omega:.2f} rad/s" + (f", {h.motion.replace('_', ' ')}" if h.motion else "")
         fig(group, f"q-{omega:.2f}", f"Modal coordinates, {label}",
             "The four modal coordinates: casing q_c1, q_c2 and bladed disk q_b1, q_b2 (disk in "

@@ -118,15 +118,15 @@ def _w_physical(i, j, eidx, hw, n, nb, fc, fb, mu, h2):
     rj = (ej, n + ej, ej1, n + ej1)
     tj = (2 * n + ej, 3 * n + ej, 2 * n + ej1, 3 * n + ej1)
     w = 0.0
-    for b in range(4):
+    for b in range(4):  # F is symmetric: read its rows of blade j (contiguous in memory)
         hb = hw[j, b]
-        acc = (hw[i, 0] * (fc[ri0, rj[b]] + mu * fc[ri0, tj[b]])
-               + hw[i, 1] * (fc[ri1, rj[b]] + mu * fc[ri1, tj[b]])
-               + hw[i, 2] * (fc[ri2, rj[b]] + mu * fc[ri2, tj[b]])
-               + hw[i, 3] * (fc[ri3, rj[b]] + mu * fc[ri3, tj[b]]))
+        fr = fc[rj[b]]
+        ft = fc[tj[b]]
+        acc = (hw[i, 0] * (fr[ri0] + mu * ft[ri0]) + hw[i, 1] * (fr[ri1] + mu * ft[ri1])
+               + hw[i, 2] * (fr[ri2] + mu * ft[ri2]) + hw[i, 3] * (fr[ri3] + mu * ft[ri3]))
         w += hb * acc
     # disk: c_N = -1 on radial dof i, c_T = -1 on tangential dof j
-    w += fb[i, j] + mu * fb[i, nb + j]
+    w += fb[j, i] + mu * fb[nb + j, i]
     return h2 * w
 
 
@@ -165,23 +165,36 @@ def _solve_dense(a, b, k):
 
 
 @njit(cache=True)
-def _lagrange(g, eidx, hw, n, nb, fc, fb, mu, h2, lam, active, wmat, rhs, tol):
+def _column(j, eidx, hw, n, nb, fc, fb, mu, h2, wcol, have):
+    """Cache column j of W (all rows) in wcol[:, j]."""
+    if not have[j]:
+        for i in range(nb):
+            wcol[i, j] = _w_physical(i, j, eidx, hw, n, nb, fc, fb, mu, h2)
+        have[j] = True
+
+
+@njit(cache=True)
+def _lagrange(g, eidx, hw, n, nb, fc, fb, mu, h2, lam, active, wmat, rhs, tol, wcol, have):
     """Active-set solve of W_AA lambda_A = -g_A with lambda >= 0 and no new penetration.
 
+    Columns of W are computed once per step, when their blade first enters the active set.
     Returns the number of solver failures (0 or 1). lam (N,) is overwritten.
     """
     na = 0
     for j in range(nb):
         lam[j] = 0.0
+        have[j] = False
         if g[j] < 0.0:
             active[na] = j
             na += 1
     for _ in range(2 * nb + 2):
         if na == 0:
             return 0
+        for b in range(na):
+            _column(active[b], eidx, hw, n, nb, fc, fb, mu, h2, wcol, have)
         for a in range(na):
             for b in range(na):
-                wmat[a, b] = _w_physical(active[a], active[b], eidx, hw, n, nb, fc, fb, mu, h2)
+                wmat[a, b] = wcol[active[a], active[b]]
             rhs[a] = -g[active[a]]
         if not _solve_dense(wmat, rhs, na):
             for j in range(nb):
@@ -215,7 +228,7 @@ def _lagrange(g, eidx, hw, n, nb, fc, fb, mu, h2, lam, active, wmat, rhs, tol):
                 continue
             gi = g[i]
             for a in range(na):
-                gi += _w_physical(i, active[a], eidx, hw, n, nb, fc, fb, mu, h2) * rhs[a]
+                gi += wcol[i, active[a]] * rhs[a]
             if gi < low:
                 low = gi
                 worst = i
@@ -324,6 +337,8 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
     active = np.zeros(nb + 1, dtype=np.int64)
     wmat = np.zeros((nb + 1, nb + 1))
     rhs = np.zeros(nb + 1)
+    wcol = np.zeros((nb, nb))
+    have = np.zeros(nb, dtype=np.bool_)
     gn = np.empty(m)
     gt = np.empty(m)
     gnall = np.empty((nb, m))
@@ -436,7 +451,7 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
         if touching and method != 2:
             if method == 0:
                 failures += _lagrange(g, eidx, hw, n, nb, fc, fb, mu, h2, lam, active, wmat,
-                                      rhs, 1e-12 * g0)
+                                      rhs, 1e-12 * g0, wcol, have)
                 for l in range(m):
                     force[l] = 0.0
                 for j in range(nb):

@@ -182,8 +182,14 @@ class FullOrderBasis:
         self.interface, self.to_pair, self.pulse = interface, to_pair, pulse
 
 
-def full_interface(disk: StructureModes, casing: StructureModes) -> FullOrderBasis:
-    """All modes of the model's (M, K) for both structures (the full-order reference)."""
+def full_interface(disk: StructureModes, casing: StructureModes, *,
+                   rigid_below: float = 1.0) -> FullOrderBasis:
+    """All modes of the model's (M, K) for both structures (the full-order reference).
+
+    Modes below ``rigid_below`` rad/s are the free ring's rigid-body motions (two
+    translations, one rotation; the beam casing is not held): they are left out, as the
+    casing is held by the engine and the ROM has none either.
+    """
     _check_structures(disk, casing)
     parts, blocks, pulses = {}, {}, {}
     for modes in (casing, disk):
@@ -191,7 +197,8 @@ def full_interface(disk: StructureModes, casing: StructureModes) -> FullOrderBas
             raise ValueError(f"{modes.name}: the modes file holds no mass/stiffness "
                              "matrices; the full-order reference needs them")
         lam, phi = sla.eigh(modes.stiffness.toarray(), modes.mass.toarray())
-        lam = np.clip(lam, 0.0, None)
+        keep = lam >= rigid_below**2
+        lam, phi = lam[keep], phi[:, keep]
         pair, _ = orient_pair(modes)
         proj = pair.T @ (modes.mass @ phi)  # (2, m): pair coordinates of each mode
         parts[modes.name] = _structure(modes, phi, np.sqrt(lam), None)
@@ -203,7 +210,8 @@ def full_interface(disk: StructureModes, casing: StructureModes) -> FullOrderBas
     to_pair[:2, :mc] = blocks["casing"]
     to_pair[2:, mc:] = blocks["disk"]
     pulse = np.concatenate([pulses["casing"], np.zeros(md)])
-    info = {"model": "beam-full", "reduction": "none (complete eigenbasis)",
+    info = {"model": "beam-full", "reduction": "none (complete eigenbasis without the "
+            f"rigid-body modes below {rigid_below:g} rad/s)",
             "source": _digest(disk.pair, casing.pair)}
     face = ModalInterface(casing=parts["casing"], disk=parts["disk"], k=int(disk.k),
                           model="beam-full", info=info)

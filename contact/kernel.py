@@ -467,12 +467,18 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
                 # lcp: the modal scheme's own response a * force
                 dq[l] = (h2 if method == 0 else amod[l]) * force[l]
                 qn[l] += dq[l]
-            # gaps after correction (beta frozen), for the statistics
+            # gaps after correction (beta frozen), for the statistics; with many modes
+            # (the full-order basis, whose flexibility is exact) from the cached W columns
             for j in range(nb):
-                _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt)
                 gj = g[j]
-                for l in range(m):
-                    gj += gn[l] * dq[l]
+                if method == 0 and m > 16:
+                    for i in range(nb):
+                        if lam[i] > 0.0:
+                            gj += wcol[j, i] * lam[i]
+                else:
+                    _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt)
+                    for l in range(m):
+                        gj += gn[l] * dq[l]
                 if -gj > max_pen:
                     max_pen = -gj
         if touching:

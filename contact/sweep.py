@@ -48,7 +48,7 @@ class RunSettings:
 
     clearance: float
     friction: float
-    method: str = "lagrange"
+    method: str = "lcp"
     penalty_stiffness: float = 1e8
     step: float = 0.0
     safety: float = 0.5

@@ -141,6 +141,9 @@ class Fem:
                        "full annulus)")
     casing_sectors: int = key(40, "-", "sectors of the casing mesh for its cyclic solve",
                               low=8, high=1000)
+    corner_refinement: float = key(0.25, "-", "element size at the blade-root corners as a "
+                                   "fraction of blade_mesh_size (a graded mesh at the "
+                                   "re-entrant corners, docs/fem.md)", low=0.01, high=1.0)
     casing_interface_points: int = key(128, "-", "equally spaced points of the casing's "
                                        "contact surface in the modal interface (the FE field "
                                        "interpolated there; more than 2 model.nodal_diameter)",
@@ -155,10 +158,11 @@ class Contact:
                            low=0, low_open=True)
     friction: float = key(0.1, "-", "Coulomb friction coefficient mu (pure sliding)", low=0.0,
                           high=5.0)
-    method: str = key("lagrange", "-", "contact treatment: forward-increment Lagrange "
+    method: str = key("lcp", "-", "contact treatment: multipliers solved in the reduced "
+                      "space as a complementarity problem ('lcp', the closest to the "
+                      "full-order reference, docs/contact.md), forward-increment Lagrange "
                       "multipliers with the correction in physical interface coordinates "
-                      "('lagrange', the paper's), multipliers solved in the reduced space as a "
-                      "complementarity problem ('lcp'), or a penalty law ('penalty')",
+                      "('lagrange', the paper's), or a penalty law ('penalty')",
                       choices=("lagrange", "lcp", "penalty"))
     penalty_stiffness: float = key(1e8, "N/m", "contact stiffness of the penalty law",
                                    low=0, low_open=True)

@@ -9,27 +9,83 @@ The travelling wave is u(t) = u_1 cos(omega t) + u_2 sin(omega t); over one peri
 
 The displacement is magnified so that its largest value is ``amplification`` times the
 structure's outer radius; the colour is |u| / max |u| over the pair.
+
+VTK runs in a worker process started afresh (multiprocessing "spawn"), never in the caller's:
+the VTK wheels and Debian's dolfinx do not share a process (once dolfinx's C++ libraries are
+loaded, VTK aborts in its std::regex code while laying out a scalar bar), and the driver or a
+test session may well have imported dolfinx. Only the plot data cross to the worker. As with
+any "spawn" process, a calling script needs the ``if __name__ == "__main__":`` guard.
 """
 
 from __future__ import annotations
 
 import io
+import multiprocessing
+import os
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
 
 import numpy as np
-import pyvista as pv
 
 from rom import StructureModes
 
 __all__ = ["nodal_diameter_angles", "render_pair", "render_travelling_wave"]
-
-pv.OFF_SCREEN = True
 
 _TITLES = {"disk": "bladed disk", "casing": "casing"}
 _LINE_WIDTH = 4.0
 _CMAP = "viridis"
 
 
-def _polydata(points: np.ndarray, cells: np.ndarray) -> pv.PolyData:
+@dataclass(frozen=True)
+class _Shape:
+    """What a picture of a pair needs (the part of StructureModes sent to the worker)."""
+
+    name: str
+    k: int
+    omega: np.ndarray
+    points: np.ndarray
+    cells: np.ndarray
+    pair_displacement: np.ndarray
+
+    @classmethod
+    def of(cls, modes: StructureModes) -> _Shape:
+        v = modes.cells.shape[1] if modes.cells.ndim == 2 else 0
+        if v not in (2, 3, 6):
+            raise ValueError(f"{modes.name}: cells must have 2 (lines), 3 or 6 (triangles) "
+                             f"vertices, got shape {modes.cells.shape}")
+        if not np.any(modes.pair_displacement):
+            raise ValueError(f"{modes.name}: the pair's plot displacement is zero everywhere")
+        return cls(modes.name, int(modes.k), np.asarray(modes.omega), modes.points,
+                   modes.cells, modes.pair_displacement)
+
+
+_POOL: tuple[int, ProcessPoolExecutor] | None = None
+
+
+def _in_worker(fn, *args, **kwargs):
+    """Run ``fn`` in the rendering worker (started on first use, one per process)."""
+    global _POOL
+    if _POOL is None or _POOL[0] != os.getpid():  # none yet, or inherited through a fork
+        context = multiprocessing.get_context("spawn")
+        _POOL = (os.getpid(), ProcessPoolExecutor(max_workers=1, mp_context=context))
+    try:
+        return _POOL[1].submit(fn, *args, **kwargs).result()
+    except BrokenProcessPool:
+        _POOL = None
+        raise RuntimeError("the pyvista rendering process died (VTK off-screen rendering "
+                           "failed)") from None
+
+
+def _pv():
+    import pyvista as pv
+
+    pv.OFF_SCREEN = True
+    return pv
+
+
+def _polydata(points: np.ndarray, cells: np.ndarray):
+    pv = _pv()
     pts = np.column_stack([points, np.zeros(len(points))])
     v = cells.shape[1]
     if v == 2:
@@ -40,14 +96,14 @@ def _polydata(points: np.ndarray, cells: np.ndarray) -> pv.PolyData:
     raise ValueError(f"cells must have 2 (lines), 3 or 6 (triangles) vertices, got {v}")
 
 
-def _outline(mesh: pv.PolyData) -> pv.PolyData:
+def _outline(mesh):
     if mesh.n_lines:
         return mesh
     return mesh.extract_feature_edges(boundary_edges=True, feature_edges=False,
                                       manifold_edges=False, non_manifold_edges=False)
 
 
-def nodal_diameter_angles(modes: StructureModes, mode: int) -> np.ndarray:
+def nodal_diameter_angles(modes: StructureModes | _Shape, mode: int) -> np.ndarray:
     """Angles (rad, in [0, pi)) of the k nodal diameters of one mode of the pair.
 
     The radial displacement of the outermost plot points (within 2% of the largest radius:
@@ -65,18 +121,17 @@ def nodal_diameter_angles(modes: StructureModes, mode: int) -> np.ndarray:
     return np.sort(np.mod((phi + np.pi / 2 + np.pi * np.arange(modes.k)) / modes.k, np.pi))
 
 
-def _scale(modes: StructureModes, amplification: float) -> tuple[float, float]:
+def _scale(modes: _Shape, amplification: float) -> tuple[float, float]:
     """(magnification, max |u| of the pair before magnification)."""
     radius = float(np.hypot(modes.points[:, 0], modes.points[:, 1]).max())
     umax = float(np.linalg.norm(modes.pair_displacement, axis=1).max())
-    if umax == 0:
-        raise ValueError(f"{modes.name}: the pair's plot displacement is zero everywhere")
     return amplification * radius / umax, umax
 
 
-def _add_structure(plotter: pv.Plotter, modes: StructureModes, displacement: np.ndarray,
-                   *, magnification: float, umax: float, nodal: np.ndarray | None,
-                   scalar_bar: bool) -> pv.PolyData:
+def _add_structure(plotter, modes: _Shape, displacement: np.ndarray, *,
+                   magnification: float, umax: float, nodal: np.ndarray | None,
+                   scalar_bar: bool):
+    pv = _pv()
     base = _polydata(modes.points, modes.cells)
     plotter.add_mesh(_outline(base), color="#9a9a9a", line_width=1.5)
     radius = float(np.hypot(modes.points[:, 0], modes.points[:, 1]).max())
@@ -97,7 +152,7 @@ def _add_structure(plotter: pv.Plotter, modes: StructureModes, displacement: np.
     return deformed
 
 
-def _frame_camera(plotter: pv.Plotter, radius: float, shift: float = 0.0) -> None:
+def _frame_camera(plotter, radius: float, shift: float = 0.0) -> None:
     """Look down z at the structure, centred ``shift`` radii left of the view's centre."""
     plotter.view_xy()
     plotter.enable_parallel_projection()
@@ -116,6 +171,12 @@ def render_pair(modes: StructureModes, *, amplification: float = 0.12,
     -------
     (height, width, 3) uint8 RGB image.
     """
+    return _in_worker(_render_pair, _Shape.of(modes), amplification=amplification,
+                      window_size=window_size)
+
+
+def _render_pair(modes: _Shape, *, amplification, window_size) -> np.ndarray:
+    pv = _pv()
     magnification, umax = _scale(modes, amplification)
     radius = float(np.hypot(modes.points[:, 0], modes.points[:, 1]).max())
     with pv.vtk_verbosity("error"):  # VTK's X-display probe warns before it falls back
@@ -153,8 +214,16 @@ def render_travelling_wave(modes: StructureModes, *, frames: int = 24,
     -------
     The GIF file's bytes (loops forever).
     """
+    return _in_worker(_render_travelling_wave, _Shape.of(modes), frames=frames,
+                      amplification=amplification, window_size=window_size,
+                      frame_duration=frame_duration)
+
+
+def _render_travelling_wave(modes: _Shape, *, frames, amplification, window_size,
+                            frame_duration) -> bytes:
     import imageio.v3 as iio
 
+    pv = _pv()
     magnification, umax = _scale(modes, amplification)
     radius = float(np.hypot(modes.points[:, 0], modes.points[:, 1]).max())
     u1, u2 = modes.pair_displacement[:, :, 0], modes.pair_displacement[:, :, 1]

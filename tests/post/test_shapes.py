@@ -118,3 +118,13 @@ def test_travelling_wave_gif(disk, casing):
         # one full period it would be back (frame 0 vs the frame after the last is frame 0)
         assert np.abs(frames[0] - frames[3]).mean() > 1.0
         assert np.abs(frames[1] - frames[0]).mean() > 0.1
+
+
+@pytest.mark.fem
+@pytest.mark.slow
+def test_rendering_survives_dolfinx_in_the_process(casing):
+    # VTK aborts in std::regex once Debian's dolfinx is loaded in its process (post/shapes.py
+    # docstring): rendering must run in its own process whatever the caller imported
+    pytest.importorskip("dolfinx")
+    img = post.render_pair(casing, window_size=(400, 200))
+    _check_render(img, (200, 400, 3))

@@ -83,3 +83,33 @@ def test_paper_case_end_to_end(tmp_path):
     motions = [row["motion"] for row in out["sweep"]]
     assert crit == next((r["omega"] for r in out["sweep"] if r["motion"] != "damped"), None)
     assert read_sweep(case.out).motion == tuple(motions)
+
+
+@pytest.mark.slow
+def test_beam_full_reference_matches_the_rom_before_contact(tmp_path):
+    # the pulse loads only the casing pair, so until the first contact the full-order
+    # reference (all modes) and the ROM follow the same free damped casing wave
+    case_dir = tmp_path / "full"
+    case_dir.mkdir()
+    text = (ROOT / "cases" / "paper-n22-k4" / "case.toml").read_text()
+    (case_dir / "case.toml").write_text(text.replace('type = "beam"', 'type = "beam-full"'))
+    case = load_case(case_dir)
+    assert case.model.type == "beam-full"
+    case = case.replace(study=dataclasses.replace(case.study, speeds=(343.0,)),
+                        time=dataclasses.replace(case.time, duration=3e-3,
+                                                 output_rate=2e5))
+    from modalrub.stages import modes, rom, simulate
+    modes.run(case)
+    rom.run(case)
+    out = simulate.run(case)
+    assert out["sweep"][0]["omega"] == 343.0
+    full = read_sweep(case.out).simulation(0)
+    assert full.model == "beam-full" and full.stats["stability_limit"] < 1e-5
+    first = np.flatnonzero(full.normal_force.max(axis=1) > 0)
+    assert first.size  # the derived pulse does reach the casing within 3 ms
+    before = slice(0, first[0] - 1)
+    from contact.sweep import run_speed
+    from rom import read_interface
+    face = read_interface(case.out / "rom.npz")
+    r = run_speed(face, simulate.settings(case), 343.0, step=full.step)
+    np.testing.assert_allclose(r.q[before], full.q[before], atol=1e-9 * np.abs(r.q).max())

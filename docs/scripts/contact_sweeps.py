@@ -1,0 +1,60 @@
+"""Compute the sweeps shown in docs/contact.md (results under DATA, read by contact_plots.py).
+
+For each paper case: the ROM sweep with the default method (lcp) and with the paper's
+physical correction (lagrange), over the case's speeds; for N = 22, k = 4 also the
+full-order beam reference over a coarser grid, and the ROM at mu = 0.5.
+Run: .venv/bin/python docs/scripts/contact_sweeps.py [rom|full] [DATA]
+"""
+
+import dataclasses
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from contact.sweep import derive_step, run_sweep  # noqa: E402
+from modalrub.schema import load_case  # noqa: E402
+from modalrub.stages import modes, rom, simulate  # noqa: E402
+from rom import full_interface, read_interface, read_modes  # noqa: E402
+
+CASES = ("paper-n22-k2", "paper-n22-k3", "paper-n22-k4", "paper-n22-k5", "paper-n24-k3")
+WHAT = sys.argv[1] if len(sys.argv) > 1 else "rom"
+DATA = Path(sys.argv[2] if len(sys.argv) > 2 else "/tmp/contact-docs")
+
+
+def prepared(name):
+    case = load_case(ROOT / "cases" / name)
+    if not (case.out / "rom.npz").exists():
+        modes.run(case)
+        rom.run(case)
+    return case, read_interface(case.out / "rom.npz")
+
+
+if WHAT == "rom":
+    for name in CASES:
+        case, face = prepared(name)
+        for method in ("lcp", "lagrange"):
+            s = dataclasses.replace(simulate.settings(case), method=method)
+            run_sweep(face, s, case.speeds(), directory=DATA / name / method, jobs=2,
+                      progress=True)
+        if name == "paper-n22-k4":
+            for mu in (0.5, 1.0):
+                for method in ("lcp", "lagrange"):
+                    s = dataclasses.replace(simulate.settings(case), method=method,
+                                            friction=mu)
+                    run_sweep(face, s, case.speeds(), directory=DATA / name /
+                              f"{method}-mu{mu:g}", jobs=2, progress=True)
+elif WHAT == "full":
+    case, face = prepared("paper-n22-k4")
+    full = full_interface(*(read_modes(p) for p in modes.outputs(case)))
+    s = dataclasses.replace(simulate.settings(case), method="lagrange", model="beam-full",
+                            revolutions=30.0)
+    speeds = [300.0 + 10.0 * i for i in range(11)]
+    h = min(derive_step(face, s, w, reference_face=full.interface) for w in speeds)
+    run_sweep(full.interface, s, speeds, directory=DATA / "paper-n22-k4" / "full", jobs=1,
+              progress=True, pulse=full.pulse, to_pair=full.to_pair, rom_face=face, step=h)
+    # the ROM with the same step and duration, for the comparison
+    for method in ("lcp", "lagrange"):
+        run_sweep(face, dataclasses.replace(s, method=method, model="beam"), speeds,
+                  directory=DATA / "paper-n22-k4" / f"{method}-30rev", jobs=1, step=h)

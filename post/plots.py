@@ -145,16 +145,31 @@ def _max_pool(values: np.ndarray, bins: int) -> np.ndarray:
 
 
 def plot_contact_forces(history: SimulationResult, *, title: str = "",
-                        columns: int = 800) -> Figure:
+                        columns: int = 800, focus: float = 0.2) -> Figure:
     """Contact forces: the sum over blades vs time, and a blade-by-time map of each force.
 
     The map shows, for each of ``columns`` time windows, the largest force of the window
-    (square-root colour scale, so that light impacts show beside heavy ones).
+    (square-root colour scale, so that light impacts show beside heavy ones). When every
+    contact falls within a fraction ``focus`` of the run (a few impacts after the pulse), the
+    time axis is narrowed to that period.
     """
+    t, f = history.time, history.normal_force
+    touching = np.flatnonzero(f.max(axis=1) > 0)
+    span = (t[0], t[-1])
+    note = ""
+    if touching.size == 0:
+        note = " (no contact)"
+    else:
+        first, last = t[touching[0]], t[touching[-1]]
+        if last - first < focus * (t[-1] - t[0]):
+            pad = 0.1 * (last - first) + 2 * (t[1] - t[0])
+            span = (max(t[0], first - pad), min(t[-1], last + pad))
+            note = f" (all contact within {first:.3g} to {last:.3g} s)"
+    sel = (t >= span[0]) & (t <= span[1])
+    t, f = t[sel], f[sel]
     with mpl.rc_context(_STYLE):
         fig = _figure(7.0, 4.6)
         top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(1, 1.3))
-        t, f = history.time, history.normal_force
         top.plot(t, f.sum(axis=1), color="k")
         top.set_ylabel("total normal force (N)")
         top.set_xlim(t[0], t[-1])
@@ -170,7 +185,7 @@ def plot_contact_forces(history: SimulationResult, *, title: str = "",
         cbar = fig.colorbar(image, ax=bottom, label="largest normal force (N)", pad=0.01,
                             aspect=20)
         cbar.formatter.set_powerlimits((-3, 4))
-        top.set_title(title or f"{_history_title(history)}: contact forces")
+        top.set_title(title or f"{_history_title(history)}: contact forces{note}")
     return fig
 
 
@@ -260,6 +275,9 @@ def plot_nodal_diameter_diagram(*, casing_ks: np.ndarray, casing_frequencies: np
         values = values[values > 0]
         if values.size and values.max() > 10 * values.min():  # the casing's k^2 growth
             ax.set_yscale("log")
+            ax.yaxis.set_major_locator(mpl.ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
+            ax.yaxis.set_major_formatter(mpl.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+            ax.yaxis.set_minor_formatter(mpl.ticker.NullFormatter())
         ax.set_xlabel("nodal diameter k")
         ax.set_ylabel(r"natural frequency $\omega$ (rad/s)")
         ax.set_xticks(np.union1d(casing_ks, disk_ks).astype(int))

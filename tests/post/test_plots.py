@@ -119,3 +119,21 @@ def test_representative_speeds_cover_every_motion(sweep):
     assert len(post.representative_speeds(sweep, 20, reference=340.0)) == len(sweep)
     assert post.representative_speeds(sweep, 1, reference=300.0) == [
         int(np.flatnonzero(np.array(sweep.motion) == "divergent")[0])]
+
+
+def test_contact_forces_focus_on_a_short_contact_period(history):
+    import dataclasses
+
+    force = np.zeros_like(history.normal_force)
+    force[100:110, 3] = 1e3  # impacts on blade 4 only, within 1% of the run
+    early = dataclasses.replace(history, normal_force=force)
+    ax = post.plot_contact_forces(early).axes[0]
+    lo, hi = ax.get_xlim()
+    assert lo <= history.time[100] and hi >= history.time[109]
+    assert hi - lo < 0.05 * (history.time[-1] - history.time[0])
+    assert ax.lines[0].get_ydata().max() == pytest.approx(1e3)
+    quiet = dataclasses.replace(history, normal_force=np.zeros_like(force))
+    assert "no contact" in post.plot_contact_forces(quiet).axes[0].get_title()
+    # contact all along: the whole run is shown
+    lo, hi = post.plot_contact_forces(history).axes[0].get_xlim()
+    assert (lo, hi) == pytest.approx((history.time[0], history.time[-1]))

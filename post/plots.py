@@ -96,20 +96,36 @@ def _history_title(history: SimulationResult) -> str:
     return text + (f", {history.motion.replace('_', ' ')}" if history.motion else "")
 
 
+def _contact_period(history: SimulationResult, focus: float) -> tuple[float, float] | None:
+    """(first, last) contact time when every contact falls within a fraction ``focus`` of the
+    run (a few impacts after the pulse), else None."""
+    t = history.time
+    touching = np.flatnonzero(history.normal_force.max(axis=1) > 0)
+    if touching.size == 0:
+        return None
+    first, last = float(t[touching[0]]), float(t[touching[-1]])
+    return (first, last) if last - first < focus * (t[-1] - t[0]) else None
+
+
 def plot_gaps(history: SimulationResult, *, clearance: float | None = None,
               zoom_revolutions: float = 3.0, title: str = "") -> Figure:
     """Every blade's tip gap vs time (mm), one line per blade coloured by blade index.
 
-    Top: the whole run; below it, when the run lasts more than twice that long, its last
-    ``zoom_revolutions`` rotor revolutions, where single blades can be told apart.
-    ``clearance`` (m), when given, is drawn as the gap at rest.
+    Top: the whole run; below it a detail where single blades can be told apart: the
+    contact period when every contact falls within a fifth of the run (impacts after the
+    pulse), otherwise the last ``zoom_revolutions`` rotor revolutions when the run lasts more
+    than twice that long. ``clearance`` (m), when given, is drawn as the gap at rest.
     """
     t = history.time
     n = history.n_blades
     colors = mpl.colormaps["viridis"](np.linspace(0, 1, n))
     window = zoom_revolutions * 2 * np.pi / history.omega if history.omega > 0 else np.inf
     panels = [("", slice(None))]
-    if t[-1] - t[0] > 2 * window:
+    period = _contact_period(history, 0.2)
+    if period is not None:
+        pad = max(0.2 * (period[1] - period[0]), 0.5 * window / zoom_revolutions)
+        panels.append(("contact period", (t >= period[0] - pad) & (t <= period[1] + pad)))
+    elif t[-1] - t[0] > 2 * window:
         panels.append((f"last {zoom_revolutions:g} revolutions", t >= t[-1] - window))
     with mpl.rc_context(_STYLE):
         fig = _figure(7.0, 2.0 + 1.5 * len(panels))
@@ -154,17 +170,14 @@ def plot_contact_forces(history: SimulationResult, *, title: str = "",
     time axis is narrowed to that period.
     """
     t, f = history.time, history.normal_force
-    touching = np.flatnonzero(f.max(axis=1) > 0)
     span = (t[0], t[-1])
-    note = ""
-    if touching.size == 0:
-        note = " (no contact)"
-    else:
-        first, last = t[touching[0]], t[touching[-1]]
-        if last - first < focus * (t[-1] - t[0]):
-            pad = 0.1 * (last - first) + 2 * (t[1] - t[0])
-            span = (max(t[0], first - pad), min(t[-1], last + pad))
-            note = f" (all contact within {first:.3g} to {last:.3g} s)"
+    note = "" if f.max() > 0 else " (no contact)"
+    period = _contact_period(history, focus)
+    if period is not None:
+        first, last = period
+        pad = 0.1 * (last - first) + 2 * (t[1] - t[0])
+        span = (max(t[0], first - pad), min(t[-1], last + pad))
+        note = f" (all contact within {first:.3g} to {last:.3g} s)"
     sel = (t >= span[0]) & (t <= span[1])
     t, f = t[sel], f[sel]
     with mpl.rc_context(_STYLE):

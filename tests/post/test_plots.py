@@ -110,6 +110,15 @@ def test_gaps_one_line_per_blade_in_mm(history):
     assert hi - lo == pytest.approx(3 * 2 * np.pi / history.omega, abs=dt)
     # a run shorter than twice the window gets the whole-run panel only (+ the colour bar)
     assert len(post.plot_gaps(history, zoom_revolutions=100).axes) == 2
+    # contact only early in the run: the detail is the contact period instead
+    import dataclasses
+
+    force = np.zeros_like(history.normal_force)
+    force[100:110, 3] = 1e3
+    axes = post.plot_gaps(dataclasses.replace(history, normal_force=force)).axes
+    lo, hi = axes[1].get_xlim()
+    assert axes[1].get_title() == "contact period"
+    assert lo <= history.time[100] and hi >= history.time[109] and hi < history.time[-1] / 2
 
 
 def test_representative_speeds_cover_every_motion(sweep):

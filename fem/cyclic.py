@@ -28,8 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-__all__ = ["cyclic_transformation", "reduce", "expand_pair", "full_matrix", "sector_layout",
-           "SectorLayout", "rotation_blocks"]
+__all__ = ["CyclicReduction", "SectorLayout", "cyclic_transformation", "expand_pair",
+           "full_matrix", "reduce", "rotation_blocks", "sector_layout"]
 
 
 @dataclass(frozen=True)
@@ -83,12 +83,17 @@ def rotation_blocks(n_nodes: int, angle: float) -> sp.csr_matrix:
 
 def cyclic_transformation(layout: SectorLayout, k: int) -> sp.csr_matrix:
     """T: (4 n, 2 p) sparse, z = [z_c, z_s] (p independent dofs each) -> [x_c, x_s] (2 n each)."""
+    ka = k * layout.angle
+    return _transformation(layout, np.cos(ka), np.sin(ka))
+
+
+def _transformation(layout: SectorLayout, cka: float, ska: float) -> sp.csr_matrix:
+    """T for given cos(k a), sin(k a) (T is affine in them)."""
     n = layout.n_nodes
     ind = layout.independent_nodes
     col_of = np.full(n, -1)
     col_of[ind] = np.arange(len(ind))
     p = 2 * len(ind)
-    ka = k * layout.angle
     rows, cols, vals = [], [], []
     # independent dofs: identity in both copies
     dofs = (2 * ind[:, None] + np.arange(2)).ravel()
@@ -102,7 +107,6 @@ def cyclic_transformation(layout: SectorLayout, k: int) -> sp.csr_matrix:
     lft, rgt = layout.left[free], layout.right[free]
     q = np.array([[np.cos(layout.angle), -np.sin(layout.angle)],
                   [np.sin(layout.angle), np.cos(layout.angle)]])
-    cka, ska = np.cos(ka), np.sin(ka)
     for i in range(2):  # component of the right-cut dof
         for j in range(2):  # component of the left-cut dof
             r = 2 * rgt + i
@@ -124,6 +128,50 @@ def reduce(K: sp.spmatrix, M: sp.spmatrix, T: sp.spmatrix) -> tuple[sp.csr_matri
     Kd, Md = sp.block_diag((K, K), format="csr"), sp.block_diag((M, M), format="csr")
     Kk, Mk = (T.T @ Kd @ T).tocsr(), (T.T @ Md @ T).tocsr()
     return ((Kk + Kk.T) * 0.5).tocsr(), ((Mk + Mk.T) * 0.5).tocsr()
+
+
+class CyclicReduction:
+    """(K_k, M_k) for any k from six k-independent matrices, computed once per sector.
+
+    T(k) = T_0 + cos(k a) T_c + sin(k a) T_s, hence with D = diag(A, A)
+    T^T D T = A_00 + c (A_0c + A_c0) + s (A_0s + A_s0) + c^2 A_cc + s^2 A_ss + c s (A_cs + A_sc),
+    A_xy = T_x^T D T_y. All terms share one sparsity pattern, so each k costs a weighted sum of
+    value arrays. Equal to :func:`reduce` with :func:`cyclic_transformation` (tested).
+    """
+
+    def __init__(self, layout: SectorLayout, K: sp.spmatrix, M: sp.spmatrix):
+        self.layout = layout
+        t0 = _transformation(layout, 0.0, 0.0)
+        tc = (_transformation(layout, 1.0, 0.0) - t0).tocsr()
+        ts = (_transformation(layout, 0.0, 1.0) - t0).tocsr()
+        self._terms = {}
+        for name, A in (("K", K), ("M", M)):
+            D = sp.block_diag((A, A), format="csr")
+            prod = lambda x, y, D=D: (x.T @ D @ y).tocsr()  # noqa: E731
+            terms = [prod(t0, t0), prod(t0, tc) + prod(tc, t0), prod(t0, ts) + prod(ts, t0),
+                     prod(tc, tc), prod(ts, ts), prod(tc, ts) + prod(ts, tc)]
+            pattern = abs(terms[0])
+            for t in terms[1:]:
+                pattern = pattern + abs(t)
+            pattern.data[:] = 1.0
+            pattern.sort_indices()
+            data = []
+            for t in terms:
+                aligned = (t + pattern).tocsr()
+                aligned.sort_indices()
+                data.append(aligned.data - pattern.data)
+            self._terms[name] = (pattern.indptr, pattern.indices, np.array(data), pattern.shape)
+
+    def matrices(self, k: int) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+        """(K_k, M_k), (2 p, 2 p) CSR with sorted indices."""
+        c, s = np.cos(k * self.layout.angle), np.sin(k * self.layout.angle)
+        w = np.array([1.0, c, s, c * c, s * s, c * s])
+        out = []
+        for name in ("K", "M"):
+            indptr, indices, data, shape = self._terms[name]
+            A = sp.csr_matrix((w @ data, indices, indptr), shape=shape)
+            out.append(A)
+        return out[0], out[1]
 
 
 def expand_pair(layout: SectorLayout, n_sectors: int, k: int, T: sp.spmatrix,
@@ -168,15 +216,18 @@ def full_matrix(layout: SectorLayout, n_sectors: int, A: sp.spmatrix) -> sp.csr_
     local[own] = np.arange(m)
     partner = np.full(n, -1)
     partner[layout.right] = layout.left
-    blocks = []
     A = sp.csr_matrix(A)
+    rows, cols, vals = [], [], []
     for s in range(n_sectors):
         gl = s * m + local
         on_r = layout.right
         gl[on_r] = ((s + 1) % n_sectors) * m + local[partner[on_r]]
         dof = (2 * gl[:, None] + np.arange(2)).ravel()
-        E = sp.csr_matrix((np.ones(2 * n), (dof, np.arange(2 * n))),
-                          shape=(2 * n_sectors * m, 2 * n))
         Q = rotation_blocks(n, s * layout.angle)
-        blocks.append(E @ Q @ A @ Q.T @ E.T)
-    return sp.csr_matrix(sum(blocks[1:], blocks[0]))
+        B = (Q @ A @ Q.T).tocoo()
+        rows.append(dof[B.row])
+        cols.append(dof[B.col])
+        vals.append(B.data)
+    size = 2 * n_sectors * m
+    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                         shape=(size, size))

@@ -11,13 +11,15 @@ __all__ = ["lowest_modes"]
 def _petsc(A: sp.spmatrix):
     from petsc4py import PETSc
     A = sp.csr_matrix(A)
-    A.sort_indices()
+    if not A.has_sorted_indices:
+        A.sort_indices()
     return PETSc.Mat().createAIJ(size=A.shape, csr=(A.indptr.astype(PETSc.IntType),
                                                     A.indices.astype(PETSc.IntType), A.data))
 
 
 def lowest_modes(K: sp.spmatrix, M: sp.spmatrix, *, count: int, shift: float = 0.0,
-                 tol: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
+                 tol: float = 1e-12, solver_switch: int = 150_000
+                 ) -> tuple[np.ndarray, np.ndarray]:
     """The ``count`` eigenvalues omega^2 nearest ``shift`` (and above it) with their vectors.
 
     Parameters
@@ -26,6 +28,8 @@ def lowest_modes(K: sp.spmatrix, M: sp.spmatrix, *, count: int, shift: float = 0
     count : number of eigenpairs.
     shift : sigma of the shift-and-invert transform (rad^2/s^2); below the wanted ones.
     tol : relative residual tolerance.
+    solver_switch : size from which the shift-inverted system is factorised by MUMPS
+        instead of PETSc's own sparse Cholesky (AMD ordering).
 
     Returns
     -------
@@ -38,7 +42,7 @@ def lowest_modes(K: sp.spmatrix, M: sp.spmatrix, *, count: int, shift: float = 0
     eps = SLEPc.EPS().create(PETSc.COMM_SELF)
     eps.setOperators(A, B)
     eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
-    eps.setDimensions(count, max(2 * count + 10, 20))
+    eps.setDimensions(count, max(2 * count + 4, 8))
     eps.setTolerances(tol, 500)
     eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_REAL)
     eps.setTarget(shift)
@@ -49,10 +53,11 @@ def lowest_modes(K: sp.spmatrix, M: sp.spmatrix, *, count: int, shift: float = 0
     ksp.setType("preonly")
     pc = ksp.getPC()
     pc.setType("cholesky")
-    try:
+    if K.shape[0] < solver_switch:  # small systems: PETSc's own factorisation, less set-up
+        pc.setFactorSolverType("petsc")
+        pc.setFactorOrdering("amd")
+    else:
         pc.setFactorSolverType("mumps")
-    except PETSc.Error:
-        pc.setType("lu")
     eps.solve()
     nconv = eps.getConverged()
     if nconv < count:

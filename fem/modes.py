@@ -15,11 +15,11 @@ import scipy.sparse as sp
 
 from fem.assemble import elasticity_matrices
 from fem.cyclic import (
+    CyclicReduction,
     SectorLayout,
     cyclic_transformation,
     expand_pair,
     full_matrix,
-    reduce,
     sector_layout,
 )
 from fem.eigen import lowest_modes
@@ -126,9 +126,9 @@ def cyclic_modes(sector, *, material: Material, ks, k: int, clamp: str | None = 
     t1 = time.perf_counter()
     omega = np.empty((len(ks), 2))
     pair = None
+    reduction = CyclicReduction(layout, K, M)
     for i, kk in enumerate(progress(ks) if progress else ks):
-        T = cyclic_transformation(layout, int(kk))
-        Kk, Mk = reduce(K, M, T)
+        Kk, Mk = reduction.matrices(int(kk))
         # the free structure has no rigid-body modes for k >= 2; k = 1 (free) has them
         w2, z = lowest_modes(Kk, Mk, count=2 if clamp or kk >= 2 else 4,
                              shift=0.0 if clamp else -1.0)
@@ -137,7 +137,8 @@ def cyclic_modes(sector, *, material: Material, ks, k: int, clamp: str | None = 
             w2, z = w2[keep][:2], z[:, keep][:, :2]
         omega[i] = np.sqrt(w2[:2])
         if kk == k:
-            pair = expand_pair(layout, n, int(kk), T, z[:, 0])
+            pair = expand_pair(layout, n, int(kk), cyclic_transformation(layout, int(kk)),
+                               z[:, 0])
     t2 = time.perf_counter()
     fixed = _full_fixed_dofs(layout, n)
     Mf = _decouple(full_matrix(layout, n, M), fixed, 1.0)

@@ -180,7 +180,8 @@ def _finish_sector(model, n_sectors, names) -> MeshData:
 
 
 def disk_sector_mesh(disk: BladedDisk, *, mesh_size: float, blade_mesh_size: float,
-                     order: int = 2, blade_points: int = 24) -> MeshData:
+                     order: int = 2, blade_points: int = 24,
+                     corner_refinement: float = 1.0) -> MeshData:
     """One periodic sector of the bladed disk (module docstring), meshed by gmsh.
 
     Parameters
@@ -189,6 +190,8 @@ def disk_sector_mesh(disk: BladedDisk, *, mesh_size: float, blade_mesh_size: flo
     mesh_size, blade_mesh_size : target element sizes in the disk annulus and the blade (m).
     order : 1 or 2, the triangles' geometric order (and the Lagrange degree used on them).
     blade_points : interpolation points of each blade side spline.
+    corner_refinement : element size at the blade-root corners, as a fraction of
+        blade_mesh_size (the size grows linearly away from them).
     """
     a = disk.sector_angle
     rr, rh = disk.root_radius, disk.hub_radius
@@ -213,6 +216,8 @@ def disk_sector_mesh(disk: BladedDisk, *, mesh_size: float, blade_mesh_size: flo
             e = _blade_edge(disk, xi, s)
             e[0] = root_pts[s]
             sides[s] = [pt(x, y, blade_mesh_size) for x, y in e]
+            # graded mesh at the re-entrant root corners (elasticity singularity r^0.54)
+            geo.mesh.setSize([(0, sides[s][0])], blade_mesh_size * corner_refinement)
         tip = blade_line(disk, np.array([1.0]))[0]
         tip_mid = pt(tip[0], tip[1], blade_mesh_size)
         hub = geo.addCircleArc(hub_l, o, hub_r)

@@ -39,7 +39,8 @@ def build(case: Case):
                         f"casing solve needs 2 k < sectors), got {case.model.casing_max_k}")
     disk, casing = geometry(case)
     ds = disk_sector_mesh(disk, mesh_size=f.disk_mesh_size, blade_mesh_size=f.blade_mesh_size,
-                          order=f.element_order)
+                          order=f.element_order,
+                          corner_refinement=f.corner_refinement)
     cs = casing_sector_mesh(casing, n_sectors=f.casing_sectors, mesh_size=f.casing_mesh_size,
                             order=f.element_order)
     return ds, full_mesh(ds), cs, full_mesh(cs)

@@ -10,7 +10,13 @@ pytest.importorskip("dolfinx")
 
 from fem import Material, cyclic_modes, full_annulus_modes  # noqa: E402
 from fem.assemble import elasticity_matrices  # noqa: E402
-from fem.cyclic import full_matrix, sector_layout  # noqa: E402
+from fem.cyclic import (  # noqa: E402
+    CyclicReduction,
+    cyclic_transformation,
+    full_matrix,
+    reduce,
+    sector_layout,
+)
 from meshing.mesh import casing_sector_mesh, disk_sector_mesh, full_mesh  # noqa: E402
 from tests.fem.conftest import ALUMINIUM, CASING, DISK, STEEL  # noqa: E402
 
@@ -59,6 +65,21 @@ def test_assembly_invariants(casing_sector):
                            casing_sector.groups["right_cut"], [], casing_sector.sector_angle)
     assert abs(full_matrix(layout, 40, Ks) - K).max() < 1e-10 * scale
     assert abs(full_matrix(layout, 40, Ms) - M).max() < 1e-10 * abs(M).max()
+
+
+def test_fast_reduction_equals_transformation(disk_sector):
+    """K_k from the six precomputed terms equals T^T diag(K, K) T built for that k."""
+    K, M = elasticity_matrices(disk_sector.points, disk_sector.cells, degree=2, **STEEL)
+    layout = sector_layout(len(disk_sector.points), disk_sector.groups["left_cut"],
+                           disk_sector.groups["right_cut"], disk_sector.groups["hub"],
+                           disk_sector.sector_angle)
+    fast = CyclicReduction(layout, K, M)
+    for k in (1, 4, 10):
+        Kk, Mk = reduce(K, M, cyclic_transformation(layout, k))
+        Kf, Mf = fast.matrices(k)
+        assert abs(Kf - Kk).max() < 1e-12 * abs(Kk).max()
+        assert abs(Mf - Mk).max() < 1e-12 * abs(Mk).max()
+        assert abs(Kf - Kf.T).max() < 1e-12 * abs(Kk).max()  # symmetric
 
 
 def test_casing_against_thin_ring(casing_sector):

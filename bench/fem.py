@@ -1,0 +1,178 @@
+"""Benchmark of the 2D model: accuracy against cost of its meshes, sector against full annulus.
+
+For each element order (P1, P2) and mesh scale s (element sizes = s x the paper case's
+fem.* sizes, s = 1 its default mesh), measures for the disk and the casing of
+``cases/paper-n22-k4-fem``:
+- the retained pair's frequency (k = model.nodal_diameter) and the whole frequency table,
+- the wall time of the sector route (assembly + one cyclic solve per k) and, where affordable,
+  of the full annulus (assembly + one solve for all k), and their dof counts;
+then the whole case at the default mesh (mesh, modes and ROM stages, wall time and peak
+memory). Errors are taken against the finest P2 sector mesh. Prints JSON (``--out`` also
+writes it to a file); docs/scripts/fem_charts.py draws docs/fem-*.png from it.
+
+    .venv/bin/python bench/fem.py --json [--quick] [--out docs/data/fem-bench.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import resource
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from fem import Material, cyclic_modes, full_annulus_modes  # noqa: E402
+from meshing.mesh import casing_sector_mesh, disk_sector_mesh  # noqa: E402
+from modalrub.schema import load_case  # noqa: E402
+from modalrub.stages import mesh as mesh_stage  # noqa: E402
+
+CASE = ROOT / "cases" / "paper-n22-k4-fem"
+
+
+def _materials(case):
+    d, c = case.disk, case.casing
+    return (Material(d.young, d.poisson, d.density, d.width),
+            Material(c.young, c.poisson, c.density, c.width))
+
+
+def _sectors(case, scale: float, order: int):
+    f = case.fem
+    disk, casing = mesh_stage.geometry(case)
+    t0 = time.perf_counter()
+    ds = disk_sector_mesh(disk, mesh_size=f.disk_mesh_size * scale,
+                          blade_mesh_size=f.blade_mesh_size * scale, order=order,
+                          corner_refinement=f.corner_refinement)
+    cs = casing_sector_mesh(casing, n_sectors=f.casing_sectors,
+                            mesh_size=f.casing_mesh_size * scale, order=order)
+    return ds, cs, time.perf_counter() - t0
+
+
+def _measure(sector, material, ks, k, clamp, full: bool) -> dict:
+    t0 = time.perf_counter()
+    cyc = cyclic_modes(sector, material=material, ks=ks, k=k, clamp=clamp)
+    t1 = time.perf_counter()
+    i = int(np.flatnonzero(cyc.ks == k)[0])
+    out = {"sector_dofs": cyc.info["sector_dofs"], "full_dofs": cyc.info["full_dofs"],
+           "sector_seconds": cyc.seconds["assemble"] + cyc.seconds["solve"],
+           "sector_wall": t1 - t0, "omega": float(cyc.omega[i, 0]),
+           "table": cyc.omega[:, 0].tolist()}
+    if full:
+        t0 = time.perf_counter()
+        res = full_annulus_modes(sector, material=material, ks=ks, k=k, clamp=clamp)
+        out["full_seconds"] = res.seconds["assemble"] + res.seconds["solve"]
+        out["full_wall"] = time.perf_counter() - t0
+        out["full_omega"] = float(res.omega[i, 0])
+        out["full_table"] = res.omega[:, 0].tolist()
+    return out
+
+
+def convergence(case, scales: dict, full_limit: int, reference_scale: float) -> dict:
+    """Frequencies, dofs and times per (order, scale); errors against the finest P2 mesh."""
+    disk_mat, casing_mat = _materials(case)
+    k = case.model.nodal_diameter
+    disk_ks = list(range(1, (case.disk.n_blades - 1) // 2 + 1))
+    casing_ks = list(range(2, case.model.casing_max_k + 1))
+    rows = []
+    runs = [(2, reference_scale, True)] + [(o, s, False) for o in (1, 2) for s in scales[o]]
+    for order, scale, is_ref in runs:
+        ds, cs, mesh_t = _sectors(case, scale, order)
+        row = {"order": order, "scale": scale, "reference": is_ref, "mesh_seconds": mesh_t}
+        for name, sector, mat, ks, clamp in (("disk", ds, disk_mat, disk_ks, "hub"),
+                                             ("casing", cs, casing_mat, casing_ks, None)):
+            full = (not is_ref) and 2 * sector.n_sectors * len(sector.points) <= full_limit
+            row[name] = _measure(sector, mat, ks, k, clamp, full)
+        rows.append(row)
+        print(f"P{order} s={scale:g}: disk {row['disk']['omega']:.6f} "
+              f"({row['disk']['sector_seconds']:.2f} s), casing {row['casing']['omega']:.6f}",
+              file=sys.stderr)
+    ref = rows[0]
+    for row in rows:
+        for name in ("disk", "casing"):
+            r = row[name]
+            r["error"] = abs(r["omega"] / ref[name]["omega"] - 1)
+            r["table_error"] = float(np.max(np.abs(np.array(r["table"])
+                                                   / np.array(ref[name]["table"]) - 1)))
+            if "full_omega" in r:
+                r["sector_vs_full"] = float(np.max(np.abs(np.array(r["full_table"])
+                                                          / np.array(r["table"]) - 1)))
+    return {"k": k, "disk_ks": disk_ks, "casing_ks": casing_ks, "rows": rows}
+
+
+def whole_case(case) -> dict:
+    """Mesh, modes and ROM stages of the case at its own mesh, in a scratch directory."""
+    from modalrub.stages import modes as modes_stage
+    from rom import read_modes
+    from rom.build import reduced_interface
+
+    with tempfile.TemporaryDirectory() as tmp:
+        c = case.replace(path=Path(tmp) / "case.toml")
+        t0 = time.perf_counter()
+        mesh_stage.run(c)
+        t1 = time.perf_counter()
+        summary = modes_stage.run(c)
+        t2 = time.perf_counter()
+        disk, casing = (read_modes(p) for p in modes_stage.outputs(c))
+        reduced_interface(disk, casing)
+        t3 = time.perf_counter()
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # MiB (Linux: KiB)
+    return {"mesh_seconds": t1 - t0, "modes_seconds": t2 - t1, "rom_seconds": t3 - t2,
+            "total_seconds": t3 - t0, "peak_rss_mib": peak,
+            "omega_c": summary["omega_c"], "omega_bd": summary["omega_bd"],
+            "critical_speed_analytic": summary["critical_speed_analytic"],
+            "disk_info": dict(disk.info), "casing_info": dict(casing.info)}
+
+
+def sector_vs_full(case) -> dict:
+    """Disk at the case's own mesh: sector route against full annulus (every k)."""
+    disk_mat, _ = _materials(case)
+    ds, _, _ = _sectors(case, 1.0, case.fem.element_order)
+    ks = list(range(1, (case.disk.n_blades - 1) // 2 + 1))
+    # best of three (the first run also loads the compiled forms; the machine is shared)
+    runs = [_measure(ds, disk_mat, ks, case.model.nodal_diameter, "hub", True)
+            for _ in range(3)]
+    r = dict(runs[0])
+    for key in ("sector_seconds", "sector_wall", "full_seconds", "full_wall"):
+        r[key] = min(run[key] for run in runs)
+    r["speedup"] = r["full_seconds"] / r["sector_seconds"]
+    return r
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--json", action="store_true", help="print the results as JSON (default)")
+    p.add_argument("--quick", action="store_true", help="coarse meshes only (a smoke run)")
+    p.add_argument("--out", type=Path, help="also write the JSON to this file")
+    p.add_argument("--case", type=Path, default=CASE)
+    args = p.parse_args(argv)
+    case = load_case(args.case)
+    if args.quick:
+        scales = {1: [1.0, 0.5], 2: [2.0, 1.0]}
+        ref_scale, full_limit = 0.5, 30_000
+    else:
+        scales = {1: [1.0, 0.5, 0.35, 0.25, 0.175, 0.125],
+                  2: [2.0, 1.5, 1.0, 0.7, 0.5, 0.35, 0.25]}
+        ref_scale, full_limit = 0.175, 200_000
+    # the whole case first: the peak memory is the process's so far
+    whole = whole_case(case)
+    result = {"case": str(args.case.relative_to(ROOT)) if args.case.is_relative_to(ROOT)
+              else str(args.case),
+              "fem": dataclasses.asdict(case.fem), "whole_case": whole,
+              "sector_vs_full": sector_vs_full(case),
+              "convergence": convergence(case, scales, full_limit, ref_scale)}
+    text = json.dumps(result, indent=1)
+    print(text)
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(text + "\n")
+
+
+if __name__ == "__main__":
+    main()

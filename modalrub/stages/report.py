@@ -97,7 +97,13 @@ def _load_simulation(case: Case, critical_speed_analytic: float):
     return sweep, runs, notes
 
 
-def _images(case: Case, disk, casing, results, sweep, histories):
+def _image_count(case: Case, sweep, histories) -> int:
+    o = case.outputs
+    return 2 + (sweep is not None) + 2 * o.mode_shapes + 2 * o.animations + 3 * len(histories)
+
+
+def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: None):
+    """Every figure of the report, in order; ``tick()`` is called after each one."""
     import post
 
     k = results["nodal_diameter"]
@@ -105,9 +111,13 @@ def _images(case: Case, disk, casing, results, sweep, histories):
     num = results["critical_speed_numerical"]
     out = []
 
+    def add(image):
+        out.append(image)
+        tick()
+
     def fig(group, key, title, caption, figure):
-        out.append(post.ReportImage(group=group, key=key, title=title, caption=caption,
-                                    data=post.figure_png(figure)))
+        add(post.ReportImage(group=group, key=key, title=title, caption=caption,
+                             data=post.figure_png(figure)))
 
     fig("Diagrams", "nodal-diameter", "Nodal-diameter diagram",
         "Lowest natural frequency of each nodal diameter k for the casing and the bladed disk "
@@ -134,7 +144,7 @@ def _images(case: Case, disk, casing, results, sweep, histories):
     if case.outputs.mode_shapes:
         for m in (disk, casing):
             img = post.render_pair(m)
-            out.append(post.ReportImage(
+            add(post.ReportImage(
                 group="Mode shapes", key=f"shape-{m.name}",
                 title=f"{'Bladed disk' if m.name == 'disk' else 'Casing'}, k = {m.k} pair",
                 caption="Deformed shape of each mode of the retained pair (colour: "
@@ -144,7 +154,7 @@ def _images(case: Case, disk, casing, results, sweep, histories):
                 data=_png(img)))
     if case.outputs.animations:
         for m in (disk, casing):
-            out.append(post.ReportImage(
+            add(post.ReportImage(
                 group="Mode shapes", key=f"wave-{m.name}", kind="gif",
                 title=f"{'Bladed disk' if m.name == 'disk' else 'Casing'} travelling wave",
                 caption="Mode 1 cos(ωt) + mode 2 sin(ωt) over one period "
@@ -194,7 +204,12 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     sweep, histories, notes = _load_simulation(case, results["critical_speed_analytic"])
     if sweep is not None:
         results["critical_speed_numerical"] = sweep.critical_speed_numerical
-    images = _images(case, disk, casing, results, sweep, histories)
+    from tqdm import tqdm
+
+    total = _image_count(case, sweep, histories)
+    with tqdm(total=total, desc="report", unit="figure", disable=not progress) as bar:
+        images = _images(case, disk, casing, results, sweep, histories, tick=bar.update)
+    assert len(images) == total, "_image_count is out of step with _images"
     provenance = {f"{m.name} modes ({m.model} model)": m.info for m in (disk, casing)}
     if sweep is not None:
         provenance["speed sweep"] = sweep.info

@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 import post
+from contact import read_sweep
 from modalrub.schema import load_case
 from modalrub.stages import report
 from tests.post.screenshot import CHROMEDRIVER, CHROMIUM, chromium
@@ -129,3 +130,22 @@ def test_report_renders_in_headless_chromium(stage_reports):
     finally:
         driver.quit()
         shutil.rmtree(profile, ignore_errors=True)
+
+
+@pytest.mark.slow
+def test_report_stage_notes_a_missing_run(tmp_path, capsys):
+    case_dir = write_case(tmp_path, sweep=True)
+    with open(case_dir / "case.toml", "a") as fh:  # no pyvista pictures: outputs flags
+        fh.write("\n[outputs]\nmode_shapes = false\nanimations = false\n")
+    case = load_case(case_dir)
+    sweep = read_sweep(case.out)
+    # the runs plotted for outputs.histories = 3 around the simulated critical speed
+    shown = post.representative_speeds(sweep, case.outputs.histories,
+                                       reference=sweep.critical_speed_numerical)
+    (case.out / "sim" / sweep.files[shown[0]]).unlink()
+    report.run(case, progress=True)
+    page = (case.out / "report" / "index.html").read_text()
+    assert f"time history at {sweep.omega[shown[0]]:.2f} rad/s not shown" in page
+    assert len(re.findall(r"<img ", page)) == 3 + 3 * 2  # diagrams, two runs left
+    assert "Mode shapes" not in page
+    assert "report" in capsys.readouterr().err  # the progress bar

@@ -304,7 +304,8 @@ def plot_sweep(sweep: SweepResult, *, critical_speed_analytic: float | None = No
                divergence_amplitude: float | None = None) -> Figure:
     """Largest radial displacement of the casing and of the disk vs Omega, by motion class.
 
-    The critical speeds (rad/s) and the divergence threshold (m) are drawn when given.
+    The critical speeds (rad/s) and the divergence threshold (m) are drawn when given (the
+    threshold as a line when the amplitudes come within a tenth of it, else as a note).
     """
     order = np.argsort(sweep.omega, kind="stable")
     omega = sweep.omega[order]
@@ -326,9 +327,13 @@ def plot_sweep(sweep: SweepResult, *, critical_speed_analytic: float | None = No
             if critical_speed_numerical is not None:
                 ax.axvline(critical_speed_numerical, color=MOTION_COLORS["divergent"], lw=0.8,
                            ls="--", label=f"simulated {critical_speed_numerical:.1f}")
-            if divergence_amplitude is not None:
+            if divergence_amplitude is not None and amp.max() > 0.1 * divergence_amplitude:
                 ax.axhline(1e3 * divergence_amplitude, color="0.5", lw=0.6, ls=":",
                            label="divergence threshold")
+            elif divergence_amplitude is not None:  # far above the data: say it, keep the scale
+                ax.text(0.99, 0.95, f"divergence threshold {1e3 * divergence_amplitude:g} mm "
+                        "(off scale)", transform=ax.transAxes, ha="right", va="top",
+                        fontsize=8, color="0.35")
             positive = amp[amp > 0]
             if positive.size and positive.max() / positive.min() > 100:
                 ax.set_yscale("log")

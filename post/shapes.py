@@ -10,20 +10,19 @@ The travelling wave is u(t) = u_1 cos(omega t) + u_2 sin(omega t); over one peri
 The displacement is magnified so that its largest value is ``amplification`` times the
 structure's outer radius; the colour is |u| / max |u| over the pair.
 
-VTK runs in a worker process started afresh (multiprocessing "spawn"), never in the caller's:
-the VTK wheels and Debian's dolfinx do not share a process (once dolfinx's C++ libraries are
+VTK runs in a fresh Python process (``python -m post._render``), never in the caller's: the
+VTK wheels and Debian's dolfinx do not share a process (once dolfinx's C++ libraries are
 loaded, VTK aborts in its std::regex code while laying out a scalar bar), and the driver or a
-test session may well have imported dolfinx. Only the plot data cross to the worker. As with
-any "spawn" process, a calling script needs the ``if __name__ == "__main__":`` guard.
+test session may well have imported dolfinx. Only the plot data cross, pickled through the
+worker's stdin and stdout.
 """
 
 from __future__ import annotations
 
 import io
-import multiprocessing
-import os
-from concurrent.futures import ProcessPoolExecutor
-from concurrent.futures.process import BrokenProcessPool
+import pickle
+import subprocess
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -60,21 +59,25 @@ class _Shape:
                    modes.cells, modes.pair_displacement)
 
 
-_POOL: tuple[int, ProcessPoolExecutor] | None = None
+def _in_worker(name: str, shape: _Shape, **kwargs):
+    """Run ``_render_<name>(shape, **kwargs)`` in a fresh process and return its result."""
+    job = pickle.dumps((name, shape, kwargs), protocol=pickle.HIGHEST_PROTOCOL)
+    proc = subprocess.run([sys.executable, "-m", "post._render"], input=job,
+                          capture_output=True, check=False)
+    if proc.returncode != 0:
+        tail = proc.stderr.decode(errors="replace").strip().splitlines()[-3:]
+        raise RuntimeError(f"rendering the {shape.name} {name.replace('_', ' ')} failed "
+                           f"(exit {proc.returncode}): " + " | ".join(tail))
+    return pickle.loads(proc.stdout)
 
 
-def _in_worker(fn, *args, **kwargs):
-    """Run ``fn`` in the rendering worker (started on first use, one per process)."""
-    global _POOL
-    if _POOL is None or _POOL[0] != os.getpid():  # none yet, or inherited through a fork
-        context = multiprocessing.get_context("spawn")
-        _POOL = (os.getpid(), ProcessPoolExecutor(max_workers=1, mp_context=context))
-    try:
-        return _POOL[1].submit(fn, *args, **kwargs).result()
-    except BrokenProcessPool:
-        _POOL = None
-        raise RuntimeError("the pyvista rendering process died (VTK off-screen rendering "
-                           "failed)") from None
+def _run_job(job: bytes) -> bytes:
+    """The worker's side of :func:`_in_worker` (``post._render``)."""
+    name, shape, kwargs = pickle.loads(job)
+    if name not in ("pair", "travelling_wave"):
+        raise ValueError(f"unknown rendering job {name!r}")
+    result = globals()[f"_render_{name}"](shape, **kwargs)
+    return pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL)
 
 
 def _pv():
@@ -171,7 +174,7 @@ def render_pair(modes: StructureModes, *, amplification: float = 0.12,
     -------
     (height, width, 3) uint8 RGB image.
     """
-    return _in_worker(_render_pair, _Shape.of(modes), amplification=amplification,
+    return _in_worker("pair", _Shape.of(modes), amplification=amplification,
                       window_size=window_size)
 
 
@@ -214,7 +217,7 @@ def render_travelling_wave(modes: StructureModes, *, frames: int = 24,
     -------
     The GIF file's bytes (loops forever).
     """
-    return _in_worker(_render_travelling_wave, _Shape.of(modes), frames=frames,
+    return _in_worker("travelling_wave", _Shape.of(modes), frames=frames,
                       amplification=amplification, window_size=window_size,
                       frame_duration=frame_duration)
 

@@ -138,7 +138,8 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
     if sweep is not None:
         fig("Diagrams", "sweep", "Sweep summary",
             "Largest radial displacement of the casing and of the disk at each swept speed, "
-            "coloured by motion class; the dotted line is the divergence threshold.",
+            "coloured by motion class, against the divergence threshold "
+            f"({1e3 * case.study.divergence_amplitude:g} mm) at which a run is stopped.",
             post.plot_sweep(sweep, critical_speed_analytic=ct, critical_speed_numerical=num,
                             divergence_amplitude=case.study.divergence_amplitude))
     if case.outputs.mode_shapes:

@@ -128,3 +128,9 @@ def test_rendering_survives_dolfinx_in_the_process(casing):
     pytest.importorskip("dolfinx")
     img = post.render_pair(casing, window_size=(400, 200))
     _check_render(img, (200, 400, 3))
+
+
+def test_a_failing_render_is_one_clear_error(casing):
+    # the worker's own error, not a hang or a silent blank image
+    with pytest.raises(RuntimeError, match="rendering the casing pair failed.*TypeError"):
+        post.render_pair(casing, amplification="large")

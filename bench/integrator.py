@@ -40,14 +40,22 @@ def _face(case):
     return read_interface(path)
 
 
-def _steps_per_second(face, settings: RunSettings, *, clearance: float, reach: float,
-                      friction: float, duration: float) -> dict:
-    s = dataclasses.replace(settings, clearance=clearance, pulse_reach=reach,
-                            friction=friction, pulse_amplitude=0.0)
+def _steps_per_second(face, settings: RunSettings, *, reach: float, hold: bool,
+                      duration: float) -> dict:
+    """One timed run at SPEED. ``hold``: the force on q_c1 lasts the whole run, with the
+    amplitude whose static casing deflection is ``reach`` clearances (F = reach g0 omega_c^2
+    / alpha_c): the casing is held against the passing blades, contact lasts all run;
+    otherwise the case's pulse scaled to a free response of ``reach`` clearances."""
+    s = dataclasses.replace(settings, pulse_reach=reach, pulse_amplitude=0.0)
     h = derive_step(face, s, SPEED)
-    kw = dict(speed=SPEED, clearance=clearance, friction=friction, method=s.method, step=h,
-              output_rate=s.output_rate, pulse_amplitude=derive_pulse(face, s),
-              pulse_duration=s.pulse_duration, divergence_amplitude=1.0,
+    if hold:
+        omega, alpha = face.casing.omega[0], abs(face.casing.radial[:, 0]).max()
+        force, pulse_duration = reach * s.clearance * omega**2 / alpha, duration
+    else:
+        force, pulse_duration = derive_pulse(face, s), s.pulse_duration
+    kw = dict(speed=SPEED, clearance=s.clearance, friction=s.friction, method=s.method,
+              step=h, output_rate=s.output_rate, pulse_amplitude=force,
+              pulse_duration=pulse_duration, divergence_amplitude=1.0,
               penalty_stiffness=s.penalty_stiffness)
     simulate(face, duration=10 * h, **kw)  # compile / load the cached kernel
     t0 = time.perf_counter()
@@ -56,7 +64,9 @@ def _steps_per_second(face, settings: RunSettings, *, clearance: float, reach: f
     st = run.stats
     return {"steps_per_second": st["steps"] / wall, "steps": st["steps"], "step": h,
             "contact_fraction": st["contact_steps"] / max(st["steps"], 1),
-            "status": run.status, "clearance": clearance, "friction": friction}
+            "blades_in_contact_per_contact_step":
+                st["blade_contact_steps"] / max(st["contact_steps"], 1),
+            "status": run.status}
 
 
 def main(argv=None) -> int:
@@ -76,11 +86,9 @@ def main(argv=None) -> int:
     for method in methods:
         s = dataclasses.replace(base, method=method)
         # no blade touches: the pulse drives the casing to half the clearance
-        free = _steps_per_second(face, s, clearance=base.clearance, reach=0.5,
-                                 friction=base.friction, duration=2.0)
-        # sustained contact: a 0.1 mm clearance and a pulse to three times it (mu = 0.5)
-        rub = _steps_per_second(face, s, clearance=1e-4, reach=3.0, friction=0.5,
-                                duration=1.0)
+        free = _steps_per_second(face, s, reach=0.5, hold=False, duration=2.0)
+        # sustained contact: the casing held at twice the clearance under the blades
+        rub = _steps_per_second(face, s, reach=2.0, hold=True, duration=1.0)
         for label, res in (("no_contact", free), ("contact", rub)):
             lines.append({"case": case.name, "method": method, "run": label,
                           "default_method": method == base.method, **res})

@@ -165,16 +165,45 @@ def _solve_dense(a, b, k):
 
 
 @njit(cache=True)
-def _column(j, eidx, hw, n, nb, fc, fb, mu, h2, wcol, have):
-    """Cache column j of W (all rows) in wcol[:, j]."""
-    if not have[j]:
-        for i in range(nb):
-            wcol[i, j] = _w_physical(i, j, eidx, hw, n, nb, fc, fb, mu, h2)
-        have[j] = True
+def _column(j, eidx, hw, n, nb, fc, fb, mu, h2, wcol, have, x):
+    """Cache column j of W (all rows) in wcol[:, j].
+
+    x (2n,) scratch: x = F_rows (c_N,j + mu c_T,j) over the casing's radial value and slope
+    rows (F symmetric: its rows of blade j's dofs are read contiguously); then
+    W_ij = h^2 (c_N,i . x + disk part), the same sum as :func:`_w_physical`.
+    """
+    if have[j]:
+        return
+    e = eidx[j]
+    e1 = e + 1 if e + 1 < n else 0
+    for r in range(2 * n):
+        x[r] = 0.0
+    for b in range(4):
+        if b == 0:
+            rr, tt = e, 2 * n + e
+        elif b == 1:
+            rr, tt = n + e, 3 * n + e
+        elif b == 2:
+            rr, tt = e1, 2 * n + e1
+        else:
+            rr, tt = n + e1, 3 * n + e1
+        hb = hw[j, b]
+        if hb == 0.0:
+            continue
+        for r in range(2 * n):
+            x[r] += hb * (fc[rr, r] + mu * fc[tt, r])
+    for i in range(nb):
+        ei = eidx[i]
+        ei1 = ei + 1 if ei + 1 < n else 0
+        w = (hw[i, 0] * x[ei] + hw[i, 1] * x[n + ei] + hw[i, 2] * x[ei1]
+             + hw[i, 3] * x[n + ei1])
+        wcol[i, j] = h2 * (w + fb[j, i] + mu * fb[nb + j, i])
+    have[j] = True
 
 
 @njit(cache=True)
-def _lagrange(g, eidx, hw, n, nb, fc, fb, mu, h2, lam, active, wmat, rhs, tol, wcol, have):
+def _lagrange(g, eidx, hw, n, nb, fc, fb, mu, h2, lam, active, wmat, rhs, tol, wcol, have,
+              xs):
     """Active-set solve of W_AA lambda_A = -g_A with lambda >= 0 and no new penetration.
 
     Columns of W are computed once per step, when their blade first enters the active set.
@@ -191,7 +220,7 @@ def _lagrange(g, eidx, hw, n, nb, fc, fb, mu, h2, lam, active, wmat, rhs, tol, w
         if na == 0:
             return 0
         for b in range(na):
-            _column(active[b], eidx, hw, n, nb, fc, fb, mu, h2, wcol, have)
+            _column(active[b], eidx, hw, n, nb, fc, fb, mu, h2, wcol, have, xs)
         for a in range(na):
             for b in range(na):
                 wmat[a, b] = wcol[active[a], active[b]]
@@ -339,6 +368,7 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
     rhs = np.zeros(nb + 1)
     wcol = np.zeros((nb, nb))
     have = np.zeros(nb, dtype=np.bool_)
+    xs = np.zeros(2 * n)
     gn = np.empty(m)
     gt = np.empty(m)
     gnall = np.empty((nb, m))
@@ -451,7 +481,7 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
         if touching and method != 2:
             if method == 0:
                 failures += _lagrange(g, eidx, hw, n, nb, fc, fb, mu, h2, lam, active, wmat,
-                                      rhs, 1e-12 * g0, wcol, have)
+                                      rhs, 1e-12 * g0, wcol, have, xs)
                 for l in range(m):
                     force[l] = 0.0
                 for j in range(nb):

@@ -100,7 +100,7 @@ def full_figure():
     crit = critical("paper-n22-k4")
     fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
     rows = {}
-    for label, style in (("full", "k-o"), ("lcp-30rev", "b-s"), ("lagrange-30rev", "r-^")):
+    for label, style in (("full", "k-o"), ("lcp-full-grid", "b-s"), ("lagrange-full-grid", "r-^")):
         sw = read_sweep(base / label)
         rows[label] = {"critical_speed_numerical": sw.critical_speed_numerical,
                        "motions": dict(zip(map(float, sw.omega), sw.motion, strict=True))}
@@ -114,7 +114,7 @@ def full_figure():
     axes[1].set_ylabel("contact fraction")
     axes[2].set_yticks(list(MOTION_Y.values()), list(MOTION_Y))
     axes[0].legend(fontsize=8)
-    fig.suptitle("N = 22, k = 4, mu = 0.1, 30 revolutions: full-order beam reference vs ROM "
+    fig.suptitle("N = 22, k = 4, mu = 0.1, 20 revolutions: full-order beam reference vs ROM "
                  "(dotted: Omega_ct)")
     fig.tight_layout()
     fig.savefig(DOCS / "contact-full-sweep.png", dpi=100)
@@ -129,8 +129,8 @@ if __name__ == "__main__":
         full = read_sweep(DATA / "paper-n22-k4" / "full")
         i_sus = next((i for i, m in enumerate(full.motion) if m != "damped"), 0)
         history_figure([("full-order", DATA / "paper-n22-k4" / "full", i_sus),
-                        ("ROM lcp", DATA / "paper-n22-k4" / "lcp-30rev", i_sus),
-                        ("ROM lagrange", DATA / "paper-n22-k4" / "lagrange-30rev", i_sus)],
+                        ("ROM lcp", DATA / "paper-n22-k4" / "lcp-full-grid", i_sus),
+                        ("ROM lagrange", DATA / "paper-n22-k4" / "lagrange-full-grid", i_sus)],
                        DOCS / "contact-histories-full.png",
                        "N = 22, k = 4: full-order reference and ROM at the same speed")
     if (DATA / "paper-n22-k4" / "lcp" / "sweep.npz").exists():
@@ -140,11 +140,14 @@ if __name__ == "__main__":
             for label in ("lcp", "lagrange"):
                 sw = read_sweep(DATA / name / label)
                 i = int(np.argmin(np.abs(sw.omega - critical(name))))
+                # show a run that is not damped when the sweep has one
+                i = next((j for j, m in enumerate(sw.motion) if m != "damped"), i)
                 runs.append((f"{name} {label}", DATA / name / label, i))
         history_figure(runs[:2], DOCS / "contact-histories-k4.png",
                        "N = 22, k = 4, mu = 0.1, near Omega_ct (paper style)")
         history_figure(runs[2:], DOCS / "contact-histories-n24k3.png",
-                       "N = 24, k = 3, mu = 0.1, near Omega_ct (paper style)")
+                       "N = 24, k = 3, mu = 0.1: near Omega_ct, or the first speed that is "
+                       "not damped (paper style)")
         mu_runs = []
         for label in ("lcp-mu1", "lagrange-mu1", "lagrange-mu0.5"):
             d = DATA / "paper-n22-k4" / label

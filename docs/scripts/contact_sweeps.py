@@ -21,6 +21,7 @@ from rom import full_interface, read_interface, read_modes  # noqa: E402
 CASES = ("paper-n22-k2", "paper-n22-k3", "paper-n22-k4", "paper-n22-k5", "paper-n24-k3")
 WHAT = sys.argv[1] if len(sys.argv) > 1 else "rom"
 DATA = Path(sys.argv[2] if len(sys.argv) > 2 else "/tmp/contact-docs")
+REVS_FULL = 20.0  # revolutions of the full-order sweep (about 20 s of CPU per revolution)
 
 
 def prepared(name):
@@ -49,12 +50,12 @@ elif WHAT == "full":
     case, face = prepared("paper-n22-k4")
     full = full_interface(*(read_modes(p) for p in modes.outputs(case)))
     s = dataclasses.replace(simulate.settings(case), method="lagrange", model="beam-full",
-                            revolutions=30.0)
-    speeds = [300.0 + 10.0 * i for i in range(11)]
+                            revolutions=REVS_FULL)
+    speeds = [300.0 + 12.5 * i for i in range(9)]
     h = min(derive_step(face, s, w, reference_face=full.interface) for w in speeds)
-    run_sweep(full.interface, s, speeds, directory=DATA / "paper-n22-k4" / "full", jobs=1,
+    run_sweep(full.interface, s, speeds, directory=DATA / "paper-n22-k4" / "full", jobs=2,
               progress=True, pulse=full.pulse, to_pair=full.to_pair, rom_face=face, step=h)
     # the ROM with the same step and duration, for the comparison
     for method in ("lcp", "lagrange"):
         run_sweep(face, dataclasses.replace(s, method=method, model="beam"), speeds,
-                  directory=DATA / "paper-n22-k4" / f"{method}-30rev", jobs=1, step=h)
+                  directory=DATA / "paper-n22-k4" / f"{method}-full-grid", jobs=1, step=h)

@@ -181,3 +181,27 @@ def test_lagrange_needs_the_flexibility():
                               tangential=disk.tangential)
     with pytest.raises(ValueError, match="inverse mass"):
         _run(interface(rigid_casing(), bare), method="lagrange")
+
+
+def test_cached_columns_equal_the_direct_sum():
+    # two implementations of W_ij = h^2 c_N,i^T F (c_N,j + mu c_T,j): the row-cached column
+    # used in the loop and the entry-wise sum
+    from contact import kernel
+    rng = np.random.default_rng(3)
+    n, nb, mu, h2 = 12, 7, 0.3, 1e-10
+    a = rng.standard_normal((4 * n, 4 * n))
+    fc = a @ a.T
+    b = rng.standard_normal((2 * nb, 2 * nb))
+    fb = b @ b.T
+    eidx = rng.integers(0, n, nb)
+    eidx[0] = n - 1  # wrap-around element
+    s = rng.random(nb)
+    hw = np.stack([1 - 3 * s**2 + 2 * s**3, s - 2 * s**2 + s**3, 3 * s**2 - 2 * s**3,
+                   -s**2 + s**3], axis=1)
+    wcol = np.zeros((nb, nb))
+    have = np.zeros(nb, dtype=np.bool_)
+    for j in range(nb):
+        kernel._column(j, eidx, hw, n, nb, fc, fb, mu, h2, wcol, have, np.zeros(2 * n))
+    direct = np.array([[kernel._w_physical(i, j, eidx, hw, n, nb, fc, fb, mu, h2)
+                        for j in range(nb)] for i in range(nb)])
+    np.testing.assert_allclose(wcol, direct, rtol=1e-12, atol=1e-12 * np.abs(direct).max())

@@ -205,6 +205,11 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     sweep, histories, notes = _load_simulation(case, results["critical_speed_analytic"])
     if sweep is not None:
         results["critical_speed_numerical"] = sweep.critical_speed_numerical
+        lo, hi = float(sweep.omega.min()), float(sweep.omega.max())
+        ct = results["critical_speed_analytic"]
+        if not lo <= ct <= hi:
+            notes.append(f"The analytic critical speed {ct:.2f} rad/s lies outside the swept "
+                         f"range {lo:g} to {hi:g} rad/s.")
     from tqdm import tqdm
 
     total = _image_count(case, sweep, histories)

@@ -5,6 +5,7 @@ loaded."""
 from __future__ import annotations
 
 import base64
+import dataclasses
 import re
 import shutil
 import tempfile
@@ -16,6 +17,7 @@ import post
 from contact import read_sweep
 from modalrub.schema import load_case
 from modalrub.stages import report
+from rom import read_modes, write_modes
 from tests.post.screenshot import CHROMEDRIVER, CHROMIUM, chromium
 from tests.post.synthetic import write_case
 
@@ -82,6 +84,7 @@ def test_report_stage_writes_one_self_contained_page(stage_reports):
     assert len(srcs) == 3 + 2 + 2 + 3 * case.outputs.histories
     assert all(s.startswith(("data:image/png;base64,", "data:image/gif;base64,")) for s in srcs)
     assert sum(s.startswith("data:image/gif") for s in srcs) == 2
+    assert "lies outside the swept range" not in page  # 343.65 in [300, 400]
     for key in ("blade_length", "friction", "speed_count"):  # the parameters table
         assert f"<code>{key}</code>" in page
 
@@ -148,4 +151,22 @@ def test_report_stage_notes_a_missing_run(tmp_path, capsys):
     assert f"time history at {sweep.omega[shown[0]]:.2f} rad/s not shown" in page
     assert len(re.findall(r"<img ", page)) == 3 + 3 * 2  # diagrams, two runs left
     assert "Mode shapes" not in page
+    assert "lies outside the swept range" not in page
     assert "report" in capsys.readouterr().err  # the progress bar
+
+
+@pytest.mark.slow
+def test_report_notes_a_critical_speed_outside_the_sweep(tmp_path):
+    case_dir = write_case(tmp_path, sweep=True)
+    with open(case_dir / "case.toml", "a") as fh:
+        fh.write("\n[outputs]\nmode_shapes = false\nanimations = false\nhistories = 0\n")
+    case = load_case(case_dir)
+    for name in ("disk", "casing"):  # the synthetic disk and casing, frequencies doubled
+        path = case.out / "modes" / f"{name}.npz"
+        m = read_modes(path)
+        write_modes(path, dataclasses.replace(m, frequencies=2 * m.frequencies,
+                                              omega=2 * m.omega))
+    report.run(case)
+    page = (case.out / "report" / "index.html").read_text()
+    # Omega_ct = (omega_c + omega_bd) / k = 2 (876.6 + 498) / 4 = 687.3 rad/s, beyond 400
+    assert "The analytic critical speed 687.30 rad/s lies outside the swept range" in page

@@ -65,8 +65,11 @@ def test_paper_case_end_to_end(tmp_path):
                         time=dataclasses.replace(case.time, revolutions=10.0))
     from modalrub.stages import modes, rom, simulate
     modes.run(case)
-    fragment = rom.run(case)
-    assert fragment["rom"]["k"] == 4
+    assert rom.run(case) == {}
+    from rom import read_interface
+    face = read_interface(case.out / "rom.npz")
+    assert face.k == 4 and face.n_blades == 22 and face.model == "beam"
+    assert face.info["casing.oriented_by"] == "radial"
     out = simulate.run(case, jobs=1)
     assert sorted(out) == ["critical_speed_numerical", "sweep"]
     json.dumps(out)

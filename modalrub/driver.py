@@ -185,8 +185,13 @@ def _selected(case: Case, until: str | None) -> list[str]:
 
 
 def run_case(case: Case, *, until: str | None = None, jobs: int = 1, force: bool = False,
-             progress: bool = True) -> int:
-    """Bring one case up to date (to ``until``); returns 0 on success, 1 on failure."""
+             progress: bool | None = None) -> int:
+    """Bring one case up to date (to ``until``); returns 0 on success, 1 on failure.
+
+    ``progress`` shows progress bars for long stages; by default when stderr is a terminal.
+    """
+    if progress is None:
+        progress = sys.stderr.isatty()
     selected = _selected(case, until)
     print(f"{case.name}:", flush=True)
     with _case_lock(case):

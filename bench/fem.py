@@ -55,20 +55,27 @@ def _sectors(case, scale: float, order: int):
     return ds, cs, time.perf_counter() - t0
 
 
-def _measure(sector, material, ks, k, clamp, full: bool) -> dict:
-    t0 = time.perf_counter()
-    cyc = cyclic_modes(sector, material=material, ks=ks, k=k, clamp=clamp)
-    t1 = time.perf_counter()
+def _measure(sector, material, ks, k, clamp, full: bool, repeats: int = 2) -> dict:
+    """One mesh: frequencies and the best of ``repeats`` timings (the machine is shared)."""
+    sector_t, full_t = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        cyc = cyclic_modes(sector, material=material, ks=ks, k=k, clamp=clamp)
+        sector_t.append((cyc.seconds["assemble"] + cyc.seconds["solve"],
+                         time.perf_counter() - t0))
     i = int(np.flatnonzero(cyc.ks == k)[0])
     out = {"sector_dofs": cyc.info["sector_dofs"], "full_dofs": cyc.info["full_dofs"],
-           "sector_seconds": cyc.seconds["assemble"] + cyc.seconds["solve"],
-           "sector_wall": t1 - t0, "omega": float(cyc.omega[i, 0]),
+           "sector_seconds": min(t[0] for t in sector_t),
+           "sector_wall": min(t[1] for t in sector_t), "omega": float(cyc.omega[i, 0]),
            "table": cyc.omega[:, 0].tolist()}
     if full:
-        t0 = time.perf_counter()
-        res = full_annulus_modes(sector, material=material, ks=ks, k=k, clamp=clamp)
-        out["full_seconds"] = res.seconds["assemble"] + res.seconds["solve"]
-        out["full_wall"] = time.perf_counter() - t0
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            res = full_annulus_modes(sector, material=material, ks=ks, k=k, clamp=clamp)
+            full_t.append((res.seconds["assemble"] + res.seconds["solve"],
+                           time.perf_counter() - t0))
+        out["full_seconds"] = min(t[0] for t in full_t)
+        out["full_wall"] = min(t[1] for t in full_t)
         out["full_omega"] = float(res.omega[i, 0])
         out["full_table"] = res.omega[:, 0].tolist()
     return out
@@ -88,7 +95,7 @@ def convergence(case, scales: dict, full_limit: int, reference_scale: float) -> 
         for name, sector, mat, ks, clamp in (("disk", ds, disk_mat, disk_ks, "hub"),
                                              ("casing", cs, casing_mat, casing_ks, None)):
             full = (not is_ref) and 2 * sector.n_sectors * len(sector.points) <= full_limit
-            row[name] = _measure(sector, mat, ks, k, clamp, full)
+            row[name] = _measure(sector, mat, ks, k, clamp, full, repeats=1 if is_ref else 2)
         rows.append(row)
         print(f"P{order} s={scale:g}: disk {row['disk']['omega']:.6f} "
               f"({row['disk']['sector_seconds']:.2f} s), casing {row['casing']['omega']:.6f}",
@@ -135,12 +142,8 @@ def sector_vs_full(case) -> dict:
     disk_mat, _ = _materials(case)
     ds, _, _ = _sectors(case, 1.0, case.fem.element_order)
     ks = list(range(1, (case.disk.n_blades - 1) // 2 + 1))
-    # best of three (the first run also loads the compiled forms; the machine is shared)
-    runs = [_measure(ds, disk_mat, ks, case.model.nodal_diameter, "hub", True)
-            for _ in range(3)]
-    r = dict(runs[0])
-    for key in ("sector_seconds", "sector_wall", "full_seconds", "full_wall"):
-        r[key] = min(run[key] for run in runs)
+    # best of five (the first run also loads the compiled forms; the machine is shared)
+    r = _measure(ds, disk_mat, ks, case.model.nodal_diameter, "hub", True, repeats=5)
     r["speedup"] = r["full_seconds"] / r["sector_seconds"]
     return r
 

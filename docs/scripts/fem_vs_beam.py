@@ -9,6 +9,7 @@ docs/fem-vs-beam.png and prints the markdown tables (frequencies, Omega_ct for k
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import sys
@@ -51,6 +52,40 @@ def tables():
     return fem_case, {"beam": (bd, bc), "fem": (fd, fc)}
 
 
+def _fem_disk(case, **disk):
+    case = case.replace(disk=dataclasses.replace(case.disk, **disk))
+    with tempfile.TemporaryDirectory() as tmp:
+        case = case.replace(path=Path(tmp) / "case.toml")
+        mesh_stage.run(case)
+        d, _ = _modes_fem.compute(case)
+    return d.frequency(case.model.nodal_diameter)
+
+
+def explain(case) -> str:
+    """Where the disk difference comes from: blade shape, root flexibility, springs."""
+    d, k = case.disk, case.model.nodal_diameter
+    # Euler-Bernoulli clamped-free beam, first bending: (1.8751)^2 sqrt(E I / (rho A L^4))
+    eb = 1.87510407**2 * math.sqrt(d.young * d.blade_thickness**2 / 12
+                                   / (d.density * d.blade_length**4))
+    straight = _fem_disk(case, curvature=0.0)
+    curved = _fem_disk(case)
+    beam_case = load_case(ROOT / "cases" / "paper-n22-k4")
+    stiff = dataclasses.replace(beam_case.beam, root_tangential_stiffness=1e12,
+                                root_rotational_stiffness=1e12, coupling_stiffness=0.0,
+                                root_radial_stiffness=1e12)
+    bd_stiff, _ = _modes_beam.compute(beam_case.replace(beam=stiff))
+    bd_straight, _ = _modes_beam.compute(beam_case.replace(
+        beam=stiff, disk=dataclasses.replace(beam_case.disk, curvature=0.0)))
+    rows = [f"| disk, k = {k} | omega (rad/s) |", "|---|---|",
+            f"| Euler-Bernoulli cantilever, L = {d.blade_length} m (closed form) | {eb:.1f} |",
+            f"| beam model, straight blade, rigid root springs | "
+            f"{bd_straight.frequency(k):.1f} |",
+            f"| beam model, curved blade, rigid root springs | {bd_stiff.frequency(k):.1f} |",
+            f"| FEM, straight blade (continuum root in the disk) | {straight:.1f} |",
+            f"| FEM, curved blade (the case) | {curved:.1f} |"]
+    return "\n".join(rows)
+
+
 def main():
     case, res = tables()
     (bd, bc), (fd, fc) = res["beam"], res["fem"]
@@ -76,6 +111,9 @@ def main():
         ct.append(f"| {k} | {paper:.2f} | {b:.2f} | {f:.2f} |")
     print("\n".join(ct))
     print(json.dumps(out, indent=1))
+
+    print()
+    print(explain(case))
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2), constrained_layout=True)
     ax = axes[0]

@@ -88,3 +88,28 @@ def test_face_interpolation_reproduces_quadratics():
     f_nodes = lambda a0: np.mod(t - a0, 2 * np.pi) ** 2  # noqa: E731
     got = np.array([W[i] @ f_nodes(t0[i]) for i in range(40)]).ravel()
     np.testing.assert_allclose(got, (angles - t0) ** 2, atol=1e-12)
+
+
+@pytest.mark.slow
+def test_full_annulus_route_gives_the_same_modes(coarse_case, summary):
+    """fem.sector = false: the same meshes solved as full annuli (the check of the sector
+    route, MODEL.md 3.2), through the same backend."""
+    from modalrub.stages import _modes_fem
+
+    full_case = coarse_case.replace(fem=dataclasses.replace(coarse_case.fem, sector=False))
+    disk, casing = _modes_fem.compute(full_case)
+    for name, modes in (("disk", disk), ("casing", casing)):
+        table = summary["frequencies"][name]
+        np.testing.assert_allclose(modes.frequencies, [table[str(int(k))] for k in modes.ks],
+                                   rtol=1e-6)
+        assert "full annulus" in modes.info["solver"]
+        np.testing.assert_allclose(modes.pair.T @ modes.mass @ modes.pair, np.eye(2),
+                                   atol=1e-9)
+
+
+def test_casing_sectors_bound_the_nodal_diameters(coarse_case):
+    from modalrub.schema import CaseError
+
+    bad = coarse_case.replace(fem=dataclasses.replace(coarse_case.fem, casing_sectors=16))
+    with pytest.raises(CaseError, match="model.casing_max_k"):
+        mesh_stage.build(bad)

@@ -38,9 +38,8 @@ from meshing.geometry import BladedDisk, Casing, blade_line
 __all__ = ["MeshData", "disk_sector_mesh", "casing_sector_mesh", "full_mesh", "write_msh",
            "read_msh", "rotation"]
 
-# gmsh element types: 3- and 6-node triangles, 2- and 3-node lines, point
+# gmsh element types: 3- and 6-node triangles, point
 _TRI = {1: 2, 2: 9}
-_LINE = {1: 1, 2: 8}
 _POINT = 15
 
 

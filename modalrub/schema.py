@@ -21,7 +21,8 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, get_type_hints
 
-__all__ = ["Case", "CaseError", "SECTIONS", "load_case", "parse_case", "reference_markdown"]
+__all__ = ["Case", "CaseError", "SECTIONS", "format_value", "load_case", "parse_case",
+           "reference_markdown"]
 
 
 class CaseError(ValueError):
@@ -131,11 +132,12 @@ class Fem:
     """The 2D continuum model's discretisation (plane stress, dolfinx)."""
 
     element_order: int = key(2, "-", "Lagrange degree of the triangles", choices=(1, 2))
-    disk_mesh_size: float = key(0.01, "m", "target element size in the disk",
+    disk_mesh_size: float = key(0.02, "m", "target element size in the disk (the default "
+                                "mesh meets 0.5% on the retained pairs, docs/fem.md)",
                                 low=0, low_open=True)
-    blade_mesh_size: float = key(0.005, "m", "target element size in the blades",
+    blade_mesh_size: float = key(0.01, "m", "target element size in the blades",
                                  low=0, low_open=True)
-    casing_mesh_size: float = key(0.005, "m", "target element size in the casing",
+    casing_mesh_size: float = key(0.01, "m", "target element size in the casing",
                                   low=0, low_open=True)
     sector: bool = key(True, "-", "solve each nodal diameter on one cyclic sector (false: the "
                        "full annulus)")
@@ -405,7 +407,8 @@ def load_case(path: str | Path) -> Case:
     return parse_case(text, path)
 
 
-def _format_default(value) -> str:
+def format_value(value) -> str:
+    """A key's value as case.toml would spell it."""
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, str):
@@ -435,6 +438,6 @@ def reference_markdown() -> str:
             default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
             allowed = _expected(meta, typ)
             lines.append(f"| `{f.name}` | {typ.__name__} | {meta['unit']} | "
-                         f"`{_format_default(default)}` | {allowed} | {meta['doc']} |")
+                         f"`{format_value(default)}` | {allowed} | {meta['doc']} |")
         lines.append("")
     return "\n".join(lines)

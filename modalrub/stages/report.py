@@ -13,23 +13,13 @@ from pathlib import Path
 
 import numpy as np
 
-from modalrub.schema import SECTIONS, Case
+from modalrub.schema import SECTIONS, Case, format_value
 from modalrub.stages import Stage, modes, simulate
 from rom import StructureModes, atomic_path, read_modes
 
 
 def outputs(case: Case):
     return [case.out / "report" / "index.html"]
-
-
-def _format(value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return f"{value:g}"
-    if isinstance(value, tuple):
-        return "[" + ", ".join(f"{v:g}" for v in value) + "]"
-    return str(value)
 
 
 def _parameters(case: Case):
@@ -43,7 +33,7 @@ def _parameters(case: Case):
         section = getattr(case, name)
         for f in dataclasses.fields(section):
             rows.append(Parameter(section=name, name=f.name,
-                                  value=_format(getattr(section, f.name)),
+                                  value=format_value(getattr(section, f.name)),
                                   unit=f.metadata["unit"], doc=f.metadata["doc"]))
     return rows
 

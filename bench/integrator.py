@@ -75,23 +75,28 @@ def main(argv=None) -> int:
     p.add_argument("--all-methods", action="store_true", help="also the other two methods")
     p.add_argument("--sweep", action="store_true", help="time a 41-speed sweep")
     p.add_argument("--jobs", type=int, default=2, help="workers of the sweep")
+    p.add_argument("--output-rate", type=float, default=0.0,
+                   help="output rate (Hz) of the timed runs; 0: the case's")
     args = p.parse_args(argv)
     case = load_case(CASE)
     face = _face(case)
     from modalrub.stages.simulate import settings as case_settings
     base = case_settings(case)
+    if args.output_rate > 0:
+        base = dataclasses.replace(base, output_rate=args.output_rate)
     methods = [base.method] + ([m for m in ("lagrange", "lcp", "penalty") if m != base.method]
                                if args.all_methods else [])
     lines = []
     for method in methods:
         s = dataclasses.replace(base, method=method)
         # no blade touches: the pulse drives the casing to half the clearance
-        free = _steps_per_second(face, s, reach=0.5, hold=False, duration=2.0)
+        free = _steps_per_second(face, s, reach=0.5, hold=False, duration=20.0)
         # sustained contact: the casing held at twice the clearance under the blades
-        rub = _steps_per_second(face, s, reach=2.0, hold=True, duration=1.0)
+        rub = _steps_per_second(face, s, reach=2.0, hold=True, duration=5.0)
         for label, res in (("no_contact", free), ("contact", rub)):
             lines.append({"case": case.name, "method": method, "run": label,
-                          "default_method": method == base.method, **res})
+                          "default_method": method == base.method,
+                          "output_rate": base.output_rate, **res})
     if args.sweep:
         speeds = [300.0 + 2.5 * i for i in range(41)]
         with tempfile.TemporaryDirectory() as tmp:

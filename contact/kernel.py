@@ -270,22 +270,30 @@ def _lagrange(g, eidx, hw, n, nb, fc, fb, mu, h2, lam, active, wmat, rhs, tol, w
 
 @njit(cache=True)
 def _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, amod, lam, gnall, gtall, force,
-         iters, tol):
+         iters, tol, cand):
     """Projected Gauss-Seidel for lambda >= 0, w = g + W lambda >= 0, lambda w = 0 with the
     reduced W = G_N diag(a) (G_N + mu G_T)^T, kept in low-rank form through the modal force.
 
-    force (m,) returns sum_j lambda_j (G_N,j + mu G_T,j). Returns 1 if not converged.
+    The sweeps run over a candidate set (first the penetrating blades); once they converge,
+    one pass over all blades adds any blade the correction would make penetrate, and the
+    sweeps resume. force (m,) returns sum_j lambda_j (G_N,j + mu G_T,j). Returns 1 if not
+    converged within ``iters`` sweeps in all.
     """
     nb = g.shape[0]
     m = force.shape[0]
     for j in range(nb):
         _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gnall[j], gtall[j])
         lam[j] = 0.0
+        cand[j] = g[j] < 0.0
     for l in range(m):
         force[l] = 0.0
-    for _ in range(iters):
+    sweeps = 0
+    while sweeps < iters:
+        sweeps += 1
         worst = 0.0
         for j in range(nb):
+            if not cand[j]:
+                continue
             w = g[j]
             d = 0.0
             dn = 0.0
@@ -308,7 +316,19 @@ def _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, amod, lam, gnall, gtall,
             viol = -w if new == 0.0 else abs(w + delta * d)
             if viol > worst:
                 worst = viol
-        if worst <= tol:
+        if worst > tol:
+            continue
+        added = False
+        for j in range(nb):
+            if cand[j]:
+                continue
+            w = g[j]
+            for l in range(m):
+                w += gnall[j, l] * amod[l] * force[l]
+            if w < -tol:
+                cand[j] = True
+                added = True
+        if not added:
             return 0
     return 1
 
@@ -369,6 +389,7 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
     wcol = np.zeros((nb, nb))
     have = np.zeros(nb, dtype=np.bool_)
     xs = np.zeros(2 * n)
+    cand = np.zeros(nb, dtype=np.bool_)
     gn = np.empty(m)
     gt = np.empty(m)
     gnall = np.empty((nb, m))
@@ -491,7 +512,7 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
                             force[l] += lam[j] * (gn[l] + mu * gt[l])
             else:
                 failures += _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, amod, lam,
-                                 gnall, gtall, force, lcp_iters, lcp_tol)
+                                 gnall, gtall, force, lcp_iters, lcp_tol, cand)
             for l in range(m):
                 # lagrange: the projection of the physical correction h^2 M^-1 C lambda;
                 # lcp: the modal scheme's own response a * force
@@ -505,6 +526,9 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
                     for i in range(nb):
                         if lam[i] > 0.0:
                             gj += wcol[j, i] * lam[i]
+                elif method == 1:  # the directions are those of the solve
+                    for l in range(m):
+                        gj += gnall[j, l] * dq[l]
                 else:
                     _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt)
                     for l in range(m):

@@ -75,20 +75,23 @@ def sweeps_figure():
 
 
 def history_figure(path_runs, out, title):
-    fig, axes = plt.subplots(2, len(path_runs), figsize=(5 * len(path_runs), 6.5),
-                             squeeze=False)
+    fig, axes = plt.subplots(3, len(path_runs), figsize=(5 * len(path_runs), 8),
+                             squeeze=False, sharex="col")
     for c, (label, sw_dir, index) in enumerate(path_runs):
         sw = read_sweep(sw_dir)
         r = sw.simulation(index)
-        for i, name in enumerate(("q_c1", "q_c2", "q_b1", "q_b2")):
-            axes[0, c].plot(r.time, r.q[:, i], lw=0.6, label=name)
+        for row, (first, names) in enumerate(((0, ("q_c1", "q_c2")), (2, ("q_b1", "q_b2")))):
+            for i, name in enumerate(names):
+                axes[row, c].plot(r.time, r.q[:, first + i], lw=0.5, label=name,
+                                  alpha=0.8 if i else 1.0)
+            axes[row, c].legend(fontsize=7, ncol=2, loc="upper right")
         axes[0, c].set_title(f"{label}: Omega = {r.omega:g} rad/s, {r.motion}", fontsize=9)
-        axes[0, c].set_ylabel("modal coordinates (sqrt(kg) m)")
-        axes[0, c].legend(fontsize=7, ncol=4, loc="upper right")
-        axes[1, c].plot(r.time, 1e3 * r.gap, lw=0.4)
-        axes[1, c].axhline(0, color="k", lw=0.6)
-        axes[1, c].set_ylabel("blade-tip gaps g_j (mm)")
-        axes[1, c].set_xlabel("time (s)")
+        axes[0, c].set_ylabel("casing (sqrt(kg) m)")
+        axes[1, c].set_ylabel("disk (sqrt(kg) m)")
+        axes[2, c].plot(r.time, 1e3 * r.gap, lw=0.4)
+        axes[2, c].axhline(0, color="k", lw=0.6)
+        axes[2, c].set_ylabel("blade-tip gaps g_j (mm)")
+        axes[2, c].set_xlabel("time (s)")
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(out, dpi=100)

@@ -2,8 +2,9 @@
 
 For each paper case: the ROM sweep with the default method (lcp) and with the paper's
 physical correction (lagrange), over the case's speeds; for N = 22, k = 4 also the
-full-order beam reference over a coarser grid, and the ROM at mu = 0.5.
-Run: .venv/bin/python docs/scripts/contact_sweeps.py [rom|full] [DATA]
+full-order beam reference over a coarser grid (and at two speeds for N = 24, k = 3), and
+the ROM at mu = 0.5 and 1.
+Run: .venv/bin/python docs/scripts/contact_sweeps.py [rom|full|full24] [DATA]
 """
 
 import dataclasses
@@ -46,16 +47,17 @@ if WHAT == "rom":
                                             friction=mu)
                     run_sweep(face, s, case.speeds(), directory=DATA / name /
                               f"{method}-mu{mu:g}", jobs=2, progress=True)
-elif WHAT == "full":
-    case, face = prepared("paper-n22-k4")
+elif WHAT in ("full", "full24"):
+    name, speeds = (("paper-n22-k4", [300.0 + 12.5 * i for i in range(9)]) if WHAT == "full"
+                    else ("paper-n24-k3", [275.0, 295.0]))
+    case, face = prepared(name)
     full = full_interface(*(read_modes(p) for p in modes.outputs(case)))
     s = dataclasses.replace(simulate.settings(case), method="lagrange", model="beam-full",
                             revolutions=REVS_FULL)
-    speeds = [300.0 + 12.5 * i for i in range(9)]
     h = min(derive_step(face, s, w, reference_face=full.interface) for w in speeds)
-    run_sweep(full.interface, s, speeds, directory=DATA / "paper-n22-k4" / "full", jobs=2,
+    run_sweep(full.interface, s, speeds, directory=DATA / name / "full", jobs=2,
               progress=True, pulse=full.pulse, to_pair=full.to_pair, rom_face=face, step=h)
     # the ROM with the same step and duration, for the comparison
     for method in ("lcp", "lagrange"):
         run_sweep(face, dataclasses.replace(s, method=method, model="beam"), speeds,
-                  directory=DATA / "paper-n22-k4" / f"{method}-full-grid", jobs=1, step=h)
+                  directory=DATA / name / f"{method}-full-grid", jobs=1, step=h)

@@ -91,8 +91,9 @@ def main(argv=None) -> int:
         s = dataclasses.replace(base, method=method)
         # no blade touches: the pulse drives the casing to half the clearance
         free = _steps_per_second(face, s, reach=0.5, hold=False, duration=20.0)
-        # sustained contact: the casing held at twice the clearance under the blades
-        rub = _steps_per_second(face, s, reach=2.0, hold=True, duration=5.0)
+        # sustained contact: the casing held under the blades by a static force worth five
+        # clearances of deflection (with the default lcp, a blade touches in every step)
+        rub = _steps_per_second(face, s, reach=5.0, hold=True, duration=5.0)
         for label, res in (("no_contact", free), ("contact", rub)):
             lines.append({"case": case.name, "method": method, "run": label,
                           "default_method": method == base.method,

@@ -52,8 +52,7 @@ _NSTAT = len(STAT_NAMES)
 @njit(cache=True)
 def _locate(beta, ang0, n):
     """Element index e and local coordinate s in [0, 1) of angle beta on n equal elements."""
-    two_pi = 2.0 * np.pi
-    x = (beta - ang0) / two_pi
+    x = (beta - ang0) * (0.5 / np.pi)
     x = (x - np.floor(x)) * n
     e = int(np.floor(x))
     if e >= n:
@@ -104,6 +103,32 @@ def _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt):
         gt[l] = h0 * uc[e, l] + h1 * duc[e, l] + h2 * uc[e1, l] + h3 * duc[e1, l]
     for l in range(rb.shape[1]):
         gn[mc + l] = -rb[j, l]
+        gt[mc + l] = -tb[j, l]
+
+
+@njit(cache=True)
+def _normal(j, mc, eidx, hw, vc, dvc, rb, gn):
+    """G_N,j alone (m,)."""
+    n = vc.shape[0]
+    e = eidx[j]
+    e1 = e + 1 if e + 1 < n else 0
+    h0, h1, h2, h3 = hw[j, 0], hw[j, 1], hw[j, 2], hw[j, 3]
+    for l in range(mc):
+        gn[l] = h0 * vc[e, l] + h1 * dvc[e, l] + h2 * vc[e1, l] + h3 * dvc[e1, l]
+    for l in range(rb.shape[1]):
+        gn[mc + l] = -rb[j, l]
+
+
+@njit(cache=True)
+def _tangential(j, mc, eidx, hw, uc, duc, tb, gt):
+    """G_T,j alone (m,)."""
+    n = uc.shape[0]
+    e = eidx[j]
+    e1 = e + 1 if e + 1 < n else 0
+    h0, h1, h2, h3 = hw[j, 0], hw[j, 1], hw[j, 2], hw[j, 3]
+    for l in range(mc):
+        gt[l] = h0 * uc[e, l] + h1 * duc[e, l] + h2 * uc[e1, l] + h3 * duc[e1, l]
+    for l in range(tb.shape[1]):
         gt[mc + l] = -tb[j, l]
 
 
@@ -282,9 +307,11 @@ def _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, amod, lam, gnall, gtall,
     nb = g.shape[0]
     m = force.shape[0]
     for j in range(nb):
-        _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gnall[j], gtall[j])
+        _normal(j, mc, eidx, hw, vc, dvc, rb, gnall[j])
         lam[j] = 0.0
         cand[j] = g[j] < 0.0
+        if cand[j]:
+            _tangential(j, mc, eidx, hw, uc, duc, tb, gtall[j])
     for l in range(m):
         force[l] = 0.0
     sweeps = 0
@@ -328,6 +355,7 @@ def _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, amod, lam, gnall, gtall,
             if w < -tol:
                 cand[j] = True
                 added = True
+                _tangential(j, mc, eidx, hw, uc, duc, tb, gtall[j])
         if not added:
             return 0
     return 1

@@ -294,8 +294,19 @@ def _lagrange(g, eidx, hw, n, nb, fc, fb, mu, h2, lam, active, wmat, rhs, tol, w
 
 
 @njit(cache=True)
+def _lcp_diagonal(gn, gt, amod, mu):
+    """W_jj of the reduced problem; the frictionless value when friction makes it small."""
+    d = 0.0
+    dn = 0.0
+    for l in range(gn.shape[0]):
+        d += gn[l] * amod[l] * (gn[l] + mu * gt[l])
+        dn += gn[l] * amod[l] * gn[l]
+    return dn if d <= 1e-3 * dn else d
+
+
+@njit(cache=True)
 def _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, amod, lam, gnall, gtall, force,
-         iters, tol, cand):
+         iters, tol, cand, diag):
     """Projected Gauss-Seidel for lambda >= 0, w = g + W lambda >= 0, lambda w = 0 with the
     reduced W = G_N diag(a) (G_N + mu G_T)^T, kept in low-rank form through the modal force.
 
@@ -312,6 +323,7 @@ def _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, amod, lam, gnall, gtall,
         cand[j] = g[j] < 0.0
         if cand[j]:
             _tangential(j, mc, eidx, hw, uc, duc, tb, gtall[j])
+            diag[j] = _lcp_diagonal(gnall[j], gtall[j], amod, mu)
     for l in range(m):
         force[l] = 0.0
     sweeps = 0
@@ -322,14 +334,9 @@ def _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, amod, lam, gnall, gtall,
             if not cand[j]:
                 continue
             w = g[j]
-            d = 0.0
-            dn = 0.0
             for l in range(m):
                 w += gnall[j, l] * amod[l] * force[l]
-                d += gnall[j, l] * amod[l] * (gnall[j, l] + mu * gtall[j, l])
-                dn += gnall[j, l] * amod[l] * gnall[j, l]
-            if d <= 1e-3 * dn:
-                d = dn
+            d = diag[j]
             if d <= 0.0:
                 continue
             new = lam[j] - w / d
@@ -356,6 +363,7 @@ def _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, amod, lam, gnall, gtall,
                 cand[j] = True
                 added = True
                 _tangential(j, mc, eidx, hw, uc, duc, tb, gtall[j])
+                diag[j] = _lcp_diagonal(gnall[j], gtall[j], amod, mu)
         if not added:
             return 0
     return 1
@@ -418,6 +426,7 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
     have = np.zeros(nb, dtype=np.bool_)
     xs = np.zeros(2 * n)
     cand = np.zeros(nb, dtype=np.bool_)
+    diag = np.zeros(nb)
     gn = np.empty(m)
     gt = np.empty(m)
     gnall = np.empty((nb, m))
@@ -540,7 +549,7 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
                             force[l] += lam[j] * (gn[l] + mu * gt[l])
             else:
                 failures += _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, amod, lam,
-                                 gnall, gtall, force, lcp_iters, lcp_tol, cand)
+                                 gnall, gtall, force, lcp_iters, lcp_tol, cand, diag)
             for l in range(m):
                 # lagrange: the projection of the physical correction h^2 M^-1 C lambda;
                 # lcp: the modal scheme's own response a * force

@@ -30,7 +30,6 @@ from doit.doit_cmd import DoitMain
 from doit.exceptions import TaskFailed
 from doit.reporter import ConsoleReporter
 from doit.task import Task
-from doit.tools import config_changed
 
 from modalrub.schema import Case
 from modalrub.stages import ORDER, Stage, StageNotImplemented, stages_for
@@ -80,19 +79,39 @@ def _code_digest(stage: Stage) -> str:
     return h.hexdigest()[:16]
 
 
-def _outputs_unchanged(task, values) -> bool:
-    """doit uptodate: every output still has the hash recorded when the stage wrote it."""
-    recorded = values.get("outputs")
-    if not recorded:
-        return False
-    for name, digest in recorded.items():
+def _fingerprint(case: Case, stage: Stage) -> dict:
+    """What the stage's result depends on besides its input files."""
+    return {"sections": {name: case.section_digest(name) for name in stage.sections},
+            "code": _code_digest(stage)}
+
+
+def _changes(values: dict, fingerprint: dict) -> list[str]:
+    """Why a stage that ran before is stale, from the values doit saved for it."""
+    why = []
+    old = values.get("fingerprint", {})
+    changed = [n for n, d in fingerprint["sections"].items()
+               if old.get("sections", {}).get(n) != d]
+    if changed:
+        why.append("case changed: [" + "], [".join(changed) + "]")
+    if old.get("code") != fingerprint["code"]:
+        why.append("code changed")
+    for name, digest in values.get("outputs", {}).items():
         path = Path(name)
-        if not path.is_file() or _file_digest(path) != digest:
-            return False
-    return True
+        if not path.is_file():
+            why.append(f"output missing: {path.name}")
+        elif _file_digest(path) != digest:
+            why.append(f"output modified: {path.name}")
+    return why
 
 
-def _action(case: Case, stage: Stage, jobs: int, progress: bool):
+def _uptodate(fingerprint: dict):
+    """doit uptodate callable: the case sections, the code and the outputs are as recorded."""
+    def check(task, values):
+        return bool(values) and not _changes(values, fingerprint)
+    return check
+
+
+def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: dict):
     try:
         fragment = stage.run(case, jobs=jobs, progress=progress)
     except _EXPECTED_ERRORS as err:
@@ -102,22 +121,22 @@ def _action(case: Case, stage: Stage, jobs: int, progress: bool):
         return TaskFailed(f"{case.name}: {stage.name}: did not write {', '.join(missing)}")
     with atomic_path(_fragment_path(case, stage)) as tmp:
         tmp.write_text(json.dumps(fragment, indent=1))
-    return {"outputs": {str(p): _file_digest(p) for p in stage.outputs(case)}}
+    return {"fingerprint": fingerprint,
+            "outputs": {str(p): _file_digest(p) for p in stage.outputs(case)}}
 
 
 def _tasks(case: Case, *, jobs: int = 1, progress: bool = False) -> list[Task]:
     tasks = []
     previous = None
     for stage in stages_for(case):
-        config = {"sections": case.section_digest(*stage.sections),
-                  "code": _code_digest(stage)}
+        fingerprint = _fingerprint(case, stage)
         tasks.append(Task(
             name=stage.name,
-            actions=[(_action, (case, stage, jobs, progress))],
+            actions=[(_action, (case, stage, jobs, progress, fingerprint))],
             file_dep=[str(p) for p in stage.inputs(case)],
             targets=[str(p) for p in stage.outputs(case)],
             task_dep=[previous] if previous else [],
-            uptodate=[config_changed(config), _outputs_unchanged],
+            uptodate=[_uptodate(fingerprint)],
             verbosity=2,
             doc=(Stage.__doc__ or "").splitlines()[0],
         ))
@@ -234,15 +253,11 @@ class StageStatus:
     reasons: tuple[str, ...]
 
 
-def _describe(reasons: dict, task: Task) -> list[str]:
+def _describe(reasons: dict, values: dict, fingerprint: dict) -> list[str]:
     out = []
     for key, arg in reasons.items():
         if key == "uptodate_false":
-            names = {getattr(u[0], "__name__", type(u[0]).__name__) for u in arg}
-            if any("config_changed" in n for n in names):
-                out.append("case sections or code changed")
-            if "_outputs_unchanged" in names:
-                out.append("its outputs changed or are missing")
+            out += _changes(values, fingerprint)
         elif key == "missing_target":
             out.append("missing " + ", ".join(Path(p).name for p in arg))
         elif key == "changed_file_dep":
@@ -266,17 +281,19 @@ def status(case: Case) -> list[StageStatus]:
     try:
         by_name = {t.name: t for t in tasks}
         result, upstream_stale = [], False
-        for t in tasks:
+        for stage, t in zip(stages_for(case), tasks, strict=True):
             t.init_options()
             s = dep.get_status(t, by_name, get_log=True)
-            never = dep.get_values(t.name) == {}
+            values = dep.get_values(t.name)
+            never = values == {}
             if s.status == "up-to-date" and not upstream_stale:
                 result.append(StageStatus(t.name, "up to date", ()))
                 continue
             if never:
                 result.append(StageStatus(t.name, "missing", ("never run",)))
             else:
-                reasons = _describe(s.reasons, t) if s.status != "up-to-date" else []
+                reasons = (_describe(s.reasons, values, _fingerprint(case, stage))
+                           if s.status != "up-to-date" else [])
                 if upstream_stale:
                     reasons.append("an earlier stage will rerun")
                 result.append(StageStatus(t.name, "stale", tuple(reasons)))

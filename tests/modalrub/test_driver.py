@@ -54,6 +54,8 @@ def test_changing_one_key_reruns_exactly_the_stages_that_read_it(case):
     states = _states(changed)
     assert states["modes"] == "up to date"
     assert states["rom"] == "stale"
+    reasons = {s.name: s.reasons for s in driver.status(changed)}
+    assert reasons["rom"] == ("case changed: [contact]",)
     driver.run_case(changed, progress=False)
     assert fake_stages.runs(changed)[4:] == ["rom", "simulate", "report"]
     # outputs is read by "report" only, which nothing reads
@@ -87,6 +89,7 @@ def test_damaged_output_is_not_up_to_date(case):
     driver.run_case(case, progress=False)
     (case.out / "rom.txt").write_text("truncat")
     assert _states(case)["rom"] == "stale"
+    assert "output modified: rom.txt" in driver.status(case)[1].reasons
     driver.run_case(case, progress=False)
     assert fake_stages.runs(case)[4:] == ["rom"]  # same content again: the cascade stops
     assert (case.out / "rom.txt").read_text().endswith("\n")

@@ -98,18 +98,33 @@ def history_figure(path_runs, out, title):
     plt.close(fig)
 
 
+def _merged(base, labels):
+    """omega, motion, max casing amplitude, contact fraction of several sweeps, by speed."""
+    rows = []
+    for label in labels:
+        if (base / label / "sweep.npz").exists():
+            sw = read_sweep(base / label)
+            rows += list(zip(sw.omega, sw.motion, sw.max_amplitude_casing,
+                             sw.contact_fraction, strict=True))
+    rows.sort()
+    return (np.array([r[0] for r in rows]), [r[1] for r in rows],
+            np.array([r[2] for r in rows]), np.array([r[3] for r in rows]))
+
+
 def full_figure():
     base = DATA / "paper-n22-k4"
     crit = critical("paper-n22-k4")
     fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
     rows = {}
-    for label, style in (("full", "k-o"), ("lcp-full-grid", "b-s"), ("lagrange-full-grid", "r-^")):
-        sw = read_sweep(base / label)
-        rows[label] = {"critical_speed_numerical": sw.critical_speed_numerical,
-                       "motions": dict(zip(map(float, sw.omega), sw.motion, strict=True))}
-        axes[0].plot(sw.omega, 1e3 * sw.max_amplitude_casing, style, ms=4, label=label)
-        axes[1].plot(sw.omega, sw.contact_fraction, style, ms=4, label=label)
-        axes[2].plot(sw.omega, [MOTION_Y[m] for m in sw.motion], style, ms=5, label=label)
+    for label, parts, style in (("full-order", ("full", "full-fine"), "k-o"),
+                                ("ROM lcp", ("lcp-full-grid", "lcp-full-fine-grid"), "b-s"),
+                                ("ROM lagrange", ("lagrange-full-grid",
+                                                  "lagrange-full-fine-grid"), "r-^")):
+        omega, motion, amp, frac = _merged(base, parts)
+        rows[label] = dict(zip(map(float, omega), motion, strict=True))
+        axes[0].plot(omega, 1e3 * amp, style, ms=4, label=label)
+        axes[1].plot(omega, frac, style, ms=4, label=label)
+        axes[2].plot(omega, [MOTION_Y[m] for m in motion], style, ms=5, label=label)
     for ax in axes:
         ax.axvline(crit, color="k", lw=0.8, ls=":")
         ax.set_xlabel("Omega (rad/s)")

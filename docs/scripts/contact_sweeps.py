@@ -4,7 +4,7 @@ For each paper case: the ROM sweep with the default method (lcp) and with the pa
 physical correction (lagrange), over the case's speeds; for N = 22, k = 4 also the
 full-order beam reference over a coarser grid (and at two speeds for N = 24, k = 3), and
 the ROM at mu = 0.5 and 1.
-Run: .venv/bin/python docs/scripts/contact_sweeps.py [rom|full|full24] [DATA]
+Run: .venv/bin/python docs/scripts/contact_sweeps.py [rom|full|full24|full-fine] [DATA]
 """
 
 import dataclasses
@@ -22,7 +22,7 @@ from rom import full_interface, read_interface, read_modes  # noqa: E402
 CASES = ("paper-n22-k2", "paper-n22-k3", "paper-n22-k4", "paper-n22-k5", "paper-n24-k3")
 WHAT = sys.argv[1] if len(sys.argv) > 1 else "rom"
 DATA = Path(sys.argv[2] if len(sys.argv) > 2 else "/tmp/contact-docs")
-REVS_FULL = 20.0  # revolutions of the full-order sweep (about 20 s of CPU per revolution)
+REVS_FULL = 20.0  # revolutions of the full-order sweep (1 to 5 s per revolution)
 
 
 def prepared(name):
@@ -47,17 +47,20 @@ if WHAT == "rom":
                                             friction=mu)
                     run_sweep(face, s, case.speeds(), directory=DATA / name /
                               f"{method}-mu{mu:g}", jobs=2, progress=True)
-elif WHAT in ("full", "full24"):
-    name, speeds = (("paper-n22-k4", [300.0 + 12.5 * i for i in range(9)]) if WHAT == "full"
-                    else ("paper-n24-k3", [275.0, 295.0]))
+elif WHAT in ("full", "full24", "full-fine"):
+    name, speeds = {"full": ("paper-n22-k4", [300.0 + 12.5 * i for i in range(9)]),
+                    "full24": ("paper-n24-k3", [275.0, 295.0]),
+                    "full-fine": ("paper-n22-k4", [315.0, 320.0, 330.0, 335.0, 340.0,
+                                                   345.0])}[WHAT]
     case, face = prepared(name)
     full = full_interface(*(read_modes(p) for p in modes.outputs(case)))
     s = dataclasses.replace(simulate.settings(case), method="lagrange", model="beam-full",
                             revolutions=REVS_FULL)
     h = min(derive_step(face, s, w, reference_face=full.interface) for w in speeds)
-    run_sweep(full.interface, s, speeds, directory=DATA / name / "full", jobs=2,
+    tag = "full-fine" if WHAT == "full-fine" else "full"
+    run_sweep(full.interface, s, speeds, directory=DATA / name / tag, jobs=2,
               progress=True, pulse=full.pulse, to_pair=full.to_pair, rom_face=face, step=h)
     # the ROM with the same step and duration, for the comparison
     for method in ("lcp", "lagrange"):
         run_sweep(face, dataclasses.replace(s, method=method, model="beam"), speeds,
-                  directory=DATA / name / f"{method}-full-grid", jobs=1, step=h)
+                  directory=DATA / name / f"{method}-{tag}-grid", jobs=1, step=h)

@@ -183,12 +183,14 @@ class FullOrderBasis:
 
 
 def full_interface(disk: StructureModes, casing: StructureModes, *,
-                   rigid_below: float = 1.0) -> FullOrderBasis:
+                   rigid_below: float = 1.0, max_frequency: float = np.inf) -> FullOrderBasis:
     """All modes of the model's (M, K) for both structures (the full-order reference).
 
     Modes below ``rigid_below`` rad/s are the free ring's rigid-body motions (two
     translations, one rotation; the beam casing is not held): they are left out, as the
-    casing is held by the engine and the ROM has none either.
+    casing is held by the engine and the ROM has none either. ``max_frequency`` (rad/s)
+    truncates the basis instead (a larger reduced model, for studies of the basis size);
+    the default keeps every mode.
     """
     _check_structures(disk, casing)
     parts, blocks, pulses = {}, {}, {}
@@ -197,7 +199,7 @@ def full_interface(disk: StructureModes, casing: StructureModes, *,
             raise ValueError(f"{modes.name}: the modes file holds no mass/stiffness "
                              "matrices; the full-order reference needs them")
         lam, phi = sla.eigh(modes.stiffness.toarray(), modes.mass.toarray())
-        keep = lam >= rigid_below**2
+        keep = (lam >= rigid_below**2) & (lam <= max_frequency**2)
         lam, phi = lam[keep], phi[:, keep]
         pair, _ = orient_pair(modes)
         proj = pair.T @ (modes.mass @ phi)  # (2, m): pair coordinates of each mode
@@ -211,7 +213,8 @@ def full_interface(disk: StructureModes, casing: StructureModes, *,
     to_pair[2:, mc:] = blocks["disk"]
     pulse = np.concatenate([pulses["casing"], np.zeros(md)])
     info = {"model": "beam-full", "reduction": "none (complete eigenbasis without the "
-            f"rigid-body modes below {rigid_below:g} rad/s)",
+            f"rigid-body modes below {rigid_below:g} rad/s)" if np.isinf(max_frequency) else
+            f"eigenbasis between {rigid_below:g} and {max_frequency:g} rad/s",
             "source": _digest(disk.pair, casing.pair)}
     face = ModalInterface(casing=parts["casing"], disk=parts["disk"], k=int(disk.k),
                           model="beam-full", info=info)

@@ -145,3 +145,13 @@ def test_full_interface_contains_the_pair():
         samp = s.sampling()
         np.testing.assert_allclose(samp @ samp.T, s.flexibility,
                                    atol=1e-9 * np.abs(s.flexibility).max())
+
+
+def test_truncated_basis_keeps_the_low_modes():
+    disk, casing = disk_modes(k=K), casing_modes(k=K)
+    # the synthetic stiffness: the pair at omega_k, every other mode at 20 omega_k
+    cut = 5 * max(disk.omega[0], casing.omega[0])
+    full = full_interface(disk, casing, max_frequency=cut)
+    assert full.interface.casing.n_modes == 2 and full.interface.disk.n_modes == 2
+    np.testing.assert_allclose(full.to_pair @ full.pulse, [1, 0, 0, 0], atol=1e-10)
+    assert "between" in full.interface.info["reduction"]

@@ -54,24 +54,26 @@ def _locate(beta, ang0, n):
     """Element index e and local coordinate s in [0, 1) of angle beta on n equal elements."""
     x = (beta - ang0) * (0.5 / np.pi)
     x = (x - np.floor(x)) * n
-    e = int(np.floor(x))
+    e = int(x)  # x >= 0: truncation is the floor
     if e >= n:
         e = n - 1
     return e, x - e
 
 
 @njit(cache=True)
-def _gaps(x, t, mc, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw, g):
-    """Gaps of all blades at state x and time t; stores element index and Hermite weights."""
+def _gaps(x, t, mc, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw, g, gnall):
+    """Gaps of all blades at state x and time t; stores the element index, the Hermite
+    weights and the gap gradients G_N,j (rows of gnall)."""
     nb, mb = rb.shape
     n = vc.shape[0]
+    inv_r = 1.0 / rtip
     for j in range(nb):
         ub = 0.0
         vt = 0.0
         for l in range(mb):
             ub += rb[j, l] * x[mc + l]
             vt += tb[j, l] * x[mc + l]
-        beta = omega_rot * t + theta[j] + vt / rtip
+        beta = omega_rot * t + theta[j] + vt * inv_r
         e, s = _locate(beta, ang0, n)
         e1 = e + 1 if e + 1 < n else 0
         s2 = s * s
@@ -82,7 +84,11 @@ def _gaps(x, t, mc, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw,
         h3 = -s2 + s3
         v = 0.0
         for l in range(mc):
-            v += x[l] * (h0 * vc[e, l] + h1 * dvc[e, l] + h2 * vc[e1, l] + h3 * dvc[e1, l])
+            c = h0 * vc[e, l] + h1 * dvc[e, l] + h2 * vc[e1, l] + h3 * dvc[e1, l]
+            gnall[j, l] = c
+            v += x[l] * c
+        for l in range(mb):
+            gnall[j, mc + l] = -rb[j, l]
         eidx[j] = e
         hw[j, 0] = h0
         hw[j, 1] = h1
@@ -104,19 +110,6 @@ def _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt):
     for l in range(rb.shape[1]):
         gn[mc + l] = -rb[j, l]
         gt[mc + l] = -tb[j, l]
-
-
-@njit(cache=True)
-def _normal(j, mc, eidx, hw, vc, dvc, rb, gn):
-    """G_N,j alone (m,)."""
-    n = vc.shape[0]
-    e = eidx[j]
-    e1 = e + 1 if e + 1 < n else 0
-    h0, h1, h2, h3 = hw[j, 0], hw[j, 1], hw[j, 2], hw[j, 3]
-    for l in range(mc):
-        gn[l] = h0 * vc[e, l] + h1 * dvc[e, l] + h2 * vc[e1, l] + h3 * dvc[e1, l]
-    for l in range(rb.shape[1]):
-        gn[mc + l] = -rb[j, l]
 
 
 @njit(cache=True)
@@ -317,8 +310,7 @@ def _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, amod, lam, gnall, gtall,
     """
     nb = g.shape[0]
     m = force.shape[0]
-    for j in range(nb):
-        _normal(j, mc, eidx, hw, vc, dvc, rb, gnall[j])
+    for j in range(nb):  # gnall holds G_N from _gaps
         lam[j] = 0.0
         cand[j] = g[j] < 0.0
         if cand[j]:
@@ -457,7 +449,8 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
             if not finite:
                 status = STATUS_NONFINITE
                 break
-            _gaps(q, t, mc, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw, g)
+            _gaps(q, t, mc, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw, g,
+                  gnall)
             t_out[n_out] = t
             for r in range(4):
                 s = 0.0
@@ -515,7 +508,8 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
         reach = bound[0] * np.sqrt(nc) + bound[1] * np.sqrt(nd)
         touching = False
         if reach >= g0:
-            _gaps(qn, t1, mc, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw, g)
+            _gaps(qn, t1, mc, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw, g,
+                  gnall)
             if method == 2:
                 pen_active = False
                 for j in range(nb):
@@ -563,13 +557,9 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
                     for i in range(nb):
                         if lam[i] > 0.0:
                             gj += wcol[j, i] * lam[i]
-                elif method == 1:  # the directions are those of the solve
+                else:  # G_N from _gaps
                     for l in range(m):
                         gj += gnall[j, l] * dq[l]
-                else:
-                    _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt)
-                    for l in range(m):
-                        gj += gn[l] * dq[l]
                 if -gj > max_pen:
                     max_pen = -gj
         if touching:

@@ -1,14 +1,17 @@
-"""Atomic file output: nothing half-written ever carries a final name."""
+"""File output and input of the stages: atomic writes, versioned npz files."""
 
 from __future__ import annotations
 
 import contextlib
 import os
 import tempfile
+import zipfile
 from collections.abc import Iterator
 from pathlib import Path
 
-__all__ = ["atomic_path"]
+import numpy as np
+
+__all__ = ["atomic_path", "read_npz", "write_npz"]
 
 
 @contextlib.contextmanager
@@ -31,3 +34,35 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
+
+
+def write_npz(path: str | Path, arrays: dict, *, version: int, info: dict) -> None:
+    """Write ``arrays`` atomically with a ``format_version`` and provenance strings ``info``."""
+    data = {"format_version": np.array(version), **arrays,
+            "info_keys": np.array(list(info), dtype=str),
+            "info_values": np.array([str(v) for v in info.values()], dtype=str)}
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, **data)
+
+
+@contextlib.contextmanager
+def read_npz(path: str | Path, *, version: int, what: str) -> Iterator[tuple[dict, dict]]:
+    """Open a file written by :func:`write_npz`; yield its arrays and its ``info``.
+
+    Every problem, in the file or in what the block builds from it (a validation error),
+    becomes one ``ValueError`` that names the file.
+    """
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            found = int(z["format_version"])
+            if found != version:
+                raise ValueError(f"format_version {found}, expected {version}")
+            info = dict(zip(z["info_keys"].tolist(), z["info_values"].tolist(), strict=True))
+            yield z, info
+    except (KeyError, OSError, EOFError, zipfile.BadZipFile) as err:
+        raise ValueError(f"{path}: not a readable {what} file ({err})") from None
+    except ValueError as err:  # numpy's refusal of a non-npz file lands here too
+        if str(err).startswith(str(path)):
+            raise
+        raise ValueError(f"{path}: {err}") from None

@@ -28,13 +28,12 @@ coordinates are mass-normalised: M_m = I, K_m = diag(omega^2), D_m = diag(2 xi o
 
 from __future__ import annotations
 
-import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from rom.files import atomic_path
+from rom.files import read_npz, write_npz
 
 __all__ = ["INTERFACE_FORMAT_VERSION", "ModalInterface", "StructureInterface",
            "read_interface", "write_interface"]
@@ -209,33 +208,13 @@ def _unpack(z, prefix: str) -> StructureInterface:
 
 def write_interface(path: str | Path, interface: ModalInterface) -> None:
     """Write out/rom.npz atomically (a temporary file renamed when complete)."""
-    path = Path(path)
-    data = {"format_version": np.array(INTERFACE_FORMAT_VERSION), "k": np.array(interface.k),
-            "model": np.array(interface.model),
-            "info_keys": np.array(list(interface.info), dtype=str),
-            "info_values": np.array([str(v) for v in interface.info.values()], dtype=str)}
-    data.update(_pack("casing", interface.casing))
-    data.update(_pack("disk", interface.disk))
-    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
-        np.savez(fh, **data)
+    data = {"k": np.array(interface.k), "model": np.array(interface.model),
+            **_pack("casing", interface.casing), **_pack("disk", interface.disk)}
+    write_npz(path, data, version=INTERFACE_FORMAT_VERSION, info=interface.info)
 
 
 def read_interface(path: str | Path) -> ModalInterface:
     """Read and validate a modal interface file; a wrong or damaged file raises ValueError."""
-    path = Path(path)
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            version = int(z["format_version"])
-            if version != INTERFACE_FORMAT_VERSION:
-                raise ValueError(f"{path}: format_version {version}, expected "
-                                 f"{INTERFACE_FORMAT_VERSION}")
-            casing, disk = _unpack(z, "casing"), _unpack(z, "disk")
-            info = dict(zip(z["info_keys"].tolist(), z["info_values"].tolist(), strict=True))
-            return ModalInterface(casing=casing, disk=disk, k=int(z["k"]),
-                                  model=str(z["model"]), info=info)
-    except (KeyError, OSError, EOFError, zipfile.BadZipFile) as err:
-        raise ValueError(f"{path}: not a readable modal interface file ({err})") from None
-    except ValueError as err:
-        if str(err).startswith(str(path)):
-            raise
-        raise ValueError(f"{path}: {err}") from None
+    with read_npz(path, version=INTERFACE_FORMAT_VERSION, what="modal interface") as (z, info):
+        return ModalInterface(casing=_unpack(z, "casing"), disk=_unpack(z, "disk"),
+                              k=int(z["k"]), model=str(z["model"]), info=info)

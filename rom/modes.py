@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import scipy.sparse as sp
 
-from rom.files import atomic_path
+from rom.files import read_npz, write_npz
 
 __all__ = ["StructureModes", "read_modes", "write_modes", "FORMAT_VERSION"]
 
@@ -151,39 +151,27 @@ def _unpack_sparse(z, prefix: str):
 
 def write_modes(path: str | Path, modes: StructureModes) -> None:
     """Write atomically: a temporary file in the same folder, renamed when complete."""
-    path = Path(path)
-    data = {"format_version": np.array(FORMAT_VERSION), "name": np.array(modes.name),
-            "model": np.array(modes.model), "ks": modes.ks, "frequencies": modes.frequencies,
-            "k": np.array(modes.k), "omega": modes.omega, "damping": np.array(modes.damping),
-            "pair": modes.pair, "angles": modes.angles, "radius": np.array(modes.radius),
-            "interpolation": np.array(modes.interpolation), "points": modes.points,
-            "cells": modes.cells, "pair_displacement": modes.pair_displacement,
-            "info_keys": np.array(list(modes.info), dtype=str),
-            "info_values": np.array([str(v) for v in modes.info.values()], dtype=str)}
+    data = {"name": np.array(modes.name), "model": np.array(modes.model), "ks": modes.ks,
+            "frequencies": modes.frequencies, "k": np.array(modes.k), "omega": modes.omega,
+            "damping": np.array(modes.damping), "pair": modes.pair, "angles": modes.angles,
+            "radius": np.array(modes.radius), "interpolation": np.array(modes.interpolation),
+            "points": modes.points, "cells": modes.cells,
+            "pair_displacement": modes.pair_displacement}
     for name in _OPERATORS:
         op = getattr(modes, name)
         if op is not None:
             data.update(_pack_sparse(name, op))
-    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
-        np.savez(fh, **data)
+    write_npz(path, data, version=FORMAT_VERSION, info=modes.info)
 
 
 def read_modes(path: str | Path) -> StructureModes:
     """Read and validate a modes file; a wrong or damaged file raises ValueError."""
-    path = Path(path)
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            version = int(z["format_version"])
-            if version != FORMAT_VERSION:
-                raise ValueError(f"{path}: format_version {version}, expected {FORMAT_VERSION}")
-            ops = {name: _unpack_sparse(z, name) for name in _OPERATORS}
-            return StructureModes(
-                name=str(z["name"]), model=str(z["model"]), ks=z["ks"],
-                frequencies=z["frequencies"], k=int(z["k"]), omega=z["omega"],
-                damping=float(z["damping"]), pair=z["pair"], angles=z["angles"],
-                radius=float(z["radius"]), interpolation=str(z["interpolation"]),
-                points=z["points"], cells=z["cells"], pair_displacement=z["pair_displacement"],
-                info=dict(zip(z["info_keys"].tolist(), z["info_values"].tolist(), strict=True)),
-                **ops)
-    except (KeyError, OSError, EOFError) as err:
-        raise ValueError(f"{path}: not a readable modes file ({err})") from None
+    with read_npz(path, version=FORMAT_VERSION, what="modes") as (z, info):
+        ops = {name: _unpack_sparse(z, name) for name in _OPERATORS}
+        return StructureModes(
+            name=str(z["name"]), model=str(z["model"]), ks=z["ks"],
+            frequencies=z["frequencies"], k=int(z["k"]), omega=z["omega"],
+            damping=float(z["damping"]), pair=z["pair"], angles=z["angles"],
+            radius=float(z["radius"]), interpolation=str(z["interpolation"]),
+            points=z["points"], cells=z["cells"], pair_displacement=z["pair_displacement"],
+            info=info, **ops)

@@ -178,19 +178,10 @@ def _png(image) -> bytes:
     return buf.getvalue()
 
 
-def _read_modes(path: Path) -> StructureModes:
-    try:
-        return read_modes(path)
-    except ValueError as err:  # name the file whatever the reader says
-        if str(path) in str(err):
-            raise
-        raise ValueError(f"{path}: not a readable modes file ({err})") from None
-
-
 def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     import post
 
-    disk, casing = (_read_modes(p) for p in modes.outputs(case))
+    disk, casing = (read_modes(p) for p in modes.outputs(case))
     results = _frequency_results(case, disk, casing)
     sweep, histories, notes = _load_simulation(case, results["critical_speed_analytic"])
     if sweep is not None:

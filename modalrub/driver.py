@@ -163,6 +163,19 @@ class _Reporter(ConsoleReporter):
             sys.stderr.write(f"modalrub: {msg}\n")
 
 
+class TaskDB(SqliteDB):
+    """doit's SQLite task database, committed at every write (doit's own commits once, at
+    the end of a run): a run killed after a stage succeeded keeps that stage up to date.
+    Entries are written in the order doit saves them, the input states after the stage's
+    own values, so a run killed in between leaves the stage stale, never falsely current."""
+
+    def set(self, task_id, dependency, value):
+        super().set(task_id, dependency, value)
+        self._conn.execute("insert or replace into doit values (?,?)",
+                           (task_id, self.codec.encode(self._cache[task_id])))
+        self._conn.commit()
+
+
 class _Loader(TaskLoader2):
     def __init__(self, case: Case, tasks: list[Task]):
         super().__init__()
@@ -172,7 +185,7 @@ class _Loader(TaskLoader2):
         pass
 
     def load_doit_config(self):
-        return {"dep_file": str(self.case.out / _DB), "backend": "sqlite3",
+        return {"dep_file": str(self.case.out / _DB), "backend": "modalrub",
                 "reporter": _Reporter, "check_file_uptodate": "md5"}
 
     def load_tasks(self, cmd, pos_args):
@@ -219,7 +232,9 @@ def run_case(case: Case, *, until: str | None = None, jobs: int = 1, force: bool
             tmp.unlink()
         tasks = _tasks(case, jobs=jobs, progress=progress)
         args = ["run", *(["--always-execute"] if force else []), *selected]
-        code = DoitMain(_Loader(case, tasks)).run(args)
+        main = DoitMain(_Loader(case, tasks), config_filenames=(),
+                        extra_config={"BACKEND": {"modalrub": "modalrub.driver:TaskDB"}})
+        code = main.run(args)
         write_summary(case)
     return 0 if code == 0 else 1
 

@@ -106,7 +106,6 @@ def test_summary_holds_only_up_to_date_stages(case):
 
 
 def test_killed_run_leaves_nothing_that_looks_finished(case, tmp_path):
-    driver.run_case(case, until="rom", progress=False)
     marker = tmp_path / "started"
     script = ("import sys; sys.path.insert(0, sys.argv[1]); import fake_stages; "
               "fake_stages.install(); from modalrub import driver; "
@@ -125,10 +124,13 @@ def test_killed_run_leaves_nothing_that_looks_finished(case, tmp_path):
         proc.wait(10)
     finally:
         proc.kill()
-    # the half-written output never got its final name, and the stage is not up to date
+    # the half-written output never got its final name, and the stage is not up to date;
+    # the stages that finished before the kill stay up to date
     assert not (case.out / "simulate.txt").exists()
-    assert _states(case)["simulate"] == "missing"
+    assert _states(case) == {"modes": "up to date", "rom": "up to date",
+                             "simulate": "missing", "report": "missing"}
     assert driver.run_case(case, progress=False) == 0
+    assert fake_stages.runs(case) == ["modes", "rom", "simulate", "simulate", "report"]
     assert set(_states(case).values()) == {"up to date"}
     assert not list(case.out.rglob("*.tmp"))  # the killed run's temporary is cleared
     text = (case.out / "simulate.txt").read_text()

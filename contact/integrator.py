@@ -140,6 +140,10 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
                                                    divergence_amplitude)):
         if not (value > 0 and math.isfinite(value)):
             raise ValueError(f"{name} must be positive and finite, got {value}")
+    if not (speed >= 0 and math.isfinite(speed)):
+        # the friction directions assume the counter-clockwise rotation of MODEL.md
+        raise ValueError(f"speed must be >= 0 and finite (counter-clockwise rotation), got "
+                         f"{speed}")
     c, d = face.casing, face.disk
     mc, mb = c.n_modes, d.n_modes
     m = mc + mb

@@ -52,6 +52,8 @@ _NSTAT = len(STAT_NAMES)
 @njit(cache=True)
 def _locate(beta, ang0, n):
     """Element index e and local coordinate s in [0, 1) of angle beta on n equal elements."""
+    if not np.isfinite(beta):  # a blown-up state: any valid index (the run stops at output)
+        return 0, 0.0
     x = (beta - ang0) * (0.5 / np.pi)
     x = (x - np.floor(x)) * n
     e = int(x)  # x >= 0: truncation is the floor

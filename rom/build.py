@@ -12,6 +12,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 
 import numpy as np
@@ -203,7 +204,11 @@ def full_interface(disk: StructureModes, casing: StructureModes, *,
         lam, phi = lam[keep], phi[:, keep]
         pair, _ = orient_pair(modes)
         proj = pair.T @ (modes.mass @ phi)  # (2, m): pair coordinates of each mode
-        parts[modes.name] = _structure(modes, phi, np.sqrt(lam), None)
+        part = _structure(modes, phi, np.sqrt(lam), None)
+        # the flexibility of what is integrated: S Phi Phi^T S^T of the kept modes (S M^-1 S^T
+        # would also count the rigid-body or truncated modes, which are not integrated)
+        rows = part.sampling()
+        parts[modes.name] = dataclasses.replace(part, flexibility=rows @ rows.T)
         blocks[modes.name] = proj
         pulses[modes.name] = proj[0]
     mc = parts["casing"].n_modes

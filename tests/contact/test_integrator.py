@@ -52,6 +52,13 @@ def test_step_above_stability_limit_is_refused():
     assert stability_limit(face, method="penalty", penalty_stiffness=1e8) < limit
 
 
+def test_clockwise_rotation_is_refused():
+    # the sliding-friction directions are those of Omega > 0 (MODEL.md 1 and 4.1)
+    face = reduced_interface(disk_modes(), casing_modes())
+    with pytest.raises(ValueError, match="speed must be >= 0"):
+        _run(face, speed=-340.0)
+
+
 def _residual_forces(run, face, h, method):
     """Generalised contact forces from the discrete equation of motion (every step output):
     r_n = (q_{n+1} - 2 q_n + q_{n-1})/h^2 + D (q_{n+1} - q_{n-1})/2h + K q_n.

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 
 from rom import (
     ModalInterface,
@@ -140,11 +141,15 @@ def test_full_interface_contains_the_pair():
     # q_pair = to_pair q: the pulse (generalised force of a unit force on q_c1) maps to
     # (1, 0) of the casing pair, since P^T M Phi Phi^T M P = I
     np.testing.assert_allclose(full.to_pair @ full.pulse, [1, 0, 0, 0], atol=1e-10)
-    # all modes: the interface flexibility is exactly S Phi Phi^T S^T
-    for s in (face.casing, face.disk):
-        samp = s.sampling()
-        np.testing.assert_allclose(samp @ samp.T, s.flexibility,
-                                   atol=1e-9 * np.abs(s.flexibility).max())
+    # all modes kept: the flexibility of the basis, S Phi Phi^T S^T, is the structure's own
+    # S M^-1 S^T (Phi Phi^T = M^-1 for a complete M-orthonormal basis), here by a dense inverse
+    for s, modes in ((face.casing, casing), (face.disk, disk)):
+        ops = [modes.radial_op, modes.tangential_op] if modes.name == "disk" else \
+            [modes.radial_op, modes.radial_slope_op, modes.tangential_op,
+             modes.tangential_slope_op]
+        rows = sp.vstack(ops).toarray()
+        direct = rows @ np.linalg.inv(modes.mass.toarray()) @ rows.T
+        np.testing.assert_allclose(s.flexibility, direct, atol=1e-9 * np.abs(direct).max())
 
 
 def test_truncated_basis_keeps_the_low_modes():

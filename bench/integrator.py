@@ -32,12 +32,13 @@ SPEED = 343.0  # rad/s, near the analytical critical speed of the case (MODEL.md
 
 
 def _face(case):
-    path = case.out / "rom.npz"
-    if not path.exists():
-        from modalrub.stages import modes, rom
-        modes.run(case)
-        rom.run(case)
-    return read_interface(path)
+    """The case's modal interface, brought up to date by the driver (as `modalrub run
+    CASE --until rom` would)."""
+    from modalrub import driver
+
+    if driver.run_case(case, until="rom", progress=False) != 0:
+        raise SystemExit(f"{case.directory}: could not build the modal interface")
+    return read_interface(case.out / "rom.npz")
 
 
 def _steps_per_second(face, settings: RunSettings, *, reach: float, hold: bool,

@@ -11,6 +11,7 @@ sustained contact, for the case's method (the default unless the case sets one) 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import json
 import resource
@@ -36,7 +37,9 @@ def _face(case):
     CASE --until rom` would)."""
     from modalrub import driver
 
-    if driver.run_case(case, until="rom", progress=False) != 0:
+    with contextlib.redirect_stdout(sys.stderr):  # stdout is for the JSON lines
+        code = driver.run_case(case, until="rom", progress=False)
+    if code != 0:
         raise SystemExit(f"{case.directory}: could not build the modal interface")
     return read_interface(case.out / "rom.npz")
 

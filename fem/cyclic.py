@@ -155,11 +155,9 @@ class CyclicReduction:
                 pattern = pattern + abs(t)
             pattern.data[:] = 1.0
             pattern.sort_indices()
-            data = []
-            for t in terms:
-                aligned = (t + pattern).tocsr()
-                aligned.sort_indices()
-                data.append(aligned.data - pattern.data)
+            # each term's values at the pattern's entries (explicit zeros where it has none)
+            rows = np.repeat(np.arange(pattern.shape[0]), np.diff(pattern.indptr))
+            data = [np.asarray(t[rows, pattern.indices]).ravel() for t in terms]
             self._terms[name] = (pattern.indptr, pattern.indices, np.array(data), pattern.shape)
 
     def matrices(self, k: int) -> tuple[sp.csr_matrix, sp.csr_matrix]:

@@ -48,7 +48,8 @@ class StructureModes:
     name : "disk" or "casing".
     model : "beam" or "fem".
     ks : (m,) nodal diameters of the frequency table.
-    frequencies : (m,) rad/s, the lowest pair's frequency for each k in ``ks``.
+    frequencies : (m,) rad/s, the lowest pair's frequency for each k in ``ks`` (for k = 0 and
+        k = N/2, where the modes are single, the lowest mode's).
     k : the retained nodal diameter.
     omega : (2,) rad/s, the retained pair's two frequencies.
     damping : modal damping ratio xi of the structure.

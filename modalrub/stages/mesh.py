@@ -8,7 +8,6 @@ sector of each structure and its full 360 deg mesh (the sector turned N times), 
 from __future__ import annotations
 
 from meshing.geometry import BladedDisk, Casing
-from meshing.mesh import casing_sector_mesh, disk_sector_mesh, full_mesh, write_msh
 from modalrub.schema import Case, CaseError
 from modalrub.stages import Stage
 from rom import atomic_path
@@ -32,6 +31,8 @@ def geometry(case: Case) -> tuple[BladedDisk, Casing]:
 
 def build(case: Case):
     """(disk sector, disk full, casing sector, casing full) meshes of a case."""
+    from meshing.mesh import casing_sector_mesh, disk_sector_mesh, full_mesh  # needs gmsh
+
     f = case.fem
     if not 2 * case.model.casing_max_k < f.casing_sectors:
         raise CaseError(case.path, "model.casing_max_k", "expected less than "
@@ -47,6 +48,8 @@ def build(case: Case):
 
 
 def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
+    from meshing.mesh import write_msh
+
     meshes = build(case)
     for path, mesh in zip(outputs(case), meshes, strict=True):
         with atomic_path(path) as tmp:

@@ -11,7 +11,8 @@ import scipy.sparse as sp
 from contact import SimulationResult, SweepResult, simulation_filename
 from rom import StructureModes
 
-R_C, R_B, BLADE = 0.4895, 0.4795, 0.15  # Table 1 radii (MODEL.md 2); blade length: schema default
+R_C, R_B = 0.4895, 0.4795  # Table 1 radii (MODEL.md 2)
+BLADE = 0.15  # blade length of the synthetic disk: any value in (0, R_B) draws
 K, N = 4, 22
 OMEGA_C, OMEGA_BD = 876.6, 498.0  # thin-ring k = 4 and the disk value it implies (MODEL.md 2)
 

@@ -27,7 +27,7 @@ _PNG = base64.b64decode(  # a 1 x 1 PNG
 
 def _results():
     return {"model": "beam", "nodal_diameter": 4, "n_blades": 22, "omega_c": 876.6,
-            "omega_bd": 498.0, "critical_speed_analytic": 343.65,
+            "omega_bd": 498.0, "critical_speed_analytic": 343.65,  # (876.6 + 498.0) / 4
             "critical_speed_numerical": None,
             "frequencies": {"casing": {"2": 161.6, "4": 876.6}, "disk": {"4": 498.0}}}
 

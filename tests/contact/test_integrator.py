@@ -212,3 +212,31 @@ def test_cached_columns_equal_the_direct_sum():
     direct = np.array([[kernel._w_physical(i, j, eidx, hw, n, nb, fc, fb, mu, h2)
                         for j in range(nb)] for i in range(nb)])
     np.testing.assert_allclose(wcol, direct, rtol=1e-12, atol=1e-12 * np.abs(direct).max())
+
+
+def test_gaps_follow_the_rotating_blades():
+    """No contact (1 m clearance): every output gap is MODEL.md 4.1's
+    g_j = g0 + v_c(beta_j) - u_b^j, beta_j = Omega t + theta_j + v_b^j / R_b, with v_c the
+    ring's closed-form pattern alpha_c (q_c1 cos k beta + q_c2 sin k beta) (the synthetic
+    ring's, tests/rom/synthetic.py) and the blade tips' own interface rows."""
+    alpha_c, g0, speed = 0.47, 1.0, 340.0
+    face = reduced_interface(disk_modes(k=4), casing_modes(k=4, alpha=alpha_c))
+    q0 = np.array([2e-3, -1e-3, 3e-3, 4e-3])
+    run = _run(face, speed=speed, clearance=g0, initial_displacement=q0,
+               initial_velocity=np.zeros(4), duration=0.02, output_rate=2e4)
+    assert run.stats["contact_steps"] == 0
+    d = face.disk
+    theta = d.angles
+    qc, qb = run.q[:, :2], run.q[:, 2:]
+    ub, vb = qb @ d.radial.T, qb @ d.tangential.T                     # (n, N)
+    beta = speed * run.time[:, None] + theta[None, :] + vb / d.radius
+    vc = alpha_c * (qc[:, :1] * np.cos(4 * beta) + qc[:, 1:] * np.sin(4 * beta))
+    expected = g0 + vc - ub
+    # Hermite interpolation of cos(4 theta) on 40 elements: relative error ~ (k h)^4 / 384
+    # = 4e-4 (h = 2 pi / 40); leaving out the v_b / R_b term would cost 6e-3 here
+    scale = alpha_c * np.abs(qc).max()
+    np.testing.assert_allclose(run.gap, expected, rtol=0, atol=1e-3 * scale)
+    # a blade that turned the other way would be off by the casing pattern itself
+    wrong = g0 + alpha_c * (qc[:, :1] * np.cos(4 * (beta - 2 * speed * run.time[:, None]))
+                            + qc[:, 1:] * np.sin(4 * (beta - 2 * speed * run.time[:, None])))
+    assert np.abs(run.gap - (wrong - ub)).max() > 0.2 * scale

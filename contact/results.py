@@ -32,13 +32,12 @@ when the state stopped being finite; the outputs up to there are kept).
 from __future__ import annotations
 
 import json
-import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from rom.files import atomic_path
+from rom.files import read_npz, write_npz
 
 __all__ = ["MOTIONS", "RESULT_FORMAT_VERSION", "STATUSES", "SimulationResult", "SweepResult",
            "read_simulation", "read_sweep", "simulation_filename", "write_simulation",
@@ -118,38 +117,25 @@ class SimulationResult:
 
 def write_simulation(path: str | Path, r: SimulationResult) -> None:
     """Write one run atomically (gaps and forces stored as float32)."""
-    data = {"format_version": np.array(RESULT_FORMAT_VERSION), "omega": np.array(r.omega),
-            "time": r.time, "q": r.q, "gap": r.gap.astype(np.float32),
+    data = {"omega": np.array(r.omega), "time": r.time, "q": r.q, "gap": r.gap.astype(np.float32),
             "normal_force": r.normal_force.astype(np.float32),
             "blade_angles": r.blade_angles, "friction": np.array(r.friction),
             "step": np.array(r.step), "method": np.array(r.method),
             "model": np.array(r.model), "motion": np.array(r.motion),
             "status": np.array(r.status), "stats": np.array(json.dumps(r.stats))}
-    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
-        np.savez(fh, **data)
-
-
-def _check_version(path, z):
-    version = int(z["format_version"])
-    if version != RESULT_FORMAT_VERSION:
-        raise ValueError(f"{path}: format_version {version}, expected {RESULT_FORMAT_VERSION}")
+    write_npz(path, data, version=RESULT_FORMAT_VERSION, info={})
 
 
 def read_simulation(path: str | Path) -> SimulationResult:
     """Read one run; a wrong or damaged file raises ValueError."""
-    path = Path(path)
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            _check_version(path, z)
-            return SimulationResult(
-                omega=float(z["omega"]), time=z["time"], q=z["q"],
-                gap=z["gap"].astype(float), normal_force=z["normal_force"].astype(float),
-                blade_angles=z["blade_angles"], friction=float(z["friction"]),
-                step=float(z["step"]), method=str(z["method"]), model=str(z["model"]),
-                motion=str(z["motion"]), status=str(z["status"]),
-                stats=json.loads(str(z["stats"])))
-    except (KeyError, OSError, EOFError, zipfile.BadZipFile) as err:
-        raise ValueError(f"{path}: not a readable simulation file ({err})") from None
+    with read_npz(path, version=RESULT_FORMAT_VERSION, what="simulation") as (z, _):
+        return SimulationResult(
+            omega=float(z["omega"]), time=z["time"], q=z["q"],
+            gap=z["gap"].astype(float), normal_force=z["normal_force"].astype(float),
+            blade_angles=z["blade_angles"], friction=float(z["friction"]),
+            step=float(z["step"]), method=str(z["method"]), model=str(z["model"]),
+            motion=str(z["motion"]), status=str(z["status"]),
+            stats=json.loads(str(z["stats"])))
 
 
 @dataclass(frozen=True)
@@ -212,7 +198,7 @@ class SweepResult:
 def write_sweep(path: str | Path, sweep: SweepResult) -> None:
     """Write sweep.npz atomically."""
     crit = sweep.critical_speed_numerical
-    data = {"format_version": np.array(RESULT_FORMAT_VERSION), "omega": sweep.omega,
+    data = {"omega": sweep.omega,
             "motion": np.array(sweep.motion, dtype=str),
             "max_amplitude_casing": sweep.max_amplitude_casing,
             "max_amplitude_disk": sweep.max_amplitude_disk,
@@ -220,8 +206,7 @@ def write_sweep(path: str | Path, sweep: SweepResult) -> None:
             "files": np.array(sweep.files, dtype=str),
             "critical_speed_numerical": np.array(np.nan if crit is None else crit),
             "info": np.array(json.dumps(sweep.info))}
-    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
-        np.savez(fh, **data)
+    write_npz(path, data, version=RESULT_FORMAT_VERSION, info={})
 
 
 def read_sweep(out_dir: str | Path) -> SweepResult:
@@ -229,17 +214,13 @@ def read_sweep(out_dir: str | Path) -> SweepResult:
     out_dir = Path(out_dir)
     directory = out_dir if (out_dir / "sweep.npz").exists() else out_dir / "sim"
     path = directory / "sweep.npz"
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            _check_version(path, z)
-            crit = float(z["critical_speed_numerical"])
-            return SweepResult(
-                directory=directory, omega=z["omega"], motion=tuple(z["motion"].tolist()),
-                max_amplitude_casing=z["max_amplitude_casing"],
-                max_amplitude_disk=z["max_amplitude_disk"],
-                contact_fraction=z["contact_fraction"], growth_rate=z["growth_rate"],
-                files=tuple(z["files"].tolist()),
-                critical_speed_numerical=None if np.isnan(crit) else crit,
-                info=json.loads(str(z["info"])))
-    except (KeyError, OSError, EOFError, zipfile.BadZipFile) as err:
-        raise ValueError(f"{path}: not a readable sweep file ({err})") from None
+    with read_npz(path, version=RESULT_FORMAT_VERSION, what="sweep") as (z, _):
+        crit = float(z["critical_speed_numerical"])
+        return SweepResult(
+            directory=directory, omega=z["omega"], motion=tuple(z["motion"].tolist()),
+            max_amplitude_casing=z["max_amplitude_casing"],
+            max_amplitude_disk=z["max_amplitude_disk"],
+            contact_fraction=z["contact_fraction"], growth_rate=z["growth_rate"],
+            files=tuple(z["files"].tolist()),
+            critical_speed_numerical=None if np.isnan(crit) else crit,
+            info=json.loads(str(z["info"])))

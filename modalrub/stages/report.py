@@ -133,15 +133,16 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
             post.plot_sweep(sweep, critical_speed_analytic=ct, critical_speed_numerical=num,
                             divergence_amplitude=case.study.divergence_amplitude))
     if case.outputs.mode_shapes:
+        magnify = 0.12  # largest displacement drawn, as a fraction of the outer radius
         for m in (disk, casing):
-            img = post.render_pair(m)
+            img = post.render_pair(m, amplification=magnify)
             add(post.ReportImage(
                 group="Mode shapes", key=f"shape-{m.name}",
                 title=f"{'Bladed disk' if m.name == 'disk' else 'Casing'}, k = {m.k} pair",
                 caption="Deformed shape of each mode of the retained pair (colour: "
                         "displacement magnitude over its maximum) over the undeformed outline "
                         "(grey); thin lines are the k nodal diameters. The displacement is "
-                        "magnified to 12% of the outer radius.",
+                        f"magnified to {magnify:.0%} of the outer radius.",
                 data=_png(img)))
     if case.outputs.animations:
         for m in (disk, casing):

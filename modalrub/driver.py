@@ -147,6 +147,9 @@ def _tasks(case: Case, *, jobs: int = 1, progress: bool = False) -> list[Task]:
 class _Reporter(ConsoleReporter):
     """One line per stage; a failing stage's message alone, without a traceback."""
 
+    def write(self, text):
+        sys.stdout.write(text)  # the current stdout (doit binds the one of its import time)
+
     def execute_task(self, task):
         self.write(f"  run  {task.name}\n")
 

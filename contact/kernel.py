@@ -100,31 +100,31 @@ def _gaps(x, t, mc, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw,
 
 
 @njit(cache=True)
-def _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt):
-    """G_N,j and G_T,j (m,) from the stored element and weights of blade j."""
-    n = vc.shape[0]
+def _gradient_row(j, mc, eidx, hw, a, da, b, out):
+    """out (m,): the casing field (a, da) interpolated at blade j's stored element and
+    weights, then minus the blade's row b[j] (G_N,j from the radial fields, G_T,j from the
+    tangential ones)."""
+    n = a.shape[0]
     e = eidx[j]
     e1 = e + 1 if e + 1 < n else 0
     h0, h1, h2, h3 = hw[j, 0], hw[j, 1], hw[j, 2], hw[j, 3]
     for l in range(mc):
-        gn[l] = h0 * vc[e, l] + h1 * dvc[e, l] + h2 * vc[e1, l] + h3 * dvc[e1, l]
-        gt[l] = h0 * uc[e, l] + h1 * duc[e, l] + h2 * uc[e1, l] + h3 * duc[e1, l]
-    for l in range(rb.shape[1]):
-        gn[mc + l] = -rb[j, l]
-        gt[mc + l] = -tb[j, l]
+        out[l] = h0 * a[e, l] + h1 * da[e, l] + h2 * a[e1, l] + h3 * da[e1, l]
+    for l in range(b.shape[1]):
+        out[mc + l] = -b[j, l]
+
+
+@njit(cache=True)
+def _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt):
+    """G_N,j and G_T,j (m,) from the stored element and weights of blade j."""
+    _gradient_row(j, mc, eidx, hw, vc, dvc, rb, gn)
+    _gradient_row(j, mc, eidx, hw, uc, duc, tb, gt)
 
 
 @njit(cache=True)
 def _tangential(j, mc, eidx, hw, uc, duc, tb, gt):
     """G_T,j alone (m,)."""
-    n = uc.shape[0]
-    e = eidx[j]
-    e1 = e + 1 if e + 1 < n else 0
-    h0, h1, h2, h3 = hw[j, 0], hw[j, 1], hw[j, 2], hw[j, 3]
-    for l in range(mc):
-        gt[l] = h0 * uc[e, l] + h1 * duc[e, l] + h2 * uc[e1, l] + h3 * duc[e1, l]
-    for l in range(tb.shape[1]):
-        gt[mc + l] = -tb[j, l]
+    _gradient_row(j, mc, eidx, hw, uc, duc, tb, gt)
 
 
 @njit(cache=True)

@@ -87,11 +87,11 @@ def _cmd_show(args) -> int:
         if "sweep" in s:
             print("  speed sweep:")
             print("    Omega (rad/s)  motion             casing max (m)  disk max (m)  "
-                  "contact")
+                  "contact (% of steps)")
             for r in s["sweep"]:
                 print(f"    {r['omega']:13.2f}  {r['motion']:<18} "
                       f"{r['max_amplitude_casing']:14.3e}  {r['max_amplitude_disk']:12.3e}  "
-                      f"{r['contact_fraction']:7.1%}")
+                      f"{100 * r['contact_fraction']:7.3f}%")
             crit = s.get("critical_speed_numerical")
             print(f"  lowest swept speed not damped: "
                   f"{'none' if crit is None else f'{crit:.2f} rad/s'}")

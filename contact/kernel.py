@@ -63,10 +63,48 @@ def _locate(beta, ang0, n):
 
 
 @njit(cache=True)
+def _gaps_pairs(x, t, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw, g, gnall):
+    """:func:`_gaps` for the ROM, two modes per structure, with the mode loops written out
+    (the hot loop of every contact step; same operations in the same order)."""
+    nb = rb.shape[0]
+    n = vc.shape[0]
+    inv_r = 1.0 / rtip
+    x0, x1, x2, x3 = x[0], x[1], x[2], x[3]
+    for j in range(nb):
+        ub = rb[j, 0] * x2 + rb[j, 1] * x3
+        vt = tb[j, 0] * x2 + tb[j, 1] * x3
+        beta = omega_rot * t + theta[j] + vt * inv_r
+        e, s = _locate(beta, ang0, n)
+        e1 = e + 1 if e + 1 < n else 0
+        s2 = s * s
+        s3 = s2 * s
+        h0 = 1.0 - 3.0 * s2 + 2.0 * s3
+        h1 = s - 2.0 * s2 + s3
+        h2 = 3.0 * s2 - 2.0 * s3
+        h3 = -s2 + s3
+        c0 = h0 * vc[e, 0] + h1 * dvc[e, 0] + h2 * vc[e1, 0] + h3 * dvc[e1, 0]
+        c1 = h0 * vc[e, 1] + h1 * dvc[e, 1] + h2 * vc[e1, 1] + h3 * dvc[e1, 1]
+        gnall[j, 0] = c0
+        gnall[j, 1] = c1
+        gnall[j, 2] = -rb[j, 0]
+        gnall[j, 3] = -rb[j, 1]
+        eidx[j] = e
+        hw[j, 0] = h0
+        hw[j, 1] = h1
+        hw[j, 2] = h2
+        hw[j, 3] = h3
+        g[j] = g0 + (x0 * c0 + x1 * c1) - ub
+
+
+@njit(cache=True)
 def _gaps(x, t, mc, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw, g, gnall):
     """Gaps of all blades at state x and time t; stores the element index, the Hermite
     weights and the gap gradients G_N,j (rows of gnall)."""
     nb, mb = rb.shape
+    if mc == 2 and mb == 2:
+        _gaps_pairs(x, t, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw, g,
+                    gnall)
+        return
     n = vc.shape[0]
     inv_r = 1.0 / rtip
     for j in range(nb):

@@ -63,6 +63,17 @@ def _locate(beta, ang0, n):
 
 
 @njit(cache=True)
+def _element(beta, ang0, n):
+    """The casing element (e, e + 1) under angle beta and the cubic Hermite weights there
+    (value e, slope e, value e + 1, slope e + 1)."""
+    e, s = _locate(beta, ang0, n)
+    e1 = e + 1 if e + 1 < n else 0
+    s2 = s * s
+    s3 = s2 * s
+    return e, e1, 1.0 - 3.0 * s2 + 2.0 * s3, s - 2.0 * s2 + s3, 3.0 * s2 - 2.0 * s3, -s2 + s3
+
+
+@njit(cache=True)
 def _gaps_pairs(x, t, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw, g, gnall):
     """:func:`_gaps` for the ROM, two modes per structure, with the mode loops written out
     (the hot loop of every contact step; same operations in the same order)."""
@@ -74,14 +85,7 @@ def _gaps_pairs(x, t, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, h
         ub = rb[j, 0] * x2 + rb[j, 1] * x3
         vt = tb[j, 0] * x2 + tb[j, 1] * x3
         beta = omega_rot * t + theta[j] + vt * inv_r
-        e, s = _locate(beta, ang0, n)
-        e1 = e + 1 if e + 1 < n else 0
-        s2 = s * s
-        s3 = s2 * s
-        h0 = 1.0 - 3.0 * s2 + 2.0 * s3
-        h1 = s - 2.0 * s2 + s3
-        h2 = 3.0 * s2 - 2.0 * s3
-        h3 = -s2 + s3
+        e, e1, h0, h1, h2, h3 = _element(beta, ang0, n)
         c0 = h0 * vc[e, 0] + h1 * dvc[e, 0] + h2 * vc[e1, 0] + h3 * dvc[e1, 0]
         c1 = h0 * vc[e, 1] + h1 * dvc[e, 1] + h2 * vc[e1, 1] + h3 * dvc[e1, 1]
         gnall[j, 0] = c0
@@ -114,14 +118,7 @@ def _gaps(x, t, mc, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw,
             ub += rb[j, l] * x[mc + l]
             vt += tb[j, l] * x[mc + l]
         beta = omega_rot * t + theta[j] + vt * inv_r
-        e, s = _locate(beta, ang0, n)
-        e1 = e + 1 if e + 1 < n else 0
-        s2 = s * s
-        s3 = s2 * s
-        h0 = 1.0 - 3.0 * s2 + 2.0 * s3
-        h1 = s - 2.0 * s2 + s3
-        h2 = 3.0 * s2 - 2.0 * s3
-        h3 = -s2 + s3
+        e, e1, h0, h1, h2, h3 = _element(beta, ang0, n)
         v = 0.0
         for l in range(mc):
             c = h0 * vc[e, l] + h1 * dvc[e, l] + h2 * vc[e1, l] + h3 * dvc[e1, l]

@@ -32,6 +32,7 @@ sys.path.insert(0, str(ROOT))
 from fem import Material, cyclic_modes, full_annulus_modes  # noqa: E402
 from meshing.mesh import casing_sector_mesh, disk_sector_mesh  # noqa: E402
 from modalrub.schema import load_case  # noqa: E402
+from modalrub.stages import geometry as stages_geometry  # noqa: E402
 from modalrub.stages import mesh as mesh_stage  # noqa: E402
 
 CASE = ROOT / "cases" / "paper-n22-k4-fem"
@@ -45,7 +46,7 @@ def _materials(case):
 
 def _sectors(case, scale: float, order: int):
     f = case.fem
-    disk, casing = mesh_stage.geometry(case)
+    disk, casing = stages_geometry(case)
     t0 = time.perf_counter()
     ds = disk_sector_mesh(disk, mesh_size=f.disk_mesh_size * scale,
                           blade_mesh_size=f.blade_mesh_size * scale, order=order,

@@ -13,9 +13,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from meshing.geometry import BladedDisk, Casing
 from modalrub.schema import Case
 
-__all__ = ["Stage", "StageNotImplemented", "stages_for"]
+__all__ = ["Stage", "StageNotImplemented", "geometry", "stages_for"]
 
 
 class StageNotImplemented(RuntimeError):
@@ -40,6 +41,16 @@ class Stage:
     inputs: Callable[[Case], list[Path]]
     outputs: Callable[[Case], list[Path]]
     run: Callable[..., dict]
+
+
+def geometry(case: Case) -> tuple[BladedDisk, Casing]:
+    """The case's (disk, casing) geometry, shared by the beam model and the meshes."""
+    d, c = case.disk, case.casing
+    disk = BladedDisk(n_blades=d.n_blades, tip_radius=d.tip_radius,
+                      blade_length=d.blade_length, blade_thickness=d.blade_thickness,
+                      width=d.width, curvature=d.curvature, lean=d.lean,
+                      hub_radius=d.hub_radius)
+    return disk, Casing(radius=c.radius, thickness=c.thickness, width=c.width)
 
 
 ORDER = ("mesh", "modes", "rom", "simulate", "report")

@@ -13,8 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 from beam import BeamModes, BeamStructure, bladed_disk, nodal_diameter_modes, ring
-from meshing.geometry import BladedDisk, Casing
 from modalrub.schema import Case, CaseError
+from modalrub.stages import geometry
 from rom import StructureModes
 
 __all__ = ["compute", "build_structures"]
@@ -23,11 +23,7 @@ __all__ = ["compute", "build_structures"]
 def build_structures(case: Case) -> tuple[BeamStructure, BeamStructure]:
     """The assembled (disk, casing) beam structures of a case."""
     d, c, b = case.disk, case.casing, case.beam
-    disk = BladedDisk(n_blades=d.n_blades, tip_radius=d.tip_radius,
-                      blade_length=d.blade_length, blade_thickness=d.blade_thickness,
-                      width=d.width, curvature=d.curvature, lean=d.lean,
-                      hub_radius=d.hub_radius)
-    casing = Casing(radius=c.radius, thickness=c.thickness, width=c.width)
+    disk, casing = geometry(case)
     disk_beam = bladed_disk(disk, n_nodes=b.blade_nodes, young=d.young, density=d.density,
                             root_radial=b.root_radial_stiffness,
                             root_tangential=b.root_tangential_stiffness,

@@ -7,9 +7,8 @@ sector of each structure and its full 360 deg mesh (the sector turned N times), 
 
 from __future__ import annotations
 
-from meshing.geometry import BladedDisk, Casing
 from modalrub.schema import Case, CaseError
-from modalrub.stages import Stage
+from modalrub.stages import Stage, geometry
 from rom import atomic_path
 
 
@@ -17,16 +16,6 @@ def outputs(case: Case):
     mesh = case.out / "mesh"
     return [mesh / "disk_sector.msh", mesh / "disk.msh", mesh / "casing_sector.msh",
             mesh / "casing.msh"]
-
-
-def geometry(case: Case) -> tuple[BladedDisk, Casing]:
-    """The case's (disk, casing) geometry."""
-    d, c = case.disk, case.casing
-    disk = BladedDisk(n_blades=d.n_blades, tip_radius=d.tip_radius,
-                      blade_length=d.blade_length, blade_thickness=d.blade_thickness,
-                      width=d.width, curvature=d.curvature, lean=d.lean,
-                      hub_radius=d.hub_radius)
-    return disk, Casing(radius=c.radius, thickness=c.thickness, width=c.width)
 
 
 def build(case: Case):

@@ -43,8 +43,16 @@ class BeamModes:
 
 def lowest_frequencies(structure: BeamStructure, ks) -> np.ndarray:
     """Lowest natural frequency (rad/s) for each nodal diameter in ``ks``, shape (len(ks),)."""
-    kb = sector_blocks(structure.stiffness, structure.n_sectors)
-    mb = sector_blocks(structure.mass, structure.n_sectors)
+    return _table(*_blocks(structure), ks)
+
+
+def _blocks(structure: BeamStructure) -> tuple[np.ndarray, np.ndarray]:
+    """First block rows of the stiffness and the mass."""
+    n = structure.n_sectors
+    return sector_blocks(structure.stiffness, n), sector_blocks(structure.mass, n)
+
+
+def _table(kb: np.ndarray, mb: np.ndarray, ks) -> np.ndarray:
     return np.array([cyclic_eigen(kb, mb, int(k), 1)[0][0] for k in ks])
 
 
@@ -63,9 +71,8 @@ def nodal_diameter_modes(structure: BeamStructure, *, ks, k: int) -> BeamModes:
         raise ValueError(f"nodal diameters must lie in [0, {n // 2}] for {n} sectors")
     if not 0 < 2 * k < n:
         raise ValueError(f"the retained nodal diameter must lie in [1, {(n - 1) // 2}], got {k}")
-    kb = sector_blocks(structure.stiffness, n)
-    mb = sector_blocks(structure.mass, n)
-    freqs = np.array([cyclic_eigen(kb, mb, int(kk), 1)[0][0] for kk in ks])
+    kb, mb = _blocks(structure)
+    freqs = _table(kb, mb, ks)
     omega, z = cyclic_eigen(kb, mb, k, 1)
     z = z[:, 0]
     rad, tan = structure.reference_dofs

@@ -13,10 +13,16 @@ From the outputs of a run, over its last part (``tail`` of the duration):
    deviation over the tail below ``static_tolerance`` of their mean magnitude).
 4. ``sustained``: blades touch during the tail and the envelope stays bounded.
 
-The amplitude is the radial one, in metres: the casing's sqrt(q_c1^2 + q_c2^2) times its
-pattern's peak per unit coordinate, likewise for the disk; the envelope is its running
+The amplitude is the radial one, in metres: the larger of the casing's largest radial
+displacement at its interface points and the blades' largest radial tip displacement (the
+integrator records both at every output, whatever the basis); the envelope is its running
 maximum over windows of ``window`` seconds (at least one period of the slowest retained mode,
 so that a standing wave's beating does not read as growth or decay).
+
+A verdict near a rule's threshold is flagged (``confidence`` = "low", with the reason): a tail
+growth factor within a factor 1.5 of ``growth_factor`` either way, or contact in fewer than
+``few_contacts`` of the tail's output samples (a run whose last impacts are dying out), or a
+tail shorter than ten envelope windows (a run too short to decide).
 """
 
 from __future__ import annotations
@@ -39,6 +45,9 @@ class Classification:
     contact_fraction: float
     static_disk: bool
     blade_duty_min_max: tuple
+    tail_amplitude: float = 0.0
+    confidence: str = "high"
+    reason: str = ""
 
 
 def envelope(time: np.ndarray, amplitude: np.ndarray, window: float):
@@ -55,24 +64,23 @@ def envelope(time: np.ndarray, amplitude: np.ndarray, window: float):
     return t, a
 
 
-def classify(*, time: np.ndarray, q: np.ndarray, normal_force: np.ndarray, status: str,
-             n_blades: int, k: int, casing_scale: float, disk_scale: float, window: float,
+def classify(*, time: np.ndarray, q: np.ndarray, amplitude: np.ndarray,
+             normal_force: np.ndarray, status: str, n_blades: int, k: int, window: float,
              tail: float = 0.3, growth_factor: float = 2.0, duty_band: float = 0.05,
-             static_tolerance: float = 0.05) -> Classification:
+             static_tolerance: float = 0.05, few_contacts: float = 0.01) -> Classification:
     """Classify a run (module docstring).
 
     Parameters
     ----------
     time : (n,) s; q : (n, 4) pair coordinates; normal_force : (n, N) N.
+    amplitude : (n,) m, the radial amplitude (module docstring).
     status : the run's status ("completed", "diverged", "nonfinite").
-    casing_scale, disk_scale : m per unit modal coordinate, peak radial pattern values.
     window : s, envelope window.
     """
     touching = normal_force > 0.0
     any_touch = touching.any(axis=1)
     contact_fraction = float(any_touch.mean()) if any_touch.size else 0.0
-    amp = np.maximum(casing_scale * np.hypot(q[:, 0], q[:, 1]),
-                     disk_scale * np.hypot(q[:, 2], q[:, 3]))
+    amp = np.asarray(amplitude, dtype=float)
     start = time[-1] - tail * (time[-1] - time[0]) if time.size else 0.0
     in_tail = time >= start
     tail_touch = float(any_touch[in_tail].mean()) if in_tail.any() else 0.0
@@ -99,6 +107,20 @@ def classify(*, time: np.ndarray, q: np.ndarray, normal_force: np.ndarray, statu
         motion = "permanent_contact"
     else:
         motion = "sustained"
+    reasons = []
+    if status == "completed" and tail_touch > 0:
+        factor = float(np.exp(np.clip(rate * span, -700, 700)))
+        if growth_factor / 1.5 < factor < growth_factor * 1.5:
+            reasons.append(f"tail growth factor {factor:.2f} near the divergence rule's "
+                           f"{growth_factor:g}")
+        if tail_touch < few_contacts:
+            reasons.append(f"contact in only {100 * tail_touch:.2g}% of the tail")
+    if status == "completed" and span < 10 * window:
+        reasons.append(f"tail of {span:.3g} s shorter than ten envelope windows "
+                       f"({10 * window:.3g} s): a run too short to decide")
+    tail_amp = float(amp[in_tail].max()) if in_tail.any() else 0.0
     return Classification(motion=motion, growth_rate=rate, tail_contact=tail_touch,
                           contact_fraction=contact_fraction, static_disk=static,
-                          blade_duty_min_max=(float(duty.min()), float(duty.max())))
+                          blade_duty_min_max=(float(duty.min()), float(duty.max())),
+                          tail_amplitude=tail_amp, confidence="low" if reasons else "high",
+                          reason="; ".join(reasons))

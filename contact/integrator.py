@@ -17,7 +17,8 @@ import numpy as np
 from contact import kernel
 from rom.interface import ModalInterface
 
-__all__ = ["METHODS", "Run", "StepTooLarge", "contact_bounds", "simulate", "stability_limit"]
+__all__ = ["METHODS", "Run", "StepTooLarge", "contact_bounds", "lagrange_flexibility", "simulate",
+           "stability_limit"]
 
 METHODS = {"lagrange": 0, "lcp": 1, "penalty": 2}
 _STATUS = {kernel.STATUS_COMPLETED: "completed", kernel.STATUS_DIVERGED: "diverged",
@@ -32,13 +33,15 @@ class StepTooLarge(ValueError):
 class Run:
     """What one call of :func:`simulate` returns.
 
-    time : (n,) s; q : (n, 4) pair coordinates; gap, normal_force : (n, N) m, N;
-    status : "completed", "diverged" or "nonfinite"; stats : kernel statistics (floats,
-    names in ``kernel.STAT_NAMES``) plus ``step`` and ``stability_limit`` (s).
+    time : (n,) s; q : (n, 4) pair coordinates; amplitude : (n, 2) m, the largest radial
+    displacement of the casing's interface points and of the blade tips; gap, normal_force :
+    (n, N) m, N; status : "completed", "diverged" or "nonfinite"; stats : kernel statistics
+    (floats, names in ``kernel.STAT_NAMES``) plus ``step`` and ``stability_limit`` (s).
     """
 
     time: np.ndarray
     q: np.ndarray
+    amplitude: np.ndarray
     gap: np.ndarray
     normal_force: np.ndarray
     status: str
@@ -46,8 +49,8 @@ class Run:
 
     def __post_init__(self):
         n = self.time.shape[0]
-        if self.q.shape != (n, 4) or self.gap.shape[0] != n or \
-                self.normal_force.shape != self.gap.shape:
+        if self.q.shape != (n, 4) or self.amplitude.shape != (n, 2) or \
+                self.gap.shape[0] != n or self.normal_force.shape != self.gap.shape:
             raise ValueError("Run: inconsistent output shapes")
 
 
@@ -108,11 +111,33 @@ def stability_limit(face: ModalInterface, *, method: str, penalty_stiffness: flo
     return 2.0 / math.sqrt(top) if top > 0 else math.inf
 
 
+def _modal_factor(s, h: float) -> np.ndarray:
+    """(m,) a = 1 / (1/h^2 + xi omega / h): the scheme's response of each mode to a force."""
+    return 1.0 / (1.0 / h**2 + s.damping * s.omega / h)
+
+
+def lagrange_flexibility(face: ModalInterface, step: float):
+    """(F_c, F_b, corr) of the "lagrange" treatment at step h (contact.kernel).
+
+    With the physical interface block of M^-1 in the file (the pair basis of a model with a
+    mass matrix): F = h^2 S M^-1 S^T and corr = h^2, the paper's physical correction projected
+    on the modes. Otherwise the basis's own: F = S diag(a) S^T and corr = a, the exact
+    multipliers of the integrated model (the explicit scheme's response is diag(a) per mode,
+    so the corrected gaps close exactly; MODEL.md 4.2 with [M/h^2 + D/2h]^-1).
+    """
+    c, d = face.casing, face.disk
+    if c.flexibility is not None and d.flexibility is not None:
+        h2 = step * step
+        return h2 * c.flexibility, h2 * d.flexibility, np.full(face.n_modes, h2)
+    ac, ad = _modal_factor(c, step), _modal_factor(d, step)
+    sc, sd = c.sampling(), d.sampling()
+    return (sc * ac) @ sc.T, (sd * ad) @ sd.T, np.concatenate([ac, ad])
+
+
 def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: float,
              method: str, step: float, duration: float, output_rate: float,
              pulse_amplitude: float, pulse_duration: float, divergence_amplitude: float,
-             penalty_stiffness: float = 1e8, pulse: np.ndarray | None = None,
-             to_pair: np.ndarray | None = None, initial_displacement: np.ndarray | None = None,
+             penalty_stiffness: float = 1e8, initial_displacement: np.ndarray | None = None,
              initial_velocity: np.ndarray | None = None, lcp_iterations: int = 200,
              lcp_tolerance: float | None = None) -> Run:
     """Integrate the contact dynamics at one rotation speed.
@@ -125,10 +150,9 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
     method : "lagrange", "lcp" or "penalty" (module :mod:`contact.kernel`).
     step : s, time step h (refused above :func:`stability_limit`).
     duration : s; output_rate : Hz (outputs every round(1 / (rate h)) steps, at least 1).
-    pulse_amplitude : N, constant modal force on q_c1 during ``pulse_duration`` s (or along
-        the generalised force direction ``pulse`` (m,) when given).
+    pulse_amplitude : N, constant modal force on q_c1 during ``pulse_duration`` s (along
+        the interface's generalised force direction ``face.pulse``).
     divergence_amplitude : m, radial amplitude that stops the run.
-    to_pair : (4, m) output projection (identity for the 4-mode ROM).
     initial_displacement, initial_velocity : (m,) state at t = 0 (default rest).
     lcp_iterations, lcp_tolerance : Gauss-Seidel sweeps and tolerance (m, default
         1e-9 clearance) of the "lcp" method.
@@ -152,20 +176,13 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
         raise StepTooLarge(f"time step {step:.4g} s is above the explicit stability limit "
                            f"2/omega_max = {limit:.4g} s of the {method} model "
                            f"(omega_max = {2 / limit:.4g} rad/s)")
-    if method == "lagrange" and (c.flexibility is None or d.flexibility is None):
-        raise ValueError("contact.method = 'lagrange' needs the interface block of the "
-                         f"inverse mass matrix, which model {face.model!r} does not provide; "
-                         "use 'lcp' or 'penalty'")
     vc, dvc, uc, duc = _casing_arrays(face)
     omega = np.concatenate([c.omega, d.omega])
     xi = np.concatenate([c.damping, d.damping])
     n_steps = int(math.ceil(duration / step - 1e-9))
     out_every = max(1, int(round(1.0 / (output_rate * step))))
     n_out = n_steps // out_every + 2
-    if pulse is None:
-        pulse = np.zeros(m)
-        pulse[0] = 1.0
-    pulse = np.asarray(pulse, dtype=float) * pulse_amplitude
+    pulse = np.asarray(face.pulse, dtype=float) * pulse_amplitude
     pulse_steps = int(round(pulse_duration / step))
     q0 = np.zeros(m) if initial_displacement is None else np.array(initial_displacement, float)
     v0 = np.zeros(m) if initial_velocity is None else np.array(initial_velocity, float)
@@ -173,16 +190,13 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
     f0 = pulse if pulse_steps > 0 else np.zeros(m)
     a0 = f0 - 2 * xi * omega * v0 - omega**2 * q0
     qm1 = q0 - step * v0 + 0.5 * step**2 * a0
-    if to_pair is None:
-        if m != 4:
-            raise ValueError("to_pair is required when the interface has more than 4 modes")
-        to_pair = np.eye(4)
-    fc = c.flexibility if method == "lagrange" else np.zeros((1, 1))
-    fb = d.flexibility if method == "lagrange" else np.zeros((1, 1))
+    fc, fb, corr = lagrange_flexibility(face, step) if method == "lagrange" else \
+        (np.zeros((1, 1)), np.zeros((1, 1)), np.zeros(m))
     tol = 1e-9 * clearance if lcp_tolerance is None else lcp_tolerance
     nb = d.n_points
     t_out = np.zeros(n_out)
     q_out = np.zeros((n_out, 4))
+    amp_out = np.zeros((n_out, 2))
     gap_out = np.zeros((n_out, nb))
     f_out = np.zeros((n_out, nb))
     stats = np.zeros(len(kernel.STAT_NAMES))
@@ -192,12 +206,13 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
                      float(d.radius), float(clearance), float(friction), float(speed),
                      float(step), n_steps, out_every, q0, qm1, pulse, pulse_steps,
                      METHODS[method], float(penalty_stiffness), np.ascontiguousarray(fc),
-                     np.ascontiguousarray(fb), contact_bounds(face),
-                     float(divergence_amplitude), np.ascontiguousarray(to_pair, dtype=float),
-                     int(lcp_iterations), float(tol), t_out, q_out, gap_out, f_out, stats)
+                     np.ascontiguousarray(fb), corr, contact_bounds(face),
+                     float(divergence_amplitude),
+                     np.ascontiguousarray(face.to_pair, dtype=float), int(lcp_iterations),
+                     float(tol), t_out, q_out, amp_out, gap_out, f_out, stats)
     info = dict(zip(kernel.STAT_NAMES, (float(v) for v in stats), strict=True))
     k = int(info["outputs"])
     info.update(step=float(step), stability_limit=float(limit), steps_requested=n_steps,
                 output_every=out_every)
-    return Run(time=t_out[:k], q=q_out[:k], gap=gap_out[:k], normal_force=f_out[:k],
-               status=_STATUS[int(info["status"])], stats=info)
+    return Run(time=t_out[:k], q=q_out[:k], amplitude=amp_out[:k], gap=gap_out[:k],
+               normal_force=f_out[:k], status=_STATUS[int(info["status"])], stats=info)

@@ -9,9 +9,10 @@ with central differences, a = 1 / (1/h^2 + xi omega / h) per mode:
     prediction   q_p = a * ((2/h^2 - omega^2) q_n + (xi omega / h - 1/h^2) q_{n-1} + f_n)
     correction   q_{n+1} = q_p + b * sum_j lambda_j (G_N,j + mu G_T,j)
 
-with b = a for the reduced-space treatments and b = h^2 for the physical one (the projection
-P^T M of the physical correction h^2 M^-1 C lambda, MODEL.md 4.2 with [M/h^2]^-1: the
-physical damping matrix beyond the retained modes is not known).
+with b = a for the reduced-space treatments and, for "lagrange", b = ``corr``: h^2 for the
+paper's physical correction (the projection P^T M of h^2 M^-1 C lambda, MODEL.md 4.2 with
+[M/h^2]^-1: the physical damping beyond the retained modes is not known), or a where the
+multipliers are the basis's own (exact for what is integrated).
 
 G_N,j is the gradient of blade j's gap g_j = g0 + v_c(beta_j) - u_b^j with respect to q
 (casing part: the Hermite-interpolated radial casing patterns at beta_j; disk part: minus the
@@ -22,10 +23,12 @@ prediction within a step (the gap is linear in q at fixed beta).
 
 The multipliers lambda >= 0 (N, force) come from one of three treatments (``method``):
 
-0. "lagrange" (the paper's): lambda from the physical interface flexibility F = S M^-1 S^T,
-   W_ij = h^2 c_N,i^T F (c_N,j + mu c_T,j), W_AA lambda_A = -g_A on the active set A, which
-   starts with the penetrating blades, drops a blade with lambda < 0 and adds one that the
-   correction would make penetrate. The physical correction is then projected on the modes.
+0. "lagrange": W_ij = c_N,i^T F (c_N,j + mu c_T,j) from an interface flexibility F given by
+   the caller, W_AA lambda_A = -g_A on the active set A, which starts with the penetrating
+   blades, drops a blade with lambda < 0 and adds one that the correction would make
+   penetrate. F = h^2 S M^-1 S^T is the paper's physical correction, projected on the modes;
+   F = S diag(a) S^T (S the basis sampled at the interface) gives the exact multipliers of
+   the integrated model, the same problem as "lcp" solved directly (the bases with many modes).
 1. "lcp": the same complementarity in the reduced space, W = G_N diag(a) (G_N + mu G_T)^T
    (rank <= m < N), solved by projected Gauss-Seidel over all blades: the reduced model's
    gaps after correction are >= 0 with lambda g = 0, to the tolerance ``lcp_tol``.
@@ -43,6 +46,7 @@ __all__ = ["STAT_NAMES", "STATUS_COMPLETED", "STATUS_DIVERGED", "STATUS_NONFINIT
            "integrate"]
 
 STATUS_COMPLETED, STATUS_DIVERGED, STATUS_NONFINITE = 0, 1, 2
+_TINY = 1e-200
 STAT_NAMES = ("steps", "status", "outputs", "contact_steps", "blade_contact_steps",
               "max_penetration", "max_amplitude_casing", "max_amplitude_disk",
               "max_multiplier", "solver_failures")
@@ -73,59 +77,30 @@ def _element(beta, ang0, n):
     return e, e1, 1.0 - 3.0 * s2 + 2.0 * s3, s - 2.0 * s2 + s3, 3.0 * s2 - 2.0 * s3, -s2 + s3
 
 
-@njit(cache=True)
-def _gaps_pairs(x, t, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw, g, gnall):
-    """:func:`_gaps` for the ROM, two modes per structure, with the mode loops written out
-    (the hot loop of every contact step; same operations in the same order)."""
-    nb = rb.shape[0]
-    n = vc.shape[0]
-    inv_r = 1.0 / rtip
-    x0, x1, x2, x3 = x[0], x[1], x[2], x[3]
-    for j in range(nb):
-        ub = rb[j, 0] * x2 + rb[j, 1] * x3
-        vt = tb[j, 0] * x2 + tb[j, 1] * x3
-        beta = omega_rot * t + theta[j] + vt * inv_r
-        e, e1, h0, h1, h2, h3 = _element(beta, ang0, n)
-        c0 = h0 * vc[e, 0] + h1 * dvc[e, 0] + h2 * vc[e1, 0] + h3 * dvc[e1, 0]
-        c1 = h0 * vc[e, 1] + h1 * dvc[e, 1] + h2 * vc[e1, 1] + h3 * dvc[e1, 1]
-        gnall[j, 0] = c0
-        gnall[j, 1] = c1
-        gnall[j, 2] = -rb[j, 0]
-        gnall[j, 3] = -rb[j, 1]
-        eidx[j] = e
-        hw[j, 0] = h0
-        hw[j, 1] = h1
-        hw[j, 2] = h2
-        hw[j, 3] = h3
-        g[j] = g0 + (x0 * c0 + x1 * c1) - ub
+@njit(cache=True, fastmath=True)
+def _dot(a, x, offset):
+    """sum_l a[l] x[offset + l] (a contiguous row; vectorised)."""
+    s = 0.0
+    for l in range(a.shape[0]):
+        s += a[l] * x[offset + l]
+    return s
 
 
 @njit(cache=True)
 def _gaps(x, t, mc, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw, g, gnall):
     """Gaps of all blades at state x and time t; stores the element index, the Hermite
-    weights and the gap gradients G_N,j (rows of gnall)."""
-    nb, mb = rb.shape
-    if mc == 2 and mb == 2:
-        _gaps_pairs(x, t, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw, g,
-                    gnall)
-        return
+    weights and the casing part of the gap gradients G_N,j (gnall[:, :mc]; the disk part,
+    -rb, does not change and is set once by the caller)."""
+    nb = rb.shape[0]
     n = vc.shape[0]
     inv_r = 1.0 / rtip
     for j in range(nb):
-        ub = 0.0
-        vt = 0.0
-        for l in range(mb):
-            ub += rb[j, l] * x[mc + l]
-            vt += tb[j, l] * x[mc + l]
+        ub = _dot(rb[j], x, mc)
+        vt = _dot(tb[j], x, mc)
         beta = omega_rot * t + theta[j] + vt * inv_r
         e, e1, h0, h1, h2, h3 = _element(beta, ang0, n)
-        v = 0.0
-        for l in range(mc):
-            c = h0 * vc[e, l] + h1 * dvc[e, l] + h2 * vc[e1, l] + h3 * dvc[e1, l]
-            gnall[j, l] = c
-            v += x[l] * c
-        for l in range(mb):
-            gnall[j, mc + l] = -rb[j, l]
+        row = gnall[j]
+        v = _hermite_row(row, vc[e], dvc[e], vc[e1], dvc[e1], h0, h1, h2, h3, x, mc)
         eidx[j] = e
         hw[j, 0] = h0
         hw[j, 1] = h1
@@ -134,19 +109,36 @@ def _gaps(x, t, mc, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw,
         g[j] = g0 + v - ub
 
 
+@njit(cache=True, fastmath=True)
+def _hermite_row(out, a0, d0, a1, d1, h0, h1, h2, h3, x, mc):
+    """out[:mc] = the Hermite interpolant of the casing rows; returns out[:mc] . x[:mc]."""
+    v = 0.0
+    for l in range(mc):
+        c = h0 * a0[l] + h1 * d0[l] + h2 * a1[l] + h3 * d1[l]
+        out[l] = c
+        v += x[l] * c
+    return v
+
+
 @njit(cache=True)
 def _gradient_row(j, mc, eidx, hw, a, da, b, out):
     """out (m,): the casing field (a, da) interpolated at blade j's stored element and
     weights, then minus the blade's row b[j] (G_N,j from the radial fields, G_T,j from the
     tangential ones)."""
+    _casing_row(j, mc, eidx, hw, a, da, out)
+    for l in range(b.shape[1]):
+        out[mc + l] = -b[j, l]
+
+
+@njit(cache=True, fastmath=True)
+def _casing_row(j, mc, eidx, hw, a, da, out):
+    """out[:mc]: the casing part of :func:`_gradient_row`."""
     n = a.shape[0]
     e = eidx[j]
     e1 = e + 1 if e + 1 < n else 0
     h0, h1, h2, h3 = hw[j, 0], hw[j, 1], hw[j, 2], hw[j, 3]
     for l in range(mc):
         out[l] = h0 * a[e, l] + h1 * da[e, l] + h2 * a[e1, l] + h3 * da[e1, l]
-    for l in range(b.shape[1]):
-        out[mc + l] = -b[j, l]
 
 
 @njit(cache=True)
@@ -158,13 +150,13 @@ def _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt):
 
 @njit(cache=True)
 def _tangential(j, mc, eidx, hw, uc, duc, tb, gt):
-    """G_T,j alone (m,)."""
-    _gradient_row(j, mc, eidx, hw, uc, duc, tb, gt)
+    """The casing part of G_T,j (gt[:mc]; the disk part, -tb[j], is set once)."""
+    _casing_row(j, mc, eidx, hw, uc, duc, gt)
 
 
 @njit(cache=True)
-def _w_physical(i, j, eidx, hw, n, nb, fc, fb, mu, h2):
-    """W_ij = h^2 c_N,i^T F (c_N,j + mu c_T,j) from the interface flexibility blocks."""
+def _w_physical(i, j, eidx, hw, n, nb, fc, fb, mu, scale):
+    """W_ij = scale c_N,i^T F (c_N,j + mu c_T,j) from the interface flexibility blocks."""
     ei = eidx[i]
     ej = eidx[j]
     ei1 = ei + 1 if ei + 1 < n else 0
@@ -182,7 +174,7 @@ def _w_physical(i, j, eidx, hw, n, nb, fc, fb, mu, h2):
         w += hb * acc
     # disk: c_N = -1 on radial dof i, c_T = -1 on tangential dof j
     w += fb[j, i] + mu * fb[nb + j, i]
-    return h2 * w
+    return scale * w
 
 
 @njit(cache=True)
@@ -220,12 +212,12 @@ def _solve_dense(a, b, k):
 
 
 @njit(cache=True)
-def _column(j, eidx, hw, n, nb, fc, fb, mu, h2, wcol, have, x):
+def _column(j, eidx, hw, n, nb, fc, fb, mu, scale, wcol, have, x):
     """Cache column j of W (all rows) in wcol[:, j].
 
     x (2n,) scratch: x = F_rows (c_N,j + mu c_T,j) over the casing's radial value and slope
     rows (F symmetric: its rows of blade j's dofs are read contiguously); then
-    W_ij = h^2 (c_N,i . x + disk part), the same sum as :func:`_w_physical`.
+    W_ij = scale (c_N,i . x + disk part), the same sum as :func:`_w_physical`.
     """
     if have[j]:
         return
@@ -252,12 +244,12 @@ def _column(j, eidx, hw, n, nb, fc, fb, mu, h2, wcol, have, x):
         ei1 = ei + 1 if ei + 1 < n else 0
         w = (hw[i, 0] * x[ei] + hw[i, 1] * x[n + ei] + hw[i, 2] * x[ei1]
              + hw[i, 3] * x[n + ei1])
-        wcol[i, j] = h2 * (w + fb[j, i] + mu * fb[nb + j, i])
+        wcol[i, j] = scale * (w + fb[j, i] + mu * fb[nb + j, i])
     have[j] = True
 
 
 @njit(cache=True)
-def _lagrange(g, eidx, hw, n, nb, fc, fb, mu, h2, lam, active, wmat, rhs, tol, wcol, have,
+def _lagrange(g, eidx, hw, n, nb, fc, fb, mu, scale, lam, active, wmat, rhs, tol, wcol, have,
               xs):
     """Active-set solve of W_AA lambda_A = -g_A with lambda >= 0 and no new penetration.
 
@@ -275,7 +267,7 @@ def _lagrange(g, eidx, hw, n, nb, fc, fb, mu, h2, lam, active, wmat, rhs, tol, w
         if na == 0:
             return 0
         for b in range(na):
-            _column(active[b], eidx, hw, n, nb, fc, fb, mu, h2, wcol, have, xs)
+            _column(active[b], eidx, hw, n, nb, fc, fb, mu, scale, wcol, have, xs)
         for a in range(na):
             for b in range(na):
                 wmat[a, b] = wcol[active[a], active[b]]
@@ -400,9 +392,9 @@ def _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, amod, lam, gnall, gtall,
 
 @njit(cache=True)
 def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu, omega_rot,
-              h, n_steps, out_every, q0, qm1, pulse, pulse_steps, method, kpen, fc, fb,
-              bound, div_amp, to_pair, lcp_iters, lcp_tol, t_out, q_out, gap_out, f_out,
-              stats):
+              h, n_steps, out_every, q0, qm1, pulse, pulse_steps, method, kpen, fc, fb, corr,
+              bound, div_amp, to_pair, lcp_iters, lcp_tol, t_out, q_out, amp_out, gap_out,
+              f_out, stats):
     """Integrate ``n_steps`` steps; fill the outputs every ``out_every`` steps.
 
     Parameters
@@ -416,16 +408,21 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
     q0, qm1 : (m,) state at steps 0 and -1; pulse : (m,) force during the first
         ``pulse_steps`` steps.
     method : 0 lagrange, 1 lcp, 2 penalty; kpen : N/m penalty stiffness.
-    fc, fb : (4n, 4n), (2N, 2N) interface flexibility blocks (1/kg), for method 0.
+    fc, fb : (4n, 4n), (2N, 2N) interface flexibility blocks for method 0, already
+        multiplied by the correction's factor (m/N): W_ij = c_N,i^T F (c_N,j + mu c_T,j).
+    corr : (m,) s^2/kg per mode, the modal response to the contact force of method 0:
+        q_{n+1} = q_p + corr * sum_j lambda_j (G_N,j + mu G_T,j) (h^2 for the paper's
+        physical correction, the scheme's own a for the basis's exact multipliers).
     bound : (2,) m per unit q, bounds of the casing's and the disk's radial interface
         displacement per unit norm of their coordinates: no blade can touch while
         g0 > bound[0] |q_c| + bound[1] |q_b| (the gaps are then not evaluated).
     div_amp : m, radial amplitude at which the run stops (diverged).
     to_pair : (4, m) output projection to the pair coordinates.
     lcp_iters, lcp_tol : Gauss-Seidel sweeps and tolerance (m) of method 1.
-    t_out (k,), q_out (k, 4), gap_out (k, N), f_out (k, N) : outputs, k >= n_steps //
-        out_every + 2 (every out_every steps and the last step); f_out is the contact force
-        averaged over each output interval.
+    t_out (k,), q_out (k, 4), amp_out (k, 2), gap_out (k, N), f_out (k, N) : outputs,
+        k >= n_steps // out_every + 2 (every out_every steps and the last step); amp_out is
+        the largest radial displacement (m) of the casing's interface points and of the
+        blade tips; f_out is the contact force averaged over each output interval.
     stats : (len(STAT_NAMES),) filled on return.
     """
     m = omega.shape[0]
@@ -460,6 +457,10 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
     gt = np.empty(m)
     gnall = np.empty((nb, m))
     gtall = np.empty((nb, m))
+    for j in range(nb):  # the disk parts of G_N,j and G_T,j are constant
+        for l in range(m - mc):
+            gnall[j, mc + l] = -rb[j, l]
+            gtall[j, mc + l] = -tb[j, l]
     force = np.zeros(m)
     dq = np.zeros(m)
     contact_steps = 0
@@ -511,6 +512,8 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
                     v += vc[i, l] * q[l]
                 if abs(v) > amp_c:
                     amp_c = abs(v)
+            amp_out[n_out, 0] = amp_c
+            amp_out[n_out, 1] = amp_d
             window = 0
             n_out += 1
             if amp_c > max_cas:
@@ -533,7 +536,10 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
                         fext[l] += lam[j] * (gn[l] + mu * gt[l])
         # 1. prediction
         for l in range(m):
-            qn[l] = amod[l] * (c1[l] * q[l] + c2[l] * qp[l] + fext[l])
+            v = amod[l] * (c1[l] * q[l] + c2[l] * qp[l] + fext[l])
+            # flush the decaying high modes to zero before they turn subnormal (arithmetic
+            # on subnormals is two orders of magnitude slower; 1e-200 m is no displacement)
+            qn[l] = v if abs(v) > _TINY else 0.0
         t1 = t + h
         # 2. gaps, unless no blade can reach the casing
         nc = 0.0
@@ -569,8 +575,8 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
         # 3. correction
         if touching and method != 2:
             if method == 0:
-                failures += _lagrange(g, eidx, hw, n, nb, fc, fb, mu, h2, lam, active, wmat,
-                                      rhs, 1e-12 * g0, wcol, have, xs)
+                failures += _lagrange(g, eidx, hw, n, nb, fc, fb, mu, 1.0, lam, active,
+                                      wmat, rhs, 1e-12 * g0, wcol, have, xs)
                 for l in range(m):
                     force[l] = 0.0
                 for j in range(nb):
@@ -582,21 +588,12 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
                 failures += _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, amod, lam,
                                  gnall, gtall, force, lcp_iters, lcp_tol, cand, diag)
             for l in range(m):
-                # lagrange: the projection of the physical correction h^2 M^-1 C lambda;
-                # lcp: the modal scheme's own response a * force
-                dq[l] = (h2 if method == 0 else amod[l]) * force[l]
+                # lagrange: corr (h^2, the projected physical correction, or a); lcp: a
+                dq[l] = (corr[l] if method == 0 else amod[l]) * force[l]
                 qn[l] += dq[l]
-            # gaps after correction (beta frozen), for the statistics; with many modes
-            # (the full-order basis, whose flexibility is exact) from the cached W columns
+            # the integrated model's gaps after correction (beta frozen), for the statistics
             for j in range(nb):
-                gj = g[j]
-                if method == 0 and m > 16:
-                    for i in range(nb):
-                        if lam[i] > 0.0:
-                            gj += wcol[j, i] * lam[i]
-                else:  # G_N from _gaps
-                    for l in range(m):
-                        gj += gnall[j, l] * dq[l]
+                gj = g[j] + _dot(gnall[j], dq, 0)
                 if -gj > max_pen:
                     max_pen = -gj
         if touching:

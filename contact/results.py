@@ -43,7 +43,7 @@ __all__ = ["MOTIONS", "RESULT_FORMAT_VERSION", "STATUSES", "SimulationResult", "
            "read_simulation", "read_sweep", "simulation_filename", "write_simulation",
            "write_sweep"]
 
-RESULT_FORMAT_VERSION = 1
+RESULT_FORMAT_VERSION = 2
 MOTIONS = ("damped", "sustained", "divergent", "permanent_contact")
 STATUSES = ("completed", "diverged", "nonfinite")
 
@@ -154,7 +154,10 @@ class SweepResult:
         part (negative: decaying).
     files : (s,) file names of the runs in ``directory``.
     critical_speed_numerical : the lowest swept speed whose motion is not damped, or None.
-    info : method, model, step, friction, ... of the sweep.
+    tail_amplitude : (s,) m, largest radial amplitude over each run's tail (the motion's
+        level, where the maximum is the one the starting pulse sets).
+    confidence : (s,) "high", or "low" for a verdict near a rule's threshold (contact.classify).
+    info : method, model, basis, step, friction, ... of the sweep.
     """
 
     directory: Path
@@ -166,16 +169,18 @@ class SweepResult:
     growth_rate: np.ndarray
     files: tuple
     critical_speed_numerical: float | None
+    tail_amplitude: np.ndarray
+    confidence: tuple
     info: dict = field(default_factory=dict)
 
     def __post_init__(self):
         s = self.omega.shape[0]
         for name in ("max_amplitude_casing", "max_amplitude_disk", "contact_fraction",
-                     "growth_rate"):
+                     "growth_rate", "tail_amplitude"):
             if getattr(self, name).shape != (s,):
                 raise ValueError(f"SweepResult: {name} must be ({s},)")
-        if len(self.motion) != s or len(self.files) != s:
-            raise ValueError("SweepResult: one motion and one file per speed")
+        if len(self.motion) != s or len(self.files) != s or len(self.confidence) != s:
+            raise ValueError("SweepResult: one motion, confidence and file per speed")
         if any(m not in MOTIONS for m in self.motion):
             raise ValueError(f"SweepResult: unknown motion in {self.motion}")
 
@@ -191,7 +196,9 @@ class SweepResult:
         return [{"omega": float(self.omega[i]), "motion": self.motion[i],
                  "max_amplitude_casing": float(self.max_amplitude_casing[i]),
                  "max_amplitude_disk": float(self.max_amplitude_disk[i]),
-                 "contact_fraction": float(self.contact_fraction[i])}
+                 "tail_amplitude": float(self.tail_amplitude[i]),
+                 "contact_fraction": float(self.contact_fraction[i]),
+                 "confidence": self.confidence[i]}
                 for i in range(len(self))]
 
 
@@ -203,6 +210,8 @@ def write_sweep(path: str | Path, sweep: SweepResult) -> None:
             "max_amplitude_casing": sweep.max_amplitude_casing,
             "max_amplitude_disk": sweep.max_amplitude_disk,
             "contact_fraction": sweep.contact_fraction, "growth_rate": sweep.growth_rate,
+            "tail_amplitude": sweep.tail_amplitude,
+            "confidence": np.array(sweep.confidence, dtype=str),
             "files": np.array(sweep.files, dtype=str),
             "critical_speed_numerical": np.array(np.nan if crit is None else crit),
             "info": np.array(json.dumps(sweep.info))}
@@ -221,6 +230,7 @@ def read_sweep(out_dir: str | Path) -> SweepResult:
             max_amplitude_casing=z["max_amplitude_casing"],
             max_amplitude_disk=z["max_amplitude_disk"],
             contact_fraction=z["contact_fraction"], growth_rate=z["growth_rate"],
+            tail_amplitude=z["tail_amplitude"], confidence=tuple(z["confidence"].tolist()),
             files=tuple(z["files"].tolist()),
             critical_speed_numerical=None if np.isnan(crit) else crit,
             info=json.loads(str(z["info"])))

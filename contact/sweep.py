@@ -89,50 +89,38 @@ def derive_pulse(face: ModalInterface, settings: RunSettings) -> float:
     """The pulse amplitude (N) on q_c1 (module docstring); a given one is returned as is."""
     if settings.pulse_amplitude > 0:
         return settings.pulse_amplitude
-    omega = float(face.casing.omega[0])
-    alpha = float(np.abs(face.casing.radial[:, 0]).max())
+    omega = float(face.pair_omega[0])
+    alpha = float(face.pair_alpha[0])
     tau = settings.pulse_duration
-    gain = 2 * abs(math.sin(omega * tau / 2)) / omega**2 if omega > 0 else tau**2
+    gain = 2 * abs(math.sin(omega * tau / 2)) / omega**2
     return settings.pulse_reach * settings.clearance / (alpha * gain)
 
 
-def _scales(face: ModalInterface):
-    """Peak radial pattern values (m per unit coordinate) of the casing's and disk's pair."""
-    return float(np.abs(face.casing.radial).max()), float(np.abs(face.disk.radial).max())
-
-
 def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
-              pulse: np.ndarray | None = None, to_pair: np.ndarray | None = None,
-              rom_face: ModalInterface | None = None, step: float | None = None
-              ) -> SimulationResult:
-    """Integrate and classify one speed.
-
-    ``rom_face`` (the reduced interface) gives the pulse amplitude, the radial scales of the
-    pair coordinates and the step bound when ``face`` is the full-order one (then ``pulse``
-    and ``to_pair`` come from ``rom.FullOrderBasis``). ``step`` overrides the derived step.
-    """
-    rom = face if rom_face is None else rom_face
+              step: float | None = None) -> SimulationResult:
+    """Integrate and classify one speed; ``step`` overrides the derived step."""
     h = step if step is not None else derive_step(face, settings, speed)
     duration = settings.duration if settings.duration > 0 else \
         settings.revolutions * 2 * math.pi / speed
+    pulse = derive_pulse(face, settings)
     run = simulate(face, speed=speed, clearance=settings.clearance,
                    friction=settings.friction, method=settings.method, step=h,
                    duration=duration, output_rate=settings.output_rate,
-                   pulse_amplitude=derive_pulse(rom, settings),
-                   pulse_duration=settings.pulse_duration,
+                   pulse_amplitude=pulse, pulse_duration=settings.pulse_duration,
                    divergence_amplitude=settings.divergence_amplitude,
-                   penalty_stiffness=settings.penalty_stiffness, pulse=pulse, to_pair=to_pair)
-    casing_scale, disk_scale = _scales(rom)
-    slowest = float(min(rom.casing.omega.min(), rom.disk.omega.min()))
-    window = max(2 * math.pi / slowest, 2 * math.pi / speed)
-    cls = classify(time=run.time, q=run.q, normal_force=run.normal_force, status=run.status,
-                   n_blades=face.n_blades, k=face.k, casing_scale=casing_scale,
-                   disk_scale=disk_scale, window=window)
+                   penalty_stiffness=settings.penalty_stiffness)
+    # the envelope window: a period of the slowest pair, or a revolution, whichever is longer
+    window = max(2 * math.pi / float(face.pair_omega.min()), 2 * math.pi / speed)
+    cls = classify(time=run.time, q=run.q, amplitude=run.amplitude.max(axis=1),
+                   normal_force=run.normal_force, status=run.status,
+                   n_blades=face.n_blades, k=face.k, window=window)
     stats = dict(run.stats)
     stats.update(contact_fraction=float(stats["contact_steps"] / max(stats["steps"], 1.0)),
                  growth_rate=cls.growth_rate, tail_contact=cls.tail_contact,
+                 tail_amplitude=cls.tail_amplitude, confidence=cls.confidence,
+                 confidence_reason=cls.reason,
                  static_disk=float(cls.static_disk), duration=float(duration),
-                 pulse_amplitude=float(derive_pulse(rom, settings)),
+                 pulse_amplitude=float(pulse), modes=face.n_modes,
                  blade_duty_min=cls.blade_duty_min_max[0],
                  blade_duty_max=cls.blade_duty_min_max[1])
     return SimulationResult(omega=float(speed), time=run.time, q=run.q, gap=run.gap,
@@ -149,7 +137,8 @@ def _worker(args):
     write_simulation(path, result)
     s = result.stats
     return (result.motion, s["max_amplitude_casing"], s["max_amplitude_disk"],
-            s["contact_fraction"], s["growth_rate"], result.step)
+            s["contact_fraction"], s["growth_rate"], result.step, s["tail_amplitude"],
+            s["confidence"])
 
 
 def critical_speed(omega, motion) -> float | None:
@@ -162,7 +151,7 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
               jobs: int = 1, progress: bool = False, **extra) -> SweepResult:
     """Run every speed, write the files into ``directory``, return the sweep.
 
-    ``extra`` goes to :func:`run_speed` (pulse, to_pair, rom_face, step).
+    ``extra`` goes to :func:`run_speed` (step).
     """
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
@@ -193,10 +182,12 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
     motion = tuple(r[0] for r in rows)
     col = lambda i: np.array([r[i] for r in rows], dtype=float)  # noqa: E731
     info = asdict(settings)
-    info.update(steps=col(5).tolist(), k=face.k, n_blades=face.n_blades)
+    info.update(steps=col(5).tolist(), k=face.k, n_blades=face.n_blades, basis=face.basis,
+                modes=face.n_modes)
     sweep = SweepResult(directory=directory, omega=np.array(speeds), motion=motion,
                         max_amplitude_casing=col(1), max_amplitude_disk=col(2),
                         contact_fraction=col(3), growth_rate=col(4), files=tuple(files),
-                        critical_speed_numerical=critical_speed(speeds, motion), info=info)
+                        critical_speed_numerical=critical_speed(speeds, motion), info=info,
+                        tail_amplitude=col(6), confidence=tuple(r[7] for r in rows))
     write_sweep(directory / "sweep.npz", sweep)
     return sweep

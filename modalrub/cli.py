@@ -84,14 +84,23 @@ def _cmd_show(args) -> int:
             print(f"  omega_c = {s['omega_c']:.2f} rad/s, omega_bd = {s['omega_bd']:.2f} "
                   f"rad/s, critical speed (omega_c + omega_bd)/k = "
                   f"{s['critical_speed_analytic']:.2f} rad/s")
+        if "basis" in s:
+            b = s["basis"]
+            cut = "" if b.get("max_frequency") is None else \
+                f", modes up to {b['max_frequency']:g} rad/s"
+            print(f"  basis: {b['name']} ({b['modes']} modes: {b['casing_modes']} casing, "
+                  f"{b['disk_modes']} disk{cut})")
         if "sweep" in s:
-            print("  speed sweep:")
-            print("    Omega (rad/s)  motion             casing max (m)  disk max (m)  "
-                  "contact (% of steps)")
+            print(f"  speed sweep, contact method {case.contact.method}, "
+                  f"friction {case.contact.friction:g}:")
+            print("    Omega (rad/s)  motion             tail amplitude (m)  "
+                  "contact (% of steps)  confidence")
             for r in s["sweep"]:
+                conf = r.get("confidence", "high")
                 print(f"    {r['omega']:13.2f}  {r['motion']:<18} "
-                      f"{r['max_amplitude_casing']:14.3e}  {r['max_amplitude_disk']:12.3e}  "
-                      f"{100 * r['contact_fraction']:7.3f}%")
+                      f"{r.get('tail_amplitude', float('nan')):18.3e}  "
+                      f"{100 * r['contact_fraction']:19.3f}%  "
+                      f"{'' if conf == 'high' else 'low: near a threshold'}")
             crit = s.get("critical_speed_numerical")
             print(f"  lowest swept speed not damped: "
                   f"{'none' if crit is None else f'{crit:.2f} rad/s'}")

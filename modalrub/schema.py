@@ -153,6 +153,23 @@ class Fem:
 
 
 @dataclass(frozen=True)
+class Rom:
+    """The reduced basis that is integrated (docs/contact.md, "bases"; rom/bases.py)."""
+
+    basis: str = key("pair", "-", "'pair': the k-nodal-diameter pair of each structure (the "
+                     "paper's model); 'cutoff': every mode below max_frequency; 'family': "
+                     "the modes the N blade tips couple to k (the disk's k-family, the "
+                     "casing's harmonics k, N - k, N + k, ...) below max_frequency; "
+                     "'craig-bampton': blade-tip and casing contact dof kept physical "
+                     "(static constraint modes) plus fixed-interface modes below "
+                     "max_frequency. All but 'pair' need model.type = 'beam'",
+                     choices=("pair", "cutoff", "family", "craig-bampton"))
+    max_frequency: float = key(1e4, "rad/s", "highest mode kept by 'cutoff' and 'family', "
+                               "highest fixed-interface mode of 'craig-bampton'",
+                               low=0, low_open=True)
+
+
+@dataclass(frozen=True)
 class Contact:
     """Blade-tip / casing contact (MODEL.md 4)."""
 
@@ -231,6 +248,7 @@ SECTIONS: dict[str, type] = {
     "casing": CasingSection,
     "beam": Beam,
     "fem": Fem,
+    "rom": Rom,
     "contact": Contact,
     "excitation": Excitation,
     "time": Time,
@@ -249,6 +267,7 @@ class Case:
     casing: CasingSection
     beam: Beam
     fem: Fem
+    rom: Rom
     contact: Contact
     excitation: Excitation
     time: Time
@@ -370,6 +389,10 @@ def _check_consistency(path, case: Case) -> None:
     if m.casing_max_k < m.nodal_diameter:
         raise CaseError(path, "model.casing_max_k", "expected at least model.nodal_diameter "
                         f"({m.nodal_diameter}), got {m.casing_max_k}")
+    if case.rom.basis != "pair" and m.type != "beam":
+        raise CaseError(path, "rom.basis", f"expected 'pair' with model.type = '{m.type}' "
+                        "(the richer bases are built from the beam model's matrices; "
+                        "'beam-full' is every mode already), got " + repr(case.rom.basis))
     s = case.study
     if not s.speeds and s.speed_count > 1 and s.speed_stop <= s.speed_start:
         raise CaseError(path, "study.speed_stop", f"expected more than study.speed_start "

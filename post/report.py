@@ -130,6 +130,8 @@ def _key_results(results: Mapping) -> str:
         return "" if w is None else f" ({w / (2 * np.pi):.2f} Hz)"
 
     rows.append(("model", _e(results.get("model", "-"))))
+    if "basis" in results:
+        rows.append(("reduced basis", _e(results["basis"])))
     rows.append(("nodal diameter k", _e(k if k is not None else "-")))
     if "n_blades" in results:
         rows.append(("number of blades N", _e(results["n_blades"])))
@@ -163,16 +165,18 @@ def _frequency_table(frequencies: Mapping[str, Mapping[str, float]], k) -> str:
 
 def _sweep_table(sweep: SweepResult) -> str:
     head = ("<tr><th>&Omega; (rad/s)</th><th class='l'>motion</th>"
-            "<th>max casing amplitude (mm)</th><th>max disk amplitude (mm)</th>"
-            "<th>contact fraction (%)</th><th>growth rate (1/s)</th></tr>")
+            "<th>tail amplitude (mm)</th><th>max casing amplitude (mm)</th>"
+            "<th>max disk amplitude (mm)</th><th>contact fraction (%)</th>"
+            "<th>growth rate (1/s)</th><th class='l'>confidence</th></tr>")
     order = np.argsort(sweep.omega, kind="stable")
-    rows = [f"<tr><td>{w:.2f}</td><td class='l'>{_motion_badge(m)}</td><td>{1e3 * ac:.4g}</td>"
-            f"<td>{1e3 * ad:.4g}</td><td>{100 * cf:.3g}</td><td>{g:.3g}</td></tr>"
-            for w, m, ac, ad, cf, g in zip(sweep.omega[order], [sweep.motion[i] for i in order],
-                                           sweep.max_amplitude_casing[order],
-                                           sweep.max_amplitude_disk[order],
-                                           sweep.contact_fraction[order],
-                                           sweep.growth_rate[order], strict=True)]
+    rows = [f"<tr><td>{w:.2f}</td><td class='l'>{_motion_badge(m)}</td><td>{1e3 * ta:.4g}</td>"
+            f"<td>{1e3 * ac:.4g}</td><td>{1e3 * ad:.4g}</td><td>{100 * cf:.3g}</td>"
+            f"<td>{g:.3g}</td><td class='l'>{_e(c)}</td></tr>"
+            for w, m, ta, ac, ad, cf, g, c in zip(
+                sweep.omega[order], [sweep.motion[i] for i in order],
+                sweep.tail_amplitude[order], sweep.max_amplitude_casing[order],
+                sweep.max_amplitude_disk[order], sweep.contact_fraction[order],
+                sweep.growth_rate[order], [sweep.confidence[i] for i in order], strict=True)]
     return f"<table>{head}{''.join(rows)}</table>"
 
 

@@ -1,7 +1,8 @@
 """The modal interface: what the contact integrator sees of a structure (numpy only)."""
 
+from rom.bases import BASIS_KINDS, Basis, interface_rows, structure_basis
 from rom.build import (
-                       FullOrderBasis,
+                       build_interface,
                        full_interface,
                        orient_pair,
                        pattern_coefficients,
@@ -18,7 +19,8 @@ from rom.interface import (
 )
 from rom.modes import StructureModes, read_modes, write_modes
 
-__all__ = ["FullOrderBasis", "INTERFACE_FORMAT_VERSION", "ModalInterface", "StructureInterface",
-           "StructureModes", "atomic_path", "full_interface", "orient_pair",
-           "pattern_coefficients", "read_interface", "read_modes", "reduced_interface",
-           "spectral_slopes", "write_interface", "write_modes"]
+__all__ = ["BASIS_KINDS", "Basis", "INTERFACE_FORMAT_VERSION", "ModalInterface",
+           "StructureInterface", "StructureModes", "atomic_path", "build_interface",
+           "full_interface", "interface_rows", "orient_pair", "pattern_coefficients",
+           "read_interface", "read_modes", "reduced_interface", "spectral_slopes",
+           "structure_basis", "write_interface", "write_modes"]

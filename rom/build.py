@@ -4,26 +4,24 @@
   keeps it mass-orthonormal) so that mode 1's radial interface pattern is alpha cos(k theta)
   and mode 2's alpha sin(k theta), alpha > 0 (MODEL.md 3.3); the tangential pattern is used
   when the radial one vanishes (straight blades), and the fit is checked.
-- :func:`reduced_interface` samples the two oriented pairs at the interface: the ROM.
-- :func:`full_interface` samples the complete eigenbasis of the model's (M, K), when the
-  modes file holds them: the full-order reference, an exact change of coordinates of the
-  physical system with modal damping xi on every mode.
+- :func:`build_interface` samples a basis of each structure (rom.bases) at the interface;
+  :func:`reduced_interface` is the paper's pair ROM, :func:`full_interface` the complete
+  eigenbasis of the model's (M, K): the full-order reference.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 
 import numpy as np
-import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from rom.bases import Basis, structure_basis
 from rom.interface import ModalInterface, StructureInterface
 from rom.modes import StructureModes
 
-__all__ = ["FullOrderBasis", "full_interface", "orient_pair", "pattern_coefficients",
+__all__ = ["build_interface", "full_interface", "orient_pair", "pattern_coefficients",
            "reduced_interface", "spectral_slopes"]
 
 # a pattern whose k-harmonic fit leaves more than this relative residual is not a k-ND pair
@@ -113,18 +111,20 @@ def _flexibility(modes: StructureModes, rows: sp.csr_matrix) -> np.ndarray | Non
     return 0.5 * (flex + flex.T)
 
 
-def _structure(modes: StructureModes, basis: np.ndarray, omega: np.ndarray,
-               gram: np.ndarray | None) -> StructureInterface:
+def _structure(modes: StructureModes, basis: Basis, flexibility: bool) -> StructureInterface:
     rad, rad_s, tan, tan_s = _ops(modes)
     stacked = [rad, tan] if modes.name == "disk" else [rad, rad_s, tan, tan_s]
-    flex = _flexibility(modes, sp.vstack(stacked, format="csr"))
+    phi = basis.vectors
+    gram = None if modes.mass is None else phi.T @ (modes.mass @ phi)
     return StructureInterface(
-        name=modes.name, omega=np.asarray(omega, dtype=float),
-        damping=np.full(omega.size, float(modes.damping)), angles=np.asarray(modes.angles),
-        radius=float(modes.radius), radial=rad @ basis, tangential=tan @ basis,
-        radial_slope=None if rad_s is None else rad_s @ basis,
-        tangential_slope=None if tan_s is None else tan_s @ basis,
-        flexibility=flex, gram=gram)
+        name=modes.name, omega=np.asarray(basis.omega, dtype=float),
+        damping=np.full(basis.omega.size, float(modes.damping)),
+        angles=np.asarray(modes.angles), radius=float(modes.radius),
+        radial=rad @ phi, tangential=tan @ phi,
+        radial_slope=None if rad_s is None else rad_s @ phi,
+        tangential_slope=None if tan_s is None else tan_s @ phi,
+        flexibility=_flexibility(modes, sp.vstack(stacked, format="csr")) if flexibility
+        else None, gram=gram, labels=basis.labels)
 
 
 def _check_structures(disk: StructureModes, casing: StructureModes):
@@ -143,84 +143,74 @@ def _digest(*arrays) -> str:
     return h.hexdigest()[:16]
 
 
-def reduced_interface(disk: StructureModes, casing: StructureModes) -> ModalInterface:
-    """The ROM: each structure's oriented k-ND pair sampled at the interface."""
+def _oriented(modes: StructureModes, info: dict) -> np.ndarray:
+    """The oriented pair, its checks recorded in ``info``."""
+    pair, check = orient_pair(modes)
+    split = abs(modes.omega[1] - modes.omega[0]) / modes.omega.mean()
+    if split > _SPLIT_TOL:
+        raise ValueError(f"{modes.name}: the pair's frequencies {modes.omega.tolist()} "
+                         f"differ by {split:.1e} (relative): not a degenerate pair")
+    for key, value in check.items():
+        info[f"{modes.name}.{key}"] = value
+    info[f"{modes.name}.frequency_split"] = float(split)
+    for key, value in modes.info.items():
+        info[f"{modes.name}.modes.{key}"] = value
+    return pair
+
+
+def build_interface(disk: StructureModes, casing: StructureModes, *, basis: str = "pair",
+                    max_frequency: float = np.inf, max_harmonic: int | None = None,
+                    model: str | None = None) -> ModalInterface:
+    """The modal interface of a basis kind (rom.bases) for both structures.
+
+    ``max_frequency`` (rad/s) and ``max_harmonic`` size the basis (rom.bases.structure_basis);
+    ``model`` names the model in the file (default: the modes files' model).
+    """
     _check_structures(disk, casing)
-    info = {"model": disk.model, "reduction": "k-nodal-diameter pair of each structure",
+    info = {"model": model or disk.model, "basis": basis,
             "source": _digest(disk.pair, casing.pair)}
-    parts = {}
+    parts, blocks, peaks = {}, {}, {}
     for modes in (casing, disk):
-        pair, check = orient_pair(modes)
-        split = abs(modes.omega[1] - modes.omega[0]) / modes.omega.mean()
-        if split > _SPLIT_TOL:
-            raise ValueError(f"{modes.name}: the pair's frequencies {modes.omega.tolist()} "
-                             f"differ by {split:.1e} (relative): not a degenerate pair")
-        gram = None if modes.mass is None else pair.T @ (modes.mass @ pair)
-        omega = np.full(2, modes.omega.mean())
-        parts[modes.name] = _structure(modes, pair, omega, gram)
-        for key, value in check.items():
-            info[f"{modes.name}.{key}"] = value
-        info[f"{modes.name}.frequency_split"] = float(split)
-        for key, value in modes.info.items():
-            info[f"{modes.name}.modes.{key}"] = value
-    return ModalInterface(casing=parts["casing"], disk=parts["disk"], k=int(disk.k),
-                          model=disk.model, info=info)
-
-
-class FullOrderBasis:
-    """The complete eigenbasis of both structures and its relation to the ROM's coordinates.
-
-    interface : the ModalInterface over all modes (casing modes first, then the disk's).
-    to_pair : (4, m) maps the full coordinates to the retained pairs' coordinates,
-        q_pair = P^T M Phi q (P the oriented pairs); used for the outputs.
-    pulse : (m,) the generalised force of a unit modal force on q_c1 (Phi_c^T M P_c1).
-    """
-
-    def __init__(self, interface: ModalInterface, to_pair: np.ndarray, pulse: np.ndarray):
-        m = interface.casing.n_modes + interface.disk.n_modes
-        if to_pair.shape != (4, m) or pulse.shape != (m,):
-            raise ValueError("FullOrderBasis: to_pair must be (4, m) and pulse (m,)")
-        self.interface, self.to_pair, self.pulse = interface, to_pair, pulse
-
-
-def full_interface(disk: StructureModes, casing: StructureModes, *,
-                   rigid_below: float = 1.0, max_frequency: float = np.inf) -> FullOrderBasis:
-    """All modes of the model's (M, K) for both structures (the full-order reference).
-
-    Modes below ``rigid_below`` rad/s are the free ring's rigid-body motions (two
-    translations, one rotation; the beam casing is not held): they are left out, as the
-    casing is held by the engine and the ROM has none either. ``max_frequency`` (rad/s)
-    truncates the basis instead (a larger reduced model, for studies of the basis size);
-    the default keeps every mode.
-    """
-    _check_structures(disk, casing)
-    parts, blocks, pulses = {}, {}, {}
-    for modes in (casing, disk):
-        if modes.mass is None or modes.stiffness is None:
-            raise ValueError(f"{modes.name}: the modes file holds no mass/stiffness "
-                             "matrices; the full-order reference needs them")
-        lam, phi = sla.eigh(modes.stiffness.toarray(), modes.mass.toarray())
-        keep = (lam >= rigid_below**2) & (lam <= max_frequency**2)
-        lam, phi = lam[keep], phi[:, keep]
-        pair, _ = orient_pair(modes)
-        proj = pair.T @ (modes.mass @ phi)  # (2, m): pair coordinates of each mode
-        part = _structure(modes, phi, np.sqrt(lam), None)
-        # the flexibility of what is integrated: S Phi Phi^T S^T of the kept modes (S M^-1 S^T
-        # would also count the rigid-body or truncated modes, which are not integrated)
-        rows = part.sampling()
-        parts[modes.name] = dataclasses.replace(part, flexibility=rows @ rows.T)
-        blocks[modes.name] = proj
-        pulses[modes.name] = proj[0]
-    mc = parts["casing"].n_modes
-    md = parts["disk"].n_modes
+        pair = _oriented(modes, info)
+        if basis == "pair":
+            b = Basis("pair", pair, np.full(2, float(modes.omega.mean())),
+                      ("pair cos", "pair sin"))
+        else:
+            b = structure_basis(modes, basis, max_frequency=max_frequency,
+                                n_blades=disk.angles.size, max_harmonic=max_harmonic)
+        parts[modes.name] = _structure(modes, b, flexibility=basis == "pair")
+        # (2, m): the pair coordinates of each basis vector, P^T M Phi (the identity for the
+        # pair; without a mass matrix only the pair itself can be related)
+        blocks[modes.name] = np.eye(2) if basis == "pair" else pair.T @ (modes.mass @ b.vectors)
+        rad, *_ = _ops(modes)
+        peaks[modes.name] = float(np.abs(rad @ pair).max())
+        info[f"{modes.name}.modes_retained"] = int(b.omega.size)
+        info[f"{modes.name}.highest_frequency"] = float(b.omega.max())
+    mc, md = parts["casing"].n_modes, parts["disk"].n_modes
     to_pair = np.zeros((4, mc + md))
     to_pair[:2, :mc] = blocks["casing"]
     to_pair[2:, mc:] = blocks["disk"]
-    pulse = np.concatenate([pulses["casing"], np.zeros(md)])
-    info = {"model": "beam-full", "reduction": "none (complete eigenbasis without the "
-            f"rigid-body modes below {rigid_below:g} rad/s)" if np.isinf(max_frequency) else
-            f"eigenbasis between {rigid_below:g} and {max_frequency:g} rad/s",
-            "source": _digest(disk.pair, casing.pair)}
-    face = ModalInterface(casing=parts["casing"], disk=parts["disk"], k=int(disk.k),
-                          model="beam-full", info=info)
-    return FullOrderBasis(face, to_pair, pulse)
+    pulse = np.concatenate([blocks["casing"][0], np.zeros(md)])
+    return ModalInterface(
+        casing=parts["casing"], disk=parts["disk"], k=int(disk.k), model=info["model"],
+        basis=basis, to_pair=to_pair, pulse=pulse,
+        pair_omega=np.array([casing.omega.mean(), disk.omega.mean()]),
+        pair_alpha=np.array([peaks["casing"], peaks["disk"]]), info=info)
+
+
+def reduced_interface(disk: StructureModes, casing: StructureModes) -> ModalInterface:
+    """The paper's ROM: each structure's oriented k-ND pair sampled at the interface."""
+    return build_interface(disk, casing, basis="pair")
+
+
+def full_interface(disk: StructureModes, casing: StructureModes, *,
+                   max_frequency: float = np.inf) -> ModalInterface:
+    """Every mode of the model's (M, K) for both structures: the full-order reference.
+
+    The free ring's rigid-body motions (below rom.bases.RIGID_BELOW) are left out, as the
+    casing is held by the engine and the ROM has none either: an exact change of coordinates
+    of the held system, with modal damping xi on every mode. ``max_frequency`` truncates it
+    (the ``cutoff`` basis).
+    """
+    return build_interface(disk, casing, basis="cutoff", max_frequency=max_frequency,
+                           model="beam-full" if np.isinf(max_frequency) else None)

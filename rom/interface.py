@@ -1,8 +1,8 @@
 """The modal interface (out/rom.npz): everything the contact integrator sees of the structures.
 
-For each structure (casing, disk) a :class:`StructureInterface` holds m retained modes
-(m = 2 for the reduced model: the oriented k-nodal-diameter pair; all modes for the
-full-order reference) sampled at the contact interface:
+For each structure (casing, disk) a :class:`StructureInterface` holds the m retained modes of
+its basis (rom.bases: m = 2 for the paper's oriented k-nodal-diameter pair, every mode for the
+full-order reference), each labelled, sampled at the contact interface:
 
 - the disk: the N blade tips, angles theta_j (rotating frame), radius R_b, the modes' radial
   and tangential tip displacements (N, m);
@@ -17,10 +17,18 @@ full-order reference) sampled at the contact interface:
   A beam casing gives these slopes directly ("hermite"); for a smooth periodic field
   ("fourier") they are the exact derivatives of its trigonometric interpolant, so the Hermite
   rule reproduces that interpolant to O((2 pi / n)^4).
-- ``flexibility``: where the model gives its mass matrix, the interface block of M^-1,
-  S M^-1 S^T, with S the sampling rows stacked as [radial; tangential] for the disk (2N rows)
-  and [radial; radial slope; tangential; tangential slope] for the casing (4n rows). The
-  paper's physical-coordinate contact correction needs it (MODEL.md 4.2, 4.3).
+- ``flexibility``: for the pair basis, where the model gives its mass matrix, the interface
+  block of M^-1, S M^-1 S^T, with S the sampling rows stacked as [radial; tangential] for the
+  disk (2N rows) and [radial; radial slope; tangential; tangential slope] for the casing (4n
+  rows): the paper's physical-coordinate contact correction (MODEL.md 4.2, 4.3). The richer
+  bases carry none: their contact multipliers are the basis's own, exact for what is
+  integrated (contact.kernel).
+
+The :class:`ModalInterface` also holds what relates any basis to the retained pairs: ``to_pair``
+(4, m), the pair coordinates [q_c1, q_c2, q_b1, q_b2] = P^T M Phi q of a state (the outputs),
+``pulse`` (m,), the generalised force of a unit modal force on q_c1 (Phi_c^T M P_c1), and the
+pairs' frequencies and radial pattern peaks (the pulse amplitude and the motion amplitudes
+are derived from them). For the pair basis, to_pair = I and pulse = e_1.
 
 Frames and signs: radial positive outward, tangential positive counter-clockwise. Modal
 coordinates are mass-normalised: M_m = I, K_m = diag(omega^2), D_m = diag(2 xi omega).
@@ -38,11 +46,12 @@ from rom.files import read_npz, write_npz
 __all__ = ["INTERFACE_FORMAT_VERSION", "ModalInterface", "StructureInterface",
            "read_interface", "write_interface"]
 
-INTERFACE_FORMAT_VERSION = 1
+INTERFACE_FORMAT_VERSION = 2
 # tolerance of the orthonormality checks on read (mass Gram matrix of the retained modes)
 _GRAM_TOL = 1e-6
 _ARRAYS = ("omega", "damping", "angles", "radial", "tangential", "radial_slope",
            "tangential_slope", "flexibility", "gram")
+_COUPLING = ("to_pair", "pulse", "pair_omega", "pair_alpha")
 
 
 @dataclass(frozen=True)
@@ -62,6 +71,7 @@ class StructureInterface:
     flexibility : (p, p) interface block of M^-1 (1/kg), p = 2n (disk) or 4n (casing); None
         when the model does not give its mass matrix.
     gram : (m, m) P^T M P of the retained modes, where the mass is known (else None).
+    labels : (m,) what each mode is (rom.bases.Basis.labels).
     """
 
     name: str
@@ -75,6 +85,7 @@ class StructureInterface:
     tangential_slope: np.ndarray | None = None
     flexibility: np.ndarray | None = None
     gram: np.ndarray | None = None
+    labels: tuple = ()
 
     def __post_init__(self):
         def fail(what):
@@ -87,6 +98,8 @@ class StructureInterface:
             fail(f"omega must be a non-empty 1D array, got shape {self.omega.shape}")
         if self.damping.shape != (m,):
             fail(f"damping must be ({m},), got {self.damping.shape}")
+        if self.labels and len(self.labels) != m:
+            fail(f"{len(self.labels)} labels for {m} modes")
         if self.angles.ndim != 1 or self.angles.size < 1:
             fail("angles must be a non-empty 1D array")
         n = self.angles.size
@@ -159,13 +172,20 @@ class StructureInterface:
 
 @dataclass(frozen=True)
 class ModalInterface:
-    """The modal interface of one case: both structures and provenance.
+    """The modal interface of one case: both structures, their relation to the pairs, and
+    provenance.
 
     Parameters
     ----------
     casing, disk : the two structures' interfaces.
     k : the nodal diameter of the retained pairs.
     model : "beam", "beam-full" or "fem".
+    basis : the basis kind ("pair", "cutoff", "family", "craig-bampton").
+    to_pair : (4, m) state -> pair coordinates (identity for the pair basis).
+    pulse : (m,) generalised force of a unit modal force on q_c1.
+    pair_omega : (2,) rad/s, the casing's and the disk's pair frequency.
+    pair_alpha : (2,) m, the casing's and the disk's radial pattern peak per unit pair
+        coordinate.
     info : provenance (source hashes, discretisation, orientation checks), strings.
     """
 
@@ -173,13 +193,36 @@ class ModalInterface:
     disk: StructureInterface
     k: int
     model: str
+    basis: str
+    to_pair: np.ndarray
+    pulse: np.ndarray
+    pair_omega: np.ndarray
+    pair_alpha: np.ndarray
     info: dict = field(default_factory=dict)
 
     def __post_init__(self):
+        def fail(what):
+            raise ValueError(f"ModalInterface: {what}")
+
         if self.casing.name != "casing" or self.disk.name != "disk":
-            raise ValueError("ModalInterface: casing and disk interfaces swapped or misnamed")
+            fail("casing and disk interfaces swapped or misnamed")
         if self.k < 1:
-            raise ValueError(f"ModalInterface: k must be >= 1, got {self.k}")
+            fail(f"k must be >= 1, got {self.k}")
+        m = self.n_modes
+        if self.to_pair.shape != (4, m) or self.pulse.shape != (m,):
+            fail(f"to_pair must be (4, {m}) and pulse ({m},), got {self.to_pair.shape} and "
+                 f"{self.pulse.shape}")
+        if self.pair_omega.shape != (2,) or self.pair_alpha.shape != (2,):
+            fail("pair_omega and pair_alpha must be (2,)")
+        if not (np.all(self.pair_omega > 0) and np.all(self.pair_alpha > 0)):
+            fail("pair_omega and pair_alpha must be positive")
+        for name in ("to_pair", "pulse", "pair_omega", "pair_alpha"):
+            if not np.all(np.isfinite(getattr(self, name))):
+                fail(f"non-finite values in {name}")
+
+    @property
+    def n_modes(self) -> int:
+        return self.casing.n_modes + self.disk.n_modes
 
     @property
     def n_blades(self) -> int:
@@ -191,7 +234,8 @@ class ModalInterface:
 
 
 def _pack(prefix: str, s: StructureInterface) -> dict:
-    data = {f"{prefix}.name": np.array(s.name), f"{prefix}.radius": np.array(s.radius)}
+    data = {f"{prefix}.name": np.array(s.name), f"{prefix}.radius": np.array(s.radius),
+            f"{prefix}.labels": np.array(s.labels, dtype=str)}
     for name in _ARRAYS:
         arr = getattr(s, name)
         if arr is not None:
@@ -203,12 +247,15 @@ def _unpack(z, prefix: str) -> StructureInterface:
     arrays = {name: (z[f"{prefix}.{name}"] if f"{prefix}.{name}" in z else None)
               for name in _ARRAYS}
     return StructureInterface(name=str(z[f"{prefix}.name"]),
-                              radius=float(z[f"{prefix}.radius"]), **arrays)
+                              radius=float(z[f"{prefix}.radius"]),
+                              labels=tuple(z[f"{prefix}.labels"].tolist()), **arrays)
 
 
 def write_interface(path: str | Path, interface: ModalInterface) -> None:
     """Write out/rom.npz atomically (a temporary file renamed when complete)."""
     data = {"k": np.array(interface.k), "model": np.array(interface.model),
+            "basis": np.array(interface.basis),
+            **{name: np.asarray(getattr(interface, name), dtype=float) for name in _COUPLING},
             **_pack("casing", interface.casing), **_pack("disk", interface.disk)}
     write_npz(path, data, version=INTERFACE_FORMAT_VERSION, info=interface.info)
 
@@ -217,4 +264,5 @@ def read_interface(path: str | Path) -> ModalInterface:
     """Read and validate a modal interface file; a wrong or damaged file raises ValueError."""
     with read_npz(path, version=INTERFACE_FORMAT_VERSION, what="modal interface") as (z, info):
         return ModalInterface(casing=_unpack(z, "casing"), disk=_unpack(z, "disk"),
-                              k=int(z["k"]), model=str(z["model"]), info=info)
+                              k=int(z["k"]), model=str(z["model"]), basis=str(z["basis"]),
+                              info=info, **{name: z[name] for name in _COUPLING})

@@ -65,6 +65,8 @@ class StructureModes:
     points : (p, 2) m, undeformed coordinates of the plot points.
     cells : (c, v) int, plot cells over ``points`` (v = 2 lines, v = 3 or 6 triangles).
     pair_displacement : (p, 2, 2) m, [point, x/y, mode] displacement of the pair.
+    sectors : the number of cyclic sectors of the dof numbering (dof sector by sector, each
+        in its own rotated frame: the beam model's), or 0 when the numbering is not cyclic.
     info : short provenance strings (discretisation, mesh, solver).
     """
 
@@ -88,6 +90,7 @@ class StructureModes:
     tangential_slope_op: sp.csr_matrix | None = None
     mass: sp.csr_matrix | None = None
     stiffness: sp.csr_matrix | None = None
+    sectors: int = 0
     info: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -124,6 +127,8 @@ class StructureModes:
                   self.pair_displacement]
         if not all(np.all(np.isfinite(a)) for a in arrays):
             fail("non-finite values")
+        if self.sectors < 0 or (self.sectors and ndof % self.sectors):
+            fail(f"sectors must be 0 or divide ndof = {ndof}, got {self.sectors}")
 
     @property
     def ndof(self) -> int:
@@ -157,7 +162,7 @@ def write_modes(path: str | Path, modes: StructureModes) -> None:
             "damping": np.array(modes.damping), "pair": modes.pair, "angles": modes.angles,
             "radius": np.array(modes.radius), "interpolation": np.array(modes.interpolation),
             "points": modes.points, "cells": modes.cells,
-            "pair_displacement": modes.pair_displacement}
+            "pair_displacement": modes.pair_displacement, "sectors": np.array(modes.sectors)}
     for name in _OPERATORS:
         op = getattr(modes, name)
         if op is not None:
@@ -175,4 +180,4 @@ def read_modes(path: str | Path) -> StructureModes:
             damping=float(z["damping"]), pair=z["pair"], angles=z["angles"],
             radius=float(z["radius"]), interpolation=str(z["interpolation"]),
             points=z["points"], cells=z["cells"], pair_displacement=z["pair_displacement"],
-            info=info, **ops)
+            sectors=int(z["sectors"]) if "sectors" in z else 0, info=info, **ops)

@@ -12,8 +12,10 @@ cd "$here"
 want_test=0
 [[ "${1:-}" == "--test" ]] && want_test=1
 
+# libegl1 + libegl-mesa0: the EGL library (and Mesa's software driver behind it) that PyPI's VTK
+# wheel needs to render off-screen without a display; a minimal Debian system has neither.
 apt_pkgs=(python3-dolfinx-real python3-petsc4py python3-slepc4py python3-gmsh python3-meshio
-          python3-venv python3-pip)
+          python3-venv python3-pip libegl1 libegl-mesa0)
 (( want_test )) && apt_pkgs+=(chromium chromium-driver)
 
 say() { printf 'setup: %s\n' "$*"; }

@@ -43,7 +43,8 @@ def _structure_modes(s: BeamStructure, m: BeamModes, damping: float, interpolati
         radius=float(s.radius), interpolation=interpolation, radial_op=s.radial_op,
         tangential_op=s.tangential_op, radial_slope_op=s.radial_slope_op,
         tangential_slope_op=s.tangential_slope_op, mass=s.mass, stiffness=s.stiffness,
-        points=s.points, cells=s.cells, pair_displacement=disp, info=info)
+        points=s.points, cells=s.cells, pair_displacement=disp, sectors=s.n_sectors,
+        info=info)
 
 
 def compute(case: Case, *, progress: bool = False) -> tuple[StructureModes, StructureModes]:

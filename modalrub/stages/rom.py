@@ -1,24 +1,39 @@
-"""The ``rom`` stage: the oriented pairs sampled at the contact interface, out/rom.npz."""
+"""The ``rom`` stage: the case's basis sampled at the contact interface, out/rom.npz.
+
+``rom.basis`` picks the basis (rom.bases); ``model.type = "beam-full"`` is the full-order
+reference: every mode of the beam model.
+"""
 
 from __future__ import annotations
 
 from modalrub.schema import Case
 from modalrub.stages import Stage, modes
-from rom import read_modes, reduced_interface, write_interface
+from rom import build_interface, full_interface, read_modes, write_interface
 
 
 def outputs(case: Case):
     return [case.out / "rom.npz"]
 
 
+def interface(case: Case):
+    """The case's modal interface, from its modes files."""
+    disk, casing = (read_modes(p) for p in modes.outputs(case))
+    if case.model.type == "beam-full":
+        return full_interface(disk, casing)
+    return build_interface(disk, casing, basis=case.rom.basis,
+                           max_frequency=case.rom.max_frequency)
+
+
 def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
-    disk_path, casing_path = modes.outputs(case)
-    face = reduced_interface(read_modes(disk_path), read_modes(casing_path))
+    face = interface(case)
     write_interface(outputs(case)[0], face)
-    # summary.json's keys are fixed by the issues: the modal interface adds none (its
-    # provenance is in rom.npz's info)
-    return {}
+    return {"basis": {"name": "full" if case.model.type == "beam-full" else face.basis,
+                      "modes": face.n_modes, "casing_modes": face.casing.n_modes,
+                      "disk_modes": face.disk.n_modes,
+                      "max_frequency": None if case.rom.basis == "pair" or
+                      case.model.type == "beam-full" else case.rom.max_frequency,
+                      "highest_frequency": face.omega_max}}
 
 
-STAGE = Stage(name="rom", sections=("model",), packages=("rom",),
+STAGE = Stage(name="rom", sections=("model", "rom"), packages=("rom",),
               inputs=modes.outputs, outputs=outputs, run=run)

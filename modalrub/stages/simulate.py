@@ -1,8 +1,7 @@
 """The ``simulate`` stage: the speed sweep with blade-tip contact, out/sim/.
 
-For model = "beam" or "fem" it integrates the ROM of out/rom.npz; for "beam-full" the
-full-order reference: the complete eigenbasis of the beam matrices in out/modes/*.npz (read
-through ``rom``), with the ROM's pulse and output coordinates.
+It integrates the modal interface of out/rom.npz, whatever its basis (the full-order
+reference included: the rom stage writes every mode for ``model = "beam-full"``).
 """
 
 from __future__ import annotations
@@ -10,8 +9,8 @@ from __future__ import annotations
 from contact import simulation_filename
 from contact.sweep import RunSettings, run_sweep
 from modalrub.schema import Case
-from modalrub.stages import Stage, modes, rom
-from rom import full_interface, read_interface, read_modes
+from modalrub.stages import Stage, rom
+from rom import read_interface
 
 
 def outputs(case: Case):
@@ -21,7 +20,7 @@ def outputs(case: Case):
 
 
 def inputs(case: Case):
-    return rom.outputs(case) + (modes.outputs(case) if case.model.type == "beam-full" else [])
+    return rom.outputs(case)
 
 
 def settings(case: Case) -> RunSettings:
@@ -38,14 +37,8 @@ def settings(case: Case) -> RunSettings:
 
 def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     face = read_interface(rom.outputs(case)[0])
-    extra = {}
-    if case.model.type == "beam-full":
-        disk_path, casing_path = modes.outputs(case)
-        full = full_interface(read_modes(disk_path), read_modes(casing_path))
-        extra = {"pulse": full.pulse, "to_pair": full.to_pair, "rom_face": face}
-        face = full.interface
     sweep = run_sweep(face, settings(case), case.speeds(), directory=case.out / "sim",
-                      jobs=jobs, progress=progress, **extra)
+                      jobs=jobs, progress=progress)
     return {"sweep": sweep.rows(), "critical_speed_numerical": sweep.critical_speed_numerical}
 
 

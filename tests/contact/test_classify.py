@@ -21,8 +21,10 @@ def _q(amplitude, static_disk=False):
 
 
 def _classify(q, force, status="completed"):
-    return classify(time=T, q=q, normal_force=force, status=status, n_blades=N, k=K,
-                    casing_scale=0.47, disk_scale=0.03, window=4 * np.pi / W)
+    # radial amplitude of a pair basis: pattern peak (m per unit coordinate) times |q|
+    amplitude = np.maximum(0.47 * np.hypot(q[:, 0], q[:, 1]), 0.03 * np.hypot(q[:, 2], q[:, 3]))
+    return classify(time=T, q=q, amplitude=amplitude, normal_force=force, status=status,
+                    n_blades=N, k=K, window=4 * np.pi / W)
 
 
 def test_no_contact_in_the_tail_is_damped():

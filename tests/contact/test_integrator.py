@@ -181,13 +181,23 @@ def test_divergent_run_stops_early_without_nan():
     assert run.stats["max_amplitude_disk"] > 1e-3
 
 
-def test_lagrange_needs_the_flexibility():
+def test_lagrange_without_physical_flexibility_is_the_exact_complementarity():
+    # without the physical block of M^-1 the multipliers are the basis's own, W = G diag(a)
+    # G^T (contact.integrator.lagrange_flexibility): the problem "lcp" solves iteratively, so
+    # the two treatments give one trajectory, with the active gaps closed exactly
     disk = one_blade()
     bare = StructureInterface(name="disk", omega=disk.omega, damping=disk.damping,
                               angles=disk.angles, radius=disk.radius, radial=disk.radial,
                               tangential=disk.tangential)
-    with pytest.raises(ValueError, match="inverse mass"):
-        _run(interface(rigid_casing(), bare), method="lagrange")
+    face = interface(rigid_casing(), bare)
+    v0 = np.array([0.0, 0.0, 20.0, 5.0])
+    runs = [_run(face, method=m, step=1e-5, duration=0.05, output_rate=1e5,
+                 initial_velocity=v0, lcp_tolerance=1e-14 * G0) for m in ("lagrange", "lcp")]
+    assert runs[0].stats["contact_steps"] >= 3
+    assert runs[0].stats["max_penetration"] < 1e-12 * G0
+    np.testing.assert_allclose(runs[0].q, runs[1].q, atol=1e-9 * np.abs(runs[1].q).max())
+    np.testing.assert_allclose(runs[0].normal_force, runs[1].normal_force,
+                               atol=1e-8 * runs[1].normal_force.max())
 
 
 def test_cached_columns_equal_the_direct_sum():

@@ -65,7 +65,11 @@ def test_paper_case_end_to_end(tmp_path):
                         time=dataclasses.replace(case.time, revolutions=10.0))
     from modalrub.stages import modes, rom, simulate
     modes.run(case)
-    assert rom.run(case) == {}
+    # the default basis is the paper's pair: 2 modes per structure, the highest the casing's
+    # k = 4 pair (876.7 rad/s, the beam model's table in docs/beam.md)
+    assert rom.run(case)["basis"] == {"name": "pair", "modes": 4, "casing_modes": 2,
+                                      "disk_modes": 2, "max_frequency": None,
+                                      "highest_frequency": pytest.approx(876.75, rel=1e-4)}
     from rom import read_interface
     face = read_interface(case.out / "rom.npz")
     assert face.k == 4 and face.n_blades == 22 and face.model == "beam"
@@ -76,7 +80,7 @@ def test_paper_case_end_to_end(tmp_path):
     assert [row["omega"] for row in out["sweep"]] == [300.0, 345.0]
     for row in out["sweep"]:
         assert set(row) == {"omega", "motion", "max_amplitude_casing", "max_amplitude_disk",
-                            "contact_fraction"}
+                            "contact_fraction", "tail_amplitude", "confidence"}
         # the derived pulse drives the casing past the clearance: contact happens
         assert row["max_amplitude_casing"] > case.contact.clearance
         assert 0 < row["contact_fraction"] <= 1
@@ -112,7 +116,8 @@ def test_beam_full_reference_matches_the_rom_before_contact(tmp_path):
     assert first.size  # the derived pulse does reach the casing within 3 ms
     before = slice(0, first[0] - 1)
     from contact.sweep import run_speed
-    from rom import read_interface
-    face = read_interface(case.out / "rom.npz")
+    from rom import read_interface, read_modes, reduced_interface
+    assert read_interface(case.out / "rom.npz").n_modes == 817  # every mode but the rigid
+    face = reduced_interface(*(read_modes(p) for p in modes.outputs(case)))
     r = run_speed(face, simulate.settings(case), 343.0, step=full.step)
     np.testing.assert_allclose(r.q[before], full.q[before], atol=1e-9 * np.abs(r.q).max())

@@ -102,7 +102,9 @@ def make_sweep(directory="."):
                        contact_fraction=np.where(amp_c > 1e-3, 0.3, 0.01),
                        growth_rate=np.where(amp_c > 1e-2, 5.0, -3.0),
                        files=tuple(simulation_filename(i) for i in range(len(omega))),
-                       critical_speed_numerical=float(omega[np.array(motion) != "damped"][0]))
+                       critical_speed_numerical=float(omega[np.array(motion) != "damped"][0]),
+                       tail_amplitude=np.where(amp_c > 1e-3, 0.5 * amp_c, 0.0),
+                       confidence=("high",) * len(omega))
 
 
 def write_case(root: Path, *, sweep: bool = True) -> Path:

@@ -135,4 +135,11 @@ def one_blade(*, omega=(300.0, 700.0), xi=0.01, tip=((0.3, 0.1), (-0.08, 0.25)),
 
 
 def interface(casing: StructureInterface, disk: StructureInterface, k=4) -> ModalInterface:
-    return ModalInterface(casing=casing, disk=disk, k=k, model="beam", info={})
+    """A two-modes-per-structure interface; the pair's radial peaks (1 for a rigid casing,
+    whose patterns vanish: only the pulse amplitude derivation would use it)."""
+    m = casing.n_modes + disk.n_modes
+    peaks = [float(np.abs(s.radial).max()) or 1.0 for s in (casing, disk)]
+    return ModalInterface(casing=casing, disk=disk, k=k, model="beam", basis="pair",
+                          to_pair=np.eye(4, m), pulse=np.eye(m)[0],
+                          pair_omega=np.array([casing.omega[0], disk.omega[0]]),
+                          pair_alpha=np.array(peaks), info={})

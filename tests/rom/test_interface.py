@@ -2,11 +2,12 @@
 
 import numpy as np
 import pytest
-import scipy.sparse as sp
 
 from rom import (
+    INTERFACE_FORMAT_VERSION,
     ModalInterface,
     full_interface,
+    interface_rows,
     read_interface,
     reduced_interface,
     spectral_slopes,
@@ -88,7 +89,7 @@ def test_read_rejects_bad_files(tmp_path, face):
     np.savez(tmp_path / "v99.npz", **data)
     with pytest.raises(ValueError, match="format_version 99"):
         read_interface(tmp_path / "v99.npz")
-    data["format_version"] = np.array(1)
+    data["format_version"] = np.array(INTERFACE_FORMAT_VERSION)
     data["disk.gram"] = np.array([[1.0, 0.01], [0.01, 1.0]])
     np.savez(tmp_path / "gram.npz", **data)
     with pytest.raises(ValueError, match="mass-orthonormal"):
@@ -132,31 +133,33 @@ def test_spectral_slopes_hermite_order_four():
 
 def test_full_interface_contains_the_pair():
     disk, casing = disk_modes(k=K), casing_modes(k=K)
-    full = full_interface(disk, casing)
-    face = full.interface
+    face = full_interface(disk, casing)
     assert face.casing.n_modes == casing.ndof and face.disk.n_modes == disk.ndof
     # the synthetic stiffness has the pair at omega_k and the rest at 20 omega_k
     np.testing.assert_allclose(np.sort(face.casing.omega)[:2], casing.omega, rtol=1e-8)
     np.testing.assert_allclose(face.casing.omega.max(), 20 * casing.omega[0], rtol=1e-8)
     # q_pair = to_pair q: the pulse (generalised force of a unit force on q_c1) maps to
     # (1, 0) of the casing pair, since P^T M Phi Phi^T M P = I
-    np.testing.assert_allclose(full.to_pair @ full.pulse, [1, 0, 0, 0], atol=1e-10)
-    # all modes kept: the flexibility of the basis, S Phi Phi^T S^T, is the structure's own
+    np.testing.assert_allclose(face.to_pair @ face.pulse, [1, 0, 0, 0], atol=1e-10)
+    # all modes kept: the basis's own flexibility, S Phi Phi^T S^T, is the structure's
     # S M^-1 S^T (Phi Phi^T = M^-1 for a complete M-orthonormal basis), here by a dense inverse
     for s, modes in ((face.casing, casing), (face.disk, disk)):
-        ops = [modes.radial_op, modes.tangential_op] if modes.name == "disk" else \
-            [modes.radial_op, modes.radial_slope_op, modes.tangential_op,
-             modes.tangential_slope_op]
-        rows = sp.vstack(ops).toarray()
+        assert s.flexibility is None  # the multipliers are the basis's own
+        rows = interface_rows(modes).toarray()
+        if modes.name == "casing":  # sampling() order: radial, slope, tangential, slope
+            n = modes.angles.size
+            rows = rows[np.r_[0:n, 2 * n:3 * n, n:2 * n, 3 * n:4 * n]]
         direct = rows @ np.linalg.inv(modes.mass.toarray()) @ rows.T
-        np.testing.assert_allclose(s.flexibility, direct, atol=1e-9 * np.abs(direct).max())
+        sampled = s.sampling()
+        np.testing.assert_allclose(sampled @ sampled.T, direct,
+                                   atol=1e-9 * np.abs(direct).max())
 
 
 def test_truncated_basis_keeps_the_low_modes():
     disk, casing = disk_modes(k=K), casing_modes(k=K)
     # the synthetic stiffness: the pair at omega_k, every other mode at 20 omega_k
     cut = 5 * max(disk.omega[0], casing.omega[0])
-    full = full_interface(disk, casing, max_frequency=cut)
-    assert full.interface.casing.n_modes == 2 and full.interface.disk.n_modes == 2
-    np.testing.assert_allclose(full.to_pair @ full.pulse, [1, 0, 0, 0], atol=1e-10)
-    assert "between" in full.interface.info["reduction"]
+    face = full_interface(disk, casing, max_frequency=cut)
+    assert face.casing.n_modes == 2 and face.disk.n_modes == 2
+    assert face.basis == "cutoff"
+    np.testing.assert_allclose(face.to_pair @ face.pulse, [1, 0, 0, 0], atol=1e-10)

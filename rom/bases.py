@@ -1,0 +1,222 @@
+"""Reduced bases of one structure: which modes are integrated (``[rom] basis``).
+
+Every basis is a set of m mass-orthonormal vectors Phi (ndof, m) with Phi^T K Phi =
+diag(omega^2), so the integrator sees m independent modal oscillators whatever the kind; the
+kinds differ in which subspace they span (docs/contact.md, "bases"):
+
+- ``pair``: the retained k-nodal-diameter pair, oriented (MODEL.md 3.3; the paper's model);
+- ``cutoff``: every eigenmode of (K, M) between ``rigid_below`` and ``max_frequency`` rad/s
+  (``max_frequency`` = inf: the complete basis, the full-order reference);
+- ``family``: the modes the N blade tips can couple to the retained k. Blade j sits at
+  theta_j = Omega t + 2 pi j / N; a casing field cos(h beta) sampled there is, over the blades,
+  the pattern cos(h theta_j + h Omega t): disk nodal diameter h mod N, folded to
+  min(h mod N, N - h mod N). So the disk's k-family (nodal diameter k, every branch: blade
+  modes included) couples to casing harmonics h = |k + r N| and |-k + r N|, r = 0, 1, ...:
+  k, N - k, N + k, 2N - k, ... On a casing of n cyclic sectors (the beam ring's nodes) a
+  harmonic h > n/2 is carried by the nodal diameter fold_n(h) (aliasing: cos(h theta_i) =
+  cos((n - h) theta_i) at the nodes theta_i = 2 pi i / n), so the casing keeps the nodal
+  diameters fold_n(h) of those h up to ``max_harmonic`` (default n). Within each kept nodal
+  diameter, every mode up to ``max_frequency``. (Contact is unilateral: the multipliers,
+  lambda_j >= 0, are not a k-pattern, so what lies outside the family is fed too; the family
+  is the linear coupling's closure, to be measured against the reference.)
+- ``craig-bampton``: the interface dof kept as physical coordinates (the disk's blade-tip
+  radial and tangential displacements; the casing's contact line, which is every dof of the
+  beam ring) through the static constraint modes K^-1 S^T, plus the fixed-interface modes
+  (S x = 0) up to ``max_frequency``. The span holds K^-1 S^T, so the basis reproduces the
+  static interface flexibility S K^-1 S^T exactly. It is then diagonalised (a Ritz step:
+  eigh(V^T K V, V^T M V)), which keeps its span and gives the modal form above.
+
+Family bases need the structure's cyclic numbering (dof sector by sector, each sector in its
+own rotated frame: ``StructureModes.sectors`` > 0); every kind but ``pair`` needs the mass and
+stiffness matrices.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+
+from rom.modes import StructureModes
+
+__all__ = ["BASIS_KINDS", "Basis", "family_diameters", "fold", "interface_rows",
+           "structure_basis"]
+
+BASIS_KINDS = ("pair", "cutoff", "family", "craig-bampton")
+# rad/s: below this a mode is a rigid-body motion of the free ring (the casing is held by
+# the engine and no basis integrates them)
+RIGID_BELOW = 1.0
+
+
+@dataclass(frozen=True)
+class Basis:
+    """m modes of one structure.
+
+    vectors : (ndof, m) mass-orthonormal; omega : (m,) rad/s, increasing (the pair: its two
+    frequencies' mean); labels : (m,) what each mode is ("pair cos", "pair sin", "nd 4",
+    "h 18", ...: the nodal diameter of a cyclic family or the dominant interface harmonic).
+    """
+
+    kind: str
+    vectors: np.ndarray
+    omega: np.ndarray
+    labels: tuple
+
+    def __post_init__(self):
+        m = self.omega.shape[0]
+        if self.vectors.ndim != 2 or self.vectors.shape[1] != m or len(self.labels) != m:
+            raise ValueError(f"Basis: {self.vectors.shape} vectors, {m} frequencies and "
+                             f"{len(self.labels)} labels")
+        if m == 0:
+            raise ValueError(f"Basis({self.kind!r}): no mode retained")
+
+
+def fold(h: int, n: int) -> int:
+    """The nodal diameter (0 .. n/2) that carries harmonic h on n cyclic sectors."""
+    r = h % n
+    return min(r, n - r)
+
+
+def family_diameters(k: int, n_blades: int, n_sectors: int, max_harmonic: int) -> list[int]:
+    """Casing nodal diameters (on ``n_sectors``) coupled to the disk's k-family through
+    ``n_blades`` blade tips: fold(h) for h = |+-k + r N| <= max_harmonic (module docstring)."""
+    hs = set()
+    for r in range(max_harmonic // n_blades + 2):
+        for h in (k + r * n_blades, abs(-k + r * n_blades)):
+            if h <= max_harmonic:
+                hs.add(fold(h, n_sectors))
+    return sorted(hs)
+
+
+def interface_rows(modes: StructureModes) -> sp.csr_matrix:
+    """The interface rows S (p, ndof): radial and tangential values, and for a Hermite
+    casing their slopes (what the gaps and friction directions are built from)."""
+    rows = [modes.radial_op, modes.tangential_op]
+    if modes.interpolation == "hermite":
+        rows += [modes.radial_slope_op, modes.tangential_slope_op]
+    return sp.vstack(rows, format="csr")
+
+
+def _matrices(modes: StructureModes, kind: str):
+    if modes.mass is None or modes.stiffness is None:
+        raise ValueError(f"{modes.name}: basis {kind!r} needs the structure's mass and "
+                         f"stiffness matrices, which the {modes.model!r} modes file does "
+                         "not hold; use basis = 'pair'")
+    return modes.stiffness.toarray(), modes.mass.toarray()
+
+
+def _ritz(k_mat, m_mat, v, low, high):
+    """Modes of (K, M) in span(v) with low <= omega <= high: (vectors, omega)."""
+    kr, mr = v.T @ k_mat @ v, v.T @ m_mat @ v
+    lam, y = sla.eigh(0.5 * (kr + kr.T), 0.5 * (mr + mr.T))
+    omega = np.sqrt(np.clip(lam, 0.0, None))
+    keep = (omega >= low) & (omega <= high)
+    return v @ y[:, keep], omega[keep]
+
+
+def _harmonics(modes: StructureModes, vectors: np.ndarray) -> np.ndarray:
+    """Dominant harmonic (0 .. n/2) of each vector's interface pattern (radial and
+    tangential values at the n equally spaced interface points)."""
+    pattern = np.concatenate([(modes.radial_op @ vectors)[None],
+                              (modes.tangential_op @ vectors)[None]])  # (2, n, m)
+    power = (np.abs(np.fft.rfft(pattern, axis=1)) ** 2).sum(axis=0)  # (n//2 + 1, m)
+    return np.argmax(power, axis=0)
+
+
+def _labels(prefix: str, harmonics) -> tuple:
+    return tuple(f"{prefix} {int(h)}" for h in harmonics)
+
+
+def _cyclic_subspace(ndof: int, n_sectors: int, diameters) -> tuple[np.ndarray, np.ndarray]:
+    """Orthonormal basis (ndof, q) of the real cyclic subspace of the nodal diameters, and the
+    nodal diameter of each column. Sector j's dof d is row j * (ndof / n) + d."""
+    sd = ndof // n_sectors
+    j = np.arange(n_sectors)[:, None]
+    cols, nd = [], []
+    for p in diameters:
+        waves = [np.cos(2 * np.pi * p * j / n_sectors)]
+        if 0 < p and 2 * p != n_sectors:
+            waves.append(np.sin(2 * np.pi * p * j / n_sectors))
+        for w in waves:
+            w = w / np.linalg.norm(w)
+            cols.append(np.kron(w, np.eye(sd)))  # (ndof, sd): w_j e_d
+            nd += [p] * sd
+    return np.hstack(cols), np.array(nd)
+
+
+def _cutoff(modes: StructureModes, max_frequency: float) -> Basis:
+    k_mat, m_mat = _matrices(modes, "cutoff")
+    lam, phi = sla.eigh(k_mat, m_mat)
+    omega = np.sqrt(np.clip(lam, 0.0, None))
+    keep = (omega >= RIGID_BELOW) & (omega <= max_frequency)
+    phi, omega = phi[:, keep], omega[keep]
+    return Basis("cutoff", phi, omega, _labels("h", _harmonics(modes, phi)))
+
+
+def _family(modes: StructureModes, *, k: int, n_blades: int, max_frequency: float,
+            max_harmonic: int | None) -> Basis:
+    k_mat, m_mat = _matrices(modes, "family")
+    n = modes.sectors
+    if n <= 0 or modes.ndof % n:
+        raise ValueError(f"{modes.name}: basis 'family' needs the structure's cyclic "
+                         "numbering (a modes file with sectors > 0)")
+    if modes.name == "disk":
+        diameters = [fold(k, n)]
+    else:
+        diameters = family_diameters(k, n_blades, n, n if max_harmonic is None
+                                     else max_harmonic)
+    vectors, omegas, labels = [], [], []
+    for p in diameters:  # one eigenproblem per nodal diameter: no mixing across them
+        q, _ = _cyclic_subspace(modes.ndof, n, [p])
+        phi, omega = _ritz(k_mat, m_mat, q, RIGID_BELOW, max_frequency)
+        vectors.append(phi)
+        omegas.append(omega)
+        labels += [f"nd {p}"] * omega.size
+    omega = np.concatenate(omegas)
+    order = np.argsort(omega, kind="stable")
+    return Basis("family", np.hstack(vectors)[:, order], omega[order],
+                 tuple(labels[i] for i in order))
+
+
+def _craig_bampton(modes: StructureModes, max_frequency: float) -> Basis:
+    k_mat, m_mat = _matrices(modes, "craig-bampton")
+    s = interface_rows(modes).toarray()
+    z = sla.null_space(s)  # fixed-interface space: S x = 0
+    if z.shape[1] == 0:
+        # every dof is an interface dof (the beam ring): the basis is the whole structure
+        basis = _cutoff(modes, math.inf)
+        return Basis("craig-bampton", basis.vectors, basis.omega, basis.labels)
+    # static constraint modes K^-1 S^T (the structure is held: K is not singular)
+    constraint = sla.solve(k_mat, s.T, assume_a="sym")
+    fixed, _ = _ritz(k_mat, m_mat, z, 0.0, max_frequency)
+    v, _ = np.linalg.qr(np.hstack([constraint, fixed]))
+    phi, omega = _ritz(k_mat, m_mat, v, RIGID_BELOW, math.inf)
+    return Basis("craig-bampton", phi, omega, _labels("h", _harmonics(modes, phi)))
+
+
+def structure_basis(modes: StructureModes, kind: str, *, max_frequency: float = math.inf,
+                    n_blades: int | None = None, max_harmonic: int | None = None) -> Basis:
+    """The basis of one structure (module docstring); the pair is rom.build's (it is
+    oriented with the interface).
+
+    Parameters
+    ----------
+    modes : the structure's modes file.
+    kind : one of BASIS_KINDS.
+    max_frequency : rad/s, highest mode kept (cutoff, family, the fixed-interface modes of
+        craig-bampton).
+    n_blades : N, for the casing's family (default: ``modes.sectors`` for the disk).
+    max_harmonic : highest casing harmonic of the family rule (default: the casing's sector
+        count).
+    """
+    if kind == "cutoff":
+        return _cutoff(modes, max_frequency)
+    if kind == "family":
+        return _family(modes, k=modes.k, n_blades=n_blades or modes.sectors,
+                       max_frequency=max_frequency, max_harmonic=max_harmonic)
+    if kind == "craig-bampton":
+        return _craig_bampton(modes, max_frequency)
+    raise ValueError(f"basis must be one of {BASIS_KINDS[1:]} here, got {kind!r}")

@@ -1,11 +1,14 @@
-"""Benchmark of the contact integrator on the paper's N = 22, k = 4 ROM.
+"""Benchmark of the contact integrator on the paper's N = 22, k = 4 case.
 
-Prints JSON lines (``--json``): steps per second of one run without contact and of one with
-sustained contact, for the case's method (the default unless the case sets one) and, with
-``--all-methods``, the other two; and, with ``--sweep``, the wall time and peak memory of a
-41-speed sweep with ``--jobs`` workers.
+Prints JSON lines (``--json``), one per run, with ``model``, ``basis``, ``method``, ``run``
+("no_contact" or "contact") and ``steps_per_second``: one run without contact and one with
+sustained contact, on the case's modal interface (its ``[rom]`` basis) or, with ``--model
+beam-full``, on the full-order reference (every beam mode); ``--basis KIND --max-frequency
+W`` times another basis; ``--all-methods`` adds the other two contact treatments; ``--sweep``
+the wall time and peak memory of a sweep of the case's speeds with ``--jobs`` workers.
 
-    .venv/bin/python bench/integrator.py --json [--all-methods] [--sweep --jobs 2]
+    .venv/bin/python bench/integrator.py --json [--model beam-full] [--basis family]
+        [--all-methods] [--sweep --jobs 2]
 """
 
 from __future__ import annotations
@@ -26,21 +29,27 @@ sys.path.insert(0, str(ROOT))
 from contact.integrator import simulate  # noqa: E402
 from contact.sweep import RunSettings, derive_pulse, derive_step, run_sweep  # noqa: E402
 from modalrub.schema import load_case  # noqa: E402
-from rom import read_interface  # noqa: E402
+from rom import build_interface, full_interface, read_interface, read_modes  # noqa: E402
 
 CASE = ROOT / "cases" / "paper-n22-k4"
 SPEED = 343.0  # rad/s, near the analytical critical speed of the case (MODEL.md 2)
 
 
-def _face(case):
-    """The case's modal interface, brought up to date by the driver (as `modalrub run
-    CASE --until rom` would)."""
+def _face(case, *, model: str, basis: str | None, max_frequency: float):
+    """The modal interface: the case's, brought up to date by the driver (as `modalrub run
+    CASE --until rom` would), or the full order / another basis from its modes files."""
     from modalrub import driver
 
     with contextlib.redirect_stdout(sys.stderr):  # stdout is for the JSON lines
         code = driver.run_case(case, until="rom", progress=False)
     if code != 0:
         raise SystemExit(f"{case.directory}: could not build the modal interface")
+    if model == "beam-full" or basis is not None:
+        from modalrub.stages import modes
+        dm = [read_modes(p) for p in modes.outputs(case)]
+        if model == "beam-full":
+            return full_interface(*dm)
+        return build_interface(*dm, basis=basis, max_frequency=max_frequency)
     return read_interface(case.out / "rom.npz")
 
 
@@ -53,7 +62,7 @@ def _steps_per_second(face, settings: RunSettings, *, reach: float, hold: bool,
     s = dataclasses.replace(settings, pulse_reach=reach, pulse_amplitude=0.0)
     h = derive_step(face, s, SPEED)
     if hold:
-        omega, alpha = face.casing.omega[0], abs(face.casing.radial[:, 0]).max()
+        omega, alpha = face.pair_omega[0], face.pair_alpha[0]
         force, pulse_duration = reach * s.clearance * omega**2 / alpha, duration
     else:
         force, pulse_duration = derive_pulse(face, s), s.pulse_duration
@@ -81,9 +90,19 @@ def main(argv=None) -> int:
     p.add_argument("--jobs", type=int, default=2, help="workers of the sweep")
     p.add_argument("--output-rate", type=float, default=0.0,
                    help="output rate (Hz) of the timed runs; 0: the case's")
+    p.add_argument("--model", choices=("case", "beam-full"), default="case",
+                   help="the case's modal interface, or the full-order reference")
+    p.add_argument("--basis", choices=("pair", "cutoff", "family", "craig-bampton"),
+                   default=None, help="another basis than the case's")
+    p.add_argument("--max-frequency", type=float, default=1e4,
+                   help="rad/s, size of --basis (rom.max_frequency)")
+    p.add_argument("--duration", type=float, default=0.0,
+                   help="s of the timed contact run (default: 5 s, 0.5 s for beam-full)")
     args = p.parse_args(argv)
     case = load_case(CASE)
-    face = _face(case)
+    face = _face(case, model=args.model, basis=args.basis, max_frequency=args.max_frequency)
+    model = "beam-full" if args.model == "beam-full" else case.model.type
+    rub_duration = args.duration or (0.5 if face.n_modes > 100 else 5.0)
     from modalrub.stages.simulate import settings as case_settings
     base = case_settings(case)
     if args.output_rate > 0:
@@ -94,23 +113,25 @@ def main(argv=None) -> int:
     for method in methods:
         s = dataclasses.replace(base, method=method)
         # no blade touches: the pulse drives the casing to half the clearance
-        free = _steps_per_second(face, s, reach=0.5, hold=False, duration=20.0)
+        free = _steps_per_second(face, s, reach=0.5, hold=False, duration=4 * rub_duration)
         # sustained contact: the casing held under the blades by a static force worth five
         # clearances of deflection (with the default lcp, a blade touches in every step)
-        rub = _steps_per_second(face, s, reach=5.0, hold=True, duration=5.0)
+        rub = _steps_per_second(face, s, reach=5.0, hold=True, duration=rub_duration)
         for label, res in (("no_contact", free), ("contact", rub)):
-            lines.append({"case": case.name, "method": method, "run": label,
+            lines.append({"case": case.name, "model": model, "basis": face.basis,
+                          "modes": face.n_modes, "method": method, "run": label,
                           "default_method": method == base.method,
                           "output_rate": base.output_rate, **res})
     if args.sweep:
-        speeds = [300.0 + 2.5 * i for i in range(41)]
+        speeds = list(case.speeds())
         with tempfile.TemporaryDirectory() as tmp:
             t0 = time.perf_counter()
             run_sweep(face, base, speeds, directory=tmp, jobs=args.jobs)
             wall = time.perf_counter() - t0
         peak_self = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
         peak_children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-        lines.append({"case": case.name, "method": base.method, "run": "sweep",
+        lines.append({"case": case.name, "model": model, "basis": face.basis,
+                      "modes": face.n_modes, "method": base.method, "run": "sweep",
                       "speeds": len(speeds), "jobs": args.jobs, "wall_seconds": wall,
                       "revolutions": base.revolutions,
                       "peak_memory_mib": max(peak_self, peak_children)})

@@ -13,6 +13,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse as sp
 
 from contact import kernel
 from rom.interface import ModalInterface
@@ -111,6 +112,48 @@ def stability_limit(face: ModalInterface, *, method: str, penalty_stiffness: flo
     return 2.0 / math.sqrt(top) if top > 0 else math.inf
 
 
+def fourier_synthesis(n: int) -> np.ndarray:
+    """(n, n) orthogonal real Fourier basis of n equally spaced points: columns 1/sqrt(n),
+    sqrt(2/n) cos(p theta_i), sqrt(2/n) sin(p theta_i) for p = 1 .. (n-1)/2, and the
+    alternating column at p = n/2 for even n."""
+    theta = 2 * np.pi * np.arange(n) / n
+    cols = [np.full(n, 1 / math.sqrt(n))]
+    for p in range(1, (n - 1) // 2 + 1):
+        cols += [math.sqrt(2 / n) * np.cos(p * theta), math.sqrt(2 / n) * np.sin(p * theta)]
+    if n % 2 == 0:
+        cols.append(np.cos(n // 2 * theta) / math.sqrt(n))
+    return np.ascontiguousarray(np.stack(cols, axis=1))
+
+
+def _csr(matrix: np.ndarray):
+    c = sp.csr_matrix(matrix)
+    return (c.indptr.astype(np.int64), c.indices.astype(np.int64),
+            np.ascontiguousarray(c.data, dtype=float))
+
+
+def gap_fields(values: list[np.ndarray]):
+    """(synthesis, spectral, CSR...) of fields sampled at n equally spaced points, for the
+    kernel's gap pass (contact.kernel._field).
+
+    The fields of a cyclic structure's modes are pure harmonics of the points: in the real
+    Fourier basis F each mode is two coefficients, so C = F^T values is sparse (entries
+    below 1e-14 of the largest are the transform's round-off) and values = F C costs
+    nnz(C) + n^2 instead of n m per evaluation. Used where that is cheaper; otherwise the
+    values themselves (a dense CSR) with no synthesis.
+    """
+    n = values[0].shape[0]
+    synth = fourier_synthesis(n)
+    coefs = []
+    for v in values:
+        c = synth.T @ v
+        c[np.abs(c) <= 1e-14 * max(np.abs(c).max(), 1e-300)] = 0.0
+        coefs.append(c)
+    spectral = sum(np.count_nonzero(c) for c in coefs) + len(values) * n * n < \
+        sum(v.size for v in values)
+    mats = coefs if spectral else values
+    return (synth if spectral else np.zeros((1, 1)), spectral) + tuple(_csr(m) for m in mats)
+
+
 def _modal_factor(s, h: float) -> np.ndarray:
     """(m,) a = 1 / (1/h^2 + xi omega / h): the scheme's response of each mode to a force."""
     return 1.0 / (1.0 / h**2 + s.damping * s.omega / h)
@@ -203,6 +246,7 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
     kernel.integrate(omega, xi, mc, float(c.angles[0]), vc, dvc, uc, duc,
                      np.ascontiguousarray(d.angles, dtype=float),
                      np.ascontiguousarray(d.radial), np.ascontiguousarray(d.tangential),
+                     gap_fields([d.radial, d.tangential]), gap_fields([vc, dvc]),
                      float(d.radius), float(clearance), float(friction), float(speed),
                      float(step), n_steps, out_every, q0, qm1, pulse, pulse_steps,
                      METHODS[method], float(penalty_stiffness), np.ascontiguousarray(fc),

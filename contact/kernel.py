@@ -86,38 +86,71 @@ def _dot(a, x, offset):
     return s
 
 
+@njit(cache=True, fastmath=True)
+def _field(field, synth, spectral, x, offset, y, out):
+    """out (n,) = a field's values at the n interface points for the modal state x.
+
+    ``field`` = (indptr, indices, data): a CSR (n, m_s) matrix of the field's coefficients per
+    mode (over x[offset:offset + m_s]). With ``spectral`` the rows are the real Fourier
+    harmonics of the points and out = synth @ (C x) (a mode of a cyclic structure is two
+    numbers there); otherwise the rows are the points and out = C x.
+    """
+    ip, ix, dat = field
+    n = out.shape[0]
+    dst = y if spectral else out
+    for r in range(n):
+        acc = 0.0
+        for p in range(ip[r], ip[r + 1]):
+            acc += dat[p] * x[offset + ix[p]]
+        dst[r] = acc
+    if spectral:
+        for i in range(n):
+            out[i] = _dot(synth[i], y, 0)
+
+
 @njit(cache=True)
-def _gaps(x, t, mc, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw, g, gnall):
-    """Gaps of all blades at state x and time t; stores the element index, the Hermite
-    weights and the casing part of the gap gradients G_N,j (gnall[:, :mc]; the disk part,
-    -rb, does not change and is set once by the caller)."""
-    nb = rb.shape[0]
-    n = vc.shape[0]
+def _fields(x, mc, disk, casing, ub, vt, vn, dvn, ydisk, ycas):
+    """Radial and tangential tip displacements ub, vt (N,) and the casing's radial values and
+    slopes vn, dvn (n,) at its points, for the modal state x."""
+    dsynth, dspec, rad, tan = disk
+    csynth, cspec, val, slope = casing
+    _field(rad, dsynth, dspec, x, mc, ydisk, ub)
+    _field(tan, dsynth, dspec, x, mc, ydisk, vt)
+    _field(val, csynth, cspec, x, 0, ycas, vn)
+    _field(slope, csynth, cspec, x, 0, ycas, dvn)
+
+
+@njit(cache=True)
+def _gaps(x, t, mc, theta, rtip, ang0, g0, omega_rot, disk, casing, eidx, hw, g, ub, vt, vn,
+          dvn, ydisk, ycas):
+    """Gaps g (N,) of all blades at state x and time t; stores each blade's casing element and
+    Hermite weights, and leaves the fields of :func:`_fields` in ub, vt, vn, dvn."""
+    nb = theta.shape[0]
+    n = vn.shape[0]
+    _fields(x, mc, disk, casing, ub, vt, vn, dvn, ydisk, ycas)
     inv_r = 1.0 / rtip
     for j in range(nb):
-        ub = _dot(rb[j], x, mc)
-        vt = _dot(tb[j], x, mc)
-        beta = omega_rot * t + theta[j] + vt * inv_r
+        beta = omega_rot * t + theta[j] + vt[j] * inv_r
         e, e1, h0, h1, h2, h3 = _element(beta, ang0, n)
-        row = gnall[j]
-        v = _hermite_row(row, vc[e], dvc[e], vc[e1], dvc[e1], h0, h1, h2, h3, x, mc)
         eidx[j] = e
         hw[j, 0] = h0
         hw[j, 1] = h1
         hw[j, 2] = h2
         hw[j, 3] = h3
-        g[j] = g0 + v - ub
+        g[j] = g0 + h0 * vn[e] + h1 * dvn[e] + h2 * vn[e1] + h3 * dvn[e1] - ub[j]
 
 
-@njit(cache=True, fastmath=True)
-def _hermite_row(out, a0, d0, a1, d1, h0, h1, h2, h3, x, mc):
-    """out[:mc] = the Hermite interpolant of the casing rows; returns out[:mc] . x[:mc]."""
-    v = 0.0
-    for l in range(mc):
-        c = h0 * a0[l] + h1 * d0[l] + h2 * a1[l] + h3 * d1[l]
-        out[l] = c
-        v += x[l] * c
-    return v
+@njit(cache=True)
+def _gap_changes(dq, mc, disk, casing, eidx, hw, dg, ub, vt, vn, dvn, ydisk, ycas):
+    """dg (N,): the change of every blade's gap for a change dq of the state, beta frozen
+    (the stored elements and weights): dg_j = G_N,j . dq."""
+    n = vn.shape[0]
+    _fields(dq, mc, disk, casing, ub, vt, vn, dvn, ydisk, ycas)
+    for j in range(dg.shape[0]):
+        e = eidx[j]
+        e1 = e + 1 if e + 1 < n else 0
+        dg[j] = (hw[j, 0] * vn[e] + hw[j, 1] * dvn[e] + hw[j, 2] * vn[e1]
+                 + hw[j, 3] * dvn[e1] - ub[j])
 
 
 @njit(cache=True)
@@ -149,8 +182,10 @@ def _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt):
 
 
 @njit(cache=True)
-def _tangential(j, mc, eidx, hw, uc, duc, tb, gt):
-    """The casing part of G_T,j (gt[:mc]; the disk part, -tb[j], is set once)."""
+def _rows(j, mc, eidx, hw, vc, dvc, uc, duc, gn, gt):
+    """The casing parts of G_N,j and G_T,j (gn[:mc], gt[:mc]; the disk parts, -rb[j] and
+    -tb[j], do not change and are set once)."""
+    _casing_row(j, mc, eidx, hw, vc, dvc, gn)
     _casing_row(j, mc, eidx, hw, uc, duc, gt)
 
 
@@ -327,23 +362,24 @@ def _lcp_diagonal(gn, gt, amod, mu):
 
 
 @njit(cache=True)
-def _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, amod, lam, gnall, gtall, force,
-         iters, tol, cand, diag):
+def _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, mu, amod, lam, gnall, gtall, force, iters, tol,
+         cand, diag, disk, casing, dq, dg, ub, vt, vn, dvn, ydisk, ycas):
     """Projected Gauss-Seidel for lambda >= 0, w = g + W lambda >= 0, lambda w = 0 with the
     reduced W = G_N diag(a) (G_N + mu G_T)^T, kept in low-rank form through the modal force.
 
-    The sweeps run over a candidate set (first the penetrating blades); once they converge,
-    one pass over all blades adds any blade the correction would make penetrate, and the
-    sweeps resume. force (m,) returns sum_j lambda_j (G_N,j + mu G_T,j). Returns 1 if not
-    converged within ``iters`` sweeps in all.
+    The sweeps run over a candidate set (first the penetrating blades, whose gradient rows
+    are built as they enter); once they converge, one pass over all blades (through the
+    gap changes of the current correction, :func:`_gap_changes`) adds any blade the
+    correction would make penetrate, and the sweeps resume. force (m,) returns
+    sum_j lambda_j (G_N,j + mu G_T,j). Returns 1 if not converged within ``iters`` sweeps.
     """
     nb = g.shape[0]
     m = force.shape[0]
-    for j in range(nb):  # gnall holds G_N from _gaps
+    for j in range(nb):
         lam[j] = 0.0
         cand[j] = g[j] < 0.0
         if cand[j]:
-            _tangential(j, mc, eidx, hw, uc, duc, tb, gtall[j])
+            _rows(j, mc, eidx, hw, vc, dvc, uc, duc, gnall[j], gtall[j])
             diag[j] = _lcp_diagonal(gnall[j], gtall[j], amod, mu)
     for l in range(m):
         force[l] = 0.0
@@ -374,16 +410,16 @@ def _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, amod, lam, gnall, gtall,
         if worst > tol:
             continue
         added = False
+        for l in range(m):
+            dq[l] = amod[l] * force[l]
+        _gap_changes(dq, mc, disk, casing, eidx, hw, dg, ub, vt, vn, dvn, ydisk, ycas)
         for j in range(nb):
             if cand[j]:
                 continue
-            w = g[j]
-            for l in range(m):
-                w += gnall[j, l] * amod[l] * force[l]
-            if w < -tol:
+            if g[j] + dg[j] < -tol:
                 cand[j] = True
                 added = True
-                _tangential(j, mc, eidx, hw, uc, duc, tb, gtall[j])
+                _rows(j, mc, eidx, hw, vc, dvc, uc, duc, gnall[j], gtall[j])
                 diag[j] = _lcp_diagonal(gnall[j], gtall[j], amod, mu)
         if not added:
             return 0
@@ -391,10 +427,10 @@ def _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, amod, lam, gnall, gtall,
 
 
 @njit(cache=True)
-def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu, omega_rot,
-              h, n_steps, out_every, q0, qm1, pulse, pulse_steps, method, kpen, fc, fb, corr,
-              bound, div_amp, to_pair, lcp_iters, lcp_tol, t_out, q_out, amp_out, gap_out,
-              f_out, stats):
+def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing, rtip, g0,
+              mu, omega_rot, h, n_steps, out_every, q0, qm1, pulse, pulse_steps, method, kpen,
+              fc, fb, corr, bound, div_amp, to_pair, lcp_iters, lcp_tol, t_out, q_out,
+              amp_out, gap_out, f_out, stats):
     """Integrate ``n_steps`` steps; fill the outputs every ``out_every`` steps.
 
     Parameters
@@ -403,6 +439,9 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
     ang0 : rad, angle of casing point 0; vc, dvc, uc, duc : (n, mc) casing radial and
         tangential values and d/ds at the n equally spaced points (m).
     theta : (N,) rad blade angles; rb, tb : (N, m - mc) radial / tangential tip patterns (m).
+    disk, casing : the same fields for the gap pass (:func:`_field`): (synthesis (N, N),
+        spectral, radial CSR, tangential CSR) of the tips and (synthesis (n, n), spectral,
+        radial value CSR, radial slope CSR) of the casing points.
     rtip : m tip radius; g0 : m clearance; mu : friction; omega_rot : rad/s rotation speed.
     h : s step; n_steps : steps; out_every : steps between outputs.
     q0, qm1 : (m,) state at steps 0 and -1; pulse : (m,) force during the first
@@ -463,6 +502,13 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
             gtall[j, mc + l] = -tb[j, l]
     force = np.zeros(m)
     dq = np.zeros(m)
+    dg = np.zeros(nb)
+    ub = np.zeros(nb)
+    vt = np.zeros(nb)
+    vn = np.zeros(n)
+    dvn = np.zeros(n)
+    ydisk = np.zeros(nb)
+    ycas = np.zeros(n)
     contact_steps = 0
     blade_steps = 0
     max_pen = 0.0
@@ -487,8 +533,8 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
             if not finite:
                 status = STATUS_NONFINITE
                 break
-            _gaps(q, t, mc, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw, g,
-                  gnall)
+            _gaps(q, t, mc, theta, rtip, ang0, g0, omega_rot, disk, casing, eidx, hw, g, ub,
+                  vt, vn, dvn, ydisk, ycas)
             t_out[n_out] = t
             for r in range(4):
                 s = 0.0
@@ -500,18 +546,12 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
                 gap_out[n_out, j] = g[j]
                 f_out[n_out, j] = fsum[j] / window if window > 0 else 0.0
                 fsum[j] = 0.0
-                ub = 0.0
-                for l in range(m - mc):
-                    ub += rb[j, l] * q[mc + l]
-                if abs(ub) > amp_d:
-                    amp_d = abs(ub)
+                if abs(ub[j]) > amp_d:
+                    amp_d = abs(ub[j])
             amp_c = 0.0
             for i in range(n):
-                v = 0.0
-                for l in range(mc):
-                    v += vc[i, l] * q[l]
-                if abs(v) > amp_c:
-                    amp_c = abs(v)
+                if abs(vn[i]) > amp_c:
+                    amp_c = abs(vn[i])
             amp_out[n_out, 0] = amp_c
             amp_out[n_out, 1] = amp_d
             window = 0
@@ -551,8 +591,8 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
         reach = bound[0] * np.sqrt(nc) + bound[1] * np.sqrt(nd)
         touching = False
         if reach >= g0:
-            _gaps(qn, t1, mc, theta, rb, tb, rtip, ang0, vc, dvc, g0, omega_rot, eidx, hw, g,
-                  gnall)
+            _gaps(qn, t1, mc, theta, rtip, ang0, g0, omega_rot, disk, casing, eidx, hw, g, ub,
+                  vt, vn, dvn, ydisk, ycas)
             if method == 2:
                 pen_active = False
                 for j in range(nb):
@@ -585,17 +625,18 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, rtip, g0, mu
                         for l in range(m):
                             force[l] += lam[j] * (gn[l] + mu * gt[l])
             else:
-                failures += _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, amod, lam,
-                                 gnall, gtall, force, lcp_iters, lcp_tol, cand, diag)
+                failures += _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, mu, amod, lam, gnall,
+                                 gtall, force, lcp_iters, lcp_tol, cand, diag, disk, casing,
+                                 dq, dg, ub, vt, vn, dvn, ydisk, ycas)
             for l in range(m):
                 # lagrange: corr (h^2, the projected physical correction, or a); lcp: a
                 dq[l] = (corr[l] if method == 0 else amod[l]) * force[l]
                 qn[l] += dq[l]
             # the integrated model's gaps after correction (beta frozen), for the statistics
+            _gap_changes(dq, mc, disk, casing, eidx, hw, dg, ub, vt, vn, dvn, ydisk, ycas)
             for j in range(nb):
-                gj = g[j] + _dot(gnall[j], dq, 0)
-                if -gj > max_pen:
-                    max_pen = -gj
+                if -(g[j] + dg[j]) > max_pen:
+                    max_pen = -(g[j] + dg[j])
         if touching:
             contact_steps += 1
             for j in range(nb):

@@ -117,6 +117,37 @@ def _ritz(k_mat, m_mat, v, low, high):
     return v @ y[:, keep], omega[keep]
 
 
+def _ritz_by_diameter(modes: StructureModes, k_mat, m_mat, v, low, high):
+    """:func:`_ritz` in span(v), one nodal diameter at a time where the numbering is cyclic.
+
+    The spaces used here (every dof, the Craig-Bampton space) are invariant under the cyclic
+    shift, so they are the sum of their parts in each nodal diameter's real subspace; solving
+    each part alone keeps every mode a pure nodal diameter (one eigenproblem over all would
+    mix the nearly degenerate blade modes of different diameters). Returns (vectors, omega,
+    nodal diameters), sorted by frequency; diameters are -1 without a cyclic numbering.
+    """
+    n = modes.sectors
+    if n <= 0:
+        phi, omega = _ritz(k_mat, m_mat, v, low, high)
+        return phi, omega, np.full(omega.size, -1)
+    vectors, omegas, nds = [], [], []
+    for p in range(n // 2 + 1):
+        q, _ = _cyclic_subspace(modes.ndof, n, [p])
+        part = q @ (q.T @ v) if v is not None else q
+        if v is not None:
+            u, sv, _ = np.linalg.svd(part, full_matrices=False)
+            if not sv.size or sv[0] == 0:
+                continue
+            part = u[:, sv > 1e-10 * sv[0]]
+        phi, omega = _ritz(k_mat, m_mat, part, low, high)
+        vectors.append(phi)
+        omegas.append(omega)
+        nds.append(np.full(omega.size, p))
+    omega = np.concatenate(omegas)
+    order = np.argsort(omega, kind="stable")
+    return np.hstack(vectors)[:, order], omega[order], np.concatenate(nds)[order]
+
+
 def _harmonics(modes: StructureModes, vectors: np.ndarray) -> np.ndarray:
     """Dominant harmonic (0 .. n/2) of each vector's interface pattern (radial and
     tangential values at the n equally spaced interface points)."""
@@ -147,8 +178,19 @@ def _cyclic_subspace(ndof: int, n_sectors: int, diameters) -> tuple[np.ndarray, 
     return np.hstack(cols), np.array(nd)
 
 
+def _label(modes: StructureModes, phi, nd) -> tuple:
+    """"nd p" where the nodal diameter is known, else "h p" (the interface harmonic)."""
+    if np.all(nd >= 0):
+        return _labels("nd", nd)
+    return _labels("h", _harmonics(modes, phi))
+
+
 def _cutoff(modes: StructureModes, max_frequency: float) -> Basis:
     k_mat, m_mat = _matrices(modes, "cutoff")
+    if modes.sectors > 0:
+        phi, omega, nd = _ritz_by_diameter(modes, k_mat, m_mat, None, RIGID_BELOW,
+                                           max_frequency)
+        return Basis("cutoff", phi, omega, _label(modes, phi, nd))
     lam, phi = sla.eigh(k_mat, m_mat)
     omega = np.sqrt(np.clip(lam, 0.0, None))
     keep = (omega >= RIGID_BELOW) & (omega <= max_frequency)
@@ -193,8 +235,8 @@ def _craig_bampton(modes: StructureModes, max_frequency: float) -> Basis:
     constraint = sla.solve(k_mat, s.T, assume_a="sym")
     fixed, _ = _ritz(k_mat, m_mat, z, 0.0, max_frequency)
     v, _ = np.linalg.qr(np.hstack([constraint, fixed]))
-    phi, omega = _ritz(k_mat, m_mat, v, RIGID_BELOW, math.inf)
-    return Basis("craig-bampton", phi, omega, _labels("h", _harmonics(modes, phi)))
+    phi, omega, nd = _ritz_by_diameter(modes, k_mat, m_mat, v, RIGID_BELOW, math.inf)
+    return Basis("craig-bampton", phi, omega, _label(modes, phi, nd))
 
 
 def structure_basis(modes: StructureModes, kind: str, *, max_frequency: float = math.inf,

@@ -86,8 +86,9 @@ def _cmd_show(args) -> int:
                   f"{s['critical_speed_analytic']:.2f} rad/s")
         if "basis" in s:
             b = s["basis"]
+            what = "fixed-interface modes" if b["name"] == "craig-bampton" else "modes"
             cut = "" if b.get("max_frequency") is None else \
-                f", modes up to {b['max_frequency']:g} rad/s"
+                f", {what} up to {b['max_frequency']:g} rad/s"
             print(f"  basis: {b['name']} ({b['modes']} modes: {b['casing_modes']} casing, "
                   f"{b['disk_modes']} disk{cut})")
         if "sweep" in s:

@@ -154,19 +154,23 @@ class Fem:
 
 @dataclass(frozen=True)
 class Rom:
-    """The reduced basis that is integrated (docs/contact.md, "bases"; rom/bases.py)."""
+    """The reduced basis that is integrated (docs/contact.md, section 2; rom/bases.py)."""
 
-    basis: str = key("pair", "-", "'pair': the k-nodal-diameter pair of each structure (the "
-                     "paper's model); 'cutoff': every mode below max_frequency; 'family': "
-                     "the modes the N blade tips couple to k (the disk's k-family, the "
-                     "casing's harmonics k, N - k, N + k, ...) below max_frequency; "
-                     "'craig-bampton': blade-tip and casing contact dof kept physical "
-                     "(static constraint modes) plus fixed-interface modes below "
+    basis: str = key("pair", "-", "'craig-bampton': the blade-tip and casing contact dof "
+                     "kept physical (static constraint modes), plus fixed-interface modes "
+                     "below fixed_interface_frequency; 'pair': the k-nodal-diameter pair of "
+                     "each structure (the paper's model); 'cutoff': every mode below "
+                     "max_frequency; 'family': the modes the N blade tips couple to k (the "
+                     "disk's k-family, the casing's harmonics k, N - k, N + k, ...) below "
                      "max_frequency. All but 'pair' need model.type = 'beam'",
-                     choices=("pair", "cutoff", "family", "craig-bampton"))
-    max_frequency: float = key(1e4, "rad/s", "highest mode kept by 'cutoff' and 'family', "
-                               "highest fixed-interface mode of 'craig-bampton'",
+                     choices=("craig-bampton", "pair", "cutoff", "family"))
+    max_frequency: float = key(1e4, "rad/s", "highest mode kept by 'cutoff' and 'family'",
                                low=0, low_open=True)
+    fixed_interface_frequency: float = key(0.0, "rad/s", "highest fixed-interface mode of "
+                                           "'craig-bampton' (0: the constraint modes alone, "
+                                           "the cheapest basis that agrees with the "
+                                           "full-order reference, docs/contact.md)",
+                                           low=0.0)
 
 
 @dataclass(frozen=True)

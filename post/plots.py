@@ -302,7 +302,9 @@ def plot_nodal_diameter_diagram(*, casing_ks: np.ndarray, casing_frequencies: np
 def plot_sweep(sweep: SweepResult, *, critical_speed_analytic: float | None = None,
                critical_speed_numerical: float | None = None,
                divergence_amplitude: float | None = None) -> Figure:
-    """Largest radial displacement of the casing and of the disk vs Omega, by motion class.
+    """The motion level and the rubbing vs Omega, by motion class: the largest radial
+    amplitude over each run's tail (not the maximum, which the starting pulse sets) and the
+    contact fraction. Verdicts flagged near a threshold are drawn hollow.
 
     The critical speeds (rad/s) and the divergence threshold (m) are drawn when given (the
     threshold as a line when the amplitudes come within a tenth of it, else as a note).
@@ -310,36 +312,43 @@ def plot_sweep(sweep: SweepResult, *, critical_speed_analytic: float | None = No
     order = np.argsort(sweep.omega, kind="stable")
     omega = sweep.omega[order]
     motion = [sweep.motion[i] for i in order]
+    low = np.array([sweep.confidence[i] == "low" for i in order])
     with mpl.rc_context(_STYLE):
         fig = _figure(7.0, 4.6)
         axes = fig.subplots(2, 1, sharex=True)
-        for ax, amp, name in ((axes[0], sweep.max_amplitude_casing[order], "casing"),
-                              (axes[1], sweep.max_amplitude_disk[order], "bladed disk")):
-            ax.plot(omega, 1e3 * amp, color="0.6", lw=0.7, zorder=1)
+        panels = ((axes[0], 1e3 * sweep.tail_amplitude[order], "tail amplitude (mm)"),
+                  (axes[1], 100 * sweep.contact_fraction[order], "contact (% of steps)"))
+        for ax, val, label in panels:
+            ax.plot(omega, val, color="0.6", lw=0.7, zorder=1)
             for m in MOTIONS:
-                sel = np.array([s == m for s in motion])
-                if sel.any():
-                    ax.scatter(omega[sel], 1e3 * amp[sel], s=24, color=MOTION_COLORS[m],
-                               edgecolors="k", linewidths=0.4, zorder=3)
+                for hollow in (False, True):
+                    sel = np.array([s == m for s in motion]) & (low == hollow)
+                    if sel.any():
+                        ax.scatter(omega[sel], val[sel], s=24,
+                                   color="white" if hollow else MOTION_COLORS[m],
+                                   edgecolors=MOTION_COLORS[m] if hollow else "k",
+                                   linewidths=1.0 if hollow else 0.4, zorder=3)
             if critical_speed_analytic is not None:
                 ax.axvline(critical_speed_analytic, color="k", lw=0.7, ls="-.",
                            label=rf"analytic $\Omega_{{ct}}$ = {critical_speed_analytic:.1f}")
             if critical_speed_numerical is not None:
                 ax.axvline(critical_speed_numerical, color=MOTION_COLORS["divergent"], lw=0.8,
                            ls="--", label=f"simulated {critical_speed_numerical:.1f}")
-            if divergence_amplitude is not None and amp.max() > 0.1 * divergence_amplitude:
-                ax.axhline(1e3 * divergence_amplitude, color="0.5", lw=0.6, ls=":",
-                           label="divergence threshold")
-            elif divergence_amplitude is not None:  # far above the data: say it, keep the scale
-                ax.text(0.99, 0.95, f"divergence threshold {1e3 * divergence_amplitude:g} mm "
-                        "(off scale)", transform=ax.transAxes, ha="right", va="top",
-                        fontsize=8, color="0.35")
-            positive = amp[amp > 0]
+            positive = val[val > 0]
             if positive.size and positive.max() / positive.min() > 100:
                 ax.set_yscale("log")
-            ax.set_ylabel(f"max amplitude, {name} (mm)")
+            ax.set_ylabel(label)
+        amp = sweep.tail_amplitude
+        if divergence_amplitude is not None and amp.max() > 0.1 * divergence_amplitude:
+            axes[0].axhline(1e3 * divergence_amplitude, color="0.5", lw=0.6, ls=":",
+                            label="divergence threshold")
+        elif divergence_amplitude is not None:  # far above the data: say it, keep the scale
+            axes[0].text(0.99, 0.95, f"divergence threshold {1e3 * divergence_amplitude:g} mm "
+                         "(off scale)", transform=axes[0].transAxes, ha="right", va="top",
+                         fontsize=8, color="0.35")
         axes[1].set_xlabel(r"rotation speed $\Omega$ (rad/s)")
-        axes[0].set_title(f"speed sweep, {len(sweep)} speeds")
+        axes[0].set_title(f"speed sweep, {len(sweep)} speeds"
+                          + (" (hollow: near a threshold)" if low.any() else ""))
         if critical_speed_analytic is not None or critical_speed_numerical is not None:
             axes[0].legend(loc="upper left")
         _motion_legend(axes[1], sweep.motion, loc="upper left")

@@ -22,9 +22,10 @@ kinds differ in which subspace they span (docs/contact.md, "bases"):
 - ``craig-bampton``: the interface dof kept as physical coordinates (the disk's blade-tip
   radial and tangential displacements; the casing's contact line, which is every dof of the
   beam ring) through the static constraint modes K^-1 S^T, plus the fixed-interface modes
-  (S x = 0) up to ``max_frequency``. The span holds K^-1 S^T, so the basis reproduces the
-  static interface flexibility S K^-1 S^T exactly. It is then diagonalised (a Ritz step:
-  eigh(V^T K V, V^T M V)), which keeps its span and gives the modal form above.
+  (S x = 0) up to ``fixed_interface_frequency``. The span holds K^-1 S^T, so the basis
+  reproduces the static interface flexibility S K^-1 S^T exactly. It is then diagonalised (a
+  Ritz step, eigh(V^T K V, V^T M V), one nodal diameter at a time), which keeps its span and
+  gives the modal form above.
 
 Family bases need the structure's cyclic numbering (dof sector by sector, each sector in its
 own rotated frame: ``StructureModes.sectors`` > 0); every kind but ``pair`` needs the mass and
@@ -240,7 +241,8 @@ def _craig_bampton(modes: StructureModes, max_frequency: float) -> Basis:
 
 
 def structure_basis(modes: StructureModes, kind: str, *, max_frequency: float = math.inf,
-                    n_blades: int | None = None, max_harmonic: int | None = None) -> Basis:
+                    n_blades: int | None = None, max_harmonic: int | None = None,
+                    fixed_interface_frequency: float = 0.0) -> Basis:
     """The basis of one structure (module docstring); the pair is rom.build's (it is
     oriented with the interface).
 
@@ -248,8 +250,9 @@ def structure_basis(modes: StructureModes, kind: str, *, max_frequency: float = 
     ----------
     modes : the structure's modes file.
     kind : one of BASIS_KINDS.
-    max_frequency : rad/s, highest mode kept (cutoff, family, the fixed-interface modes of
-        craig-bampton).
+    max_frequency : rad/s, highest mode kept (cutoff, family).
+    fixed_interface_frequency : rad/s, highest fixed-interface mode of craig-bampton (0: the
+        constraint modes alone).
     n_blades : N, for the casing's family (default: ``modes.sectors`` for the disk).
     max_harmonic : highest casing harmonic of the family rule (default: the casing's sector
         count).
@@ -260,5 +263,5 @@ def structure_basis(modes: StructureModes, kind: str, *, max_frequency: float = 
         return _family(modes, k=modes.k, n_blades=n_blades or modes.sectors,
                        max_frequency=max_frequency, max_harmonic=max_harmonic)
     if kind == "craig-bampton":
-        return _craig_bampton(modes, max_frequency)
+        return _craig_bampton(modes, fixed_interface_frequency)
     raise ValueError(f"basis must be one of {BASIS_KINDS[1:]} here, got {kind!r}")

@@ -160,11 +160,13 @@ def _oriented(modes: StructureModes, info: dict) -> np.ndarray:
 
 def build_interface(disk: StructureModes, casing: StructureModes, *, basis: str = "pair",
                     max_frequency: float = np.inf, max_harmonic: int | None = None,
+                    fixed_interface_frequency: float = 0.0,
                     model: str | None = None) -> ModalInterface:
     """The modal interface of a basis kind (rom.bases) for both structures.
 
-    ``max_frequency`` (rad/s) and ``max_harmonic`` size the basis (rom.bases.structure_basis);
-    ``model`` names the model in the file (default: the modes files' model).
+    ``max_frequency``, ``max_harmonic`` and ``fixed_interface_frequency`` size the basis
+    (rom.bases.structure_basis); ``model`` names the model in the file (default: the modes
+    files' model).
     """
     _check_structures(disk, casing)
     info = {"model": model or disk.model, "basis": basis,
@@ -177,7 +179,8 @@ def build_interface(disk: StructureModes, casing: StructureModes, *, basis: str 
                       ("pair cos", "pair sin"))
         else:
             b = structure_basis(modes, basis, max_frequency=max_frequency,
-                                n_blades=disk.angles.size, max_harmonic=max_harmonic)
+                                n_blades=disk.angles.size, max_harmonic=max_harmonic,
+                                fixed_interface_frequency=fixed_interface_frequency)
         parts[modes.name] = _structure(modes, b, flexibility=basis == "pair")
         # (2, m): the pair coordinates of each basis vector, P^T M Phi (the identity for the
         # pair; without a mass matrix only the pair itself can be related)

@@ -32,11 +32,14 @@ from modalrub.stages import modes  # noqa: E402
 from modalrub.stages.simulate import settings as case_settings  # noqa: E402
 from rom import build_interface, full_interface, read_modes  # noqa: E402
 
-# (name, basis kind, max_frequency rad/s); "full" is the reference
-CONFIGS = [("full", "cutoff", math.inf), ("pair", "pair", 0.0)] + \
-    [(f"cutoff-{c:g}", "cutoff", c) for c in (3e3, 1e4, 3e4, 1e5)] + \
-    [(f"family-{c:g}", "family", c) for c in (1e4, 1e5, math.inf)] + \
-    [(f"craig-bampton-{c:g}", "craig-bampton", c) for c in (0.0, 1e4, 3e4)]
+# (name, basis kind, max_frequency rad/s, contact method); "full" is the reference. The
+# pair runs with "lcp", its most accurate treatment (docs/contact.md); every other basis with
+# "lagrange", which without a physical flexibility block is the basis's exact multipliers
+CONFIGS = [("full", "cutoff", math.inf, "lagrange"), ("pair", "pair", 0.0, "lcp"),
+           ("pair-lagrange", "pair", 0.0, "lagrange")] + \
+    [(f"cutoff-{c:g}", "cutoff", c, "lagrange") for c in (3e3, 1e4, 3e4, 1e5, 3e5)] + \
+    [(f"family-{c:g}", "family", c, "lagrange") for c in (1e4, 1e5, math.inf)] + \
+    [(f"craig-bampton-{c:g}", "craig-bampton", c, "lagrange") for c in (0.0, 3e3, 1e4, 3e4)]
 
 _FACES = {}
 
@@ -46,16 +49,20 @@ def _face(case_dir: str, kind: str, cut: float):
     if key not in _FACES:
         case = load_case(case_dir)
         dm = [read_modes(p) for p in modes.outputs(case)]
-        _FACES[key] = full_interface(*dm) if math.isinf(cut) and kind == "cutoff" else \
-            build_interface(*dm, basis=kind, max_frequency=cut)
+        if math.isinf(cut) and kind == "cutoff":
+            _FACES[key] = full_interface(*dm)
+        elif kind == "craig-bampton":
+            _FACES[key] = build_interface(*dm, basis=kind, fixed_interface_frequency=cut)
+        else:
+            _FACES[key] = build_interface(*dm, basis=kind, max_frequency=cut)
     return _FACES[key]
 
 
 def _one(args):
-    case_dir, name, kind, cut, speed, over, step_scale = args
+    case_dir, name, kind, cut, method, speed, over, step_scale = args
     case = load_case(case_dir)
     face = _face(case_dir, kind, cut)
-    s = dataclasses.replace(case_settings(case), **over)
+    s = dataclasses.replace(case_settings(case), method=method, **over)
     from contact.sweep import derive_step
     h = derive_step(face, s, speed) * step_scale
     t0 = time.process_time()
@@ -68,7 +75,8 @@ def _one(args):
                          "growth_rate": st["growth_rate"], "confidence": st["confidence"],
                          "reason": st["confidence_reason"], "cpu_seconds": cpu,
                          "steps": st["steps"], "step": r.step, "modes": face.n_modes,
-                         "status": r.status}
+                         "status": r.status, "method": method,
+                         "max_penetration": st["max_penetration"]}
 
 
 def main(argv=None) -> int:
@@ -96,7 +104,8 @@ def main(argv=None) -> int:
                                  "revolutions": a.revolutions, "step_scale": a.step_scale})
     runs = data.setdefault("runs", {})
     over = {"friction": a.friction, "revolutions": a.revolutions}
-    todo = [(str(case.directory), n, k, c, w, over, a.step_scale) for n, k, c in CONFIGS
+    todo = [(str(case.directory), n, k, c, meth, w, over, a.step_scale)
+            for n, k, c, meth in CONFIGS
             if a.only is None or n in a.only for w in speeds
             if f"{w:g}" not in runs.get(n, {})]
     print(f"{len(todo)} runs to do", file=sys.stderr)

@@ -20,18 +20,20 @@ def interface(case: Case):
     disk, casing = (read_modes(p) for p in modes.outputs(case))
     if case.model.type == "beam-full":
         return full_interface(disk, casing)
-    return build_interface(disk, casing, basis=case.rom.basis,
-                           max_frequency=case.rom.max_frequency)
+    r = case.rom
+    return build_interface(disk, casing, basis=r.basis, max_frequency=r.max_frequency,
+                           fixed_interface_frequency=r.fixed_interface_frequency)
 
 
 def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     face = interface(case)
     write_interface(outputs(case)[0], face)
-    return {"basis": {"name": "full" if case.model.type == "beam-full" else face.basis,
-                      "modes": face.n_modes, "casing_modes": face.casing.n_modes,
-                      "disk_modes": face.disk.n_modes,
-                      "max_frequency": None if case.rom.basis == "pair" or
-                      case.model.type == "beam-full" else case.rom.max_frequency,
+    size = {"cutoff": case.rom.max_frequency, "family": case.rom.max_frequency,
+            "craig-bampton": case.rom.fixed_interface_frequency}
+    full = case.model.type == "beam-full"
+    return {"basis": {"name": "full" if full else face.basis, "modes": face.n_modes,
+                      "casing_modes": face.casing.n_modes, "disk_modes": face.disk.n_modes,
+                      "max_frequency": None if full else size.get(face.basis),
                       "highest_frequency": face.omega_max}}
 
 

@@ -85,9 +85,10 @@ def test_sweep_points_coloured_by_motion(sweep):
         expected = sorted(w for w, m in zip(sweep.omega, sweep.motion, strict=True)
                           if m == motion)
         assert by_color[rgb] == pytest.approx(expected)
-    # amplitudes in mm, sorted by speed
+    # the motion level: the tail amplitude in mm (not the pulse-set maximum), sorted by speed
     line = ax.lines[0]
-    assert line.get_ydata() == pytest.approx(1e3 * sweep.max_amplitude_casing)
+    assert line.get_ydata() == pytest.approx(1e3 * sweep.tail_amplitude)
+    assert fig.axes[1].lines[0].get_ydata() == pytest.approx(100 * sweep.contact_fraction)
 
 
 def test_modal_coordinates_draw_the_data(history):

@@ -6,12 +6,15 @@ from __future__ import annotations
 
 import dataclasses
 import io
+import signal
+import subprocess
 
 import numpy as np
 import pytest
 from PIL import Image
 
 import post
+from post import shapes
 from tests.post.synthetic import R_C, K, make_casing
 
 
@@ -134,3 +137,21 @@ def test_a_failing_render_is_one_clear_error(casing):
     # the worker's own error, not a hang or a silent blank image
     with pytest.raises(RuntimeError, match="rendering the casing pair failed.*TypeError"):
         post.render_pair(casing, amplification="large")
+
+
+def test_a_silent_crash_of_the_worker_says_what_is_missing(casing, monkeypatch):
+    # VTK without an off-screen OpenGL library dies of SIGSEGV without a word (post/shapes.py)
+    crash = subprocess.CompletedProcess([], -signal.SIGSEGV, b"", b"")
+    monkeypatch.setattr(shapes.subprocess, "run", lambda *args, **kwargs: crash)
+    monkeypatch.setattr(shapes, "_missing_offscreen_gl",
+                        lambda: "no off-screen OpenGL library (libEGL.so.1)")
+    with pytest.raises(RuntimeError, match=r"^rendering the casing pair failed \(killed by signal "
+                       r"SIGSEGV\): no off-screen OpenGL library \(libEGL\.so\.1\) on this "
+                       r"system; run tools/setup\.sh \(Debian: apt-get install libegl1 "
+                       r"libegl-mesa0\)$"):
+        post.render_pair(casing)
+    # with the library there, the signal alone (not "exit -11", nor a dangling colon)
+    monkeypatch.setattr(shapes, "_missing_offscreen_gl", lambda: None)
+    with pytest.raises(RuntimeError, match=r"^rendering the casing pair failed \(killed by signal "
+                       r"SIGSEGV\)$"):
+        post.render_pair(casing)

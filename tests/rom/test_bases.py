@@ -29,7 +29,7 @@ def _static_flexibility(basis):
                                         ("family", 1e4), ("cutoff", 1e4)])
 def test_every_basis_is_mass_orthonormal_and_modal(paper, kind, cut):
     for modes in paper:
-        b = structure_basis(modes, kind, max_frequency=cut)
+        b = structure_basis(modes, kind, max_frequency=cut, fixed_interface_frequency=cut)
         phi = b.vectors
         np.testing.assert_allclose(phi.T @ (modes.mass @ phi), np.eye(b.omega.size),
                                    atol=1e-9)
@@ -46,7 +46,7 @@ def test_craig_bampton_reproduces_the_static_tip_flexibility(paper):
     disk, _ = paper
     s = interface_rows(disk).toarray()
     exact = s @ sla.solve(disk.stiffness.toarray(), s.T, assume_a="sym")
-    cb = structure_basis(disk, "craig-bampton", max_frequency=0.0)
+    cb = structure_basis(disk, "craig-bampton")
     assert cb.omega.size == s.shape[0] == 2 * disk.angles.size  # constraint modes only
     err = np.abs(_static_flexibility(cb)(s) - exact).max() / np.abs(exact).max()
     assert err < 1e-8, err
@@ -54,7 +54,7 @@ def test_craig_bampton_reproduces_the_static_tip_flexibility(paper):
     err_cut = np.abs(_static_flexibility(cut)(s) - exact).max() / np.abs(exact).max()
     assert err_cut > 1e-3, err_cut
     # adding fixed-interface modes keeps it exact
-    richer = structure_basis(disk, "craig-bampton", max_frequency=1e4)
+    richer = structure_basis(disk, "craig-bampton", fixed_interface_frequency=1e4)
     assert richer.omega.size > cb.omega.size
     err = np.abs(_static_flexibility(richer)(s) - exact).max() / np.abs(exact).max()
     assert err < 1e-8, err
@@ -64,7 +64,7 @@ def test_craig_bampton_keeps_the_whole_ring(paper):
     # the beam ring's contact line (values and slopes at every node) is every dof: the
     # basis is the whole flexible ring (the three rigid-body motions excluded)
     _, casing = paper
-    cb = structure_basis(casing, "craig-bampton", max_frequency=0.0)
+    cb = structure_basis(casing, "craig-bampton")
     assert cb.omega.size == casing.ndof - 3
 
 

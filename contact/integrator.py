@@ -37,7 +37,9 @@ class Run:
     time : (n,) s; q : (n, 4) pair coordinates; amplitude : (n, 2) m, the largest radial
     displacement of the casing's interface points and of the blade tips; gap, normal_force :
     (n, N) m, N; status : "completed", "diverged" or "nonfinite"; stats : kernel statistics
-    (floats, names in ``kernel.STAT_NAMES``) plus ``step`` and ``stability_limit`` (s).
+    (floats, names in ``kernel.STAT_NAMES``) plus ``step`` and ``stability_limit`` (s);
+    energy : (n, 6) J, the energy audit (columns ``kernel.ENERGY_NAMES``) when asked for;
+    mode_energy : (n, m) J, each mode's energy when asked for.
     """
 
     time: np.ndarray
@@ -47,6 +49,8 @@ class Run:
     normal_force: np.ndarray
     status: str
     stats: dict = field(default_factory=dict)
+    energy: np.ndarray | None = None
+    mode_energy: np.ndarray | None = None
 
     def __post_init__(self):
         n = self.time.shape[0]
@@ -182,7 +186,8 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
              pulse_amplitude: float, pulse_duration: float, divergence_amplitude: float,
              penalty_stiffness: float = 1e8, initial_displacement: np.ndarray | None = None,
              initial_velocity: np.ndarray | None = None, lcp_iterations: int = 200,
-             lcp_tolerance: float | None = None) -> Run:
+             lcp_tolerance: float | None = None, energy: bool = False,
+             mode_energy: bool = False) -> Run:
     """Integrate the contact dynamics at one rotation speed.
 
     Parameters
@@ -199,6 +204,8 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
     initial_displacement, initial_velocity : (m,) state at t = 0 (default rest).
     lcp_iterations, lcp_tolerance : Gauss-Seidel sweeps and tolerance (m, default
         1e-9 clearance) of the "lcp" method.
+    energy, mode_energy : keep the energy audit (``Run.energy``) and each mode's energy
+        (``Run.mode_energy``) at the outputs (contact.kernel.integrate).
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {tuple(METHODS)}, got {method!r}")
@@ -242,6 +249,8 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
     amp_out = np.zeros((n_out, 2))
     gap_out = np.zeros((n_out, nb))
     f_out = np.zeros((n_out, nb))
+    energy_out = np.zeros((n_out if energy or mode_energy else 0, len(kernel.ENERGY_NAMES)))
+    mode_energy_out = np.zeros((n_out if mode_energy else 0, m))
     stats = np.zeros(len(kernel.STAT_NAMES))
     kernel.integrate(omega, xi, mc, float(c.angles[0]), vc, dvc, uc, duc,
                      np.ascontiguousarray(d.angles, dtype=float),
@@ -253,10 +262,13 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
                      np.ascontiguousarray(fb), corr, contact_bounds(face),
                      float(divergence_amplitude),
                      np.ascontiguousarray(face.to_pair, dtype=float), int(lcp_iterations),
-                     float(tol), t_out, q_out, amp_out, gap_out, f_out, stats)
+                     float(tol), t_out, q_out, amp_out, gap_out, f_out, energy_out,
+                     mode_energy_out, stats)
     info = dict(zip(kernel.STAT_NAMES, (float(v) for v in stats), strict=True))
     k = int(info["outputs"])
     info.update(step=float(step), stability_limit=float(limit), steps_requested=n_steps,
                 output_every=out_every)
     return Run(time=t_out[:k], q=q_out[:k], amplitude=amp_out[:k], gap=gap_out[:k],
-               normal_force=f_out[:k], status=_STATUS[int(info["status"])], stats=info)
+               normal_force=f_out[:k], status=_STATUS[int(info["status"])], stats=info,
+               energy=energy_out[:k] if energy or mode_energy else None,
+               mode_energy=mode_energy_out[:k] if mode_energy else None)

@@ -42,7 +42,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["STAT_NAMES", "STATUS_COMPLETED", "STATUS_DIVERGED", "STATUS_NONFINITE",
+__all__ = ["ENERGY_NAMES", "STAT_NAMES", "STATUS_COMPLETED", "STATUS_DIVERGED", "STATUS_NONFINITE",
            "integrate"]
 
 STATUS_COMPLETED, STATUS_DIVERGED, STATUS_NONFINITE = 0, 1, 2
@@ -51,6 +51,8 @@ STAT_NAMES = ("steps", "status", "outputs", "contact_steps", "blade_contact_step
               "max_penetration", "max_amplitude_casing", "max_amplitude_disk",
               "max_multiplier", "solver_failures")
 _NSTAT = len(STAT_NAMES)
+ENERGY_NAMES = ("energy_casing", "energy_disk", "damping_loss", "normal_work", "friction_work",
+                "pulse_work")
 
 
 @njit(cache=True)
@@ -430,7 +432,7 @@ def _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, mu, amod, lam, gnall, gtall, force, 
 def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing, rtip, g0,
               mu, omega_rot, h, n_steps, out_every, q0, qm1, pulse, pulse_steps, method, kpen,
               fc, fb, corr, bound, div_amp, to_pair, lcp_iters, lcp_tol, t_out, q_out,
-              amp_out, gap_out, f_out, stats):
+              amp_out, gap_out, f_out, energy_out, mode_energy_out, stats):
     """Integrate ``n_steps`` steps; fill the outputs every ``out_every`` steps.
 
     Parameters
@@ -462,7 +464,14 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing
         k >= n_steps // out_every + 2 (every out_every steps and the last step); amp_out is
         the largest radial displacement (m) of the casing's interface points and of the
         blade tips; f_out is the contact force averaged over each output interval.
-    stats : (len(STAT_NAMES),) filled on return.
+    energy_out : (k, 6) J, the energy audit (ENERGY_NAMES), or (0, 6) not to keep it: at
+        output step n the scheme's energy E_{n-1/2} = 1/2 sum (((q_n - q_{n-1})/h)^2 +
+        omega^2 q_n q_{n-1}) of the casing's and the disk's modes, and the work done over
+        steps 0 .. n-1 by damping (a loss), by the normal contact forces, by friction and by
+        the pulse, each step's generalised force times (q_{n+1} - q_{n-1}) / 2. Central
+        differences conserve E exactly up to that work: E - E_0 = pulse + normal +
+        friction - damping, to round-off.
+    mode_energy_out : (k, m) J, each mode's E_{n-1/2} at the outputs, or (0, m).
     """
     m = omega.shape[0]
     nb = theta.shape[0]
@@ -502,6 +511,10 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing
             gtall[j, mc + l] = -tb[j, l]
     force = np.zeros(m)
     dq = np.zeros(m)
+    audit = energy_out.shape[0] > 0
+    fnorm = np.zeros(m)  # the contact force's normal and friction parts (audit)
+    ffric = np.zeros(m)
+    work = np.zeros(4)  # damping loss, normal, friction, pulse
     dg = np.zeros(nb)
     ub = np.zeros(nb)
     vt = np.zeros(nb)
@@ -554,6 +567,22 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing
                     amp_c = abs(vn[i])
             amp_out[n_out, 0] = amp_c
             amp_out[n_out, 1] = amp_d
+            if audit:
+                ec = 0.0
+                ed = 0.0
+                for l in range(m):
+                    v = (q[l] - qp[l]) / h
+                    e = 0.5 * (v * v + omega[l] * omega[l] * q[l] * qp[l])
+                    if mode_energy_out.shape[0] > n_out:
+                        mode_energy_out[n_out, l] = e
+                    if l < mc:
+                        ec += e
+                    else:
+                        ed += e
+                energy_out[n_out, 0] = ec
+                energy_out[n_out, 1] = ed
+                for r in range(4):
+                    energy_out[n_out, 2 + r] = work[r]
             window = 0
             n_out += 1
             if amp_c > max_cas:
@@ -568,12 +597,18 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing
         # external force of step `step`
         for l in range(m):
             fext[l] = pulse[l] if step < pulse_steps else 0.0
+        if audit:
+            for l in range(m):
+                fnorm[l] = 0.0
+                ffric[l] = 0.0
         if method == 2 and pen_active:
             for j in range(nb):
                 if lam[j] > 0.0:
                     _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt)
                     for l in range(m):
                         fext[l] += lam[j] * (gn[l] + mu * gt[l])
+                        fnorm[l] += lam[j] * gn[l]
+                        ffric[l] += lam[j] * mu * gt[l]
         # 1. prediction
         for l in range(m):
             v = amod[l] * (c1[l] * q[l] + c2[l] * qp[l] + fext[l])
@@ -624,14 +659,27 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing
                         _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt)
                         for l in range(m):
                             force[l] += lam[j] * (gn[l] + mu * gt[l])
+                            if audit:
+                                fnorm[l] += lam[j] * gn[l]
+                                ffric[l] += lam[j] * mu * gt[l]
             else:
                 failures += _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, mu, amod, lam, gnall,
                                  gtall, force, lcp_iters, lcp_tol, cand, diag, disk, casing,
                                  dq, dg, ub, vt, vn, dvn, ydisk, ycas)
+                if audit:  # the candidates' rows are built: split the force
+                    for j in range(nb):
+                        if lam[j] > 0.0:
+                            for l in range(m):
+                                fnorm[l] += lam[j] * gnall[j, l]
+                                ffric[l] += lam[j] * mu * gtall[j, l]
             for l in range(m):
                 # lagrange: corr (h^2, the projected physical correction, or a); lcp: a
-                dq[l] = (corr[l] if method == 0 else amod[l]) * force[l]
+                b = corr[l] if method == 0 else amod[l]
+                dq[l] = b * force[l]
                 qn[l] += dq[l]
+                if audit:  # the generalised force that moves q by dq is dq / a
+                    fnorm[l] *= b / amod[l]
+                    ffric[l] *= b / amod[l]
             # the integrated model's gaps after correction (beta frozen), for the statistics
             _gap_changes(dq, mc, disk, casing, eidx, hw, dg, ub, vt, vn, dvn, ydisk, ycas)
             for j in range(nb):
@@ -649,6 +697,13 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing
                 for j in range(nb):
                     lam[j] = 0.0
         window += 1
+        if audit:
+            for l in range(m):
+                half = 0.5 * (qn[l] - qp[l])  # (q_{n+1} - q_{n-1}) / 2
+                work[0] += 2.0 * xi[l] * omega[l] * (half / h) * half
+                work[1] += fnorm[l] * half
+                work[2] += ffric[l] * half
+                work[3] += (pulse[l] if step < pulse_steps else 0.0) * half
         for l in range(m):
             qp[l] = q[l]
             q[l] = qn[l]

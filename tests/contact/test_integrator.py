@@ -250,3 +250,28 @@ def test_gaps_follow_the_rotating_blades():
     wrong = g0 + alpha_c * (qc[:, :1] * np.cos(4 * (beta - 2 * speed * run.time[:, None]))
                             + qc[:, 1:] * np.sin(4 * (beta - 2 * speed * run.time[:, None])))
     assert np.abs(run.gap - (wrong - ub)).max() > 0.2 * scale
+
+
+@pytest.mark.parametrize("method, basis", [("lagrange", "craig-bampton"), ("lcp", "pair"),
+                                           ("penalty", "craig-bampton")])
+def test_energy_audit_closes(method, basis):
+    # central differences conserve E_{n-1/2} = 1/2 sum(((q_n - q_{n-1})/h)^2 + w^2 q_n q_{n-1})
+    # up to the work of the applied forces (contact.kernel.integrate): a discrete identity,
+    # so E - E0 = pulse + normal + friction - damping to round-off, on the paper's beam model
+    # rubbing near its critical speed (five revolutions at 335 rad/s)
+    from contact.sweep import RunSettings, derive_pulse
+    from modalrub.schema import parse_case
+    from modalrub.stages._modes_beam import compute
+    from rom import build_interface
+    disk, casing = compute(parse_case("", "case.toml"))
+    face = build_interface(disk, casing, basis=basis)
+    pulse = derive_pulse(face, RunSettings(clearance=G0, friction=0.1))
+    run = _run(face, method=method, speed=335.0, friction=0.1, step=1e-6,
+               duration=5 * 2 * np.pi / 335.0, output_rate=2e4, pulse_amplitude=pulse,
+               energy=True)
+    e = run.energy
+    energy = e[:, 0] + e[:, 1]
+    work = e[:, 5] + e[:, 3] + e[:, 4] - e[:, 2]
+    assert run.stats["contact_steps"] > 0
+    assert np.abs(energy - energy[0] - work).max() < 1e-9 * energy.max()
+    assert e[-1, 2] > 0 and e[-1, 5] > 0  # damping took energy out, the pulse put it in

@@ -156,13 +156,16 @@ class Fem:
 class Rom:
     """The reduced basis that is integrated (docs/contact.md, section 2; rom/bases.py)."""
 
-    basis: str = key("pair", "-", "'craig-bampton': the blade-tip and casing contact dof "
-                     "kept physical (static constraint modes), plus fixed-interface modes "
-                     "below fixed_interface_frequency; 'pair': the k-nodal-diameter pair of "
-                     "each structure (the paper's model); 'cutoff': every mode below "
-                     "max_frequency; 'family': the modes the N blade tips couple to k (the "
-                     "disk's k-family, the casing's harmonics k, N - k, N + k, ...) below "
-                     "max_frequency. All but 'pair' need model.type = 'beam'",
+    basis: str = key("craig-bampton", "-", "'craig-bampton': the blade-tip and casing "
+                     "contact dof kept physical (static constraint modes), plus "
+                     "fixed-interface modes below fixed_interface_frequency: the cheapest "
+                     "basis whose verdicts match the full-order reference (docs/contact.md); "
+                     "'pair': the k-nodal-diameter pair of each structure (the paper's "
+                     "model); 'cutoff': every mode below max_frequency; 'family': the modes "
+                     "the N blade tips couple to k (the disk's k-family, the casing's "
+                     "harmonics k, N - k, N + k, ...) below max_frequency. All but 'pair' "
+                     "need the beam model's matrices (model.type = 'fem' takes 'pair'); "
+                     "model.type = 'beam-full' integrates every mode whatever the basis",
                      choices=("craig-bampton", "pair", "cutoff", "family"))
     max_frequency: float = key(1e4, "rad/s", "highest mode kept by 'cutoff' and 'family'",
                                low=0, low_open=True)
@@ -181,11 +184,13 @@ class Contact:
                            low=0, low_open=True)
     friction: float = key(0.1, "-", "Coulomb friction coefficient mu (pure sliding)", low=0.0,
                           high=5.0)
-    method: str = key("lcp", "-", "contact treatment: multipliers solved in the reduced "
-                      "space as a complementarity problem ('lcp', the closest to the "
-                      "full-order reference, docs/contact.md), forward-increment Lagrange "
-                      "multipliers with the correction in physical interface coordinates "
-                      "('lagrange', the paper's), or a penalty law ('penalty')",
+    method: str = key("lagrange", "-", "contact treatment: forward-increment Lagrange "
+                      "multipliers by an active-set solve ('lagrange'; with the pair basis "
+                      "the paper's correction in physical interface coordinates, with the "
+                      "richer bases the basis's own exact multipliers), the same "
+                      "complementarity problem in the reduced space by projected "
+                      "Gauss-Seidel ('lcp', the most accurate with the pair basis), or a "
+                      "penalty law ('penalty'); docs/contact.md",
                       choices=("lagrange", "lcp", "penalty"))
     penalty_stiffness: float = key(1e8, "N/m", "contact stiffness of the penalty law",
                                    low=0, low_open=True)
@@ -393,10 +398,10 @@ def _check_consistency(path, case: Case) -> None:
     if m.casing_max_k < m.nodal_diameter:
         raise CaseError(path, "model.casing_max_k", "expected at least model.nodal_diameter "
                         f"({m.nodal_diameter}), got {m.casing_max_k}")
-    if case.rom.basis != "pair" and m.type != "beam":
-        raise CaseError(path, "rom.basis", f"expected 'pair' with model.type = '{m.type}' "
-                        "(the richer bases are built from the beam model's matrices; "
-                        "'beam-full' is every mode already), got " + repr(case.rom.basis))
+    if case.rom.basis != "pair" and m.type == "fem":
+        raise CaseError(path, "rom.basis", "expected 'pair' with model.type = 'fem' (the "
+                        "richer bases are built from the beam model's mass and stiffness "
+                        f"matrices), got {case.rom.basis!r}")
     s = case.study
     if not s.speeds and s.speed_count > 1 and s.speed_stop <= s.speed_start:
         raise CaseError(path, "study.speed_stop", f"expected more than study.speed_start "

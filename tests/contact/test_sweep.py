@@ -65,11 +65,12 @@ def test_paper_case_end_to_end(tmp_path):
                         time=dataclasses.replace(case.time, revolutions=10.0))
     from modalrub.stages import modes, rom, simulate
     modes.run(case)
-    # the default basis is the paper's pair: 2 modes per structure, the highest the casing's
-    # k = 4 pair (876.7 rad/s, the beam model's table in docs/beam.md)
-    assert rom.run(case)["basis"] == {"name": "pair", "modes": 4, "casing_modes": 2,
-                                      "disk_modes": 2, "max_frequency": None,
-                                      "highest_frequency": pytest.approx(876.75, rel=1e-4)}
+    # the default basis, Craig-Bampton without fixed-interface modes: the whole flexible
+    # ring (40 nodes x 4 dof less its 3 rigid-body motions) and one static constraint mode
+    # per blade-tip dof (radial and tangential: 2 N)
+    basis = rom.run(case)["basis"]
+    assert (basis["name"], basis["casing_modes"], basis["disk_modes"]) == \
+        ("craig-bampton", 40 * 4 - 3, 2 * 22)
     from rom import read_interface
     face = read_interface(case.out / "rom.npz")
     assert face.k == 4 and face.n_blades == 22 and face.model == "beam"

@@ -66,8 +66,8 @@ def _casing_arrays(face: ModalInterface):
 
 
 def _hermite_weights(s: np.ndarray) -> np.ndarray:
-    return np.stack([1 - 3 * s**2 + 2 * s**3, s - 2 * s**2 + s**3, 3 * s**2 - 2 * s**3,
-                     -s**2 + s**3], axis=-1)
+    """(..., 4) the kernel's surface rule at the local coordinates s."""
+    return np.stack(kernel.hermite_weights(np.asarray(s, dtype=float)), axis=-1)
 
 
 def contact_bounds(face: ModalInterface, samples: int = 256) -> np.ndarray:

@@ -42,7 +42,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["ENERGY_NAMES", "STAT_NAMES", "STATUS_COMPLETED", "STATUS_DIVERGED", "STATUS_NONFINITE",
+__all__ = ["ENERGY_NAMES", "STAT_NAMES", "hermite_weights", "STATUS_COMPLETED", "STATUS_DIVERGED", "STATUS_NONFINITE",
            "integrate"]
 
 STATUS_COMPLETED, STATUS_DIVERGED, STATUS_NONFINITE = 0, 1, 2
@@ -69,14 +69,22 @@ def _locate(beta, ang0, n):
 
 
 @njit(cache=True)
-def _element(beta, ang0, n):
-    """The casing element (e, e + 1) under angle beta and the cubic Hermite weights there
-    (value e, slope e, value e + 1, slope e + 1)."""
-    e, s = _locate(beta, ang0, n)
-    e1 = e + 1 if e + 1 < n else 0
+def hermite_weights(s):
+    """The casing's surface rule: cubic Hermite weights at s in [0, 1] of (value e, slope e,
+    value e + 1, slope e + 1), H1 = 1 - 3s^2 + 2s^3, H2 = s - 2s^2 + s^3, H3 = 3s^2 - 2s^3,
+    H4 = -s^2 + s^3 (rom.interface). Scalars in the kernel, arrays from numpy callers."""
     s2 = s * s
     s3 = s2 * s
-    return e, e1, 1.0 - 3.0 * s2 + 2.0 * s3, s - 2.0 * s2 + s3, 3.0 * s2 - 2.0 * s3, -s2 + s3
+    return 1.0 - 3.0 * s2 + 2.0 * s3, s - 2.0 * s2 + s3, 3.0 * s2 - 2.0 * s3, -s2 + s3
+
+
+@njit(cache=True)
+def _element(beta, ang0, n):
+    """The casing element (e, e + 1) under angle beta and the Hermite weights there."""
+    e, s = _locate(beta, ang0, n)
+    e1 = e + 1 if e + 1 < n else 0
+    h0, h1, h2, h3 = hermite_weights(s)
+    return e, e1, h0, h1, h2, h3
 
 
 @njit(cache=True, fastmath=True)

@@ -88,6 +88,8 @@ def main(argv=None) -> int:
     p.add_argument("--out", required=True)
     p.add_argument("--only", nargs="*", default=None, help="configuration names")
     p.add_argument("--step-scale", type=float, default=1.0, help="h / derived h")
+    p.add_argument("--pulse-reach", type=float, default=0.0,
+                   help="excitation.pulse_reach (0: the case's)")
     p.add_argument("--jobs", type=int, default=2)
     a = p.parse_args(argv)
     case = load_case(a.case)
@@ -104,6 +106,9 @@ def main(argv=None) -> int:
                                  "revolutions": a.revolutions, "step_scale": a.step_scale})
     runs = data.setdefault("runs", {})
     over = {"friction": a.friction, "revolutions": a.revolutions}
+    if a.pulse_reach > 0:
+        over["pulse_reach"] = a.pulse_reach
+        data["settings"]["pulse_reach"] = a.pulse_reach
     todo = [(str(case.directory), n, k, c, meth, w, over, a.step_scale)
             for n, k, c, meth in CONFIGS
             if a.only is None or n in a.only for w in speeds

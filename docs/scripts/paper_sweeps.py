@@ -51,7 +51,7 @@ def main(argv=None) -> int:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(9, 4.2))
-    for i, (name, c) in enumerate(out.items()):
+    for i, c in enumerate(out.values()):
         for r in c["sweep"]:
             x = r["omega"] / c["critical_speed_analytic"]
             ax.scatter(x, i, color=COLOURS[r["motion"]], s=28,

@@ -199,7 +199,9 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
     step : s, time step h (refused above :func:`stability_limit`).
     duration : s; output_rate : Hz (outputs every round(1 / (rate h)) steps, at least 1).
     pulse_amplitude : N, constant modal force on q_c1 during ``pulse_duration`` s (along
-        the interface's generalised force direction ``face.pulse``).
+        the interface's generalised force direction ``face.pulse``), applied over the
+        nearest whole number of steps; a pulse shorter than half a step is applied at the
+        first step with the same impulse.
     divergence_amplitude : m, radial amplitude that stops the run.
     initial_displacement, initial_velocity : (m,) state at t = 0 (default rest).
     lcp_iterations, lcp_tolerance : Gauss-Seidel sweeps and tolerance (m, default
@@ -232,8 +234,14 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
     n_steps = int(math.ceil(duration / step - 1e-9))
     out_every = max(1, int(round(1.0 / (output_rate * step))))
     n_out = n_steps // out_every + 2
-    pulse = np.asarray(face.pulse, dtype=float) * pulse_amplitude
+    # the pulse lasts the nearest whole number of steps; one shorter than half a step would
+    # be lost: it is then applied at step 0 alone with its impulse F tau kept (the scheme
+    # with its second-order start gives a force of step 0 half a step's weight: 2 F tau / h)
     pulse_steps = int(round(pulse_duration / step))
+    scale = 1.0
+    if pulse_steps == 0:
+        pulse_steps, scale = 1, 2.0 * pulse_duration / step
+    pulse = np.asarray(face.pulse, dtype=float) * pulse_amplitude * scale
     q0 = np.zeros(m) if initial_displacement is None else np.array(initial_displacement, float)
     v0 = np.zeros(m) if initial_velocity is None else np.array(initial_velocity, float)
     # q_{-1} from Taylor: q0 - h v0 + h^2/2 a0 (second-order start)

@@ -275,3 +275,19 @@ def test_energy_audit_closes(method, basis):
     assert run.stats["contact_steps"] > 0
     assert np.abs(energy - energy[0] - work).max() < 1e-9 * energy.max()
     assert e[-1, 2] > 0 and e[-1, 5] > 0  # damping took energy out, the pulse put it in
+
+
+def test_pulse_shorter_than_a_step_keeps_its_impulse():
+    # the pulse F over tau moves a damped oscillator by the impulse response
+    # F tau / w_d exp(-xi w t) sin(w_d t) (closed form, tau << 1/w); a step of 4 tau, within
+    # the stability limit, applies it at the first step with that impulse instead of dropping it
+    face = reduced_interface(disk_modes(), casing_modes())
+    w, xi = face.casing.omega[0], face.casing.damping[0]
+    wd = w * np.sqrt(1 - xi**2)
+    tau, force = 1e-5, 1e3
+    t = np.linspace(0.0, 0.01, 20001)
+    peak = (force * tau / wd * np.exp(-xi * w * t) * np.sin(wd * t)).max()
+    h = 4 * tau
+    run = _run(face, clearance=1.0, step=h, duration=0.01, output_rate=1 / h,
+               pulse_amplitude=force, pulse_duration=tau)
+    assert np.abs(run.q[:, 0]).max() == pytest.approx(peak, rel=0.02)

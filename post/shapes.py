@@ -15,12 +15,19 @@ VTK wheels and Debian's dolfinx do not share a process (once dolfinx's C++ libra
 loaded, VTK aborts in its std::regex code while laying out a scalar bar), and the driver or a
 test session may well have imported dolfinx. Only the plot data cross, pickled through the
 worker's stdin and stdout.
+
+VTK's wheel loads its OpenGL library itself when a plotter opens a window: off-screen, libEGL.so.1
+with a driver (Mesa's), else libOSMesa. Without either the worker dies of SIGSEGV without a word
+(VTK's warnings are silenced while the plotter is made); the error then says what is missing.
 """
 
 from __future__ import annotations
 
+import ctypes
+import functools
 import io
 import pickle
+import signal
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -34,6 +41,7 @@ __all__ = ["nodal_diameter_angles", "render_pair", "render_travelling_wave"]
 _TITLES = {"disk": "bladed disk", "casing": "casing"}
 _LINE_WIDTH = 4.0
 _CMAP = "viridis"
+_EGL_EXTENSIONS = 0x3055  # eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS): the client extensions
 
 
 @dataclass(frozen=True)
@@ -65,10 +73,46 @@ def _in_worker(name: str, shape: _Shape, **kwargs):
     proc = subprocess.run([sys.executable, "-m", "post._render"], input=job,
                           capture_output=True, check=False)
     if proc.returncode != 0:
+        rc = proc.returncode
+        status = f"killed by signal {_signal_name(-rc)}" if rc < 0 else f"exit {rc}"
+        what = f"rendering the {shape.name} {name.replace('_', ' ')} failed ({status})"
+        missing = _missing_offscreen_gl() if rc < 0 else None
+        if missing:
+            raise RuntimeError(f"{what}: {missing} on this system; run tools/setup.sh "
+                               "(Debian: apt-get install libegl1 libegl-mesa0)")
         tail = proc.stderr.decode(errors="replace").strip().splitlines()[-3:]
-        raise RuntimeError(f"rendering the {shape.name} {name.replace('_', ' ')} failed "
-                           f"(exit {proc.returncode}): " + " | ".join(tail))
+        raise RuntimeError(what + (": " + " | ".join(tail) if tail else ""))
     return pickle.loads(proc.stdout)
+
+
+def _signal_name(number: int) -> str:
+    try:
+        return signal.Signals(number).name
+    except ValueError:
+        return str(number)
+
+
+@functools.cache
+def _missing_offscreen_gl() -> str | None:
+    """What VTK lacks to render off-screen here (one line), or None when it has EGL or OSMesa.
+
+    EGL counts when libEGL.so.1 loads and offers the device platform VTK asks for, which it
+    does only with a driver behind it (libglvnd's libEGL alone offers nothing).
+    """
+    try:
+        ctypes.CDLL("libOSMesa.so.8")
+        return None
+    except OSError:
+        pass
+    try:
+        egl = ctypes.CDLL("libEGL.so.1")
+    except OSError:
+        return "no off-screen OpenGL library (libEGL.so.1)"
+    egl.eglQueryString.restype = ctypes.c_char_p
+    egl.eglQueryString.argtypes = [ctypes.c_void_p, ctypes.c_int]
+    if b"EGL_EXT_platform_device" not in (egl.eglQueryString(None, _EGL_EXTENSIONS) or b""):
+        return "no EGL driver behind libEGL.so.1 (Mesa's libEGL_mesa.so.0)"
+    return None
 
 
 def _run_job(job: bytes) -> bytes:

@@ -157,6 +157,7 @@ class SweepResult:
     tail_amplitude : (s,) m, largest radial amplitude over each run's tail (the motion's
         level, where the maximum is the one the starting pulse sets).
     confidence : (s,) "high", or "low" for a verdict near a rule's threshold (contact.classify).
+    reason : (s,) why a verdict's confidence is low ("" where it is high).
     info : method, model, basis, step, friction, ... of the sweep.
     """
 
@@ -171,6 +172,7 @@ class SweepResult:
     critical_speed_numerical: float | None
     tail_amplitude: np.ndarray
     confidence: tuple
+    reason: tuple
     info: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -179,8 +181,9 @@ class SweepResult:
                      "growth_rate", "tail_amplitude"):
             if getattr(self, name).shape != (s,):
                 raise ValueError(f"SweepResult: {name} must be ({s},)")
-        if len(self.motion) != s or len(self.files) != s or len(self.confidence) != s:
-            raise ValueError("SweepResult: one motion, confidence and file per speed")
+        if not len(self.motion) == len(self.files) == len(self.confidence) == \
+                len(self.reason) == s:
+            raise ValueError("SweepResult: one motion, confidence, reason and file per speed")
         if any(m not in MOTIONS for m in self.motion):
             raise ValueError(f"SweepResult: unknown motion in {self.motion}")
 
@@ -198,7 +201,7 @@ class SweepResult:
                  "max_amplitude_disk": float(self.max_amplitude_disk[i]),
                  "tail_amplitude": float(self.tail_amplitude[i]),
                  "contact_fraction": float(self.contact_fraction[i]),
-                 "confidence": self.confidence[i]}
+                 "confidence": self.confidence[i], "reason": self.reason[i]}
                 for i in range(len(self))]
 
 
@@ -212,6 +215,7 @@ def write_sweep(path: str | Path, sweep: SweepResult) -> None:
             "contact_fraction": sweep.contact_fraction, "growth_rate": sweep.growth_rate,
             "tail_amplitude": sweep.tail_amplitude,
             "confidence": np.array(sweep.confidence, dtype=str),
+            "reason": np.array(sweep.reason, dtype=str),
             "files": np.array(sweep.files, dtype=str),
             "critical_speed_numerical": np.array(np.nan if crit is None else crit),
             "info": np.array(json.dumps(sweep.info))}
@@ -231,6 +235,7 @@ def read_sweep(out_dir: str | Path) -> SweepResult:
             max_amplitude_disk=z["max_amplitude_disk"],
             contact_fraction=z["contact_fraction"], growth_rate=z["growth_rate"],
             tail_amplitude=z["tail_amplitude"], confidence=tuple(z["confidence"].tolist()),
+            reason=tuple(z["reason"].tolist()),
             files=tuple(z["files"].tolist()),
             critical_speed_numerical=None if np.isnan(crit) else crit,
             info=json.loads(str(z["info"])))

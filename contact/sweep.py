@@ -138,7 +138,7 @@ def _worker(args):
     s = result.stats
     return (result.motion, s["max_amplitude_casing"], s["max_amplitude_disk"],
             s["contact_fraction"], s["growth_rate"], result.step, s["tail_amplitude"],
-            s["confidence"])
+            s["confidence"], s["confidence_reason"])
 
 
 def critical_speed(omega, motion) -> float | None:
@@ -188,6 +188,7 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
                         max_amplitude_casing=col(1), max_amplitude_disk=col(2),
                         contact_fraction=col(3), growth_rate=col(4), files=tuple(files),
                         critical_speed_numerical=critical_speed(speeds, motion), info=info,
-                        tail_amplitude=col(6), confidence=tuple(r[7] for r in rows))
+                        tail_amplitude=col(6), confidence=tuple(r[7] for r in rows),
+                        reason=tuple(r[8] for r in rows))
     write_sweep(directory / "sweep.npz", sweep)
     return sweep

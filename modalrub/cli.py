@@ -86,9 +86,14 @@ def _cmd_show(args) -> int:
                   f"{s['critical_speed_analytic']:.2f} rad/s")
         if "basis" in s:
             b = s["basis"]
-            what = "fixed-interface modes" if b["name"] == "craig-bampton" else "modes"
-            cut = "" if b.get("max_frequency") is None else \
-                f", {what} up to {b['max_frequency']:g} rad/s"
+            cut = b.get("max_frequency")
+            if cut is None:
+                cut = ""
+            elif b["name"] == "craig-bampton":
+                cut = ", constraint modes only" if cut == 0 else \
+                    f", fixed-interface modes up to {cut:g} rad/s"
+            else:
+                cut = f", modes up to {cut:g} rad/s"
             print(f"  basis: {b['name']} ({b['modes']} modes: {b['casing_modes']} casing, "
                   f"{b['disk_modes']} disk{cut})")
         if "sweep" in s:
@@ -101,7 +106,7 @@ def _cmd_show(args) -> int:
                 print(f"    {r['omega']:13.2f}  {r['motion']:<18} "
                       f"{r.get('tail_amplitude', float('nan')):18.3e}  "
                       f"{100 * r['contact_fraction']:19.3f}%  "
-                      f"{'' if conf == 'high' else 'low: near a threshold'}")
+                      f"{conf if conf == 'high' else 'low: ' + r.get('reason', '')}")
             crit = s.get("critical_speed_numerical")
             print(f"  lowest swept speed not damped: "
                   f"{'none' if crit is None else f'{crit:.2f} rad/s'}")

@@ -81,7 +81,7 @@ def test_paper_case_end_to_end(tmp_path):
     assert [row["omega"] for row in out["sweep"]] == [300.0, 345.0]
     for row in out["sweep"]:
         assert set(row) == {"omega", "motion", "max_amplitude_casing", "max_amplitude_disk",
-                            "contact_fraction", "tail_amplitude", "confidence"}
+                            "contact_fraction", "tail_amplitude", "confidence", "reason"}
         # the derived pulse drives the casing past the clearance: contact happens
         assert row["max_amplitude_casing"] > case.contact.clearance
         assert 0 < row["contact_fraction"] <= 1

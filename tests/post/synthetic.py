@@ -104,7 +104,7 @@ def make_sweep(directory="."):
                        files=tuple(simulation_filename(i) for i in range(len(omega))),
                        critical_speed_numerical=float(omega[np.array(motion) != "damped"][0]),
                        tail_amplitude=np.where(amp_c > 1e-3, 0.5 * amp_c, 0.0),
-                       confidence=("high",) * len(omega))
+                       confidence=("high",) * len(omega), reason=("",) * len(omega))
 
 
 def write_case(root: Path, *, sweep: bool = True) -> Path:

@@ -47,7 +47,8 @@ def summarise(sweeps=SWEEPS, clearance=0.01):
         for config, speeds in runs.items():
             r = rows.setdefault(config, {"config": config, "speeds": 0, "interaction": 0,
                                          "motion": 0, "cf_error": [], "tail_error": [],
-                                         "cpu": [], "ref_cpu": [], "sweeps": []})
+                                         "cpu": [], "ref_cpu": [], "sweeps": [],
+                                         "interacting": 0, "found": 0})
             if name not in r["sweeps"]:
                 r["sweeps"].append(name)
             for w, x in speeds.items():
@@ -56,6 +57,9 @@ def summarise(sweeps=SWEEPS, clearance=0.01):
                     continue
                 r["speeds"] += 1
                 r["interaction"] += (x["motion"] == "damped") == (y["motion"] == "damped")
+                if y["motion"] != "damped":
+                    r["interacting"] += 1
+                    r["found"] += x["motion"] != "damped"
                 r["motion"] += x["motion"] == y["motion"]
                 r["cf_error"].append(abs(x["contact_fraction"] - y["contact_fraction"]))
                 r["tail_error"].append(abs(x["tail_amplitude"] - y["tail_amplitude"])
@@ -73,6 +77,7 @@ def summarise(sweeps=SWEEPS, clearance=0.01):
                     "sweeps": r["sweeps"], "speeds": r["speeds"],
                     "interaction_agreement": r["interaction"] / r["speeds"],
                     "interaction_disagreements": r["speeds"] - r["interaction"],
+                    "interacting_speeds_found": f"{r['found']}/{r['interacting']}",
                     "motion_agreement": r["motion"] / r["speeds"],
                     "contact_fraction_error": float(np.mean(r["cf_error"])),
                     "tail_amplitude_error_per_clearance": float(np.mean(r["tail_error"])),
@@ -102,30 +107,40 @@ def chart(rows, path):
     import matplotlib.pyplot as plt
 
     front = set(pareto(rows))
-    fig, ax = plt.subplots(figsize=(8.5, 5.2))
+    fig, (ax, key) = plt.subplots(1, 2, figsize=(12, 5.2),
+                                  gridspec_kw={"width_ratios": [2.2, 1]})
     colours = {"pair": "tab:grey", "cutoff": "tab:blue", "family": "tab:orange",
                "craig": "tab:green", "full": "black"}
-    for r in rows:
-        kind = r["config"].split("-")[0]
-        c = colours.get(kind, "tab:purple")
+    lines = []
+    for i, r in enumerate(rows, start=1):
+        c = colours.get(r["config"].split("-")[0], "tab:purple")
         x, y = r["cpu_seconds_per_speed"], 100 * r["interaction_agreement"]
-        ax.scatter(x, y, s=90 if r["default"] else 40, color=c,
-                   edgecolor="red" if r["default"] else "none", linewidth=2, zorder=3)
-        label = f"{r['config']} ({r['modes']})"
-        ax.annotate(label, (x, y), textcoords="offset points", xytext=(6, 4), fontsize=7.5)
+        ax.scatter(x, y, s=110 if r["default"] else 45, color=c, zorder=3,
+                   edgecolor="red" if r["default"] else "none", linewidth=2)
+        ax.annotate(str(i), (x, y), textcoords="offset points", fontsize=7.5,
+                    xytext=(5, 3 + 7 * (i % 2)), color=c)
+        lines.append((c, f"{i:2d}  {r['config']}, {r['modes']} modes: "
+                         f"{r['interaction_disagreements']} wrong of {r['speeds']}, "
+                         f"{r['interacting_speeds_found']} interacting found"
+                         + ("  (default)" if r["default"] else "")
+                         + ("  *" if r["config"] in front else "")))
     pts = sorted((r["cpu_seconds_per_speed"], 100 * r["interaction_agreement"])
                  for r in rows if r["config"] in front)
-    ax.step([p[0] for p in pts], [p[1] for p in pts], where="post", color="red", lw=1,
-            ls="--", label="Pareto front", zorder=2)
+    ax.plot([p[0] for p in pts], [p[1] for p in pts], color="red", lw=1, ls="--",
+            label="Pareto front (*)", zorder=2)
     ax.set_xscale("log")
     ax.set_xlabel("CPU seconds per speed (mean over the sweeps)")
     ax.set_ylabel("speeds whose damped / interacting verdict\nmatches the full order (%)")
-    ax.set_title("Reduced bases: verdict accuracy against cost (N = 22, k = 3 and 4, "
-                 "mu = 0.1 and 0.5)", fontsize=10)
-    ax.scatter([], [], s=90, color="tab:green", edgecolor="red", linewidth=2,
+    ax.set_title("Reduced bases against the full-order beam model:\nverdict accuracy against "
+                 "cost (N = 22, k = 3 and 4, mu = 0.1 and 0.5)", fontsize=9)
+    ax.scatter([], [], s=110, color="tab:green", edgecolor="red", linewidth=2,
                label=f"default ({DEFAULT})")
     ax.legend(loc="lower right", fontsize=8)
     ax.grid(alpha=0.3)
+    key.axis("off")
+    for j, (c, text) in enumerate(lines):
+        key.text(0.0, 1.0 - j * 0.06, text, color=c, fontsize=7, family="monospace",
+                 transform=key.transAxes, va="top")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -135,7 +150,14 @@ def table(sweep, configs=None) -> str:
     data = _load(sweep)
     runs = data["runs"]
     speeds = sorted({float(w) for r in runs.values() for w in r})
-    configs = configs or list(runs)
+    kinds = ("full", "pair", "family", "cutoff", "craig-bampton")
+
+    def order(c):
+        kind = next(i for i, k in enumerate(kinds) if c.startswith(k))
+        modes = next(iter(runs[c].values()))["modes"]
+        return kind, modes, c
+
+    configs = configs or sorted(runs, key=order)
     head = "| basis (modes) | " + " | ".join(f"{w:g}" for w in speeds) + " |"
     lines = [head, "|---" * (len(speeds) + 1) + "|"]
     for c in configs:

@@ -39,7 +39,7 @@ CONFIGS = [("full", "cutoff", math.inf, "lagrange"), ("pair", "pair", 0.0, "lcp"
            ("pair-lagrange", "pair", 0.0, "lagrange")] + \
     [(f"cutoff-{c:g}", "cutoff", c, "lagrange") for c in (3e3, 1e4, 3e4, 1e5, 3e5)] + \
     [(f"family-{c:g}", "family", c, "lagrange") for c in (1e4, 1e5, math.inf)] + \
-    [(f"craig-bampton-{c:g}", "craig-bampton", c, "lagrange") for c in (0.0, 3e3, 1e4, 3e4)]
+    [(f"craig-bampton-{c:g}", "craig-bampton", c, "lagrange") for c in (0.0, 1e4, 3e4)]
 
 _FACES = {}
 

@@ -110,7 +110,10 @@ def _matrices(modes: StructureModes, kind: str):
 
 
 def _ritz(k_mat, m_mat, v, low, high):
-    """Modes of (K, M) in span(v) with low <= omega <= high: (vectors, omega)."""
+    """Modes of (K, M) in span(v) (every dof for v = None) with low <= omega <= high:
+    (vectors, omega)."""
+    if v is None:
+        v = np.eye(k_mat.shape[0])
     kr, mr = v.T @ k_mat @ v, v.T @ m_mat @ v
     lam, y = sla.eigh(0.5 * (kr + kr.T), 0.5 * (mr + mr.T))
     omega = np.sqrt(np.clip(lam, 0.0, None))
@@ -118,22 +121,23 @@ def _ritz(k_mat, m_mat, v, low, high):
     return v @ y[:, keep], omega[keep]
 
 
-def _ritz_by_diameter(modes: StructureModes, k_mat, m_mat, v, low, high):
+def _ritz_by_diameter(modes: StructureModes, k_mat, m_mat, v, low, high, diameters=None):
     """:func:`_ritz` in span(v), one nodal diameter at a time where the numbering is cyclic.
 
     The spaces used here (every dof, the Craig-Bampton space) are invariant under the cyclic
     shift, so they are the sum of their parts in each nodal diameter's real subspace; solving
     each part alone keeps every mode a pure nodal diameter (one eigenproblem over all would
-    mix the nearly degenerate blade modes of different diameters). Returns (vectors, omega,
-    nodal diameters), sorted by frequency; diameters are -1 without a cyclic numbering.
+    mix the nearly degenerate blade modes of different diameters). ``diameters`` keeps only
+    those parts (default: all). Returns (vectors, omega, nodal diameters), sorted by
+    frequency; diameters are -1 without a cyclic numbering.
     """
     n = modes.sectors
     if n <= 0:
         phi, omega = _ritz(k_mat, m_mat, v, low, high)
         return phi, omega, np.full(omega.size, -1)
     vectors, omegas, nds = [], [], []
-    for p in range(n // 2 + 1):
-        q, _ = _cyclic_subspace(modes.ndof, n, [p])
+    for p in range(n // 2 + 1) if diameters is None else diameters:
+        q = _cyclic_subspace(modes.ndof, n, p)
         part = q @ (q.T @ v) if v is not None else q
         if v is not None:
             u, sv, _ = np.linalg.svd(part, full_matrices=False)
@@ -162,21 +166,16 @@ def _labels(prefix: str, harmonics) -> tuple:
     return tuple(f"{prefix} {int(h)}" for h in harmonics)
 
 
-def _cyclic_subspace(ndof: int, n_sectors: int, diameters) -> tuple[np.ndarray, np.ndarray]:
-    """Orthonormal basis (ndof, q) of the real cyclic subspace of the nodal diameters, and the
-    nodal diameter of each column. Sector j's dof d is row j * (ndof / n) + d."""
+def _cyclic_subspace(ndof: int, n_sectors: int, p: int) -> np.ndarray:
+    """Orthonormal basis (ndof, q) of the real cyclic subspace of nodal diameter p: the cos
+    and sin waves over the sectors times each sector dof (sector j's dof d is row
+    j * ndof / n + d)."""
     sd = ndof // n_sectors
     j = np.arange(n_sectors)[:, None]
-    cols, nd = [], []
-    for p in diameters:
-        waves = [np.cos(2 * np.pi * p * j / n_sectors)]
-        if 0 < p and 2 * p != n_sectors:
-            waves.append(np.sin(2 * np.pi * p * j / n_sectors))
-        for w in waves:
-            w = w / np.linalg.norm(w)
-            cols.append(np.kron(w, np.eye(sd)))  # (ndof, sd): w_j e_d
-            nd += [p] * sd
-    return np.hstack(cols), np.array(nd)
+    waves = [np.cos(2 * np.pi * p * j / n_sectors)]
+    if 0 < p and 2 * p != n_sectors:
+        waves.append(np.sin(2 * np.pi * p * j / n_sectors))
+    return np.hstack([np.kron(w / np.linalg.norm(w), np.eye(sd)) for w in waves])
 
 
 def _label(modes: StructureModes, phi, nd) -> tuple:
@@ -188,15 +187,8 @@ def _label(modes: StructureModes, phi, nd) -> tuple:
 
 def _cutoff(modes: StructureModes, max_frequency: float) -> Basis:
     k_mat, m_mat = _matrices(modes, "cutoff")
-    if modes.sectors > 0:
-        phi, omega, nd = _ritz_by_diameter(modes, k_mat, m_mat, None, RIGID_BELOW,
-                                           max_frequency)
-        return Basis("cutoff", phi, omega, _label(modes, phi, nd))
-    lam, phi = sla.eigh(k_mat, m_mat)
-    omega = np.sqrt(np.clip(lam, 0.0, None))
-    keep = (omega >= RIGID_BELOW) & (omega <= max_frequency)
-    phi, omega = phi[:, keep], omega[keep]
-    return Basis("cutoff", phi, omega, _labels("h", _harmonics(modes, phi)))
+    phi, omega, nd = _ritz_by_diameter(modes, k_mat, m_mat, None, RIGID_BELOW, max_frequency)
+    return Basis("cutoff", phi, omega, _label(modes, phi, nd))
 
 
 def _family(modes: StructureModes, *, k: int, n_blades: int, max_frequency: float,
@@ -211,17 +203,9 @@ def _family(modes: StructureModes, *, k: int, n_blades: int, max_frequency: floa
     else:
         diameters = family_diameters(k, n_blades, n, n if max_harmonic is None
                                      else max_harmonic)
-    vectors, omegas, labels = [], [], []
-    for p in diameters:  # one eigenproblem per nodal diameter: no mixing across them
-        q, _ = _cyclic_subspace(modes.ndof, n, [p])
-        phi, omega = _ritz(k_mat, m_mat, q, RIGID_BELOW, max_frequency)
-        vectors.append(phi)
-        omegas.append(omega)
-        labels += [f"nd {p}"] * omega.size
-    omega = np.concatenate(omegas)
-    order = np.argsort(omega, kind="stable")
-    return Basis("family", np.hstack(vectors)[:, order], omega[order],
-                 tuple(labels[i] for i in order))
+    phi, omega, nd = _ritz_by_diameter(modes, k_mat, m_mat, None, RIGID_BELOW, max_frequency,
+                                       diameters=diameters)
+    return Basis("family", phi, omega, _label(modes, phi, nd))
 
 
 def _craig_bampton(modes: StructureModes, max_frequency: float) -> Basis:

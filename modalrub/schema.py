@@ -16,13 +16,14 @@ import difflib
 import hashlib
 import json
 import math
+import stat
 import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, get_type_hints
 
-__all__ = ["Case", "CaseError", "SECTIONS", "format_value", "load_case", "parse_case",
-           "reference_markdown"]
+__all__ = ["Case", "CaseError", "SECTIONS", "check_run_size", "format_value", "load_case",
+           "parse_case", "reference_markdown"]
 
 
 class CaseError(ValueError):
@@ -56,7 +57,7 @@ class Model:
                     "('beam-full', the reference), or the 2D continuum ('fem')",
                     choices=("beam", "beam-full", "fem"))
     nodal_diameter: int = key(4, "-", "k, the nodal diameter of the retained mode pairs",
-                              low=1)
+                              low=2)
     casing_max_k: int = key(10, "-", "highest casing nodal diameter in the frequency table",
                             low=2, high=40)
 
@@ -65,7 +66,7 @@ class Model:
 class Disk:
     """The bladed disk: geometry (MODEL.md 3.1) and material (Table 1)."""
 
-    n_blades: int = key(22, "-", "number of blades N (Table 1)", low=3, high=400)
+    n_blades: int = key(22, "-", "number of blades N (Table 1)", low=5, high=400)
     tip_radius: float = key(0.4795, "m", "R_b, blade tip radius at rest (Table 1)",
                             low=0, low_open=True)
     blade_length: float = key(0.2, "m", "blade length root to tip; not in the paper, "
@@ -115,13 +116,14 @@ class Beam:
     root_radial_stiffness: float = key(1e9, "N/m", "spring from each blade root to the "
                                        "shaft, radial (stiff, fixed before the calibration, "
                                        "docs/calibration.md)",
-                                       low=0.0)
+                                       low=0, low_open=True)
     root_tangential_stiffness: float = key(1.67e5, "N/m", "spring from each blade root to "
                                            "the shaft, tangential (calibrated to the paper's "
-                                           "critical speeds, docs/calibration.md)", low=0.0)
+                                           "critical speeds, docs/calibration.md)", low=0,
+                                           low_open=True)
     root_rotational_stiffness: float = key(1.49e4, "N m/rad", "rotational spring from each "
                                            "blade root to the shaft (calibrated, "
-                                           "docs/calibration.md)", low=0.0)
+                                           "docs/calibration.md)", low=0, low_open=True)
     coupling_stiffness: float = key(4.85e5, "N/m", "spring between neighbouring blade "
                                     "roots, along their chord (calibrated, "
                                     "docs/calibration.md)", low=0.0)
@@ -314,9 +316,18 @@ class Case:
         return dataclasses.replace(self, **sections)
 
 
+# Bounds of what a case may ask for (refused up front, with the estimate)
+MAX_TIP_SPEED = 2000.0  # m/s rim speed; fan tips run at about 500 m/s
+WAVE_SPEED_RANGE = (10.0, 1e5)  # m/s, sqrt(E / rho): rubber ~30, steel ~5200, diamond ~18000
+MAX_OUTPUT_BYTES = 2 * 1024**3  # outputs one speed keeps in memory
+MAX_SWEEP_BYTES = 16 * 1024**3  # result files of a whole sweep
+MAX_STEPS = 1e10  # time steps of a whole sweep
+STEPS_PER_SECOND = 1.5e5  # the default basis's rate on one core, for the time estimate
+
+
 def _expected(meta: dict, typ) -> str:
     name = {int: "an integer", float: "a number", str: "a string", bool: "true or false",
-            list: "a list of numbers"}[typ]
+            list: "a list of numbers > 0"}[typ]
     if meta["choices"] is not None:
         return "one of " + ", ".join(repr(c) for c in meta["choices"])
     lo, hi = meta["low"], meta["high"]
@@ -341,9 +352,12 @@ def _check_value(path, dotted: str, value: Any, typ, meta: dict):
         ok = isinstance(value, str)
     elif typ is list:
         ok = isinstance(value, list) and all(
-            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-            and v > 0 for v in value)
+            isinstance(v, int | float) and not isinstance(v, bool) for v in value)
         if ok:
+            bad = [v for v in value if not (math.isfinite(v) and v > 0)]
+            if bad:
+                raise CaseError(path, dotted, f"expected {_expected(meta, typ)}, got {value!r} "
+                                f"({format_value(float(bad[0]))} is not a finite number > 0)")
             value = tuple(float(v) for v in value)
     else:  # pragma: no cover - schema error
         raise TypeError(typ)
@@ -392,9 +406,8 @@ def _check_consistency(path, case: Case) -> None:
         raise CaseError(path, "model.nodal_diameter", "expected an integer in "
                         f"[2, {(d.n_blades - 1) // 2}] (below N/2 for N = {d.n_blades}), "
                         f"got {m.nodal_diameter}")
-    if m.nodal_diameter < 2:
-        raise CaseError(path, "model.nodal_diameter", "expected an integer >= 2 (the casing "
-                        f"has no flexural k = 1 mode), got {m.nodal_diameter}")
+    _check_geometry(path, case)
+    _check_materials(path, case)
     if m.casing_max_k < m.nodal_diameter:
         raise CaseError(path, "model.casing_max_k", "expected at least model.nodal_diameter "
                         f"({m.nodal_diameter}), got {m.casing_max_k}")
@@ -406,6 +419,115 @@ def _check_consistency(path, case: Case) -> None:
     if not s.speeds and s.speed_count > 1 and s.speed_stop <= s.speed_start:
         raise CaseError(path, "study.speed_stop", f"expected more than study.speed_start "
                         f"({s.speed_start}), got {s.speed_stop}")
+    speeds = case.speeds()
+    top = max(speeds)
+    if top * d.tip_radius > MAX_TIP_SPEED:
+        where = "study.speeds" if s.speeds else \
+            ("study.speed_stop" if s.speed_count > 1 else "study.speed_start")
+        raise CaseError(path, where, f"expected a rim speed Omega disk.tip_radius of at most "
+                        f"{MAX_TIP_SPEED:g} m/s (no blade survives more), got {top:g} rad/s "
+                        f"({top * d.tip_radius:.3g} m/s)")
+    check_run_size(path, case)
+
+
+def _check_geometry(path, case: Case) -> None:
+    """The blade tips inside the casing's inner face, with a gap at rest they can hold."""
+    d, c = case.disk, case.casing
+    inner = c.radius - c.thickness / 2
+    if c.thickness >= c.radius:
+        raise CaseError(path, "casing.thickness", f"expected less than casing.radius "
+                        f"({c.radius}), got {c.thickness}")
+    if d.tip_radius >= inner:
+        raise CaseError(path, "disk.tip_radius", "expected less than the casing's inner "
+                        f"radius (casing.radius - casing.thickness / 2 = {inner:g} m), got "
+                        f"{d.tip_radius}")
+    root = d.tip_radius - d.blade_length
+    if case.contact.clearance >= c.radius - root:
+        raise CaseError(path, "contact.clearance", "expected less than casing.radius - "
+                        f"(disk.tip_radius - disk.blade_length) = {c.radius - root:g} m (the "
+                        "tips at rest, at casing.radius - clearance, lie beyond the blade "
+                        f"roots), got {case.contact.clearance}")
+
+
+def _check_materials(path, case: Case) -> None:
+    """Wave speeds of a solid (in-range moduli and densities whose ratio is not)."""
+    for name in ("disk", "casing"):
+        sec = getattr(case, name)
+        speed = math.sqrt(sec.young / sec.density)
+        lo, hi = WAVE_SPEED_RANGE
+        if not lo <= speed <= hi:
+            raise CaseError(path, f"{name}.young", f"expected a wave speed sqrt(young / "
+                            f"density) in [{lo:g}, {hi:g}] m/s (a solid's), got "
+                            f"{speed:.3g} m/s from {name}.young = {sec.young:g} and "
+                            f"{name}.density = {sec.density:g}")
+
+
+def _duration(case: Case, speed: float) -> float:
+    t = case.time
+    return t.duration if t.duration > 0 else t.revolutions * 2 * math.pi / speed
+
+
+def check_run_size(path, case: Case, steps: list[float] | None = None) -> dict:
+    """Refuse a sweep whose outputs, time steps or files are absurd, with the estimate.
+
+    ``steps`` are the time steps (s) of the speeds; without them (the case file alone: the
+    step derives from the modes) the bounds hold for the shortest step a run can take,
+    h <= 2 pi / (N Omega steps_per_passage), so a refusal is certain. Returns the estimate
+    (``steps``, ``output_bytes`` per speed in memory, ``disk_bytes`` of the sweep).
+    """
+    t, n = case.time, case.disk.n_blades
+    speeds = case.speeds()
+    per_step, total_steps, disk, worst = [], 0.0, 0.0, (0.0, None, 0.0)
+    for i, w in enumerate(speeds):
+        duration = _duration(case, w)
+        if steps is not None:
+            h = steps[i]
+        elif t.step > 0:
+            h = t.step
+        else:  # a lower bound on the number of steps: the passage bound of derive_step
+            h = 2 * math.pi / (n * w * t.steps_per_passage)
+        count = duration / h
+        samples = min(duration * t.output_rate, count) + 2
+        memory = samples * (2 * n + 7) * 8  # time, q, amplitude, gap, force (float64)
+        disk += samples * (2 * n * 4 + 7 * 8)  # gap and force stored as float32
+        total_steps += count
+        per_step.append(count)
+        if memory > worst[0]:
+            worst = (memory, w, duration)
+    which = "time.duration" if t.duration > 0 else "time.revolutions"
+    if worst[0] > MAX_OUTPUT_BYTES:
+        raise CaseError(path, which, f"the run at {worst[1]:g} rad/s lasts {worst[2]:.3g} s "
+                        f"and would keep {_bytes(worst[0])} of outputs (bound {_bytes(MAX_OUTPUT_BYTES)} per "
+                        f"speed); lower {which} or time.output_rate")
+    if total_steps > MAX_STEPS:
+        single = max(per_step) > MAX_STEPS / 10
+        key_ = ("time.step" if t.step > 0 else which) if single else \
+            ("study.speeds" if case.study.speeds else "study.speed_count")
+        raise CaseError(path, key_, f"the sweep would take {total_steps:.3g} time steps "
+                        f"({len(speeds)} speeds, about {_hours(total_steps)} at "
+                        f"{STEPS_PER_SECOND:.2g} steps/s; bound {MAX_STEPS:.0e}); change "
+                        f"{key_}" + ("" if t.step == 0 or key_ == "time.step" else
+                                     " or raise time.step"))
+    if disk > MAX_SWEEP_BYTES:
+        raise CaseError(path, "study.speed_count" if not case.study.speeds else "study.speeds",
+                        f"the sweep would write {_bytes(disk)} of results (bound "
+                        f"{_bytes(MAX_SWEEP_BYTES)}); fewer speeds, or lower {which} or "
+                        "time.output_rate")
+    return {"steps": per_step, "output_bytes": worst[0], "disk_bytes": disk}
+
+
+def _bytes(n: float) -> str:
+    if not math.isfinite(n):
+        return "more than 1e308 B"
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if n < 1024 or unit == "PiB":
+            return f"{n:.3g} {unit}"
+        n /= 1024
+
+
+def _hours(steps: float) -> str:
+    hours = steps / STEPS_PER_SECOND / 3600
+    return f"{hours:.3g} h" if hours < 24 * 365 else f"{hours / 24 / 365:.3g} years"
 
 
 def parse_case(text: str, path: str | Path = "case.toml") -> Case:
@@ -425,11 +547,34 @@ def parse_case(text: str, path: str | Path = "case.toml") -> Case:
     return case
 
 
+MAX_CASE_FILE = 1 << 20  # bytes; a case file is a page of TOML
+
+
 def load_case(path: str | Path) -> Case:
-    """Read and validate a case: a case.toml file or a directory holding one."""
+    """Read and validate a case: a case.toml file or a directory holding one.
+
+    The file must be a regular file named case.toml (its directory is the case, and out/
+    beside it is the case's), at most a MiB; a device or a FIFO is refused before it is
+    opened.
+    """
     path = Path(path)
     if path.is_dir():
         path = path / "case.toml"
+    try:
+        info = path.stat()
+    except FileNotFoundError:
+        raise CaseError(path, "", "no such case file") from None
+    except OSError as err:
+        raise CaseError(path, "", f"cannot read: {err.strerror}") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise CaseError(path, "", "not a regular file (a case is a directory holding "
+                        "case.toml)")
+    if path.name != "case.toml":
+        raise CaseError(path, "", "expected a file named case.toml (a case is a directory "
+                        "holding case.toml; its results go to out/ beside it)")
+    if info.st_size > MAX_CASE_FILE:
+        raise CaseError(path, "", f"{info.st_size} bytes: too large for a case file (at most "
+                        f"{MAX_CASE_FILE})")
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:

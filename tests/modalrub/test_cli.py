@@ -29,7 +29,7 @@ def test_every_command_answers_help(command, capsys):
         ("[contact]\nfrictoin = 0.2\n",
          "contact.frictoin: unknown key (did you mean 'friction'?)"),
         ("[disk]\nn_blades = 'twenty'\n",
-         "disk.n_blades: expected an integer in [3, 400], got 'twenty'"),
+         "disk.n_blades: expected an integer in [5, 400], got 'twenty'"),
         ("[disk]\ndamping = 1.5\n", "disk.damping: expected a number in [0.0, 1.0], got 1.5"),
     ],
 )

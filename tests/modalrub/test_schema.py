@@ -4,7 +4,14 @@ from pathlib import Path
 
 import pytest
 
-from modalrub.schema import SECTIONS, CaseError, load_case, parse_case, reference_markdown
+from modalrub.schema import (
+    SECTIONS,
+    CaseError,
+    check_run_size,
+    load_case,
+    parse_case,
+    reference_markdown,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -43,7 +50,17 @@ def test_sections_are_frozen():
         ("[model]\nnodal_diameter = 11\n", "model.nodal_diameter", "below N/2"),
         ("[study]\nspeed_start = 400.0\nspeed_stop = 300.0\n", "study.speed_stop",
          "more than study.speed_start"),
-        ("[study]\nspeeds = [300, -1]\n", "study.speeds", "a list of numbers"),
+        ("[study]\nspeeds = [300, -1]\n", "study.speeds", "a list of numbers > 0"),
+        ("[study]\nspeeds = [-300.0, 340.0]\n", "study.speeds",
+         "-300 is not a finite number > 0"),
+        ("[study]\nspeeds = [0.0]\n", "study.speeds", "0 is not a finite number > 0"),
+        ("[study]\nspeeds = ['fast']\n", "study.speeds", "a list of numbers > 0"),
+        # no nodal diameter 2 <= k < N/2 exists for N = 3 or 4: the range says so
+        ("[disk]\nn_blades = 3\n", "disk.n_blades", "an integer in [5, 400], got 3"),
+        ("[disk]\nn_blades = 4\n", "disk.n_blades", "an integer in [5, 400], got 4"),
+        ("[model]\nnodal_diameter = 1\n", "model.nodal_diameter", "an integer >= 2, got 1"),
+        ("[disk]\nn_blades = 5\n[model]\nnodal_diameter = 3\n", "model.nodal_diameter",
+         "in [2, 2]"),
         ("[disk]\nhub_radius = 0.4\n", "disk.hub_radius", "root radius"),
         ("contact = 3\n", "contact", "expected a table"),
         ("[contact\n", "", "not valid TOML"),
@@ -57,6 +74,62 @@ def test_bad_input_names_file_key_and_expectation(text, key, words):
     assert words in str(err)
     assert str(err).startswith("cases/x/case.toml: ")
     assert "\n" not in str(err)
+
+
+@pytest.mark.parametrize(
+    "text, key, words",
+    [
+        # impossible geometry: a gap longer than the room, tips beyond or in the casing wall
+        ("[contact]\nclearance = 1.0\n", "contact.clearance", "= 0.21 m"),
+        ("[disk]\ntip_radius = 0.6\n", "disk.tip_radius", "inner radius"),
+        ("[disk]\ntip_radius = 0.485\n", "disk.tip_radius", "= 0.4845 m), got 0.485"),
+        ("[casing]\nthickness = 0.5\n", "casing.thickness", "less than casing.radius"),
+        # in-range values whose combination is absurd
+        ("[disk]\nyoung = 1e300\n", "disk.young", "wave speed"),
+        ("[casing]\ndensity = 1e-300\n", "casing.young", "casing.density = 1e-300"),
+        ("[beam]\nroot_radial_stiffness = 0.0\nroot_tangential_stiffness = 0.0\n"
+         "root_rotational_stiffness = 0.0\ncoupling_stiffness = 0.0\n",
+         "beam.root_radial_stiffness", "a number > 0"),
+        ("[beam]\nroot_rotational_stiffness = 0.0\n", "beam.root_rotational_stiffness",
+         "a number > 0"),
+        ("[study]\nspeeds = [1e300]\n", "study.speeds", "rim speed"),
+        ("[study]\nspeed_start = 10.0\nspeed_stop = 1e5\n", "study.speed_stop", "rim speed"),
+        # absurd memory, time or files, refused with the estimate
+        ("[time]\nrevolutions = 1e9\n", "time.revolutions", "155 TiB of outputs"),
+        ("[time]\nduration = 1e6\n", "time.duration", "of outputs"),
+        ("[time]\nstep = 1e-15\n", "time.step", "7.6e+16 time steps"),
+        ("[study]\nspeed_count = 10000\n", "study.speed_count", "GiB of results"),
+    ],
+)
+def test_absurd_case_is_refused_with_the_key(text, key, words):
+    with pytest.raises(CaseError) as info:
+        parse_case(text, "cases/x/case.toml")
+    assert info.value.key == key
+    assert words in str(info.value)
+    assert "\n" not in str(info.value)
+
+
+def test_documented_ranges_are_the_enforced_ones():
+    text = reference_markdown()
+    assert "| `nodal_diameter` | int | - | `4` | an integer >= 2 |" in text
+    assert "| `n_blades` | int | - | `22` | an integer in [5, 400] |" in text
+    assert "| `speeds` | list | rad/s | `[]` | a list of numbers > 0 |" in text
+    parse_case("[disk]\nn_blades = 5\n[model]\nnodal_diameter = 2\n")  # the smallest
+
+
+def test_run_size_with_the_derived_steps():
+    # what the simulate stage checks once the step is known (2.4 us: the default basis)
+    case = parse_case("[study]\nspeeds = [1e-300]\n", "cases/x/case.toml")
+    with pytest.raises(CaseError, match="time.revolutions: the run at 1e-300 rad/s lasts "):
+        check_run_size(case.path, case, [2.4e-6])
+    text = "[study]\nspeed_count = 5000\n[time]\nrevolutions = 400.0\noutput_rate = 100.0\n"
+    case = parse_case(text, "cases/x/case.toml")  # the case file alone cannot tell
+    with pytest.raises(CaseError) as info:
+        check_run_size(case.path, case, [2.4e-6] * 5000)
+    assert info.value.key == "study.speed_count"
+    assert "time steps (5000 speeds, about" in str(info.value)
+    estimate = check_run_size(case.path, parse_case(""), [2.4e-6] * 21)
+    assert 1e6 < estimate["steps"][0] < 2e6 and estimate["disk_bytes"] < 1e9
 
 
 def test_speeds_range_and_list():

@@ -115,10 +115,17 @@ class SimulationResult:
         return self.blade_angles.shape[0]
 
 
+def _compact(values: np.ndarray) -> np.ndarray:
+    """float32, or float64 where float32 would overflow (a value beyond 3.4e38 is kept)."""
+    if values.size and np.abs(values).max() > np.finfo(np.float32).max:
+        return values.astype(np.float64)
+    return values.astype(np.float32)
+
+
 def write_simulation(path: str | Path, r: SimulationResult) -> None:
-    """Write one run atomically (gaps and forces stored as float32)."""
-    data = {"omega": np.array(r.omega), "time": r.time, "q": r.q, "gap": r.gap.astype(np.float32),
-            "normal_force": r.normal_force.astype(np.float32),
+    """Write one run atomically (gaps and forces stored as float32 when they fit)."""
+    data = {"omega": np.array(r.omega), "time": r.time, "q": r.q, "gap": _compact(r.gap),
+            "normal_force": _compact(r.normal_force),
             "blade_angles": r.blade_angles, "friction": np.array(r.friction),
             "step": np.array(r.step), "method": np.array(r.method),
             "model": np.array(r.model), "motion": np.array(r.motion),

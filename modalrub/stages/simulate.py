@@ -6,9 +6,13 @@ reference included: the rom stage writes every mode for ``model = "beam-full"``)
 
 from __future__ import annotations
 
+import errno
+import math
+import shutil
+
 from contact import simulation_filename
-from contact.sweep import RunSettings, run_sweep
-from modalrub.schema import Case
+from contact.sweep import RunSettings, derive_pulse, derive_step, run_sweep
+from modalrub.schema import Case, CaseError, check_run_size
 from modalrub.stages import Stage, rom
 from rom import read_interface
 
@@ -35,8 +39,29 @@ def settings(case: Case) -> RunSettings:
                        divergence_amplitude=s.divergence_amplitude, model=case.model.type)
 
 
+def check(case: Case, face, run: RunSettings) -> None:
+    """Refuse, before anything runs, a sweep that is absurd in steps, memory or disk, or whose
+    pulse is not a finite force (CaseError naming the key; OSError for a disk too full)."""
+    steps = [derive_step(face, run, w) for w in case.speeds()]
+    estimate = check_run_size(case.path, case, steps)
+    pulse = derive_pulse(face, run)
+    if not (math.isfinite(pulse) and pulse > 0):
+        key = "excitation.pulse_amplitude" if run.pulse_amplitude > 0 else \
+            "excitation.pulse_reach"
+        raise CaseError(case.path, key, f"the pulse on q_c1 would be {pulse:g} N (not a finite "
+                        "force > 0)")
+    sim = case.out / "sim"
+    sim.mkdir(parents=True, exist_ok=True)
+    free = shutil.disk_usage(sim).free
+    if estimate["disk_bytes"] > free:
+        raise OSError(errno.ENOSPC, f"the sweep needs about "
+                      f"{estimate['disk_bytes'] / 2**20:.3g} MiB of disk, "
+                      f"{free / 2**20:.3g} MiB free")
+
+
 def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     face = read_interface(rom.outputs(case)[0])
+    check(case, face, settings(case))
     sweep = run_sweep(face, settings(case), case.speeds(), directory=case.out / "sim",
                       jobs=jobs, progress=progress)
     return {"sweep": sweep.rows(), "critical_speed_numerical": sweep.critical_speed_numerical}

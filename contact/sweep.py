@@ -20,6 +20,7 @@ Derived numbers (reason beside them):
 from __future__ import annotations
 
 import math
+import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
@@ -171,7 +172,9 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
                 bar.update()
     else:
         workers = min(jobs, len(tasks), os.cpu_count() or 1)
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        # forkserver: forking a process that holds threads (numba, BLAS) can deadlock
+        with ProcessPoolExecutor(max_workers=workers,
+                                 mp_context=multiprocessing.get_context("forkserver")) as pool:
             futures = [pool.submit(_worker, task) for task in tasks]
             for fut in futures:
                 rows.append(fut.result())

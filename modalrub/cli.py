@@ -6,7 +6,8 @@
     modalrub show CASE...
     modalrub schema [--output FILE]
 
-Exit status: 0 success, 1 a stage failed, 2 a bad case file or bad arguments.
+Exit status: 0 success, 1 a stage failed or a fault of the environment (a full disk, no
+permission, a damaged results file), 2 a bad case file or bad arguments.
 """
 
 from __future__ import annotations
@@ -59,6 +60,10 @@ def _fmt(value, spec=".2f", missing="-"):
     return missing if value is None else format(value, spec)
 
 
+class _Damaged(RuntimeError):
+    """A results file that cannot be read (exit status 1)."""
+
+
 def _cmd_show(args) -> int:
     from modalrub import driver
 
@@ -67,7 +72,13 @@ def _cmd_show(args) -> int:
         if not path.is_file():
             print(f"{case.name}: no results yet (run: modalrub run {case.directory})")
             continue
-        s = json.loads(path.read_text())
+        try:
+            s = json.loads(path.read_text(encoding="utf-8"))
+            if not isinstance(s, dict):
+                raise ValueError("not a JSON object")
+        except (UnicodeDecodeError, ValueError) as err:
+            raise _Damaged(f"{path}: not a readable summary ({err}); modalrub run "
+                           f"{case.directory} rewrites it") from None
         k = case.model.nodal_diameter
         print(f"{case.name}: model {case.model.type}, N = {case.disk.n_blades}, k = {k}")
         stale = [n for n, st in s.get("stages", {}).items() if st != "up to date"]
@@ -181,6 +192,9 @@ def main(argv: list[str] | None = None) -> int:
         if isinstance(err, CaseBusy | ValueError):
             print(f"modalrub: {err}", file=sys.stderr)
             return 2
+        if isinstance(err, OSError | _Damaged):  # the environment: disk, permissions
+            print(f"modalrub: {err}", file=sys.stderr)
+            return 1
         raise
 
 

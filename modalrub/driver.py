@@ -8,6 +8,11 @@ deleting ``out/`` starts afresh. Stages write to temporary names and rename when
 doit records a task only after it succeeded, so an interrupted run leaves nothing that is
 taken as finished.
 
+The bookkeeping names files relative to the case directory, so a case can be copied or moved
+with its ``out/``. Damaged bookkeeping is never trusted: a task database that cannot be read
+is rebuilt (every stage reruns), and a stage whose summary fragment (``out/.stages/``) is
+missing or differs from the one recorded is stale.
+
 ``out/summary.json`` gathers the summary fragments of the stages that are up to date; it is
 rewritten after every run.
 """
@@ -18,7 +23,11 @@ import contextlib
 import fcntl
 import hashlib
 import json
+import multiprocessing
+import os
+import sqlite3
 import sys
+import traceback
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -31,7 +40,7 @@ from doit.exceptions import TaskFailed
 from doit.reporter import ConsoleReporter
 from doit.task import Task
 
-from modalrub.schema import Case
+from modalrub.schema import Case, CaseError
 from modalrub.stages import ORDER, Stage, StageNotImplemented, stages_for
 from rom import atomic_path
 
@@ -46,8 +55,11 @@ class CaseBusy(RuntimeError):
     """Another process is running this case."""
 
 
-# Errors a stage raises for bad input or an impossible request: reported in one line.
-_EXPECTED_ERRORS = (StageNotImplemented, ValueError, FileNotFoundError)
+# Errors a stage raises for bad input, an impossible request or a fault of the environment
+# (a full disk, no permission): reported in one line.
+_EXPECTED_ERRORS = (StageNotImplemented, ValueError, OSError)
+# the cases whose last run had a stage refuse its input (CaseError): run exits with 2
+_BAD_INPUT: set[str] = set()
 
 
 def summary_path(case: Case) -> Path:
@@ -85,44 +97,109 @@ def _fingerprint(case: Case, stage: Stage) -> dict:
             "code": _code_digest(stage)}
 
 
-def _changes(values: dict, fingerprint: dict) -> list[str]:
-    """Why a stage that ran before is stale, from the values doit saved for it."""
+def _read_fragment(path: Path) -> dict:
+    """A stage's summary fragment; ValueError naming the file if it is not a JSON object."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise ValueError(f"{path}: not a readable summary fragment ({err})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: not a readable summary fragment (not a JSON object)")
+    return data
+
+
+def _changes(case: Case, stage: Stage, values: dict, fingerprint: dict) -> list[str]:
+    """Why a stage that ran before is stale, from the values doit saved for it.
+
+    Output names are relative to ``out/`` (absolute in the records of older versions).
+    """
     why = []
-    old = values.get("fingerprint", {})
-    changed = [n for n, d in fingerprint["sections"].items()
-               if old.get("sections", {}).get(n) != d]
+    old = values.get("fingerprint")
+    old = old if isinstance(old, dict) else {}
+    sections = old.get("sections") if isinstance(old.get("sections"), dict) else {}
+    changed = [n for n, d in fingerprint["sections"].items() if sections.get(n) != d]
     if changed:
         why.append("case changed: [" + "], [".join(changed) + "]")
     if old.get("code") != fingerprint["code"]:
         why.append("code changed")
-    for name, digest in values.get("outputs", {}).items():
-        path = Path(name)
-        if not path.is_file():
+    outputs = values.get("outputs")
+    if not isinstance(outputs, dict) or not outputs:
+        why.append("no record of the outputs")
+        outputs = {}
+    for name, digest in outputs.items():
+        path = case.out / name
+        if Path(name).is_absolute() and case.out not in path.parents:
+            why.append(f"recorded for another directory: {path.name}")
+        elif not path.is_file():
             why.append(f"output missing: {path.name}")
         elif _file_digest(path) != digest:
             why.append(f"output modified: {path.name}")
+    frag = _fragment_path(case, stage)
+    where = frag.relative_to(case.out)
+    if not frag.is_file():
+        why.append(f"bookkeeping missing: {where}")
+    elif "fragment" in values:
+        if _file_digest(frag) != values["fragment"]:
+            why.append(f"bookkeeping modified: {where}")
+    else:  # a record of an older version: the fragment must at least be readable
+        try:
+            _read_fragment(frag)
+        except ValueError:
+            why.append(f"bookkeeping damaged: {where}")
     return why
 
 
-def _uptodate(fingerprint: dict):
-    """doit uptodate callable: the case sections, the code and the outputs are as recorded."""
+def _uptodate(case: Case, stage: Stage, fingerprint: dict):
+    """doit uptodate callable: the case sections, the code, the outputs and the summary
+    fragment are as recorded."""
     def check(task, values):
-        return bool(values) and not _changes(values, fingerprint)
+        return bool(values) and not _changes(case, stage, values, fingerprint)
     return check
 
 
+def _where(err: BaseException) -> str:
+    """file:line of the innermost frame of a traceback, relative to the source tree."""
+    frame = traceback.extract_tb(err.__traceback__)[-1]
+    path = Path(frame.filename)
+    with contextlib.suppress(ValueError):
+        path = path.relative_to(_ROOT)
+    return f"{path}:{frame.lineno}"
+
+
 def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: dict):
+    hook = sys.unraisablehook
     try:
         fragment = stage.run(case, jobs=jobs, progress=progress)
-    except _EXPECTED_ERRORS as err:
-        return TaskFailed(f"{case.name}: {stage.name}: {err}")
+    except Exception as err:
+        # the failure's one line is the message: objects the error leaves half-closed (a
+        # zip file on a full disk) must not print "Exception ignored" when they are freed
+        sys.unraisablehook = lambda unraisable: None
+        if isinstance(err, CaseError):
+            _BAD_INPUT.add(str(case.path))
+        if isinstance(err, OSError) and not err.filename:  # name where it was writing
+            return TaskFailed(f"{case.name}: {stage.name}: {case.out}: {err.strerror or err}")
+        if isinstance(err, _EXPECTED_ERRORS):
+            return TaskFailed(f"{case.name}: {stage.name}: {err}")
+        if os.environ.get("MODALRUB_TRACEBACK"):
+            raise
+        # a bug: one line, the traceback on demand
+        return TaskFailed(f"{case.name}: {stage.name}: internal error: "
+                          f"{type(err).__name__}: {err} (at {_where(err)}; set "
+                          "MODALRUB_TRACEBACK=1 for the traceback)")
+    finally:
+        sys.unraisablehook = hook
     missing = [str(p) for p in stage.outputs(case) if not p.is_file()]
     if missing:  # a stage that did not write what it declares must not look finished
         return TaskFailed(f"{case.name}: {stage.name}: did not write {', '.join(missing)}")
-    with atomic_path(_fragment_path(case, stage)) as tmp:
-        tmp.write_text(json.dumps(fragment, indent=1))
-    return {"fingerprint": fingerprint,
-            "outputs": {str(p): _file_digest(p) for p in stage.outputs(case)}}
+    frag = _fragment_path(case, stage)
+    try:
+        with atomic_path(frag) as tmp:
+            tmp.write_text(json.dumps(fragment, indent=1))
+        return {"fingerprint": fingerprint, "fragment": _file_digest(frag),
+                "outputs": {str(p.relative_to(case.out)): _file_digest(p)
+                            for p in stage.outputs(case)}}
+    except OSError as err:
+        return TaskFailed(f"{case.name}: {stage.name}: {err}")
 
 
 def _tasks(case: Case, *, jobs: int = 1, progress: bool = False) -> list[Task]:
@@ -136,7 +213,7 @@ def _tasks(case: Case, *, jobs: int = 1, progress: bool = False) -> list[Task]:
             file_dep=[str(p) for p in stage.inputs(case)],
             targets=[str(p) for p in stage.outputs(case)],
             task_dep=[previous] if previous else [],
-            uptodate=[_uptodate(fingerprint)],
+            uptodate=[_uptodate(case, stage, fingerprint)],
             verbosity=2,
             doc=(Stage.__doc__ or "").splitlines()[0],
         ))
@@ -166,8 +243,39 @@ class _Reporter(ConsoleReporter):
             sys.stderr.write(f"modalrub: {msg}\n")
 
 
-class TaskDB(SqliteDB):
-    """doit's SQLite task database, committed at every write (doit's own commits once, at
+class _RelativeDB(SqliteDB):
+    """doit's SQLite task database with the files keyed relative to the case directory (the
+    database's grandparent), so that a copied or moved case keeps its records."""
+
+    def __init__(self, name, codec, *, module_name=None):
+        self._case_dir = Path(name).resolve().parent.parent
+        super().__init__(name, codec, module_name=module_name)
+
+    def _key(self, dep):
+        if isinstance(dep, str) and os.path.isabs(dep):
+            with contextlib.suppress(ValueError):
+                return "case:" + Path(dep).relative_to(self._case_dir).as_posix()
+        return dep
+
+    def _path(self, key):
+        if isinstance(key, str) and key.startswith("case:"):
+            return str(self._case_dir / key[len("case:"):])
+        return key
+
+    def get(self, task_id, dependency):
+        value = super().get(task_id, self._key(dependency))
+        if dependency == "deps:" and isinstance(value, list | tuple):
+            value = tuple(self._path(d) for d in value)
+        return value
+
+    def set(self, task_id, dependency, value):
+        if dependency == "deps:":
+            value = tuple(self._key(d) for d in value)
+        super().set(task_id, self._key(dependency), value)
+
+
+class TaskDB(_RelativeDB):
+    """The task database of a run, committed at every write (doit's own commits once, at
     the end of a run): a run killed after a stage succeeded keeps that stage up to date.
     Entries are written in the order doit saves them, the input states after the stage's
     own values, so a run killed in between leaves the stage stale, never falsely current."""
@@ -177,6 +285,47 @@ class TaskDB(SqliteDB):
         self._conn.execute("insert or replace into doit values (?,?)",
                            (task_id, self.codec.encode(self._cache[task_id])))
         self._conn.commit()
+
+
+class _ReadOnlyDB(_RelativeDB):
+    """The task database opened read-only (``status`` of a case nobody may write)."""
+
+    def _sqlite3(self, name):
+        conn = sqlite3.connect(f"{Path(name).resolve().as_uri()}?mode=ro", uri=True)
+
+        def row(cursor, values):
+            return {c[0]: v for c, v in zip(cursor.description, values, strict=True)}
+
+        conn.row_factory = row
+        return conn
+
+    def _get_task_data(self, task_id):
+        data = self._conn.execute("select task_data from doit where task_id=?",
+                                  (task_id,)).fetchone()
+        return self.codec.decode(data["task_data"]) if data else {}
+
+    def dump(self):
+        self._conn.close()
+
+
+def _damaged_db(path: Path) -> str | None:
+    """Why the task database at ``path`` cannot be trusted, or None (also when absent)."""
+    if not path.exists():
+        return None
+    try:
+        conn = sqlite3.connect(f"{path.resolve().as_uri()}?mode=ro", uri=True)
+        try:
+            rows = conn.execute("select task_id, task_data from doit").fetchall()
+        finally:
+            conn.close()
+        for task_id, data in rows:
+            record = json.loads(data)
+            if not isinstance(task_id, str) or not isinstance(record, dict) or \
+                    not isinstance(record.get("_values_:", {}), dict):
+                return f"a malformed record for {task_id!r}"
+    except (sqlite3.Error, json.JSONDecodeError, TypeError, UnicodeDecodeError) as err:
+        return str(err)
+    return None
 
 
 class _Loader(TaskLoader2):
@@ -229,17 +378,38 @@ def run_case(case: Case, *, until: str | None = None, jobs: int = 1, force: bool
         progress = sys.stderr.isatty()
     selected = _selected(case, until)
     print(f"{case.name}:", flush=True)
+    writable = case.out if case.out.exists() else case.directory
+    if not os.access(writable, os.W_OK):  # a read-only case: fine if nothing is to run
+        todo = [s for s in status(case) if s.name in selected and s.state != "up to date"]
+        if force or todo:
+            raise PermissionError(f"{writable}: not writable, and " + (
+                "--force reruns every stage" if force else
+                f"the {todo[0].name} stage needs to run ({todo[0].state})"))
+        for name in selected:
+            print(f"  ok   {name} (up to date)")
+        return 0
+    _BAD_INPUT.discard(str(case.path))
     with _case_lock(case):
         # temporaries of an interrupted run: no process owns them while we hold the lock
         for tmp in case.out.rglob(".*.tmp"):
             tmp.unlink()
+        db = case.out / _DB
+        why = _damaged_db(db)
+        if why is not None:  # nothing in it can be trusted: every stage reruns
+            print(f"  {db.relative_to(case.directory)} is damaged ({why}): rebuilt, every "
+                  "stage reruns", flush=True)
+            db.unlink()
+            for extra in (db.with_name(db.name + "-journal"), db.with_name(db.name + "-wal")):
+                extra.unlink(missing_ok=True)
         tasks = _tasks(case, jobs=jobs, progress=progress)
         args = ["run", *(["--always-execute"] if force else []), *selected]
         main = DoitMain(_Loader(case, tasks), config_filenames=(),
                         extra_config={"BACKEND": {"modalrub": "modalrub.driver:TaskDB"}})
         code = main.run(args)
         write_summary(case)
-    return 0 if code == 0 else 1
+    if code == 0:
+        return 0
+    return 2 if str(case.path) in _BAD_INPUT else 1
 
 
 def _run_case_quiet(case, until, jobs, force):
@@ -256,7 +426,9 @@ def run_cases(cases: list[Case], *, until: str | None = None, jobs: int = 1,
     else:
         workers = min(jobs, len(cases))
         per_case = max(1, jobs // workers)
-        with ProcessPoolExecutor(workers) as pool:
+        # forkserver: no fork of a process that may hold threads (numba, BLAS)
+        with ProcessPoolExecutor(workers,
+                                 mp_context=multiprocessing.get_context("forkserver")) as pool:
             codes = list(pool.map(_run_case_quiet, cases, [until] * len(cases),
                                   [per_case] * len(cases), [force] * len(cases)))
     return max(codes, default=0)
@@ -271,11 +443,12 @@ class StageStatus:
     reasons: tuple[str, ...]
 
 
-def _describe(reasons: dict, values: dict, fingerprint: dict) -> list[str]:
+def _describe(case: Case, stage: Stage, reasons: dict, values: dict,
+              fingerprint: dict) -> list[str]:
     out = []
     for key, arg in reasons.items():
         if key == "uptodate_false":
-            out += _changes(values, fingerprint)
+            out += _changes(case, stage, values, fingerprint)
         elif key == "missing_target":
             out.append("missing " + ", ".join(Path(p).name for p in arg))
         elif key == "changed_file_dep":
@@ -295,7 +468,11 @@ def status(case: Case) -> list[StageStatus]:
     db = case.out / _DB
     if not db.exists():
         return [StageStatus(t.name, "missing", ("never run",)) for t in tasks]
-    dep = Dependency(SqliteDB, str(db), checker_cls=MD5Checker)
+    why = _damaged_db(db)
+    if why is not None:
+        return [StageStatus(t.name, "stale", (f"{_DB} damaged ({why}); run rebuilds it",))
+                for t in tasks]
+    dep = Dependency(_ReadOnlyDB, str(db), checker_cls=MD5Checker)
     try:
         by_name = {t.name: t for t in tasks}
         result, upstream_stale = [], False
@@ -310,7 +487,8 @@ def status(case: Case) -> list[StageStatus]:
             if never:
                 result.append(StageStatus(t.name, "missing", ("never run",)))
             else:
-                reasons = (_describe(s.reasons, values, _fingerprint(case, stage))
+                reasons = (_describe(case, stage, s.reasons, values,
+                                     _fingerprint(case, stage))
                            if s.status != "up-to-date" else [])
                 if upstream_stale:
                     reasons.append("an earlier stage will rerun")
@@ -326,20 +504,27 @@ def write_summary(case: Case) -> dict:
     merged = {"case": case.name, "stages": {}}
     for st, stage in zip(status(case), stages_for(case), strict=True):
         merged["stages"][st.name] = st.state
-        frag = _fragment_path(case, stage)
-        if st.state == "up to date" and frag.is_file():
-            merged.update(json.loads(frag.read_text()))
+        if st.state == "up to date":  # its fragment is the one recorded
+            merged.update(_read_fragment(_fragment_path(case, stage)))
     with atomic_path(summary_path(case)) as tmp:
         tmp.write_text(json.dumps(merged, indent=1) + "\n")
     return merged
 
 
 def clean(case: Case) -> list[Path]:
-    """Remove everything the driver made for a case (its ``out/``)."""
+    """Remove everything the driver made for a case (its ``out/``).
+
+    An ``out/`` without the driver's bookkeeping (``.doit.sqlite``, ``.stages/`` or
+    ``.lock``) is not the driver's and is refused (ValueError).
+    """
     import shutil
 
     removed = []
     if case.out.exists():
+        if not case.out.is_dir() or not any((case.out / n).exists()
+                                            for n in (_DB, _FRAGMENTS, ".lock")):
+            raise ValueError(f"{case.out}: not made by modalrub (no {_DB}, {_FRAGMENTS}/ or "
+                             ".lock), not removed")
         with _case_lock(case):
             for p in sorted(case.out.iterdir()):
                 if p.name == ".lock":

@@ -1,0 +1,243 @@
+"""Faults: damaged bookkeeping, copied cases, odd case paths, failing stages, the environment.
+
+Each test stands for a class of the fault audit (issue 13): the driver never trusts what it
+cannot read, and every failure is one line naming the file, the key or the path.
+"""
+
+import errno
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+
+from modalrub import driver
+from modalrub.schema import CaseError, load_case
+
+from . import fake_stages
+
+HERE = Path(__file__).resolve().parent
+
+
+@pytest.fixture
+def case(tmp_path, monkeypatch):
+    monkeypatch.setattr(driver, "stages_for", lambda case: list(fake_stages.STAGES))
+    d = tmp_path / "demo"
+    d.mkdir()
+    (d / "case.toml").write_text("[contact]\nfriction = 0.1\n")
+    return load_case(d)
+
+
+def _states(case):
+    return {s.name: s.state for s in driver.status(case)}
+
+
+def _modalrub(*args):
+    return subprocess.run([sys.executable, "-m", "modalrub.cli", *args], capture_output=True,
+                          text=True, timeout=120)
+
+
+def test_junk_task_database_is_rebuilt(case, capsys):
+    driver.run_case(case, progress=False)
+    (case.out / ".doit.sqlite").write_bytes(b"not a database at all" * 100)
+    states = driver.status(case)
+    assert {s.state for s in states} == {"stale"}
+    assert ".doit.sqlite damaged" in states[0].reasons[0]
+    assert driver.run_case(case, progress=False) == 0  # --force would not be needed
+    assert "is damaged" in capsys.readouterr().out
+    assert fake_stages.runs(case)[4:] == list(fake_stages.NAMES)
+    assert set(_states(case).values()) == {"up to date"}
+
+
+@pytest.mark.parametrize("damage", ["junk", "deleted"])
+def test_damaged_stage_record_is_stale_and_rerun(case, damage):
+    driver.run_case(case, progress=False)
+    record = case.out / ".stages" / "rom.json"
+    if damage == "junk":
+        record.write_text("{not json")
+    else:
+        record.unlink()
+    assert _states(case)["rom"] == "stale"
+    why = "modified" if damage == "junk" else "missing"
+    assert f"bookkeeping {why}: .stages/rom.json" in driver.status(case)[1].reasons
+    assert driver.run_case(case, progress=False) == 0
+    assert fake_stages.runs(case)[4:] == ["rom"]  # same output again: the cascade stops
+    summary = json.loads(driver.summary_path(case).read_text())
+    assert summary["rom_done"] and set(summary["stages"].values()) == {"up to date"}
+
+
+def test_copied_case_keeps_its_records_and_checks_its_own_files(case, tmp_path):
+    driver.run_case(case, progress=False)
+    copy = tmp_path / "copy"
+    shutil.copytree(case.directory, copy)
+    moved = load_case(copy)
+    assert set(_states(moved).values()) == {"up to date"}
+    (copy / "out" / "modes.txt").write_text("damaged\n")  # the copy's, not the original's
+    assert _states(moved)["modes"] == "stale"
+    assert set(_states(case).values()) == {"up to date"}
+    assert driver.run_case(moved, progress=False) == 0
+    assert set(_states(moved).values()) == {"up to date"}
+    assert (copy / "out" / "modes.txt").read_text().startswith("modes:")
+
+
+def test_junk_summary_is_one_line_naming_it(case):
+    driver.run_case(case, progress=False)
+    driver.summary_path(case).write_text('{"frequencies":')
+    res = _modalrub("show", str(case.directory))
+    assert res.returncode == 1
+    assert res.stderr.strip().splitlines() == [
+        f"modalrub: {driver.summary_path(case)}: not a readable summary (Expecting value: "
+        f"line 1 column 16 (char 15)); modalrub run {case.directory} rewrites it"]
+
+
+def test_odd_case_paths_are_refused_before_anything_is_read(tmp_path):
+    fifo = tmp_path / "fifo" / "case.toml"
+    fifo.parent.mkdir()
+    os.mkfifo(fifo)
+    other = tmp_path / "notes.txt"
+    other.write_text("")  # valid TOML, but not a case: no out/ beside it
+    for path, words in (("/dev/null", "not a regular file"), (str(fifo), "not a regular file"),
+                        ("/dev/zero", "not a regular file"),
+                        (str(other), "expected a file named case.toml")):
+        for command in ("run", "clean", "status"):
+            res = _modalrub(command, path)
+            assert res.returncode == 2, (command, path, res.stderr)
+            assert res.stderr.strip() == f"modalrub: {path}: {words}" + (
+                " (a case is a directory holding case.toml)" if "regular" in words else
+                " (a case is a directory holding case.toml; its results go to out/ beside it)")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fifo", "notes.txt"]
+
+
+def test_clean_refuses_an_out_it_did_not_make(tmp_path):
+    d = tmp_path / "c"
+    (d / "out").mkdir(parents=True)
+    (d / "case.toml").write_text("")
+    (d / "out" / "precious.dat").write_text("x")
+    with pytest.raises(ValueError, match="not made by modalrub"):
+        driver.clean(load_case(d))
+    assert (d / "out" / "precious.dat").exists()
+
+
+def _failing(error):
+    stages = list(fake_stages.STAGES)
+
+    def run(case, *, jobs=1, progress=False):
+        raise error
+
+    stages[2] = stages[2].__class__(**{**stages[2].__dict__, "run": run})
+    return stages
+
+
+@pytest.mark.parametrize("error, code, line", [
+    (OSError(errno.ENOSPC, "No space left on device"), 1,
+     "demo: simulate: {out}: No space left on device"),
+    (CaseError("demo/case.toml", "time.step", "expected less"), 2,
+     "demo: simulate: demo/case.toml: time.step: expected less"),
+    (IndexError("index 0 is out of bounds"), 1,
+     "demo: simulate: internal error: IndexError: index 0 is out of bounds (at "
+     "tests/modalrub/test_faults.py:"),
+])
+def test_a_failing_stage_is_one_line_and_leaves_nothing_finished(case, monkeypatch, capsys,
+                                                                 error, code, line):
+    monkeypatch.setattr(driver, "stages_for", lambda c: _failing(error))
+    monkeypatch.delenv("MODALRUB_TRACEBACK", raising=False)
+    assert driver.run_case(case, progress=False) == code
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("modalrub: " + line.format(out=case.out))
+    assert _states(case) == {"modes": "up to date", "rom": "up to date",
+                             "simulate": "missing", "report": "missing"}
+
+
+def test_simulation_file_keeps_values_beyond_float32(tmp_path):
+    import numpy as np
+
+    from contact.results import SimulationResult, read_simulation, write_simulation
+
+    n, nb = 5, 3
+    gap = np.full((n, nb), 0.01)
+    gap[-1, 0] = 5.8e290  # a pulse of 1e300 N: float32 would store inf
+    run = SimulationResult(omega=330.0, time=np.arange(n) * 1e-3, q=np.zeros((n, 4)),
+                           gap=gap, normal_force=np.zeros((n, nb)),
+                           blade_angles=np.arange(nb) * 2.0, friction=0.1, step=1e-6,
+                           method="lagrange", model="beam", motion="divergent",
+                           status="diverged")
+    write_simulation(tmp_path / "s.npz", run)
+    back = read_simulation(tmp_path / "s.npz")
+    assert np.isfinite(back.gap).all() and back.gap[-1, 0] == 5.8e290
+    assert np.load(tmp_path / "s.npz")["normal_force"].dtype == np.float32  # still compact
+
+
+def test_a_step_longer_than_the_pulse_keeps_the_pulse():
+    from modalrub.schema import parse_case
+    from modalrub.stages import _modes_beam, simulate
+    from rom import build_interface
+    from contact.sweep import derive_step, run_speed
+
+    case = parse_case("[rom]\nbasis = 'pair'\n[time]\nrevolutions = 3.0\n")
+    disk, casing = _modes_beam.compute(case)
+    face = build_interface(disk, casing, basis="pair")
+    settings = simulate.settings(case)
+    fine = derive_step(face, settings, 330.0)
+    peaks = {}
+    for h in (fine, 2.5 * case.excitation.pulse_duration):
+        run = run_speed(face, settings, 330.0, step=h)
+        peaks[h] = run.stats["max_amplitude_casing"]
+    # the pulse drives the casing to about pulse_reach clearances whatever the step
+    assert peaks[fine] > case.contact.clearance
+    assert peaks[fine] / 2 < peaks[2.5e-4] < 2 * peaks[fine]
+
+
+def _other_user(case: Path):
+    """(command prefix, cleanup) running as a user who cannot write the case directory."""
+    if os.getuid() != 0:
+        dirs = [case, *(p for p in case.rglob("*") if p.is_dir())]
+        for d in dirs:
+            os.chmod(d, 0o555)
+        return [], lambda: [os.chmod(d, 0o755) for d in dirs]
+    if shutil.which("setpriv") is None:
+        pytest.skip("running as root without setpriv")
+    return ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", "env",
+            "HOME=/nonexistent"], lambda: None
+
+
+@pytest.mark.slow
+def test_a_read_only_case_answers_status_and_show(tmp_path):
+    # a directory other users can enter (pytest's tmp_path is private to its owner)
+    root = Path(tempfile.mkdtemp(prefix="modalrub-ro-"))
+    try:
+        case = root / "c"
+        case.mkdir()
+        (case / "case.toml").write_text(
+            "[study]\nspeeds = [330.0]\n[time]\nrevolutions = 2.0\n"
+            "[outputs]\nanimations = false\nmode_shapes = false\nhistories = 1\n")
+        assert _modalrub("run", str(case)).returncode == 0
+        os.chmod(root, 0o755)
+        for p in [case, *case.rglob("*")]:
+            os.chmod(p, 0o755 if p.is_dir() else 0o644)
+        prefix, restore = _other_user(case)
+        try:
+            env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+            def as_other(*args):  # noqa: E306
+                return subprocess.run([*prefix, sys.executable, "-m", "modalrub.cli", *args],
+                                      capture_output=True, text=True, timeout=300, env=env,
+                                      cwd="/")
+            status = as_other("status", str(case))
+            assert status.returncode == 0, status.stderr
+            assert status.stdout.count("up to date") == 4
+            show = as_other("show", str(case))
+            assert show.returncode == 0 and "330.00" in show.stdout, show.stderr
+            run = as_other("run", str(case))
+            assert run.returncode == 0 and run.stdout.count("(up to date)") == 4, run.stderr
+            for command in ("clean", "run --force"):
+                res = as_other(*command.split(), str(case))
+                assert res.returncode == 1 and len(res.stderr.strip().splitlines()) == 1, \
+                    res.stderr
+                assert "Traceback" not in res.stderr
+        finally:
+            restore()
+    finally:
+        shutil.rmtree(root)

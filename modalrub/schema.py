@@ -471,8 +471,8 @@ def check_run_size(path, case: Case, steps: list[float] | None = None) -> dict:
     """Refuse a sweep whose outputs, time steps or files are absurd, with the estimate.
 
     ``steps`` are the time steps (s) of the speeds; without them (the case file alone: the
-    step derives from the modes) the bounds hold for the shortest step a run can take,
-    h <= 2 pi / (N Omega steps_per_passage), so a refusal is certain. Returns the estimate
+    step derives from the modes) they hold for the longest step a run can take,
+    h <= 2 pi / (N Omega steps_per_passage), so that a refusal is certain. Returns the estimate
     (``steps``, ``output_bytes`` per speed in memory, ``disk_bytes`` of the sweep).
     """
     t, n = case.time, case.disk.n_blades
@@ -497,8 +497,9 @@ def check_run_size(path, case: Case, steps: list[float] | None = None) -> dict:
     which = "time.duration" if t.duration > 0 else "time.revolutions"
     if worst[0] > MAX_OUTPUT_BYTES:
         raise CaseError(path, which, f"the run at {worst[1]:g} rad/s lasts {worst[2]:.3g} s "
-                        f"and would keep {_bytes(worst[0])} of outputs (bound {_bytes(MAX_OUTPUT_BYTES)} per "
-                        f"speed); lower {which} or time.output_rate")
+                        f"and would keep {_bytes(worst[0])} of outputs (bound "
+                        f"{_bytes(MAX_OUTPUT_BYTES)} per speed); lower {which} or "
+                        "time.output_rate")
     if total_steps > MAX_STEPS:
         single = max(per_step) > MAX_STEPS / 10
         key_ = ("time.step" if t.step > 0 else which) if single else \

@@ -172,10 +172,10 @@ def test_simulation_file_keeps_values_beyond_float32(tmp_path):
 
 
 def test_a_step_longer_than_the_pulse_keeps_the_pulse():
+    from contact.sweep import derive_step, run_speed
     from modalrub.schema import parse_case
     from modalrub.stages import _modes_beam, simulate
     from rom import build_interface
-    from contact.sweep import derive_step, run_speed
 
     case = parse_case("[rom]\nbasis = 'pair'\n[time]\nrevolutions = 3.0\n")
     disk, casing = _modes_beam.compute(case)

@@ -5,7 +5,11 @@ and reports is in :mod:`contact.results` (``read_sweep``, ``SweepResult``,
 ``SimulationResult``).
 """
 
-from contact.results import (
+from contact._numba_cache import use_writable_numba_cache
+
+use_writable_numba_cache()  # before any kernel is compiled
+
+from contact.results import (  # noqa: E402
                              MOTIONS,
                              RESULT_FORMAT_VERSION,
                              STATUSES,

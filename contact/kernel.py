@@ -42,8 +42,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["ENERGY_NAMES", "STAT_NAMES", "hermite_weights", "STATUS_COMPLETED", "STATUS_DIVERGED", "STATUS_NONFINITE",
-           "integrate"]
+__all__ = ["ENERGY_NAMES", "STATUS_COMPLETED", "STATUS_DIVERGED", "STATUS_NONFINITE",
+           "STAT_NAMES", "hermite_weights", "integrate"]
 
 STATUS_COMPLETED, STATUS_DIVERGED, STATUS_NONFINITE = 0, 1, 2
 _TINY = 1e-200

@@ -3,7 +3,8 @@
 Runs each case of CASES through the driver (modes, rom, simulate: the case's own keys, so
 the default basis and contact treatment), then writes docs/data/paper-sweeps.json (Omega_ct,
 the motions, the tail amplitudes, the confidence flags and the numerical critical speed of
-every case) and docs/contact-sweeps.png.
+every case), docs/contact-sweeps.png, and the gaps and pair coordinates of the k = 4 case at
+its first interacting speed (docs/contact-histories-gaps.png, -modal.png).
 
     .venv/bin/python docs/scripts/paper_sweeps.py [--jobs 2]
 """
@@ -68,6 +69,18 @@ def main(argv=None) -> int:
                  "mu = 0.1); hollow: near a threshold", fontsize=9)
     fig.tight_layout()
     fig.savefig(ROOT / "docs" / "contact-sweeps.png", dpi=110)
+    # histories of the k = 4 case at its first interacting speed, in the report's style
+    import post
+    from contact import read_sweep
+
+    sweep = read_sweep(ROOT / "cases" / "paper-n22-k4" / "out")
+    hit = [i for i, m in enumerate(sweep.motion) if m != "damped"]
+    if hit:
+        run = sweep.simulation(hit[0])
+        post.plot_gaps(run, clearance=0.01).savefig(ROOT / "docs" / "contact-histories-gaps.png",
+                                                    dpi=100)
+        post.plot_modal_coordinates(run).savefig(ROOT / "docs" /
+                                                 "contact-histories-modal.png", dpi=100)
     for name, c in out.items():
         motions = " ".join(f"{r['omega']:g}:{r['motion'][0]}" for r in c["sweep"])
         print(f"{name}: onset {c['critical_speed_numerical']} "

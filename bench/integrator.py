@@ -114,9 +114,10 @@ def main(argv=None) -> int:
         s = dataclasses.replace(base, method=method)
         # no blade touches: the pulse drives the casing to half the clearance
         free = _steps_per_second(face, s, reach=0.5, hold=False, duration=4 * rub_duration)
-        # sustained contact: the casing held under the blades by a static force worth five
-        # clearances of deflection (with the default lcp, a blade touches in every step)
-        rub = _steps_per_second(face, s, reach=5.0, hold=True, duration=rub_duration)
+        # sustained contact: the casing held under the blades by a static force worth two
+        # clearances of deflection (blades touch in most steps; five clearances make the
+        # richer bases diverge within the run)
+        rub = _steps_per_second(face, s, reach=2.0, hold=True, duration=rub_duration)
         for label, res in (("no_contact", free), ("contact", rub)):
             lines.append({"case": case.name, "model": model, "basis": face.basis,
                           "modes": face.n_modes, "method": method, "run": label,

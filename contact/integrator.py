@@ -250,6 +250,7 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
     qm1 = q0 - step * v0 + 0.5 * step**2 * a0
     fc, fb, corr = lagrange_flexibility(face, step) if method == "lagrange" else \
         (np.zeros((1, 1)), np.zeros((1, 1)), np.zeros(m))
+    exact_w = method == "lagrange" and (c.flexibility is None or d.flexibility is None)
     tol = 1e-9 * clearance if lcp_tolerance is None else lcp_tolerance
     nb = d.n_points
     t_out = np.zeros(n_out)
@@ -267,7 +268,7 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
                      float(d.radius), float(clearance), float(friction), float(speed),
                      float(step), n_steps, out_every, q0, qm1, pulse, pulse_steps,
                      METHODS[method], float(penalty_stiffness), np.ascontiguousarray(fc),
-                     np.ascontiguousarray(fb), corr, contact_bounds(face),
+                     np.ascontiguousarray(fb), corr, exact_w, contact_bounds(face),
                      float(divergence_amplitude),
                      np.ascontiguousarray(face.to_pair, dtype=float), int(lcp_iterations),
                      float(tol), t_out, q_out, amp_out, gap_out, f_out, energy_out,

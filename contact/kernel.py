@@ -439,7 +439,7 @@ def _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, mu, amod, lam, gnall, gtall, force, 
 @njit(cache=True)
 def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing, rtip, g0,
               mu, omega_rot, h, n_steps, out_every, q0, qm1, pulse, pulse_steps, method, kpen,
-              fc, fb, corr, bound, div_amp, to_pair, lcp_iters, lcp_tol, t_out, q_out,
+              fc, fb, corr, exact_w, bound, div_amp, to_pair, lcp_iters, lcp_tol, t_out, q_out,
               amp_out, gap_out, f_out, energy_out, mode_energy_out, stats):
     """Integrate ``n_steps`` steps; fill the outputs every ``out_every`` steps.
 
@@ -462,6 +462,8 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing
     corr : (m,) s^2/kg per mode, the modal response to the contact force of method 0:
         q_{n+1} = q_p + corr * sum_j lambda_j (G_N,j + mu G_T,j) (h^2 for the paper's
         physical correction, the scheme's own a for the basis's exact multipliers).
+    exact_w : True when fc, fb are the basis's own S diag(a) S^T (corr = a): W is then the
+        integrated model's response and gives the corrected gaps directly.
     bound : (2,) m per unit q, bounds of the casing's and the disk's radial interface
         displacement per unit norm of their coordinates: no blade can touch while
         g0 > bound[0] |q_c| + bound[1] |q_b| (the gaps are then not evaluated).
@@ -688,8 +690,17 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing
                 if audit:  # the generalised force that moves q by dq is dq / a
                     fnorm[l] *= b / amod[l]
                     ffric[l] *= b / amod[l]
-            # the integrated model's gaps after correction (beta frozen), for the statistics
-            _gap_changes(dq, mc, disk, casing, eidx, hw, dg, ub, vt, vn, dvn, ydisk, ycas)
+            # the integrated model's gaps after correction (beta frozen), for the statistics:
+            # from the cached W columns where W is the integrated model's own response
+            # (exact multipliers), else through the modal increment
+            if method == 0 and exact_w:
+                for j in range(nb):
+                    dg[j] = 0.0
+                    for i in range(nb):
+                        if lam[i] > 0.0:
+                            dg[j] += wcol[j, i] * lam[i]
+            else:
+                _gap_changes(dq, mc, disk, casing, eidx, hw, dg, ub, vt, vn, dvn, ydisk, ycas)
             for j in range(nb):
                 if -(g[j] + dg[j]) > max_pen:
                     max_pen = -(g[j] + dg[j])

@@ -113,3 +113,30 @@ def test_family_rule_against_the_full_annulus_decomposition(paper):
     nd_disk, purity = _nodal_diameters(disk, fam.vectors)
     assert set(nd_disk) == {k} and purity.min() > 1 - 1e-9
     assert fam.omega.size == 2 * disk.ndof // disk.sectors
+
+
+def test_cutoff_above_every_mode_runs_as_the_full_order_model(tmp_path):
+    # [rom] basis = "cutoff" with a cut-off above the highest mode (1.8e6 rad/s, the beam
+    # model's) and model.type = "beam-full" are one model: the same interface, and a rubbing
+    # run on each gives the same history to round-off
+    from contact.integrator import simulate
+    from modalrub.stages import modes as modes_stage
+    from modalrub.stages import rom as rom_stage
+
+    faces = []
+    for name, text in (("cut", '[rom]\nbasis = "cutoff"\nmax_frequency = 1e9\n'),
+                       ("full", '[model]\ntype = "beam-full"\n')):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "case.toml").write_text(text)
+        case = parse_case(text, tmp_path / name / "case.toml")
+        modes_stage.run(case)
+        faces.append(rom_stage.interface(case))
+    cut, full = faces
+    assert cut.n_modes == full.n_modes == 817
+    np.testing.assert_array_equal(cut.disk.radial, full.disk.radial)
+    kw = dict(speed=335.0, clearance=0.01, friction=0.1, method="lagrange", step=5e-7,
+              duration=4e-3, output_rate=1e5, pulse_amplitude=4e5, pulse_duration=1e-4,
+              divergence_amplitude=0.05)
+    a, b = simulate(cut, **kw), simulate(full, **kw)
+    assert a.stats["contact_steps"] > 0
+    np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-12 * np.abs(b.q).max())

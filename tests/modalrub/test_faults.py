@@ -200,8 +200,16 @@ def _other_user(case: Path):
         return [], lambda: [os.chmod(d, 0o755) for d in dirs]
     if shutil.which("setpriv") is None:
         pytest.skip("running as root without setpriv")
-    return ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", "env",
-            "HOME=/nonexistent"], lambda: None
+    prefix = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", "env",
+              "HOME=/nonexistent"]
+    # the other user must be able to run this interpreter and import the project (a checkout
+    # inside a private directory, such as a fresh mktemp -d, is closed to it)
+    probe = subprocess.run([*prefix, sys.executable, "-c", "import modalrub.cli"],
+                           capture_output=True, text=True, timeout=120, cwd="/")
+    if probe.returncode != 0:
+        pytest.skip("another user cannot run this checkout's interpreter: "
+                    + (probe.stderr.strip().splitlines() or ["?"])[-1])
+    return prefix, lambda: None
 
 
 @pytest.mark.slow

@@ -55,3 +55,10 @@ def install():
 def runs(case):
     log = case.out / "runs.log"
     return log.read_text().split() if log.exists() else []
+
+
+def states(case) -> dict:
+    """{stage name: state} of a case, as the driver reports them."""
+    from modalrub import driver
+
+    return {s.name: s.state for s in driver.status(case)}

@@ -18,23 +18,10 @@ from . import fake_stages
 HERE = Path(__file__).resolve().parent
 
 
-@pytest.fixture
-def case(tmp_path, monkeypatch):
-    monkeypatch.setattr(driver, "stages_for", lambda case: list(fake_stages.STAGES))
-    d = tmp_path / "demo"
-    d.mkdir()
-    (d / "case.toml").write_text("[contact]\nfriction = 0.1\n")
-    return load_case(d)
-
-
-def _states(case):
-    return {s.name: s.state for s in driver.status(case)}
-
-
 def test_status_before_and_after_run(case):
-    assert set(_states(case).values()) == {"missing"}
+    assert set(fake_stages.states(case).values()) == {"missing"}
     assert driver.run_case(case, progress=False) == 0
-    assert set(_states(case).values()) == {"up to date"}
+    assert set(fake_stages.states(case).values()) == {"up to date"}
     assert fake_stages.runs(case) == list(fake_stages.NAMES)
     summary = json.loads(driver.summary_path(case).read_text())
     assert all(summary[f"{n}_done"] for n in fake_stages.NAMES)
@@ -51,7 +38,7 @@ def test_changing_one_key_reruns_exactly_the_stages_that_read_it(case):
     # contact is read by "rom"; its output changes, so "simulate" and "report" follow
     case.path.write_text("[contact]\nfriction = 0.3\n")
     changed = load_case(case.path)
-    states = _states(changed)
+    states = fake_stages.states(changed)
     assert states["modes"] == "up to date"
     assert states["rom"] == "stale"
     reasons = {s.name: s.reasons for s in driver.status(changed)}
@@ -78,7 +65,7 @@ def test_same_content_stops_the_cascade(case):
 def test_until_and_force(case):
     driver.run_case(case, until="rom", progress=False)
     assert fake_stages.runs(case) == ["modes", "rom"]
-    assert _states(case)["simulate"] == "missing"
+    assert fake_stages.states(case)["simulate"] == "missing"
     driver.run_case(case, until="rom", force=True, progress=False)
     assert fake_stages.runs(case) == ["modes", "rom", "modes", "rom"]
     with pytest.raises(ValueError, match="unknown stage"):
@@ -88,7 +75,7 @@ def test_until_and_force(case):
 def test_damaged_output_is_not_up_to_date(case):
     driver.run_case(case, progress=False)
     (case.out / "rom.txt").write_text("truncat")
-    assert _states(case)["rom"] == "stale"
+    assert fake_stages.states(case)["rom"] == "stale"
     assert "output modified: rom.txt" in driver.status(case)[1].reasons
     driver.run_case(case, progress=False)
     assert fake_stages.runs(case)[4:] == ["rom"]  # same content again: the cascade stops
@@ -127,11 +114,11 @@ def test_killed_run_leaves_nothing_that_looks_finished(case, tmp_path):
     # the half-written output never got its final name, and the stage is not up to date;
     # the stages that finished before the kill stay up to date
     assert not (case.out / "simulate.txt").exists()
-    assert _states(case) == {"modes": "up to date", "rom": "up to date",
+    assert fake_stages.states(case) == {"modes": "up to date", "rom": "up to date",
                              "simulate": "missing", "report": "missing"}
     assert driver.run_case(case, progress=False) == 0
     assert fake_stages.runs(case) == ["modes", "rom", "simulate", "simulate", "report"]
-    assert set(_states(case).values()) == {"up to date"}
+    assert set(fake_stages.states(case).values()) == {"up to date"}
     assert not list(case.out.rglob("*.tmp"))  # the killed run's temporary is cleared
     text = (case.out / "simulate.txt").read_text()
     assert text.count("\n") == 3 and text.startswith("modes:")
@@ -151,7 +138,7 @@ def test_failing_stage_writes_nothing_and_says_why(case, monkeypatch, capsys):
     assert "demo: rom: the rom stage is not implemented yet" in err
     assert "Traceback" not in err
     assert not (case.out / "rom.txt").exists()
-    assert _states(case)["modes"] == "up to date"
+    assert fake_stages.states(case)["modes"] == "up to date"
 
 
 def test_busy_case_is_refused(case):
@@ -163,4 +150,4 @@ def test_clean_removes_out(case):
     driver.run_case(case, progress=False)
     driver.clean(case)
     assert not case.out.exists()
-    assert set(_states(case).values()) == {"missing"}
+    assert set(fake_stages.states(case).values()) == {"missing"}

@@ -23,19 +23,6 @@ from . import fake_stages
 HERE = Path(__file__).resolve().parent
 
 
-@pytest.fixture
-def case(tmp_path, monkeypatch):
-    monkeypatch.setattr(driver, "stages_for", lambda case: list(fake_stages.STAGES))
-    d = tmp_path / "demo"
-    d.mkdir()
-    (d / "case.toml").write_text("[contact]\nfriction = 0.1\n")
-    return load_case(d)
-
-
-def _states(case):
-    return {s.name: s.state for s in driver.status(case)}
-
-
 def _modalrub(*args):
     return subprocess.run([sys.executable, "-m", "modalrub.cli", *args], capture_output=True,
                           text=True, timeout=120)
@@ -50,7 +37,7 @@ def test_junk_task_database_is_rebuilt(case, capsys):
     assert driver.run_case(case, progress=False) == 0  # --force would not be needed
     assert "is damaged" in capsys.readouterr().out
     assert fake_stages.runs(case)[4:] == list(fake_stages.NAMES)
-    assert set(_states(case).values()) == {"up to date"}
+    assert set(fake_stages.states(case).values()) == {"up to date"}
 
 
 @pytest.mark.parametrize("damage", ["junk", "deleted"])
@@ -61,7 +48,7 @@ def test_damaged_stage_record_is_stale_and_rerun(case, damage):
         record.write_text("{not json")
     else:
         record.unlink()
-    assert _states(case)["rom"] == "stale"
+    assert fake_stages.states(case)["rom"] == "stale"
     why = "modified" if damage == "junk" else "missing"
     assert f"bookkeeping {why}: .stages/rom.json" in driver.status(case)[1].reasons
     assert driver.run_case(case, progress=False) == 0
@@ -75,12 +62,12 @@ def test_copied_case_keeps_its_records_and_checks_its_own_files(case, tmp_path):
     copy = tmp_path / "copy"
     shutil.copytree(case.directory, copy)
     moved = load_case(copy)
-    assert set(_states(moved).values()) == {"up to date"}
+    assert set(fake_stages.states(moved).values()) == {"up to date"}
     (copy / "out" / "modes.txt").write_text("damaged\n")  # the copy's, not the original's
-    assert _states(moved)["modes"] == "stale"
-    assert set(_states(case).values()) == {"up to date"}
+    assert fake_stages.states(moved)["modes"] == "stale"
+    assert set(fake_stages.states(case).values()) == {"up to date"}
     assert driver.run_case(moved, progress=False) == 0
-    assert set(_states(moved).values()) == {"up to date"}
+    assert set(fake_stages.states(moved).values()) == {"up to date"}
     assert (copy / "out" / "modes.txt").read_text().startswith("modes:")
 
 
@@ -148,7 +135,7 @@ def test_a_failing_stage_is_one_line_and_leaves_nothing_finished(case, monkeypat
     assert driver.run_case(case, progress=False) == code
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("modalrub: " + line.format(out=case.out))
-    assert _states(case) == {"modes": "up to date", "rom": "up to date",
+    assert fake_stages.states(case) == {"modes": "up to date", "rom": "up to date",
                              "simulate": "missing", "report": "missing"}
 
 

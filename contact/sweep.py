@@ -70,18 +70,12 @@ class RunSettings:
             raise ValueError("RunSettings: step, duration and pulse_amplitude must be >= 0")
 
 
-def derive_step(face: ModalInterface, settings: RunSettings, speed: float,
-                reference_face: ModalInterface | None = None) -> float:
-    """The time step at ``speed`` (module docstring); ``step`` > 0 is returned as given.
-
-    ``reference_face``, when given, also bounds the step by its stability limit (so that the
-    ROM and the full-order reference can share one step).
-    """
+def derive_step(face: ModalInterface, settings: RunSettings, speed: float) -> float:
+    """The time step at ``speed`` (module docstring); ``step`` > 0 is returned as given."""
     if settings.step > 0:
         return settings.step
-    faces = [face] + ([reference_face] if reference_face is not None else [])
-    limit = min(stability_limit(f, method=settings.method,
-                                penalty_stiffness=settings.penalty_stiffness) for f in faces)
+    limit = stability_limit(face, method=settings.method,
+                            penalty_stiffness=settings.penalty_stiffness)
     passage = 2 * math.pi / (face.n_blades * speed) / settings.steps_per_passage
     return min(settings.safety * limit, passage)
 

@@ -37,7 +37,7 @@ class Run:
     time : (n,) s; q : (n, 4) pair coordinates; amplitude : (n, 2) m, the largest radial
     displacement of the casing's interface points and of the blade tips; gap, normal_force :
     (n, N) m, N; status : "completed", "diverged" or "nonfinite"; stats : kernel statistics
-    (floats, names in ``kernel.STAT_NAMES``) plus ``step`` and ``stability_limit`` (s);
+    (``kernel.RunStats`` as floats) plus ``step`` and ``stability_limit`` (s);
     energy : (n, 6) J, the energy audit (columns ``kernel.ENERGY_NAMES``) when asked for;
     mode_energy : (n, m) J, each mode's energy when asked for.
     """
@@ -170,7 +170,7 @@ def lagrange_flexibility(face: ModalInterface, step: float):
     mass matrix): F = h^2 S M^-1 S^T and corr = h^2, the paper's physical correction projected
     on the modes. Otherwise the basis's own: F = S diag(a) S^T and corr = a, the exact
     multipliers of the integrated model (the explicit scheme's response is diag(a) per mode,
-    so the corrected gaps close exactly; MODEL.md 4.2 with [M/h^2 + D/2h]^-1).
+    so the corrected gaps close exactly; docs/model.md 4.2 with [M/h^2 + D/2h]^-1).
     """
     c, d = face.casing, face.disk
     if c.flexibility is not None and d.flexibility is not None:
@@ -217,7 +217,7 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
         if not (value > 0 and math.isfinite(value)):
             raise ValueError(f"{name} must be positive and finite, got {value}")
     if not (speed >= 0 and math.isfinite(speed)):
-        # the friction directions assume the counter-clockwise rotation of MODEL.md
+        # the friction directions assume the counter-clockwise rotation of docs/model.md
         raise ValueError(f"speed must be >= 0 and finite (counter-clockwise rotation), got "
                          f"{speed}")
     c, d = face.casing, face.disk
@@ -260,20 +260,18 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
     f_out = np.zeros((n_out, nb))
     energy_out = np.zeros((n_out if energy or mode_energy else 0, len(kernel.ENERGY_NAMES)))
     mode_energy_out = np.zeros((n_out if mode_energy else 0, m))
-    stats = np.zeros(len(kernel.STAT_NAMES))
-    kernel.integrate(omega, xi, mc, float(c.angles[0]), vc, dvc, uc, duc,
-                     np.ascontiguousarray(d.angles, dtype=float),
-                     np.ascontiguousarray(d.radial), np.ascontiguousarray(d.tangential),
-                     gap_fields([d.radial, d.tangential]), gap_fields([vc, dvc]),
-                     float(d.radius), float(clearance), float(friction), float(speed),
-                     float(step), n_steps, out_every, q0, qm1, pulse, pulse_steps,
-                     METHODS[method], float(penalty_stiffness), np.ascontiguousarray(fc),
-                     np.ascontiguousarray(fb), corr, exact_w, contact_bounds(face),
-                     float(divergence_amplitude),
-                     np.ascontiguousarray(face.to_pair, dtype=float), int(lcp_iterations),
-                     float(tol), t_out, q_out, amp_out, gap_out, f_out, energy_out,
-                     mode_energy_out, stats)
-    info = dict(zip(kernel.STAT_NAMES, (float(v) for v in stats), strict=True))
+    stats = kernel.integrate(
+        omega, xi, mc, float(c.angles[0]), vc, dvc, uc, duc,
+        np.ascontiguousarray(d.angles, dtype=float), np.ascontiguousarray(d.radial),
+        np.ascontiguousarray(d.tangential), gap_fields([d.radial, d.tangential]),
+        gap_fields([vc, dvc]), float(d.radius), float(clearance), float(friction),
+        float(speed), float(step), n_steps, out_every, q0, qm1, pulse, pulse_steps,
+        METHODS[method], float(penalty_stiffness), np.ascontiguousarray(fc),
+        np.ascontiguousarray(fb), corr, exact_w, contact_bounds(face),
+        float(divergence_amplitude), np.ascontiguousarray(face.to_pair, dtype=float),
+        int(lcp_iterations), float(tol), t_out, q_out, amp_out, gap_out, f_out, energy_out,
+        mode_energy_out)
+    info = {name: float(v) for name, v in stats._asdict().items()}
     k = int(info["outputs"])
     info.update(step=float(step), stability_limit=float(limit), steps_requested=n_steps,
                 output_every=out_every)

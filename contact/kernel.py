@@ -1,6 +1,6 @@
 """The compiled time loop: explicit central differences in modal coordinates with contact.
 
-Equations (MODEL.md 4.2-4.3), for the m = m_c + m_b modal coordinates q (casing first):
+Equations (docs/model.md 4.2-4.3), for the m = m_c + m_b modal coordinates q (casing first):
 
     q'' + diag(2 xi omega) q' + diag(omega^2) q = f(t) + sum_j lambda_j (G_N,j + mu G_T,j)
 
@@ -10,7 +10,7 @@ with central differences, a = 1 / (1/h^2 + xi omega / h) per mode:
     correction   q_{n+1} = q_p + b * sum_j lambda_j (G_N,j + mu G_T,j)
 
 with b = a for the reduced-space treatments and, for "lagrange", b = ``corr``: h^2 for the
-paper's physical correction (the projection P^T M of h^2 M^-1 C lambda, MODEL.md 4.2 with
+paper's physical correction (the projection P^T M of h^2 M^-1 C lambda, docs/model.md 4.2 with
 [M/h^2]^-1: the physical damping beyond the retained modes is not known), or a where the
 multipliers are the basis's own (exact for what is integrated).
 
@@ -39,18 +39,23 @@ No I/O, no Python per step; all outputs go into preallocated arrays.
 
 from __future__ import annotations
 
-import numpy as np
-from numba import njit
+from collections import namedtuple
 
-__all__ = ["ENERGY_NAMES", "STATUS_COMPLETED", "STATUS_DIVERGED", "STATUS_NONFINITE",
-           "STAT_NAMES", "hermite_weights", "integrate"]
+import numpy as np
+from numba import literally, njit
+
+__all__ = ["ENERGY_NAMES", "RunStats", "STATUS_COMPLETED", "STATUS_DIVERGED",
+           "STATUS_NONFINITE", "STAT_NAMES", "hermite_weights", "integrate"]
 
 STATUS_COMPLETED, STATUS_DIVERGED, STATUS_NONFINITE = 0, 1, 2
 _TINY = 1e-200
 STAT_NAMES = ("steps", "status", "outputs", "contact_steps", "blade_contact_steps",
               "max_penetration", "max_amplitude_casing", "max_amplitude_disk",
               "max_multiplier", "solver_failures")
-_NSTAT = len(STAT_NAMES)
+# what a run returns: steps done, status, outputs kept, steps with contact, blade-steps with
+# contact, largest penetration after correction (m), largest radial amplitudes (m), largest
+# multiplier (N), solver failures (iteration caps or singular systems)
+RunStats = namedtuple("RunStats", STAT_NAMES)
 ENERGY_NAMES = ("energy_casing", "energy_disk", "damping_loss", "normal_work", "friction_work",
                 "pulse_work")
 
@@ -437,10 +442,63 @@ def _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, mu, amod, lam, gnall, gtall, force, 
 
 
 @njit(cache=True)
+def _correct_lagrange(g, eidx, hw, n, nb, mc, fc, fb, vc, dvc, uc, duc, rb, tb, mu, tol, lam,
+                      force, fnorm, ffric, audit, active, wmat, rhs, wcol, have, xs, gn, gt):
+    """The "lagrange" law: the active-set multipliers (:func:`_lagrange`) and the modal force
+    sum_j lambda_j (G_N,j + mu G_T,j) (force), with its normal and friction parts for the
+    energy audit. Returns the solver failures (0 or 1)."""
+    failures = _lagrange(g, eidx, hw, n, nb, fc, fb, mu, 1.0, lam, active, wmat, rhs, tol,
+                         wcol, have, xs)
+    m = force.shape[0]
+    for l in range(m):
+        force[l] = 0.0
+    for j in range(nb):
+        if lam[j] > 0.0:
+            _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt)
+            for l in range(m):
+                force[l] += lam[j] * (gn[l] + mu * gt[l])
+                if audit:
+                    fnorm[l] += lam[j] * gn[l]
+                    ffric[l] += lam[j] * mu * gt[l]
+    return failures
+
+
+@njit(cache=True)
+def _correct_lcp(g, mc, eidx, hw, vc, dvc, uc, duc, mu, amod, lam, gnall, gtall, force, iters,
+                 tol, cand, diag, disk, casing, dq, dg, ub, vt, vn, dvn, ydisk, ycas, fnorm,
+                 ffric, audit):
+    """The "lcp" law: the reduced complementarity (:func:`_lcp`), the modal force and, for the
+    audit, its normal and friction parts. Returns the solver failures (0 or 1)."""
+    failures = _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, mu, amod, lam, gnall, gtall, force,
+                    iters, tol, cand, diag, disk, casing, dq, dg, ub, vt, vn, dvn, ydisk, ycas)
+    if audit:  # the candidates' rows are built: split the force
+        for j in range(lam.shape[0]):
+            if lam[j] > 0.0:
+                for l in range(force.shape[0]):
+                    fnorm[l] += lam[j] * gnall[j, l]
+                    ffric[l] += lam[j] * mu * gtall[j, l]
+    return failures
+
+
+@njit(cache=True)
+def _penalty_force(nb, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, lam, fext, fnorm, ffric,
+                   gn, gt):
+    """The "penalty" law's force of the current step, lambda_j (G_N,j + mu G_T,j) from the
+    multipliers of the previous gaps, added to fext (and its parts to fnorm, ffric)."""
+    for j in range(nb):
+        if lam[j] > 0.0:
+            _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt)
+            for l in range(fext.shape[0]):
+                fext[l] += lam[j] * (gn[l] + mu * gt[l])
+                fnorm[l] += lam[j] * gn[l]
+                ffric[l] += lam[j] * mu * gt[l]
+
+
+@njit(cache=True)
 def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing, rtip, g0,
               mu, omega_rot, h, n_steps, out_every, q0, qm1, pulse, pulse_steps, method, kpen,
               fc, fb, corr, exact_w, bound, div_amp, to_pair, lcp_iters, lcp_tol, t_out, q_out,
-              amp_out, gap_out, f_out, energy_out, mode_energy_out, stats):
+              amp_out, gap_out, f_out, energy_out, mode_energy_out):
     """Integrate ``n_steps`` steps; fill the outputs every ``out_every`` steps.
 
     Parameters
@@ -482,7 +540,12 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing
         differences conserve E exactly up to that work: E - E_0 = pulse + normal +
         friction - damping, to round-off.
     mode_energy_out : (k, m) J, each mode's E_{n-1/2} at the outputs, or (0, m).
+
+    Returns a :data:`RunStats`. The contact law is a compile-time constant (``literally``):
+    each law's loop is compiled on its own, with its correction function and no branch on the
+    law left in the loop.
     """
+    literally(method)
     m = omega.shape[0]
     nb = theta.shape[0]
     n = vc.shape[0]
@@ -612,13 +675,8 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing
                 fnorm[l] = 0.0
                 ffric[l] = 0.0
         if method == 2 and pen_active:
-            for j in range(nb):
-                if lam[j] > 0.0:
-                    _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt)
-                    for l in range(m):
-                        fext[l] += lam[j] * (gn[l] + mu * gt[l])
-                        fnorm[l] += lam[j] * gn[l]
-                        ffric[l] += lam[j] * mu * gt[l]
+            _penalty_force(nb, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, mu, lam, fext, fnorm,
+                           ffric, gn, gt)
         # 1. prediction
         for l in range(m):
             v = amod[l] * (c1[l] * q[l] + c2[l] * qp[l] + fext[l])
@@ -660,28 +718,15 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing
         # 3. correction
         if touching and method != 2:
             if method == 0:
-                failures += _lagrange(g, eidx, hw, n, nb, fc, fb, mu, 1.0, lam, active,
-                                      wmat, rhs, 1e-12 * g0, wcol, have, xs)
-                for l in range(m):
-                    force[l] = 0.0
-                for j in range(nb):
-                    if lam[j] > 0.0:
-                        _directions(j, mc, eidx, hw, vc, dvc, uc, duc, rb, tb, gn, gt)
-                        for l in range(m):
-                            force[l] += lam[j] * (gn[l] + mu * gt[l])
-                            if audit:
-                                fnorm[l] += lam[j] * gn[l]
-                                ffric[l] += lam[j] * mu * gt[l]
+                failures += _correct_lagrange(g, eidx, hw, n, nb, mc, fc, fb, vc, dvc, uc,
+                                              duc, rb, tb, mu, 1e-12 * g0, lam, force, fnorm,
+                                              ffric, audit, active, wmat, rhs, wcol, have, xs,
+                                              gn, gt)
             else:
-                failures += _lcp(g, mc, eidx, hw, vc, dvc, uc, duc, mu, amod, lam, gnall,
-                                 gtall, force, lcp_iters, lcp_tol, cand, diag, disk, casing,
-                                 dq, dg, ub, vt, vn, dvn, ydisk, ycas)
-                if audit:  # the candidates' rows are built: split the force
-                    for j in range(nb):
-                        if lam[j] > 0.0:
-                            for l in range(m):
-                                fnorm[l] += lam[j] * gnall[j, l]
-                                ffric[l] += lam[j] * mu * gtall[j, l]
+                failures += _correct_lcp(g, mc, eidx, hw, vc, dvc, uc, duc, mu, amod, lam,
+                                         gnall, gtall, force, lcp_iters, lcp_tol, cand, diag,
+                                         disk, casing, dq, dg, ub, vt, vn, dvn, ydisk, ycas,
+                                         fnorm, ffric, audit)
             for l in range(m):
                 # lagrange: corr (h^2, the projected physical correction, or a); lcp: a
                 b = corr[l] if method == 0 else amod[l]
@@ -727,13 +772,5 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing
             qp[l] = q[l]
             q[l] = qn[l]
         steps_done = step + 1
-    stats[0] = steps_done
-    stats[1] = status
-    stats[2] = n_out
-    stats[3] = contact_steps
-    stats[4] = blade_steps
-    stats[5] = max_pen
-    stats[6] = max_cas
-    stats[7] = max_disk
-    stats[8] = max_lam
-    stats[9] = failures
+    return RunStats(steps_done, status, n_out, contact_steps, blade_steps, max_pen, max_cas,
+                    max_disk, max_lam, failures)

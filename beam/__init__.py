@@ -1,4 +1,5 @@
-"""The paper's 1D beam model (MODEL.md 3.1): element matrices, assembly, modes by nodal diameter.
+"""The paper's 1D beam model (docs/model.md 3.1): element matrices, assembly, modes by nodal
+diameter.
 
 Depends on numpy, scipy and the geometry in ``meshing.geometry`` only.
 """

@@ -1,4 +1,4 @@
-"""Modes of a cyclically symmetric structure by nodal diameter (MODEL.md 3.2).
+"""Modes of a cyclically symmetric structure by nodal diameter (docs/model.md 3.2).
 
 The dof vector is ordered sector by sector, each sector's dof in its own rotated frame, so the
 stiffness and mass matrices are block-circulant: block (n, n + m) = B_m for every n. A
@@ -7,7 +7,7 @@ Hermitian sector problem
 
     (K^(k) - omega^2 M^(k)) z = 0,   K^(k) = sum_m B_m exp(i m k a),
 
-which is the complex form of the real (x_c, x_s) system of MODEL.md 3.2 (z = x_c + i x_s).
+which is the complex form of the real (x_c, x_s) system of docs/model.md 3.2 (z = x_c + i x_s).
 Each eigenvector gives the exact degenerate pair u^1_n = Re(z e^{i n k a}) and
 u^2_n = Im(z e^{i n k a}) for 0 < k < N/2, so no degenerate eigenvalues of the full problem
 have to be told apart; for k = 0 and k = N/2 the mode is single and z is real.
@@ -95,7 +95,7 @@ def orient(z: np.ndarray, reference: int) -> np.ndarray:
     """Turn z in its pair so that dof ``reference`` follows cos(k theta_n) in mode 1.
 
     Multiplying z by exp(-i arg z_ref) makes z_ref real positive: the reference dof then moves
-    as |z_ref| cos(n k a) in mode 1 and |z_ref| sin(n k a) in mode 2 (MODEL.md 3.3); mode 2 is
+    as |z_ref| cos(n k a) in mode 1 and |z_ref| sin(n k a) in mode 2 (docs/model.md 3.3); mode 2 is
     mode 1 turned by pi / (2k) counter-clockwise.
     """
     ref = z[reference]

@@ -1,4 +1,4 @@
-"""Element matrices of the 1D beam model (MODEL.md 3.1).
+"""Element matrices of the 1D beam model (docs/model.md 3.1).
 
 Two element types, both with consistent mass:
 
@@ -18,7 +18,7 @@ Two element types, both with consistent mass:
       eps = du/dxi + v / R,   kappa = (1/R) du/dxi - d2v/dxi2,
       U = 1/2 int EA eps^2 + EI kappa^2 dxi,   T = 1/2 int rho A (u_dot^2 + v_dot^2) dxi,
 
-  rotary inertia neglected, as in the thin-ring formula of MODEL.md 2.
+  rotary inertia neglected, as in the thin-ring formula of docs/model.md 2.
 """
 
 from __future__ import annotations

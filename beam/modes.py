@@ -21,7 +21,7 @@ class BeamModes:
 
     ks : (m,) nodal diameters; frequencies : (m,) rad/s, the lowest mode of each.
     k : the retained nodal diameter; omega : (2,) rad/s, its pair's frequencies.
-    pair : (ndof, 2) mass-normalised, M-orthogonal, oriented (MODEL.md 3.3): mode 1's radial
+    pair : (ndof, 2) mass-normalised, M-orthogonal, oriented (docs/model.md 3.3): mode 1's radial
         interface pattern ~ cos(k theta), mode 2's ~ sin(k theta) (tangential when the radial
         one vanishes, as for straight blades); mode 2 is mode 1 turned by pi / (2k).
     oriented_by : "radial" or "tangential".

@@ -1,4 +1,4 @@
-"""Assembly of the bladed disk and of the casing ring (MODEL.md 3.1), sparse.
+"""Assembly of the bladed disk and of the casing ring (docs/model.md 3.1), sparse.
 
 Both structures are numbered sector by sector with each sector's dof in its own rotated frame,
 so that their matrices are block-circulant (``beam.cyclic``):

@@ -32,7 +32,7 @@ from modalrub.schema import load_case  # noqa: E402
 from rom import build_interface, full_interface, read_interface, read_modes  # noqa: E402
 
 CASE = ROOT / "cases" / "paper-n22-k4"
-SPEED = 343.0  # rad/s, near the analytical critical speed of the case (MODEL.md 2)
+SPEED = 343.0  # rad/s, near the analytical critical speed of the case (docs/model.md 2)
 
 
 def _face(case, *, model: str, basis: str | None, max_frequency: float):

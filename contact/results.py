@@ -18,7 +18,7 @@ Arrays (SI units; n output times, N blades):
 
 - ``time`` (n,) s; ``q`` (n, 4) the modal coordinates [q_c1, q_c2, q_b1, q_b2] (mass-
   normalised, sqrt(kg) m); the casing's in the fixed frame, the disk's in the rotating frame;
-- ``gap`` (n, N) m: blade j's radial gap g_j (MODEL.md 4.1) after the contact correction;
+- ``gap`` (n, N) m: blade j's radial gap g_j (docs/model.md 4.1) after the contact correction;
 - ``normal_force`` (n, N) N: the contact force lambda_j >= 0, averaged over the output
   interval (each output sample is the impulse over the interval divided by its length);
   ``tangential_force`` = friction * normal_force (pure sliding; it drags the casing forward

@@ -1,6 +1,6 @@
 """Real-cyclic reduction of a sector to one nodal diameter, and expansion to the full structure.
 
-MODEL.md 3.2. The structure is N copies of a sector turned by multiples of a = 2 pi / N. In
+docs/model.md 3.2. The structure is N copies of a sector turned by multiples of a = 2 pi / N. In
 sector n the dof values, expressed in the frame turned by n a, are (the cosine and sine copies
 of the k-nodal-diameter pair, n = 0 .. N-1)
 

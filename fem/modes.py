@@ -105,7 +105,7 @@ def _full_fixed_dofs(layout: SectorLayout, n_sectors: int) -> np.ndarray:
 
 def cyclic_modes(sector, *, material: Material, ks, k: int, clamp: str | None = None,
                  progress=None) -> CyclicModes:
-    """Lowest pair of every nodal diameter in ``ks`` from the sector (MODEL.md 3.2).
+    """Lowest pair of every nodal diameter in ``ks`` from the sector (docs/model.md 3.2).
 
     Parameters
     ----------

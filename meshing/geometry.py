@@ -3,7 +3,7 @@
 Plain numpy, no gmsh: the beam model (``beam/``) and the gmsh meshes (``meshing/mesh.py``)
 both draw the curved blade from :func:`blade_line`.
 
-Frames and signs (MODEL.md 3.1): polar coordinates (r, theta), theta counter-clockwise, the
+Frames and signs (docs/model.md 3.1): polar coordinates (r, theta), theta counter-clockwise, the
 rotation Omega > 0 counter-clockwise. Blade j has its tip at (R_b, theta_j), theta_j =
 2 pi j / N (j = 0 .. N-1), in the rotating frame.
 

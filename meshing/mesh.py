@@ -6,7 +6,7 @@ them node to node. The full mesh is the sector mesh turned N times with the cut 
 sector and full annulus are then the same mesh, and the cyclic solve must reproduce the full
 solve to solver precision.
 
-Sectors (angles counter-clockwise, MODEL.md 3.1):
+Sectors (angles counter-clockwise, docs/model.md 3.1):
 - disk: the annular sector hub_radius <= r <= root_radius between two radial cuts, carrying
   blade 0 whose tip is at (R_b, 0); the cuts lie half a sector either side of the blade root.
   The blade is the reference line of :func:`meshing.geometry.blade_line` thickened by h_b/2

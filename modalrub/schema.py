@@ -5,7 +5,7 @@ carry their schema in ``metadata`` (see :func:`key`); :func:`load_case` reads a 
 :class:`Case`, and every problem is a :class:`CaseError` that names the file, the key and what
 was expected. ``modalrub schema`` prints this reference; docs/case-format.md is generated from it.
 
-Defaults are the paper's (Legrand et al. 2009, Table 1, MODEL.md section 2) where the paper
+Defaults are the paper's (Legrand et al. 2009, Table 1, docs/model.md section 2) where the paper
 gives a value; the rest are ours and say where they come from.
 """
 
@@ -64,7 +64,7 @@ class Model:
 
 @dataclass(frozen=True)
 class Disk:
-    """The bladed disk: geometry (MODEL.md 3.1) and material (Table 1)."""
+    """The bladed disk: geometry (docs/model.md 3.1) and material (Table 1)."""
 
     n_blades: int = key(22, "-", "number of blades N (Table 1)", low=5, high=400)
     tip_radius: float = key(0.4795, "m", "R_b, blade tip radius at rest (Table 1)",
@@ -108,7 +108,7 @@ class CasingSection:
 
 @dataclass(frozen=True)
 class Beam:
-    """The 1D beam model's discretisation and the disk's spring network (MODEL.md 3.1)."""
+    """The 1D beam model's discretisation and the disk's spring network (docs/model.md 3.1)."""
 
     blade_nodes: int = key(10, "-", "nodes per blade (the paper's 10)", low=2, high=200)
     casing_elements: int = key(40, "-", "curved-beam elements on the casing (the paper's 40)",
@@ -180,7 +180,7 @@ class Rom:
 
 @dataclass(frozen=True)
 class Contact:
-    """Blade-tip / casing contact (MODEL.md 4)."""
+    """Blade-tip / casing contact (docs/model.md 4)."""
 
     clearance: float = key(0.01, "m", "g0, radial gap at rest, R_c - R_b in the paper",
                            low=0, low_open=True)
@@ -200,7 +200,7 @@ class Contact:
 
 @dataclass(frozen=True)
 class Excitation:
-    """The pulse that starts contact (MODEL.md 4.4): a constant force on q_c1."""
+    """The pulse that starts contact (docs/model.md 4.4): a constant force on q_c1."""
 
     pulse_amplitude: float = key(0.0, "N", "modal force on q_c1 during the pulse (not in "
                                  "the paper); 0 derives it from pulse_reach", low=0.0)
@@ -213,7 +213,7 @@ class Excitation:
 
 @dataclass(frozen=True)
 class Time:
-    """Explicit time integration (MODEL.md 4.2)."""
+    """Explicit time integration (docs/model.md 4.2)."""
 
     step: float = key(0.0, "s", "time step h; 0 derives it from the stability limit: "
                       "h = safety * 2 / omega_max", low=0.0)

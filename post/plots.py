@@ -1,7 +1,7 @@
 """The paper's plots with matplotlib (Agg, no display): each function takes results, returns a
 :class:`matplotlib.figure.Figure` and computes nothing but what it draws.
 
-Frames (MODEL.md 1): in the fixed frame the casing's k-nodal-diameter waves travel at
+Frames (docs/model.md 1): in the fixed frame the casing's k-nodal-diameter waves travel at
 +- omega_c / k and the disk's at Omega +- omega_bd / k; the casing's forward wave meets the
 disk's counter-rotating wave at Omega_ct = (omega_c + omega_bd) / k.
 """
@@ -206,7 +206,7 @@ def plot_interaction_diagram(*, omega_c: float, omega_bd: float, k: int,
                              sweep: SweepResult | None = None,
                              critical_speed_numerical: float | None = None,
                              speed_range: tuple[float, float] | None = None) -> Figure:
-    """Wave speeds in the fixed frame vs rotation speed Omega (MODEL.md 1).
+    """Wave speeds in the fixed frame vs rotation speed Omega (docs/model.md 1).
 
     Casing waves +- omega_c / k (horizontal), disk waves Omega +- omega_bd / k (slope 1), the
     crossing Omega_ct = (omega_c + omega_bd) / k marked; the swept speeds, when given, sit on

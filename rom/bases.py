@@ -4,7 +4,7 @@ Every basis is a set of m mass-orthonormal vectors Phi (ndof, m) with Phi^T K Ph
 diag(omega^2), so the integrator sees m independent modal oscillators whatever the kind; the
 kinds differ in which subspace they span (docs/contact.md, "bases"):
 
-- ``pair``: the retained k-nodal-diameter pair, oriented (MODEL.md 3.3; the paper's model);
+- ``pair``: the retained k-nodal-diameter pair, oriented (docs/model.md 3.3; the paper's model);
 - ``cutoff``: every eigenmode of (K, M) between ``rigid_below`` and ``max_frequency`` rad/s
   (``max_frequency`` = inf: the complete basis, the full-order reference);
 - ``family``: the modes the N blade tips can couple to the retained k. Blade j sits at

@@ -2,7 +2,7 @@
 
 - :func:`orient_pair` turns the retained pair in its plane (an orthogonal 2 x 2 mix, which
   keeps it mass-orthonormal) so that mode 1's radial interface pattern is alpha cos(k theta)
-  and mode 2's alpha sin(k theta), alpha > 0 (MODEL.md 3.3); the tangential pattern is used
+  and mode 2's alpha sin(k theta), alpha > 0 (docs/model.md 3.3); the tangential pattern is used
   when the radial one vanishes (straight blades), and the fit is checked.
 - :func:`build_interface` samples a basis of each structure (rom.bases) at the interface;
   :func:`reduced_interface` is the paper's pair ROM, :func:`full_interface` the complete

@@ -20,7 +20,7 @@ full-order reference), each labelled, sampled at the contact interface:
 - ``flexibility``: for the pair basis, where the model gives its mass matrix, the interface
   block of M^-1, S M^-1 S^T, with S the sampling rows stacked as [radial; tangential] for the
   disk (2N rows) and [radial; radial slope; tangential; tangential slope] for the casing (4n
-  rows): the paper's physical-coordinate contact correction (MODEL.md 4.2, 4.3). The richer
+  rows): the paper's physical-coordinate contact correction (docs/model.md 4.2, 4.3). The richer
   bases carry none: their contact multipliers are the basis's own, exact for what is
   integrated (contact.kernel).
 

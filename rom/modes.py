@@ -7,7 +7,7 @@ linear operators that sample a dof vector at the contact interface, optionally t
 stiffness matrices (the beam model gives them: the physical contact correction and the
 full-order reference need them), and what a plot needs to draw the mode shapes.
 
-Frames (MODEL.md 3.1, 4.1): the disk's interface points are the N blade tips, angles in the
+Frames (docs/model.md 3.1, 4.1): the disk's interface points are the N blade tips, angles in the
 rotating frame; the casing's are points of its contact line, angles in the fixed frame.
 Radial displacement is positive outward, tangential positive counter-clockwise.
 

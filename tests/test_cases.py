@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[1]
 CASES = sorted(p.parent.name for p in (ROOT / "cases").glob("*/case.toml"))
 
 # Omega_ct (rad/s) by (model, N, k), with the relative tolerance: Legrand et al. (2009), quoted
-# in MODEL.md section 2, for k = 3, 4, 5 (the beam model is calibrated to 0.02%,
+# in docs/model.md section 2, for k = 3, 4, 5 (the beam model is calibrated to 0.02%,
 # docs/calibration.md); where the paper gives none, the values the docs record: k = 2
 # (docs/beam.md), N = 24 (docs/calibration.md) and the 2D model (docs/fem.md)
 CRITICAL_SPEED = {("beam", 22, 3): (301.56, 5e-4), ("beam", 22, 4): (343.58, 5e-4),

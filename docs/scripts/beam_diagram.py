@@ -23,7 +23,7 @@ from modalrub.schema import load_case  # noqa: E402
 from modalrub.stages._modes_beam import compute  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
-PAPER = {3: 301.56, 4: 343.58, 5: 390.37}  # Legrand et al. 2009, Omega_ct (MODEL.md 2)
+PAPER = {3: 301.56, 4: 343.58, 5: 390.37}  # Legrand et al. 2009, Omega_ct (docs/model.md 2)
 
 
 def tables():

@@ -20,7 +20,7 @@ from beam import bladed_disk, lowest_frequencies, ring
 from meshing.geometry import BladedDisk, Casing
 
 KS = np.array([3, 4, 5])
-PAPER = np.array([301.56, 343.58, 390.37])  # Legrand et al. 2009, Omega_ct (MODEL.md 2)
+PAPER = np.array([301.56, 343.58, 390.37])  # Legrand et al. 2009, Omega_ct (docs/model.md 2)
 ROOT_RADIAL = 1e9  # N/m: stiff; the lowest family is tangential blade bending
 
 

@@ -29,11 +29,11 @@ from modalrub.schema import load_case  # noqa: E402
 from modalrub.stages import _modes_beam, _modes_fem  # noqa: E402
 from modalrub.stages import mesh as mesh_stage  # noqa: E402
 
-PAPER_CT = {3: 301.56, 4: 343.58, 5: 390.37}  # Legrand et al. 2009 (MODEL.md 2)
+PAPER_CT = {3: 301.56, 4: 343.58, 5: 390.37}  # Legrand et al. 2009 (docs/model.md 2)
 
 
 def thin_ring(c, k):
-    """MODEL.md 2: omega_k = sqrt(E I / (rho A R^4)) k (k^2 - 1) / sqrt(k^2 + 1)."""
+    """docs/model.md 2: omega_k = sqrt(E I / (rho A R^4)) k (k^2 - 1) / sqrt(k^2 + 1)."""
     return math.sqrt(c.young * c.thickness**2 / 12 / (c.density * c.radius**4)) * k * (
         k * k - 1) / math.sqrt(k * k + 1)
 
@@ -119,7 +119,7 @@ def main():
     ax = axes[0]
     kk = np.arange(2, max(ks_c) + 1)
     ax.semilogy(kk, [thin_ring(case.casing, k) for k in kk], "k-", lw=0.8,
-                label="thin ring (MODEL.md 2)")
+                label="thin ring (docs/model.md 2)")
     ax.semilogy(bc.ks, bc.frequencies, "s", mfc="none", label="beam (40 curved elements)")
     ax.semilogy(fc.ks, fc.frequencies, "o", ms=4, label="FEM (P2 plane stress)")
     ax.set_title("casing")

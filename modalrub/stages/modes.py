@@ -53,7 +53,7 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
         "nodal_diameter": k,
         "omega_c": omega_c,
         "omega_bd": omega_bd,
-        # MODEL.md 1: the casing's forward wave meets the disk's counter-rotating wave
+        # docs/model.md 1: the casing's forward wave meets the disk's counter-rotating wave
         "critical_speed_analytic": (omega_c + omega_bd) / k,
     }
 

@@ -47,7 +47,7 @@ def _frequency_results(case: Case, disk: StructureModes, casing: StructureModes)
         "n_blades": case.disk.n_blades,
         "omega_c": omega_c,
         "omega_bd": omega_bd,
-        # MODEL.md 1, as the modes stage reports it
+        # docs/model.md 1, as the modes stage reports it
         "critical_speed_analytic": (omega_c + omega_bd) / k,
         "critical_speed_numerical": None,
         "frequencies": {m.name: {str(int(kk)): float(w)

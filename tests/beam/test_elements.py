@@ -8,7 +8,7 @@ from scipy.optimize import brentq
 from beam import blade_matrices, frame_local, lowest_frequencies, ring, ring_element
 from meshing.geometry import BladedDisk, Casing
 
-# Table 1 (MODEL.md 2)
+# Table 1 (docs/model.md 2)
 E_B, RHO_B, H, W = 210e9, 7800.0, 0.01, 0.1
 E_C, RHO_C, R_C = 70e9, 2800.0, 0.4895
 LENGTH = 0.2
@@ -83,7 +83,7 @@ def test_cantilever_convergence_rates():
 
 
 def _thin_ring(k):
-    # MODEL.md 2: inextensional ring, omega_k = sqrt(EI/(rho A R^4)) k (k^2-1)/sqrt(k^2+1)
+    # docs/model.md 2: inextensional ring, omega_k = sqrt(EI/(rho A R^4)) k (k^2-1)/sqrt(k^2+1)
     a, i = H * W, W * H**3 / 12
     return np.sqrt(E_C * i / (RHO_C * a * R_C**4)) * k * (k**2 - 1) / np.sqrt(k**2 + 1)
 

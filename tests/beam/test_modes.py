@@ -14,7 +14,7 @@ from beam import (
 )
 from meshing.geometry import BladedDisk, Casing, blade_line
 
-# Table 1 (MODEL.md 2); blade length, lean and springs: the calibrated schema defaults
+# Table 1 (docs/model.md 2); blade length, lean and springs: the calibrated schema defaults
 # (docs/calibration.md)
 N = 22
 SPRINGS = dict(root_radial=1e9, root_tangential=1.67e5, root_rotational=1.49e4, coupling=4.85e5)
@@ -73,7 +73,7 @@ def test_matrices_are_symmetric_and_block_circulant(build):
 
 
 def test_real_cyclic_system_of_model_md_has_the_same_degenerate_pairs():
-    # MODEL.md 3.2: [[Y0 + Y2 cos ka, Y3 sin ka], [-Y3^T sin ka, Y0 + Y2 cos ka]], with K1 the
+    # docs/model.md 3.2: [[Y0 + Y2 cos ka, Y3 sin ka], [-Y3^T sin ka, Y0 + Y2 cos ka]], with K1 the
     # coupling of sector n to n+1; its eigenvalues come twice and equal the complex ones
     s = _disk(n_nodes=6)
     kb, mb = sector_blocks(s.stiffness, N), sector_blocks(s.mass, N)
@@ -81,9 +81,9 @@ def test_real_cyclic_system_of_model_md_has_the_same_degenerate_pairs():
     a = 2 * np.pi / N
 
     def real_form(b, k):
-        # MODEL.md 3.2 with Y3 = Y1 - Y1^T antisymmetric; the lower-left block must be the
+        # docs/model.md 3.2 with Y3 = Y1 - Y1^T antisymmetric; the lower-left block must be the
         # transpose of the upper-right one, Y3^T sin(ka) = -Y3 sin(ka), for a symmetric
-        # problem (MODEL.md prints -Y3^T, which equals +Y3 and is not symmetric)
+        # problem (docs/model.md prints -Y3^T, which equals +Y3 and is not symmetric)
         y0, y1 = b[0], b[1]
         y2, y3 = y1 + y1.T, y1 - y1.T
         d = y0 + y2 * np.cos(k * a)
@@ -109,7 +109,7 @@ def test_retained_pair_is_orthonormal_and_oriented(build, k):
                                atol=1e-8 * w.max() ** 2)
     res = s.stiffness @ phi - (s.mass @ phi) * w**2
     assert np.abs(res).max() < 1e-8 * np.abs(s.stiffness @ phi).max()
-    # MODEL.md 3.3: mode 1 radial pattern A cos(k theta), mode 2 A sin(k theta), A > 0
+    # docs/model.md 3.3: mode 1 radial pattern A cos(k theta), mode 2 A sin(k theta), A > 0
     assert m.oriented_by == "radial"
     r = s.radial_op @ phi
     amp = np.abs(r).max()

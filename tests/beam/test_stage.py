@@ -12,7 +12,7 @@ from modalrub.stages._modes_beam import compute
 from rom import read_modes
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
-# Legrand et al. 2009 (MODEL.md 2): the paper's analytical critical speeds, rad/s
+# Legrand et al. 2009 (docs/model.md 2): the paper's analytical critical speeds, rad/s
 PAPER_OMEGA_CT = {3: 301.56, 4: 343.58, 5: 390.37}
 
 
@@ -40,7 +40,7 @@ def test_compute_returns_valid_modes_for_the_default_case(tmp_path):
         np.testing.assert_allclose(phi.T @ (s.mass @ phi), np.eye(2), atol=1e-10)
         np.testing.assert_allclose(phi.T @ (s.stiffness @ phi), np.diag(s.omega**2),
                                    rtol=1e-9, atol=1e-9 * s.omega.max() ** 2)
-        # MODEL.md 3.3 orientation of the exported pair
+        # docs/model.md 3.3 orientation of the exported pair
         r = s.radial_op @ phi
         amp = np.abs(r).max()
         np.testing.assert_allclose(r, amp * np.stack([np.cos(k * s.angles),
@@ -86,7 +86,7 @@ def test_paper_cases_reproduce_the_paper_critical_speeds(name):
     case = load_case(CASES / name)
     disk, casing = compute(case)
     k = case.model.nodal_diameter
-    omega_ct = (disk.frequency(k) + casing.frequency(k)) / k  # MODEL.md 1
+    omega_ct = (disk.frequency(k) + casing.frequency(k)) / k  # docs/model.md 1
     # the calibration target: within 1% of the paper's value (we reach 0.02%)
     assert omega_ct == pytest.approx(PAPER_OMEGA_CT[k], rel=1e-2)
     assert omega_ct == pytest.approx(PAPER_OMEGA_CT[k], rel=5e-4)
@@ -117,7 +117,7 @@ def test_too_many_casing_diameters_for_the_mesh_is_a_case_error(tmp_path):
 
 
 def test_the_rom_orientation_leaves_the_exported_pairs_as_they_are(tmp_path):
-    # rom.build.orient_pair re-checks MODEL.md 3.3 independently (least-squares cos/sin fit,
+    # rom.build.orient_pair re-checks docs/model.md 3.3 independently (least-squares cos/sin fit,
     # polar factor): on our pairs its turn must be the identity
     from rom.build import orient_pair, reduced_interface
 

@@ -1,4 +1,4 @@
-"""Verification of the contact integrator: rates and invariants (MODEL.md 4)."""
+"""Verification of the contact integrator: rates and invariants (docs/model.md 4)."""
 
 import numpy as np
 import pytest
@@ -43,7 +43,7 @@ def test_free_damped_oscillator_order_two():
 
 def test_step_above_stability_limit_is_refused():
     face = reduced_interface(disk_modes(), casing_modes())
-    limit = 2 / face.omega_max  # explicit central differences (MODEL.md 4.2)
+    limit = 2 / face.omega_max  # explicit central differences (docs/model.md 4.2)
     assert stability_limit(face, method="lagrange", penalty_stiffness=1e8) == \
         pytest.approx(limit)
     with pytest.raises(StepTooLarge, match=f"{limit:.4g} s"):
@@ -53,7 +53,7 @@ def test_step_above_stability_limit_is_refused():
 
 
 def test_clockwise_rotation_is_refused():
-    # the sliding-friction directions are those of Omega > 0 (MODEL.md 1 and 4.1)
+    # the sliding-friction directions are those of Omega > 0 (docs/model.md 1 and 4.1)
     face = reduced_interface(disk_modes(), casing_modes())
     with pytest.raises(ValueError, match="speed must be >= 0"):
         _run(face, speed=-340.0)
@@ -225,7 +225,7 @@ def test_cached_columns_equal_the_direct_sum():
 
 
 def test_gaps_follow_the_rotating_blades():
-    """No contact (1 m clearance): every output gap is MODEL.md 4.1's
+    """No contact (1 m clearance): every output gap is docs/model.md 4.1's
     g_j = g0 + v_c(beta_j) - u_b^j, beta_j = Omega t + theta_j + v_b^j / R_b, with v_c the
     ring's closed-form pattern alpha_c (q_c1 cos k beta + q_c2 sin k beta) (the synthetic
     ring's, tests/rom/synthetic.py) and the blade tips' own interface rows."""

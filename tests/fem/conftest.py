@@ -1,10 +1,10 @@
-"""Shared geometry and coarse meshes for the 2D-model tests (Table 1 values, MODEL.md 2)."""
+"""Shared geometry and coarse meshes for the 2D-model tests (Table 1 values, docs/model.md 2)."""
 
 import pytest
 
 from meshing.geometry import BladedDisk, Casing
 
-# Table 1 (MODEL.md 2); blade length and hub radius are ours (the schema defaults' order)
+# Table 1 (docs/model.md 2); blade length and hub radius are ours (the schema defaults' order)
 DISK = BladedDisk(n_blades=22, tip_radius=0.4795, blade_length=0.2, blade_thickness=0.01,
                   width=0.1, curvature=1.0, lean=0.2, hub_radius=0.2)
 CASING = Casing(radius=0.4895, thickness=0.01, width=0.1)

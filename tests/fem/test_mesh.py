@@ -64,7 +64,7 @@ def test_full_disk_mesh(disk_sector):
     assert len(np.unique(full.cells)) == len(full.points)
     from scipy.spatial import cKDTree
     assert len(cKDTree(full.points).query_pairs(1e-9)) == 0
-    # tips in blade order at theta_j = 2 pi j / N (MODEL.md 3.1)
+    # tips in blade order at theta_j = 2 pi j / N (docs/model.md 3.1)
     theta = 2 * np.pi * np.arange(n) / n
     np.testing.assert_allclose(full.points[full.groups["tips"]],
                                DISK.tip_radius * np.stack([np.cos(theta), np.sin(theta)], 1),

@@ -24,7 +24,7 @@ pytestmark = pytest.mark.fem
 
 
 def thin_ring(k):
-    """MODEL.md 2: omega_k = sqrt(E I / (rho A R^4)) k (k^2 - 1) / sqrt(k^2 + 1)."""
+    """docs/model.md 2: omega_k = sqrt(E I / (rho A R^4)) k (k^2 - 1) / sqrt(k^2 + 1)."""
     e, rho, w, h, r = (ALUMINIUM["young"], ALUMINIUM["density"], CASING.width,
                        CASING.thickness, CASING.radius)
     return math.sqrt(e * w * h**3 / 12 / (rho * w * h * r**4)) * k * (k * k - 1) / math.sqrt(

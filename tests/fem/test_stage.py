@@ -44,7 +44,7 @@ def test_files_and_summary(coarse_case, summary):
     k = coarse_case.model.nodal_diameter
     assert sorted(summary["frequencies"]["disk"], key=int) == [str(i) for i in range(1, 11)]
     assert sorted(summary["frequencies"]["casing"], key=int) == [str(i) for i in range(2, 11)]
-    # headline: the casing's k = 4 frequency is the thin ring's (MODEL.md 2: 876.6 rad/s)
+    # headline: the casing's k = 4 frequency is the thin ring's (docs/model.md 2: 876.6 rad/s)
     c = coarse_case.casing
     ring = math.sqrt(c.young * c.thickness**2 / 12 / (c.density * c.radius**4)) * k * (
         k * k - 1) / math.sqrt(k * k + 1)
@@ -93,7 +93,7 @@ def test_face_interpolation_reproduces_quadratics():
 @pytest.mark.slow
 def test_full_annulus_route_gives_the_same_modes(coarse_case, summary):
     """fem.sector = false: the same meshes solved as full annuli (the check of the sector
-    route, MODEL.md 3.2), through the same backend."""
+    route, docs/model.md 3.2), through the same backend."""
     from modalrub.stages import _modes_fem
 
     full_case = coarse_case.replace(fem=dataclasses.replace(coarse_case.fem, sector=False))

@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def test_defaults_are_the_papers_table_1():
     case = parse_case("")
-    # MODEL.md section 2, Table 1 of Legrand et al. (2009)
+    # docs/model.md section 2, Table 1 of Legrand et al. (2009)
     assert case.disk.n_blades == 22
     assert case.disk.tip_radius == 0.4795
     assert case.casing.radius == 0.4895
@@ -26,7 +26,7 @@ def test_defaults_are_the_papers_table_1():
     assert (case.disk.density, case.casing.density) == (7800.0, 2800.0)
     assert (case.disk.damping, case.casing.damping) == (0.005, 0.03)
     assert case.excitation.pulse_duration == 1e-4
-    # the clearance at rest is R_c - R_b (MODEL.md 4.1)
+    # the clearance at rest is R_c - R_b (docs/model.md 4.1)
     assert case.contact.clearance == pytest.approx(case.casing.radius - case.disk.tip_radius)
 
 

@@ -11,10 +11,10 @@ import scipy.sparse as sp
 from contact import SimulationResult, SweepResult, simulation_filename
 from rom import StructureModes
 
-R_C, R_B = 0.4895, 0.4795  # Table 1 radii (MODEL.md 2)
+R_C, R_B = 0.4895, 0.4795  # Table 1 radii (docs/model.md 2)
 BLADE = 0.15  # blade length of the synthetic disk: any value in (0, R_B) draws
 K, N = 4, 22
-OMEGA_C, OMEGA_BD = 876.6, 498.0  # thin-ring k = 4 and the disk value it implies (MODEL.md 2)
+OMEGA_C, OMEGA_BD = 876.6, 498.0  # thin-ring k = 4 and the disk value it implies (docs/model.md 2)
 
 
 def _polar_to_xy(theta, ur, ut):
@@ -47,7 +47,7 @@ def make_casing(n=96, k=K, phase=0.0):
     m2 = _polar_to_xy(theta, np.sin(a), np.cos(a) / k)
     pair = 1e-3 * np.stack([m1, m2], axis=-1)
     ks = np.arange(2, 9)
-    # thin-ring law k (k^2 - 1) / sqrt(k^2 + 1) (MODEL.md 2), scaled to OMEGA_C at k = 4
+    # thin-ring law k (k^2 - 1) / sqrt(k^2 + 1) (docs/model.md 2), scaled to OMEGA_C at k = 4
     shape = ks * (ks**2 - 1) / np.sqrt(ks**2 + 1)
     freqs = OMEGA_C * shape / shape[ks == K]
     return _modes("casing", points, cells, theta, pair, OMEGA_C, ks, freqs, theta, R_C)

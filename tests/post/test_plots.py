@@ -57,7 +57,7 @@ def test_every_figure_is_a_valid_nonblank_png(name, casing, disk, history, sweep
 def test_interaction_diagram_marks_the_crossing(sweep):
     fig = post.plot_interaction_diagram(omega_c=OMEGA_C, omega_bd=OMEGA_BD, k=K, sweep=sweep)
     ax = fig.axes[0]
-    # MODEL.md 1: omega_c = k Omega_ct - omega_bd, the forward casing wave omega_c / k
+    # docs/model.md 1: omega_c = k Omega_ct - omega_bd, the forward casing wave omega_c / k
     ct = (OMEGA_C + OMEGA_BD) / K
     markers = [ln for ln in ax.lines if ln.get_marker() == "o"]
     assert len(markers) == 1

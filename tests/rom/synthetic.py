@@ -3,7 +3,7 @@
 - the casing: an inextensional thin ring, mean radius R, whose k-ND pair is, per unit
   amplitude, radial v = cos(k theta), tangential u = -sin(k theta)/k (u' + v = 0, no
   stretching) and the pair turned by pi/(2k); frequency from the thin-ring formula
-  (MODEL.md 2); sampled at n equally spaced nodes with Hermite slopes d/ds = (2 pi/n) d/dtheta.
+  (docs/model.md 2); sampled at n equally spaced nodes with Hermite slopes d/ds = (2 pi/n) d/dtheta.
 - the disk: N blade tips whose pair's radial pattern is cos/sin(k theta_j), tangential pattern
   ``lean`` times the radial one (a curved blade couples them).
 """
@@ -15,12 +15,12 @@ import scipy.sparse as sp
 
 from rom import ModalInterface, StructureInterface, StructureModes
 
-E_C, RHO_C, H_C, W_C, R_C = 70e9, 2800.0, 0.01, 0.1, 0.4895  # Table 1 (MODEL.md 2)
+E_C, RHO_C, H_C, W_C, R_C = 70e9, 2800.0, 0.01, 0.1, 0.4895  # Table 1 (docs/model.md 2)
 R_B = 0.4795
 
 
 def ring_frequency(k: int) -> float:
-    """Thin-ring in-plane inextensional frequency (MODEL.md 2), rad/s."""
+    """Thin-ring in-plane inextensional frequency (docs/model.md 2), rad/s."""
     inertia, area = W_C * H_C**3 / 12, W_C * H_C
     return np.sqrt(E_C * inertia / (RHO_C * area * R_C**4)) * k * (k * k - 1) / np.sqrt(k * k + 1)
 

@@ -25,7 +25,7 @@ def face():
 
 @pytest.mark.parametrize("sign", [1.0, -1.0])
 def test_orientation_cos_sin(sign):
-    # MODEL.md 3.3: mode 1 radial ~ cos(k theta), mode 2 ~ sin(k theta), both structures
+    # docs/model.md 3.3: mode 1 radial ~ cos(k theta), mode 2 ~ sin(k theta), both structures
     face = reduced_interface(disk_modes(k=K, turn=1.1), casing_modes(k=K, turn=-2.0,
                                                                     sign=sign))
     for s, alpha in ((face.casing, 0.47), (face.disk, 0.25)):

@@ -16,8 +16,9 @@ From the outputs of a run, over its last part (``tail`` of the duration):
 The amplitude is the radial one, in metres: the larger of the casing's largest radial
 displacement at its interface points and the blades' largest radial tip displacement (the
 integrator records both at every output, whatever the basis); the envelope is its running
-maximum over windows of ``window`` seconds (at least one period of the slowest retained mode,
-so that a standing wave's beating does not read as growth or decay).
+maximum over windows of ``window`` seconds (the caller's: contact.sweep takes the longer of a
+period of the slower pair and a revolution, so that a standing wave's beating does not read
+as growth or decay).
 
 A verdict near a rule's threshold is flagged (``confidence`` = "low", with the reason): a tail
 growth factor within a factor 1.5 of ``growth_factor`` either way, or contact in fewer than

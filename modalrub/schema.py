@@ -166,8 +166,9 @@ class Rom:
                      "model); 'cutoff': every mode below max_frequency; 'family': the modes "
                      "the N blade tips couple to k (the disk's k-family, the casing's "
                      "harmonics k, N - k, N + k, ...) below max_frequency. All but 'pair' "
-                     "need the beam model's matrices (model.type = 'fem' takes 'pair'); "
-                     "model.type = 'beam-full' integrates every mode whatever the basis",
+                     "are dense solves of the whole structure, made for the beam model "
+                     "(model.type = 'fem' takes 'pair'); model.type = 'beam-full' "
+                     "integrates every mode whatever the basis",
                      choices=("craig-bampton", "pair", "cutoff", "family"))
     max_frequency: float = key(1e4, "rad/s", "highest mode kept by 'cutoff' and 'family'",
                                low=0, low_open=True)
@@ -413,8 +414,8 @@ def _check_consistency(path, case: Case) -> None:
                         f"({m.nodal_diameter}), got {m.casing_max_k}")
     if case.rom.basis != "pair" and m.type == "fem":
         raise CaseError(path, "rom.basis", "expected 'pair' with model.type = 'fem' (the "
-                        "richer bases are built from the beam model's mass and stiffness "
-                        f"matrices), got {case.rom.basis!r}")
+                        "richer bases are dense solves of the whole structure, made for the "
+                        f"beam model), got {case.rom.basis!r}")
     s = case.study
     if not s.speeds and s.speed_count > 1 and s.speed_stop <= s.speed_start:
         raise CaseError(path, "study.speed_stop", f"expected more than study.speed_start "

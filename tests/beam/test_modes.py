@@ -73,7 +73,7 @@ def test_matrices_are_symmetric_and_block_circulant(build):
 
 
 def test_real_cyclic_system_of_model_md_has_the_same_degenerate_pairs():
-    # docs/model.md 3.2: [[Y0 + Y2 cos ka, Y3 sin ka], [-Y3^T sin ka, Y0 + Y2 cos ka]], with K1 the
+    # docs/model.md 3.2: [[Y0 + Y2 cos ka, Y3 sin ka], [Y3^T sin ka, Y0 + Y2 cos ka]], with K1 the
     # coupling of sector n to n+1; its eigenvalues come twice and equal the complex ones
     s = _disk(n_nodes=6)
     kb, mb = sector_blocks(s.stiffness, N), sector_blocks(s.mass, N)
@@ -81,9 +81,9 @@ def test_real_cyclic_system_of_model_md_has_the_same_degenerate_pairs():
     a = 2 * np.pi / N
 
     def real_form(b, k):
-        # docs/model.md 3.2 with Y3 = Y1 - Y1^T antisymmetric; the lower-left block must be the
-        # transpose of the upper-right one, Y3^T sin(ka) = -Y3 sin(ka), for a symmetric
-        # problem (docs/model.md prints -Y3^T, which equals +Y3 and is not symmetric)
+        # docs/model.md 3.2 with Y3 = Y1 - Y1^T antisymmetric; the lower-left block is the
+        # transpose of the upper-right one, Y3^T sin(ka) = -Y3 sin(ka): a symmetric problem
+        # (a lower-left -Y3^T sin(ka) = +Y3 sin(ka) would not be)
         y0, y1 = b[0], b[1]
         y2, y3 = y1 + y1.T, y1 - y1.T
         d = y0 + y2 * np.cos(k * a)

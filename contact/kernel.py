@@ -42,7 +42,7 @@ from __future__ import annotations
 from collections import namedtuple
 
 import numpy as np
-from numba import literally, njit
+from numba import njit
 
 __all__ = ["ENERGY_NAMES", "RunStats", "STATUS_COMPLETED", "STATUS_DIVERGED",
            "STATUS_NONFINITE", "STAT_NAMES", "hermite_weights", "integrate"]
@@ -541,11 +541,11 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing
         friction - damping, to round-off.
     mode_energy_out : (k, m) J, each mode's E_{n-1/2} at the outputs, or (0, m).
 
-    Returns a :data:`RunStats`. The contact law is a compile-time constant (``literally``):
-    each law's loop is compiled on its own, with its correction function and no branch on the
-    law left in the loop.
+    Returns a :data:`RunStats`. Each law's correction is a function of its own
+    (:func:`_correct_lagrange`, :func:`_correct_lcp`, :func:`_penalty_force`), chosen by
+    ``method`` once per contact step. (Compiling a loop per law, with the law a numba literal,
+    measured 20 to 37% slower on the paper case, and was left out.)
     """
-    literally(method)
     m = omega.shape[0]
     nb = theta.shape[0]
     n = vc.shape[0]

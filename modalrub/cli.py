@@ -13,7 +13,10 @@ permission, a damaged results file), 2 a bad case file or bad arguments.
 from __future__ import annotations
 
 import argparse
+import csv
+import io
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -64,9 +67,29 @@ class _Damaged(RuntimeError):
     """A results file that cannot be read (exit status 1)."""
 
 
+_RPM = 60.0 / (2.0 * math.pi)  # rpm per rad/s
+_HZ = 1.0 / (2.0 * math.pi)  # Hz per rad/s
+_CSV_COLUMNS = ("omega", "motion", "tail_amplitude", "contact_fraction",
+                "max_amplitude_casing", "max_amplitude_disk", "confidence", "reason")
+
+
+def _sweep_csv(case_name: str, summary: dict) -> str:
+    """The sweep rows as CSV: the case, the speed in rad/s and rpm, then _CSV_COLUMNS (SI)."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["case", "omega_rad_s", "omega_rpm", "motion", "tail_amplitude_m",
+                "contact_fraction", "max_amplitude_casing_m", "max_amplitude_disk_m",
+                "confidence", "reason"])
+    for r in summary.get("sweep", []):
+        w.writerow([case_name, r["omega"], round(r["omega"] * _RPM, 3),
+                    *(r.get(c, "") for c in _CSV_COLUMNS[1:])])
+    return buf.getvalue()
+
+
 def _cmd_show(args) -> int:
     from modalrub import driver
 
+    header = True
     for case in _load_all(args.case):
         path = driver.summary_path(case)
         if not path.is_file():
@@ -79,6 +102,14 @@ def _cmd_show(args) -> int:
         except (UnicodeDecodeError, ValueError) as err:
             raise _Damaged(f"{path}: not a readable summary ({err}); modalrub run "
                            f"{case.directory} rewrites it") from None
+        if args.json:  # one JSON object per case and line
+            print(json.dumps(s))
+            continue
+        if args.csv:
+            text = _sweep_csv(case.name, s)
+            print(text if header else text.split("\n", 1)[1], end="")
+            header = False
+            continue
         k = case.model.nodal_diameter
         print(f"{case.name}: model {case.model.type}, N = {case.disk.n_blades}, k = {k}")
         stale = [n for n, st in s.get("stages", {}).items() if st != "up to date"]
@@ -87,14 +118,19 @@ def _cmd_show(args) -> int:
         if "frequencies" in s:
             f = s["frequencies"]
             ks = sorted({int(x) for x in f["casing"]} | {int(x) for x in f["disk"]})
-            print("  natural frequencies of the lowest pairs (rad/s):")
-            print("     k    casing      disk")
+            print("  natural frequencies of the lowest pairs:")
+            print("     k  casing (rad/s)     (Hz)  disk (rad/s)     (Hz)")
             for kk in ks:
-                print(f"  {kk:4d} {_fmt(f['casing'].get(str(kk)), '9.2f', '        -')}"
-                      f" {_fmt(f['disk'].get(str(kk)), '9.2f', '        -')}")
-            print(f"  omega_c = {s['omega_c']:.2f} rad/s, omega_bd = {s['omega_bd']:.2f} "
-                  f"rad/s, critical speed (omega_c + omega_bd)/k = "
-                  f"{s['critical_speed_analytic']:.2f} rad/s")
+                wc, wd = f["casing"].get(str(kk)), f["disk"].get(str(kk))
+                print(f"  {kk:4d} {_fmt(wc, '14.2f', '             -')} "
+                      f"{_fmt(None if wc is None else wc * _HZ, '8.2f', '       -')} "
+                      f"{_fmt(wd, '13.2f', '            -')} "
+                      f"{_fmt(None if wd is None else wd * _HZ, '8.2f', '       -')}")
+            ct = s["critical_speed_analytic"]
+            print(f"  omega_c = {s['omega_c']:.2f} rad/s ({s['omega_c'] * _HZ:.2f} Hz), "
+                  f"omega_bd = {s['omega_bd']:.2f} rad/s ({s['omega_bd'] * _HZ:.2f} Hz)")
+            print(f"  critical speed (omega_c + omega_bd)/k = {ct:.2f} rad/s "
+                  f"({ct * _RPM:.0f} rpm)")
         if "basis" in s:
             b = s["basis"]
             cut = b.get("max_frequency")
@@ -110,17 +146,23 @@ def _cmd_show(args) -> int:
         if "sweep" in s:
             print(f"  speed sweep, contact method {case.contact.method}, "
                   f"friction {case.contact.friction:g}:")
-            print("    Omega (rad/s)  motion             tail amplitude (m)  "
+            print("    Omega (rad/s)    (rpm)  motion             tail amplitude (m)  "
                   "contact (% of steps)  confidence")
             for r in s["sweep"]:
                 conf = r.get("confidence", "high")
-                print(f"    {r['omega']:13.2f}  {r['motion']:<18} "
+                print(f"    {r['omega']:13.2f} {r['omega'] * _RPM:8.0f}  {r['motion']:<18} "
                       f"{r.get('tail_amplitude', float('nan')):18.3e}  "
                       f"{100 * r['contact_fraction']:19.3f}%  "
                       f"{conf if conf == 'high' else 'low: ' + r.get('reason', '')}")
             crit = s.get("critical_speed_numerical")
             print(f"  lowest swept speed not damped: "
-                  f"{'none' if crit is None else f'{crit:.2f} rad/s'}")
+                  f"{'none' if crit is None else f'{crit:.2f} rad/s ({crit * _RPM:.0f} rpm)'}")
+        ran = s.get("provenance")
+        if ran:
+            total = sum(st.get("seconds", 0.0) for st in ran.get("stages", {}).values())
+            print(f"  computed by modalrub {ran.get('version') or '?'} "
+                  f"(commit {ran.get('commit') or 'unknown'}), summary written "
+                  f"{ran.get('written', '?')}, stages {total:.1f} s")
         report = case.out / "report" / "index.html"
         if report.is_file() and s.get("stages", {}).get("report") == "up to date":
             print(f"  report: {report}")
@@ -169,6 +211,11 @@ def _parser() -> argparse.ArgumentParser:
                        description="Frequencies, critical speeds and the motion at each "
                                    "swept speed, from out/summary.json.")
     w.add_argument("case", nargs="+")
+    form = w.add_mutually_exclusive_group()
+    form.add_argument("--json", action="store_true",
+                      help="the summary as JSON, one object per case and line")
+    form.add_argument("--csv", action="store_true",
+                      help="the speed sweeps as CSV (SI units, speeds also in rpm)")
     w.set_defaults(func=_cmd_show)
 
     m = sub.add_parser("schema", help="the case.toml reference",

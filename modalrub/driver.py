@@ -27,6 +27,7 @@ import multiprocessing
 import os
 import sqlite3
 import sys
+import time
 import traceback
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
@@ -40,6 +41,7 @@ from doit.exceptions import TaskFailed
 from doit.reporter import ConsoleReporter
 from doit.task import Task
 
+from modalrub import provenance
 from modalrub.schema import Case, CaseError
 from modalrub.stages import ORDER, Stage, StageNotImplemented, stages_for
 from rom import atomic_path
@@ -168,6 +170,7 @@ def _where(err: BaseException) -> str:
 
 def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: dict):
     hook = sys.unraisablehook
+    start = time.perf_counter()
     try:
         fragment = stage.run(case, jobs=jobs, progress=progress)
     except Exception as err:
@@ -192,6 +195,9 @@ def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: di
     if missing:  # a stage that did not write what it declares must not look finished
         return TaskFailed(f"{case.name}: {stage.name}: did not write {', '.join(missing)}")
     frag = _fragment_path(case, stage)
+    # how the stage ran, gathered into summary.json's "provenance" (write_summary)
+    fragment = dict(fragment, provenance={"seconds": round(time.perf_counter() - start, 3),
+                                          "finished": provenance.now(), **provenance.source()})
     try:
         with atomic_path(frag) as tmp:
             tmp.write_text(json.dumps(fragment, indent=1))
@@ -501,11 +507,17 @@ def status(case: Case) -> list[StageStatus]:
 
 def write_summary(case: Case) -> dict:
     """Rewrite out/summary.json from the fragments of the stages that are up to date."""
-    merged = {"case": case.name, "stages": {}}
+    merged = {"case": case.name, "stages": {}, "provenance": {"written": provenance.now(),
+                                                              **provenance.source(),
+                                                              "stages": {}}}
     for st, stage in zip(status(case), stages_for(case), strict=True):
         merged["stages"][st.name] = st.state
         if st.state == "up to date":  # its fragment is the one recorded
-            merged.update(_read_fragment(_fragment_path(case, stage)))
+            fragment = _read_fragment(_fragment_path(case, stage))
+            ran = fragment.pop("provenance", None)
+            if ran is not None:
+                merged["provenance"]["stages"][st.name] = ran
+            merged.update(fragment)
     with atomic_path(summary_path(case)) as tmp:
         tmp.write_text(json.dumps(merged, indent=1) + "\n")
     return merged

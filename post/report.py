@@ -137,12 +137,15 @@ def _key_results(results: Mapping) -> str:
         rows.append(("number of blades N", _e(results["n_blades"])))
     rows.append(("casing frequency &omega;<sub>c</sub>", f"{_fmt(wc)} rad/s{hz(wc)}"))
     rows.append(("bladed-disk frequency &omega;<sub>bd</sub>", f"{_fmt(wb)} rad/s{hz(wb)}"))
+    def rpm(w):
+        return "" if w is None else f" ({w * 60 / (2 * np.pi):.0f} rpm)"
+
+    ct = results.get("critical_speed_analytic")
     rows.append(("analytic critical speed &Omega;<sub>ct</sub> = (&omega;<sub>c</sub> + "
-                 "&omega;<sub>bd</sub>) / k",
-                 f"{_fmt(results.get('critical_speed_analytic'))} rad/s"))
+                 "&omega;<sub>bd</sub>) / k", f"{_fmt(ct)} rad/s{rpm(ct)}"))
     num = results.get("critical_speed_numerical")
     rows.append(("simulated critical speed",
-                 f"{_fmt(num)} rad/s" if num is not None else "not determined"))
+                 f"{_fmt(num)} rad/s{rpm(num)}" if num is not None else "not determined"))
     body = "".join(f"<tr><td>{a}</td><td>{b}</td></tr>" for a, b in rows)
     return f'<table class="keys">{body}</table>'
 
@@ -164,12 +167,13 @@ def _frequency_table(frequencies: Mapping[str, Mapping[str, float]], k) -> str:
 
 
 def _sweep_table(sweep: SweepResult) -> str:
-    head = ("<tr><th>&Omega; (rad/s)</th><th class='l'>motion</th>"
+    head = ("<tr><th>&Omega; (rad/s)</th><th>&Omega; (rpm)</th><th class='l'>motion</th>"
             "<th>tail amplitude (mm)</th><th>max casing amplitude (mm)</th>"
             "<th>max disk amplitude (mm)</th><th>contact fraction (%)</th>"
             "<th>growth rate (1/s)</th><th class='l'>confidence</th></tr>")
     order = np.argsort(sweep.omega, kind="stable")
-    rows = [f"<tr><td>{w:.2f}</td><td class='l'>{_motion_badge(m)}</td><td>{1e3 * ta:.4g}</td>"
+    rows = [f"<tr><td>{w:.2f}</td><td>{w * 60 / (2 * np.pi):.0f}</td>"
+            f"<td class='l'>{_motion_badge(m)}</td><td>{1e3 * ta:.4g}</td>"
             f"<td>{1e3 * ac:.4g}</td><td>{1e3 * ad:.4g}</td><td>{100 * cf:.3g}</td>"
             f"<td>{g:.3g}</td><td class='l'>{_e(c)}</td></tr>"
             for w, m, ta, ac, ad, cf, g, c in zip(

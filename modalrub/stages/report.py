@@ -201,7 +201,10 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     with tqdm(total=total, desc="report", unit="figure", disable=not progress) as bar:
         images = _images(case, disk, casing, results, sweep, histories, tick=bar.update)
     assert len(images) == total, "_image_count is out of step with _images"
-    provenance = {f"{m.name} modes ({m.model} model)": m.info for m in (disk, casing)}
+    from modalrub import provenance as source
+
+    provenance = {"this report": {"written": source.now(), **source.source()}}
+    provenance.update({f"{m.name} modes ({m.model} model)": m.info for m in (disk, casing)})
     if sweep is not None:
         provenance["speed sweep"] = sweep.info
     page = post.build_report(title=case.name, results=results, images=images,

@@ -58,3 +58,33 @@ def test_schema_prints_every_section():
     assert res.returncode == 0
     for section in ("[model]", "[disk]", "[casing]", "[contact]", "[time]", "[study]"):
         assert f"## {section}" in res.stdout
+
+
+def test_show_json_and_csv(tmp_path, capsys):
+    import csv
+    import io
+    import json
+
+    case = tmp_path / "c"
+    (case / "out").mkdir(parents=True)
+    (case / "case.toml").write_text("")
+    rows = [{"omega": 300.0, "motion": "damped", "tail_amplitude": 1e-6,
+             "contact_fraction": 0.001, "max_amplitude_casing": 0.02,
+             "max_amplitude_disk": 0.003, "confidence": "high", "reason": ""},
+            {"omega": 330.0, "motion": "sustained", "tail_amplitude": 0.02,
+             "contact_fraction": 0.8, "max_amplitude_casing": 0.03,
+             "max_amplitude_disk": 0.004, "confidence": "low", "reason": "tail, too short"}]
+    summary = {"case": "c", "stages": {}, "sweep": rows, "critical_speed_numerical": 330.0}
+    (case / "out" / "summary.json").write_text(json.dumps(summary))
+    assert main(["show", "--json", str(case)]) == 0
+    assert json.loads(capsys.readouterr().out) == summary
+    assert main(["show", "--csv", str(case), str(case)]) == 0
+    table = list(csv.DictReader(io.StringIO(capsys.readouterr().out)))
+    assert len(table) == 4  # two cases, one header
+    assert [r["motion"] for r in table[:2]] == ["damped", "sustained"]
+    assert table[1]["reason"] == "tail, too short"
+    # rpm = rad/s * 60 / (2 pi)
+    assert float(table[0]["omega_rpm"]) == pytest.approx(300.0 * 60 / (2 * 3.141592653589793),
+                                                          abs=1e-3)
+    assert main(["show", str(case)]) == 0
+    assert "330.00 rad/s (3151 rpm)" in capsys.readouterr().out

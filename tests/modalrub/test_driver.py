@@ -25,6 +25,12 @@ def test_status_before_and_after_run(case):
     assert fake_stages.runs(case) == list(fake_stages.NAMES)
     summary = json.loads(driver.summary_path(case).read_text())
     assert all(summary[f"{n}_done"] for n in fake_stages.NAMES)
+    # how each stage ran: its wall time, when, and the package version
+    ran = summary["provenance"]
+    assert set(ran["stages"]) == set(fake_stages.NAMES)
+    assert all(st["seconds"] >= 0 and st["finished"].endswith("+00:00")
+               for st in ran["stages"].values())
+    assert ran["version"] == "0.1.0"  # pyproject.toml
 
 
 def test_second_run_does_nothing(case):

@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 import multiprocessing
 import os
+import sys
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -157,7 +158,9 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
     bar = None
     if progress:
         from tqdm import tqdm
-        bar = tqdm(total=len(tasks), desc="simulate", unit="speed")
+        # to the process's own stderr: a task runner's wrapper of sys.stderr (doit's, under
+        # the driver) swallows the bar's terminal writes
+        bar = tqdm(total=len(tasks), desc="simulate", unit="speed", file=sys.__stderr__)
     rows = []
     if jobs <= 1 or len(tasks) == 1:
         for task in tasks:

@@ -22,7 +22,6 @@ from __future__ import annotations
 import math
 import multiprocessing
 import os
-import sys
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -158,9 +157,7 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
     bar = None
     if progress:
         from tqdm import tqdm
-        # to the process's own stderr: a task runner's wrapper of sys.stderr (doit's, under
-        # the driver) swallows the bar's terminal writes
-        bar = tqdm(total=len(tasks), desc="simulate", unit="speed", file=sys.__stderr__)
+        bar = tqdm(total=len(tasks), desc="simulate", unit="speed")
     rows = []
     if jobs <= 1 or len(tasks) == 1:
         for task in tasks:

@@ -15,8 +15,6 @@ stiffness), so that physical-coordinate corrections and full-order runs can use 
 
 from __future__ import annotations
 
-import sys
-
 import numpy as np
 import scipy.sparse as sp
 
@@ -111,8 +109,7 @@ def _solve(sector, case: Case, material: Material, ks, clamp, progress):
             from tqdm import tqdm
 
             def bar(it):
-                return tqdm(it, desc=f"modes {'disk' if clamp else 'casing'}", unit="k",
-                            file=sys.__stderr__)  # the terminal, not the driver's wrapper
+                return tqdm(it, desc=f"modes {'disk' if clamp else 'casing'}", unit="k")
         return cyclic_modes(sector, material=material, ks=ks, k=k, clamp=clamp, progress=bar)
     return full_annulus_modes(sector, material=material, ks=ks, k=k, clamp=clamp)
 

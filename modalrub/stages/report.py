@@ -9,7 +9,6 @@ rewritten after the run, so the report reads the stage files themselves, not the
 from __future__ import annotations
 
 import dataclasses
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -199,8 +198,7 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     from tqdm import tqdm
 
     total = _image_count(case, sweep, histories)
-    with tqdm(total=total, desc="report", unit="figure", disable=not progress,
-              file=sys.__stderr__) as bar:  # the terminal, not the driver's stream wrapper
+    with tqdm(total=total, desc="report", unit="figure", disable=not progress) as bar:
         images = _images(case, disk, casing, results, sweep, histories, tick=bar.update)
     assert len(images) == total, "_image_count is out of step with _images"
     from modalrub import provenance as source

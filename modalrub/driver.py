@@ -168,11 +168,15 @@ def _where(err: BaseException) -> str:
     return f"{path}:{frame.lineno}"
 
 
-def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: dict):
+def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: dict,
+            stderr):
     hook = sys.unraisablehook
     start = time.perf_counter()
     try:
-        fragment = stage.run(case, jobs=jobs, progress=progress)
+        # the stage writes to the caller's stderr, not to doit's wrapper of it (which has no
+        # encoding or terminal size: progress bars would fall back to ASCII)
+        with contextlib.redirect_stderr(stderr):
+            fragment = stage.run(case, jobs=jobs, progress=progress)
     except Exception as err:
         # the failure's one line is the message: objects the error leaves half-closed (a
         # zip file on a full disk) must not print "Exception ignored" when they are freed
@@ -209,13 +213,14 @@ def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: di
 
 
 def _tasks(case: Case, *, jobs: int = 1, progress: bool = False) -> list[Task]:
+    stderr = sys.stderr  # the caller's, before doit wraps it
     tasks = []
     previous = None
     for stage in stages_for(case):
         fingerprint = _fingerprint(case, stage)
         tasks.append(Task(
             name=stage.name,
-            actions=[(_action, (case, stage, jobs, progress, fingerprint))],
+            actions=[(_action, (case, stage, jobs, progress, fingerprint, stderr))],
             file_dep=[str(p) for p in stage.inputs(case)],
             targets=[str(p) for p in stage.outputs(case)],
             task_dep=[previous] if previous else [],

@@ -236,3 +236,22 @@ def test_a_read_only_case_answers_status_and_show(tmp_path):
             restore()
     finally:
         shutil.rmtree(root)
+
+
+@pytest.mark.slow
+def test_a_user_who_cannot_write_the_installation_compiles_the_kernels(tmp_path):
+    # numba's cache=True writes beside the source (contact/__pycache__); a user who cannot
+    # write there, nor has a home, still compiles: importing contact points the cache at a
+    # private writable directory (contact/_numba_cache.py)
+    if os.getuid() != 0:
+        pytest.skip("needs root to run as another user")
+    prefix, _ = _other_user(tmp_path)
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    code = ("import os, contact.kernel as k; print(k.hermite_weights(0.5)[0]); "
+            "print(os.environ['NUMBA_CACHE_DIR'])")
+    res = subprocess.run([*prefix, sys.executable, "-c", code], capture_output=True,
+                         text=True, timeout=300, env=env, cwd="/")
+    assert res.returncode == 0, res.stderr
+    value, cache = res.stdout.split()
+    assert float(value) == 0.5  # H1(1/2) = 1 - 3/4 + 2/8 (the Hermite rule)
+    assert not cache.startswith(str(HERE.parents[1]))  # not inside the source tree

@@ -67,6 +67,11 @@ def test_sections_are_frozen():
     ],
 )
 def test_bad_input_names_file_key_and_expectation(text, key, words):
+    _assert_refused(text, key, words)
+
+
+def _assert_refused(text, key, words):
+    """One line naming the file, the key and what was expected."""
     with pytest.raises(CaseError) as info:
         parse_case(text, "cases/x/case.toml")
     err = info.value
@@ -102,11 +107,7 @@ def test_bad_input_names_file_key_and_expectation(text, key, words):
     ],
 )
 def test_absurd_case_is_refused_with_the_key(text, key, words):
-    with pytest.raises(CaseError) as info:
-        parse_case(text, "cases/x/case.toml")
-    assert info.value.key == key
-    assert words in str(info.value)
-    assert "\n" not in str(info.value)
+    _assert_refused(text, key, words)
 
 
 def test_documented_ranges_are_the_enforced_ones():

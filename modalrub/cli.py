@@ -154,6 +154,12 @@ def _cmd_show(args) -> int:
                       f"{r.get('tail_amplitude', float('nan')):18.3e}  "
                       f"{100 * r['contact_fraction']:19.3f}%  "
                       f"{conf if conf == 'high' else 'low: ' + r.get('reason', '')}")
+            speeds = [r["omega"] for r in s["sweep"]]
+            ct = s.get("critical_speed_analytic")
+            if ct is not None and speeds and not min(speeds) <= ct <= max(speeds):
+                print(f"  warning: the analytic critical speed {ct:.2f} rad/s lies outside the "
+                      f"swept range {min(speeds):g} to {max(speeds):g} rad/s (study.speed_start, "
+                      "study.speed_stop)")
             crit = s.get("critical_speed_numerical")
             print(f"  lowest swept speed not damped: "
                   f"{'none' if crit is None else f'{crit:.2f} rad/s ({crit * _RPM:.0f} rpm)'}")

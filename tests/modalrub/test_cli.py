@@ -87,4 +87,11 @@ def test_show_json_and_csv(tmp_path, capsys):
     assert float(table[0]["omega_rpm"]) == pytest.approx(300.0 * 60 / (2 * 3.141592653589793),
                                                           abs=1e-3)
     assert main(["show", str(case)]) == 0
-    assert "330.00 rad/s (3151 rpm)" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "330.00 rad/s (3151 rpm)" in out
+    assert "warning" not in out  # no analytic critical speed in this summary
+    summary["critical_speed_analytic"] = 512.9  # outside 300-330 rad/s
+    (case / "out" / "summary.json").write_text(json.dumps(summary))
+    assert main(["show", str(case)]) == 0
+    assert "warning: the analytic critical speed 512.90 rad/s lies outside the swept range " \
+        "300 to 330 rad/s" in capsys.readouterr().out

@@ -40,7 +40,7 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
         if err.name != f"modalrub.stages.{name}":
             raise
         raise StageNotImplemented(f"the modes stage for model = '{case.model.type}' is not "
-                                  "implemented yet (issues 3 and 5)") from None
+                                  "available in this installation") from None
     disk, casing = backend.compute(case, progress=progress)
     disk_path, casing_path = outputs(case)
     write_modes(disk_path, disk)

@@ -39,7 +39,7 @@ AXIAL_REFERENCE = np.pi / (2 * LENGTH) * np.sqrt(E_B / RHO_B)  # clamped-free ro
 
 
 def test_cantilever_roots_match_the_textbook_values():
-    # beta_n L = 1.8751, 4.6941, 7.8548 (the values, any vibration textbook)
+    # beta_n L = 1.8751, 4.6941, 7.8548 (the cantilever's eigenvalues, any vibration textbook)
     np.testing.assert_allclose(_cantilever_roots(), [1.8751, 4.6941, 7.8548], atol=1e-4)
 
 

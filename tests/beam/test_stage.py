@@ -87,7 +87,7 @@ def test_paper_cases_reproduce_the_paper_critical_speeds(name):
     disk, casing = compute(case)
     k = case.model.nodal_diameter
     omega_ct = (disk.frequency(k) + casing.frequency(k)) / k  # docs/model.md 1
-    # the calibration target: within 1% of the paper's value (we reach 0.02%)
+    # the calibration target: within 1% of the paper's value (docs/calibration.md: 0.02%)
     assert omega_ct == pytest.approx(PAPER_OMEGA_CT[k], rel=1e-2)
     assert omega_ct == pytest.approx(PAPER_OMEGA_CT[k], rel=5e-4)
 

@@ -1,7 +1,7 @@
 """Faults: damaged bookkeeping, copied cases, odd case paths, failing stages, the environment.
 
-Each test stands for a class of the fault audit (issue 13): the driver never trusts what it
-cannot read, and every failure is one line naming the file, the key or the path.
+Each test stands for a class of faults: the driver never trusts what it cannot read, and every
+failure is one line naming the file, the key or the path.
 """
 
 import errno

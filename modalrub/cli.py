@@ -175,6 +175,51 @@ def _cmd_show(args) -> int:
     return 0
 
 
+def _cmd_export(args) -> int:
+    """ParaView files of a case's results into out/paraview/ (post.paraview)."""
+    import os
+    import shutil
+    import tempfile
+
+    import numpy as np
+
+    from contact import read_sweep
+    from modalrub.stages import modes as modes_stage
+    from post.paraview import write_pair, write_tip_series
+    from rom import read_modes
+
+    for case in _load_all(args.case):
+        paths = modes_stage.outputs(case)
+        if not all(p.is_file() for p in paths):
+            raise ValueError(f"{case.out}: no modes yet (run: modalrub run {case.directory} "
+                             "--until modes)")
+        sweep = read_sweep(case.out) if (case.out / "sim" / "sweep.npz").is_file() else None
+        target = case.out / "paraview"
+        # into a fresh folder renamed when complete: nothing half-written looks finished
+        tmp = Path(tempfile.mkdtemp(prefix=".paraview.", dir=case.out))
+        try:
+            written = [write_pair(tmp / f"{m.name}-pair.vtu", m) for m in map(read_modes, paths)]
+            if sweep is not None:
+                if args.speed is not None:
+                    index = int(np.argmin(np.abs(sweep.omega - args.speed)))
+                else:  # the onset, else the middle of the sweep
+                    crit = sweep.critical_speed_numerical
+                    index = int(np.argmin(np.abs(sweep.omega - crit))) if crit is not None \
+                        else len(sweep) // 2
+                written.append(write_tip_series(
+                    tmp / f"tips-{index:03d}.pvd", sweep.simulation(index),
+                    tip_radius=case.disk.tip_radius, frames=args.frames))
+            if target.exists():
+                shutil.rmtree(target)
+            os.replace(tmp, target)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+        names = ", ".join(p.name for p in written)
+        speed = "" if sweep is None else f" (tips at {sweep.omega[index]:g} rad/s)"
+        print(f"{case.name}: {target}: {names}{speed}")
+    return 0
+
+
 def _cmd_schema(args) -> int:
     text = reference_markdown()
     if args.output:
@@ -223,6 +268,17 @@ def _parser() -> argparse.ArgumentParser:
     form.add_argument("--csv", action="store_true",
                       help="the speed sweeps as CSV (SI units, speeds also in rpm)")
     w.set_defaults(func=_cmd_show)
+
+    e = sub.add_parser("export", help="ParaView files of the results",
+                       description="Write out/paraview/: the retained pairs on each "
+                                   "structure's mesh (VTU) and the blade-tip gaps and contact "
+                                   "forces of one swept speed over time (a PVD series).")
+    e.add_argument("case", nargs="+")
+    e.add_argument("--speed", type=float, default=None,
+                   help="rad/s: the swept speed nearest to it (default: the onset, else the "
+                        "middle of the sweep)")
+    e.add_argument("--frames", type=int, default=200, help="time frames of the series")
+    e.set_defaults(func=_cmd_export)
 
     m = sub.add_parser("schema", help="the case.toml reference",
                        description="Print every case.toml key with its type, unit, default, "

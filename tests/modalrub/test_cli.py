@@ -7,7 +7,7 @@ import pytest
 
 from modalrub.cli import main
 
-COMMANDS = ["run", "status", "clean", "show", "schema"]
+COMMANDS = ["run", "status", "clean", "show", "export", "schema"]
 
 
 def _modalrub(*args, cwd=None):

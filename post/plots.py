@@ -72,7 +72,9 @@ def plot_modal_coordinates(history: SimulationResult, *, title: str = "") -> Fig
 
     The paper's layout: one panel per coordinate, black lines, shared time axis.
     """
-    labels = (r"$q_{c1}$", r"$q_{c2}$", r"$q_{b1}$", r"$q_{b2}$")
+    # mass-normalised coordinates: sqrt(kg) m (a displacement of alpha q metres at the
+    # interface, alpha the pattern's peak per unit coordinate)
+    labels = tuple(rf"${q}$ (kg$^{{1/2}}$ m)" for q in ("q_{c1}", "q_{c2}", "q_{b1}", "q_{b2}"))
     with mpl.rc_context(_STYLE):
         fig = _figure(7.0, 4.6)
         axes = fig.subplots(2, 2, sharex=True)
@@ -144,8 +146,11 @@ def plot_gaps(history: SimulationResult, *, clearance: float | None = None,
         axes[-1].set_xlabel("time (s)")
         if clearance is not None:
             axes[0].legend(loc="upper right")
-        sm = mpl.cm.ScalarMappable(norm=mpl.colors.Normalize(1, n), cmap="viridis")
-        fig.colorbar(sm, ax=list(axes), label="blade", pad=0.01, aspect=20 * len(panels))
+        # one colour per blade: a discrete colour bar with integer ticks
+        sm = mpl.cm.ScalarMappable(norm=mpl.colors.BoundaryNorm(np.arange(0.5, n + 1), n),
+                                   cmap=mpl.colors.ListedColormap(colors))
+        bar = fig.colorbar(sm, ax=list(axes), label="blade", pad=0.01, aspect=20 * len(panels))
+        bar.set_ticks(sorted({1, *range(5, n + 1, 5), n}))
         axes[0].set_title(title or f"{_history_title(history)}: gaps of the {n} blades")
     return fig
 

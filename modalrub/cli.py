@@ -146,12 +146,12 @@ def _cmd_show(args) -> int:
         if "sweep" in s:
             print(f"  speed sweep, contact method {case.contact.method}, "
                   f"friction {case.contact.friction:g}:")
-            print("    Omega (rad/s)    (rpm)  motion             tail amplitude (m)  "
+            print("    Omega (rad/s)    (rpm)  motion             tail amplitude (mm)  "
                   "contact (% of steps)  confidence")
             for r in s["sweep"]:
                 conf = r.get("confidence", "high")
                 print(f"    {r['omega']:13.2f} {r['omega'] * _RPM:8.0f}  {r['motion']:<18} "
-                      f"{r.get('tail_amplitude', float('nan')):18.3e}  "
+                      f"{1e3 * r.get('tail_amplitude', float('nan')):19.4g}  "
                       f"{100 * r['contact_fraction']:19.3f}%  "
                       f"{conf if conf == 'high' else 'low: ' + r.get('reason', '')}")
             speeds = [r["omega"] for r in s["sweep"]]
@@ -159,7 +159,7 @@ def _cmd_show(args) -> int:
             if ct is not None and speeds and not min(speeds) <= ct <= max(speeds):
                 print(f"  warning: the analytic critical speed {ct:.2f} rad/s lies outside the "
                       f"swept range {min(speeds):g} to {max(speeds):g} rad/s (study.speed_start, "
-                      "study.speed_stop)")
+                      "study.speed_stop or study.speeds)")
             crit = s.get("critical_speed_numerical")
             print(f"  lowest swept speed not damped: "
                   f"{'none' if crit is None else f'{crit:.2f} rad/s ({crit * _RPM:.0f} rpm)'}")

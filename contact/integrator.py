@@ -164,21 +164,22 @@ def _modal_factor(s, h: float) -> np.ndarray:
 
 
 def lagrange_flexibility(face: ModalInterface, step: float):
-    """(F_c, F_b, corr) of the "lagrange" treatment at step h (contact.kernel).
+    """(F_c, F_b, corr, exact) of the "lagrange" treatment at step h (contact.kernel).
 
     With the physical interface block of M^-1 in the file (the pair basis of a model with a
     mass matrix): F = h^2 S M^-1 S^T and corr = h^2, the paper's physical correction projected
     on the modes. Otherwise the basis's own: F = S diag(a) S^T and corr = a, the exact
     multipliers of the integrated model (the explicit scheme's response is diag(a) per mode,
-    so the corrected gaps close exactly; docs/model.md 4.2 with [M/h^2 + D/2h]^-1).
+    so the corrected gaps close exactly; docs/model.md 4.2 with [M/h^2 + D/2h]^-1). ``exact``
+    says which: True for the basis's own.
     """
     c, d = face.casing, face.disk
     if c.flexibility is not None and d.flexibility is not None:
         h2 = step * step
-        return h2 * c.flexibility, h2 * d.flexibility, np.full(face.n_modes, h2)
+        return h2 * c.flexibility, h2 * d.flexibility, np.full(face.n_modes, h2), False
     ac, ad = _modal_factor(c, step), _modal_factor(d, step)
     sc, sd = c.sampling(), d.sampling()
-    return (sc * ac) @ sc.T, (sd * ad) @ sd.T, np.concatenate([ac, ad])
+    return (sc * ac) @ sc.T, (sd * ad) @ sd.T, np.concatenate([ac, ad]), True
 
 
 def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: float,
@@ -248,9 +249,8 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
     f0 = pulse if pulse_steps > 0 else np.zeros(m)
     a0 = f0 - 2 * xi * omega * v0 - omega**2 * q0
     qm1 = q0 - step * v0 + 0.5 * step**2 * a0
-    fc, fb, corr = lagrange_flexibility(face, step) if method == "lagrange" else \
-        (np.zeros((1, 1)), np.zeros((1, 1)), np.zeros(m))
-    exact_w = method == "lagrange" and (c.flexibility is None or d.flexibility is None)
+    fc, fb, corr, exact_w = lagrange_flexibility(face, step) if method == "lagrange" else \
+        (np.zeros((1, 1)), np.zeros((1, 1)), np.zeros(m), False)
     tol = 1e-9 * clearance if lcp_tolerance is None else lcp_tolerance
     nb = d.n_points
     t_out = np.zeros(n_out)

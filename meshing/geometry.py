@@ -44,6 +44,11 @@ class BladedDisk:
     curvature : c, 0 straight, 1 nominal, negative for the opposite bending.
     lean : tangential tip offset at c = 1, as a fraction of the blade length.
     hub_radius : inner radius of the disk annulus (continuum model only, m).
+    shank_thickness, ring_radius, ring_thickness : the laced disk (continuum model only, m).
+        All zero (the default): the disk is the solid annulus hub_radius <= r <= R_b - L.
+        All positive: each blade stands on a straight radial shank of in-plane thickness
+        shank_thickness from the hub circle (clamped) to the root circle R_b - L, and the
+        shanks are tied by a lacing ring ring_radius +- ring_thickness / 2.
     """
 
     n_blades: int
@@ -54,6 +59,9 @@ class BladedDisk:
     curvature: float
     lean: float
     hub_radius: float
+    shank_thickness: float = 0.0
+    ring_radius: float = 0.0
+    ring_thickness: float = 0.0
 
     def __post_init__(self):
         if self.n_blades < 3:
@@ -62,6 +70,19 @@ class BladedDisk:
             raise ValueError("blade_length must lie in (0, tip_radius)")
         if not 0 < self.hub_radius < self.root_radius:
             raise ValueError("hub_radius must lie in (0, tip_radius - blade_length)")
+        laced = [v > 0 for v in (self.shank_thickness, self.ring_radius, self.ring_thickness)]
+        if any(laced) and not all(laced):
+            raise ValueError("shank_thickness, ring_radius and ring_thickness are all zero "
+                             "(solid disk) or all positive (laced disk)")
+        if self.laced and not (self.hub_radius < self.ring_radius - self.ring_thickness / 2
+                               and self.ring_radius + self.ring_thickness / 2
+                               < self.root_radius):
+            raise ValueError("the lacing ring must lie between hub_radius and the root radius")
+
+    @property
+    def laced(self) -> bool:
+        """True for blades on shanks tied by a lacing ring, False for the solid annulus."""
+        return self.shank_thickness > 0
 
     @property
     def root_radius(self) -> float:

@@ -201,14 +201,16 @@ def disk_sector_mesh(disk: BladedDisk, *, mesh_size: float, blade_mesh_size: flo
     phi_l, phi_r = mid - a / 2, mid + a / 2
     if not phi_l < ang[-1.0] < ang[1.0] < phi_r:
         raise ValueError("the blade root is wider than a sector (blade_thickness too large)")
+    if disk.laced:
+        half = disk.shank_thickness / 2
+        if not ang[-1.0] < mid - math.asin(half / rr) < mid + math.asin(half / rr) < ang[1.0]:
+            raise ValueError("the shank is wider than the blade root (shank_thickness too "
+                             "large)")
     with _gmsh_model("disk_sector") as model:
         geo = model.geo
         pt = lambda x, y, lc: geo.addPoint(x, y, 0.0, lc)  # noqa: E731
+        polar = lambda r, t, lc: pt(r * math.cos(t), r * math.sin(t), lc)  # noqa: E731
         o = pt(0, 0, mesh_size)
-        hub_l = pt(rh * math.cos(phi_l), rh * math.sin(phi_l), mesh_size)
-        hub_r = pt(rh * math.cos(phi_r), rh * math.sin(phi_r), mesh_size)
-        root_l = pt(rr * math.cos(phi_l), rr * math.sin(phi_l), mesh_size)
-        root_r = pt(rr * math.cos(phi_r), rr * math.sin(phi_r), mesh_size)
         sides = {}
         for s in (1.0, -1.0):
             xi = np.linspace(xi_root[s], 1.0, blade_points)
@@ -217,23 +219,19 @@ def disk_sector_mesh(disk: BladedDisk, *, mesh_size: float, blade_mesh_size: flo
             sides[s] = [pt(x, y, blade_mesh_size) for x, y in e]
             # graded mesh at the re-entrant root corners (elasticity singularity r^0.54)
             geo.mesh.setSize([(0, sides[s][0])], blade_mesh_size * corner_refinement)
-        tip = blade_line(disk, np.array([1.0]))[0]
-        tip_mid = pt(tip[0], tip[1], blade_mesh_size)
-        hub = geo.addCircleArc(hub_l, o, hub_r)
-        cut_r = geo.addLine(hub_r, root_r)
-        root_arc_r = geo.addCircleArc(root_r, o, sides[1.0][0])
-        side_p = geo.addSpline(sides[1.0])
-        tip_p = geo.addLine(sides[1.0][-1], tip_mid)
-        tip_m = geo.addLine(tip_mid, sides[-1.0][-1])
-        side_m = geo.addSpline(sides[-1.0][::-1])
-        root_arc_l = geo.addCircleArc(sides[-1.0][0], o, root_l)
-        cut_l = geo.addLine(root_l, hub_l)
-        loop = geo.addCurveLoop([hub, cut_r, root_arc_r, side_p, tip_p, tip_m, side_m,
-                                 root_arc_l, cut_l])
-        surf = geo.addPlaneSurface([loop])
+        if disk.laced:
+            loop, hub, cut_l, cut_r = _laced_outline(disk, geo, polar, o, sides, mid, phi_l,
+                                                     phi_r, mesh_size, blade_mesh_size,
+                                                     corner_refinement)
+        else:
+            loop, hub, cut_l, cut_r = _solid_outline(disk, geo, polar, o, sides, phi_l, phi_r,
+                                                     mesh_size, blade_mesh_size)
+        tip_mid = sides["tip"]
+        surf = geo.addPlaneSurface([geo.addCurveLoop(loop)])
         geo.remove([(0, o)])
         geo.synchronize()
-        # right cut = left cut turned by a (the left cut runs root -> hub, the right hub -> root)
+        # right cut = left cut turned by a (the left cut runs outward -> inward, the right
+        # inward -> outward)
         c, s_ = math.cos(a), math.sin(a)
         affine = [c, -s_, 0, 0, s_, c, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]
         model.mesh.setPeriodic(1, [cut_r], [cut_l], affine)
@@ -248,6 +246,73 @@ def disk_sector_mesh(disk: BladedDisk, *, mesh_size: float, blade_mesh_size: flo
         _generate(model, order)
         return _finish_sector(model, disk.n_blades, names)
 
+
+def _blade_curves(disk, geo, sides, blade_mesh_size) -> list:
+    """The blade's outline from its + root corner round the tip to its - root corner."""
+    tip = blade_line(disk, np.array([1.0]))[0]
+    sides["tip"] = tip_mid = geo.addPoint(tip[0], tip[1], 0.0, blade_mesh_size)
+    return [geo.addSpline(sides[1.0]), geo.addLine(sides[1.0][-1], tip_mid),
+            geo.addLine(tip_mid, sides[-1.0][-1]), geo.addSpline(sides[-1.0][::-1])]
+
+
+def _solid_outline(disk, geo, polar, o, sides, phi_l, phi_r, mesh_size, blade_mesh_size):
+    """Curve loop of the solid annulus sector with its blade; (loop, hub, cut_l, cut_r)."""
+    rr, rh = disk.root_radius, disk.hub_radius
+    hub_l, hub_r = polar(rh, phi_l, mesh_size), polar(rh, phi_r, mesh_size)
+    root_l, root_r = polar(rr, phi_l, mesh_size), polar(rr, phi_r, mesh_size)
+    hub = geo.addCircleArc(hub_l, o, hub_r)
+    cut_r = geo.addLine(hub_r, root_r)
+    cut_l = geo.addLine(root_l, hub_l)
+    loop = ([hub, cut_r, geo.addCircleArc(root_r, o, sides[1.0][0])]
+            + _blade_curves(disk, geo, sides, blade_mesh_size)
+            + [geo.addCircleArc(sides[-1.0][0], o, root_l), cut_l])
+    return loop, hub, cut_l, cut_r
+
+
+def _laced_outline(disk, geo, polar, o, sides, mid, phi_l, phi_r, mesh_size,
+                   blade_mesh_size, corner_refinement):
+    """Curve loop of the laced sector: shank, lacing ring, blade; (loop, hub, cut_l, cut_r).
+
+    The shank is the strip of half-width t_s / 2 about the radial line at angle ``mid`` (the
+    middle of the blade root); the ring's segment runs from cut to cut and crosses it.
+    """
+    rr, rh = disk.root_radius, disk.hub_radius
+    ri = disk.ring_radius - disk.ring_thickness / 2
+    ro = disk.ring_radius + disk.ring_thickness / 2
+    half = disk.shank_thickness / 2
+    # sizes relative to the blade's (so that blade_mesh_size refines everything): the shank
+    # as many elements across as the blade, the ring at least one across and up to four
+    # thicknesses long, the shank-ring joints one ring thickness, the shank's top corners
+    # (re-entrant, into the blade root) graded like the blade's
+    scale = blade_mesh_size / disk.blade_thickness
+    shank = scale * min(disk.blade_thickness, disk.shank_thickness)
+    ring = scale * min(disk.blade_thickness, 4 * disk.ring_thickness)
+    joint = scale * min(disk.blade_thickness, disk.shank_thickness, disk.ring_thickness)
+
+    def side(r, s, size):  # a point of the shank's side s (+1 towards larger angles)
+        return polar(r, mid + s * math.asin(half / r), size)
+
+    foot = {s: side(rh, s, shank) for s in (1.0, -1.0)}
+    ring_in = {s: side(ri, s, joint) for s in (1.0, -1.0)}
+    ring_out = {s: side(ro, s, joint) for s in (1.0, -1.0)}
+    top = {s: side(rr, s, shank * corner_refinement) for s in (1.0, -1.0)}
+    cut_in = {1.0: polar(ri, phi_r, ring), -1.0: polar(ri, phi_l, ring)}
+    cut_out = {1.0: polar(ro, phi_r, ring), -1.0: polar(ro, phi_l, ring)}
+    hub = geo.addCircleArc(foot[-1.0], o, foot[1.0])
+    cut_r = geo.addLine(cut_in[1.0], cut_out[1.0])
+    cut_l = geo.addLine(cut_out[-1.0], cut_in[-1.0])
+    loop = [hub, geo.addLine(foot[1.0], ring_in[1.0]),
+            geo.addCircleArc(ring_in[1.0], o, cut_in[1.0]), cut_r,
+            geo.addCircleArc(cut_out[1.0], o, ring_out[1.0]),
+            geo.addLine(ring_out[1.0], top[1.0]),
+            geo.addCircleArc(top[1.0], o, sides[1.0][0])]
+    loop += _blade_curves(disk, geo, sides, blade_mesh_size)
+    loop += [geo.addCircleArc(sides[-1.0][0], o, top[-1.0]),
+             geo.addLine(top[-1.0], ring_out[-1.0]),
+             geo.addCircleArc(ring_out[-1.0], o, cut_out[-1.0]), cut_l,
+             geo.addCircleArc(cut_in[-1.0], o, ring_in[-1.0]),
+             geo.addLine(ring_in[-1.0], foot[-1.0])]
+    return loop, hub, cut_l, cut_r
 
 def casing_sector_mesh(casing: Casing, *, n_sectors: int, mesh_size: float,
                        order: int = 2) -> MeshData:

@@ -81,8 +81,16 @@ class Disk:
     lean: float = key(0.2, "-", "tangential tip offset at c = 1, as a fraction of the blade "
                       "length; not in the paper, fixed before the spring calibration "
                       "(docs/calibration.md)", low=0, high=1.0)
-    hub_radius: float = key(0.2, "m", "inner radius of the disk annulus (2D model only)",
-                            low=0, low_open=True)
+    hub_radius: float = key(0.2, "m", "inner radius of the disk annulus, clamped (2D model "
+                            "only)", low=0, low_open=True)
+    shank_thickness: float = key(0.0, "m", "2D model only: in-plane thickness of the radial "
+                                 "shank each blade stands on, from the hub to the blade root; "
+                                 "0 with ring_radius and ring_thickness: the solid annulus "
+                                 "(docs/fem.md, the laced disk)", low=0.0)
+    ring_radius: float = key(0.0, "m", "2D model only: mean radius of the lacing ring that "
+                             "ties the shanks (0: solid annulus)", low=0.0)
+    ring_thickness: float = key(0.0, "m", "2D model only: radial thickness of the lacing "
+                                "ring (0: solid annulus)", low=0.0)
     young: float = key(210e9, "Pa", "Young's modulus E (Table 1, steel)", low=0, low_open=True)
     density: float = key(7800.0, "kg/m^3", "density rho (Table 1)", low=0, low_open=True)
     poisson: float = key(0.3, "-", "Poisson's ratio (not in the paper; 2D model only)",
@@ -443,6 +451,24 @@ def _check_geometry(path, case: Case) -> None:
                         f"radius (casing.radius - casing.thickness / 2 = {inner:g} m), got "
                         f"{d.tip_radius}")
     root = d.tip_radius - d.blade_length
+    laced = {"shank_thickness": d.shank_thickness, "ring_radius": d.ring_radius,
+             "ring_thickness": d.ring_thickness}
+    if any(laced.values()):
+        for name, value in laced.items():
+            if value <= 0:
+                raise CaseError(path, f"disk.{name}", "expected a value > 0 (the laced disk "
+                                "needs shank_thickness, ring_radius and ring_thickness, the "
+                                f"solid annulus none of them), got {value}")
+        lo, hi = d.ring_radius - d.ring_thickness / 2, d.ring_radius + d.ring_thickness / 2
+        if not d.hub_radius < lo < hi < root:
+            raise CaseError(path, "disk.ring_radius", "expected the lacing ring (ring_radius "
+                            f"+- ring_thickness / 2 = {lo:g} .. {hi:g} m) between "
+                            f"disk.hub_radius ({d.hub_radius:g} m) and the blade root "
+                            f"(tip_radius - blade_length = {root:g} m)")
+        if d.shank_thickness >= d.blade_thickness:
+            raise CaseError(path, "disk.shank_thickness", "expected less than "
+                            f"disk.blade_thickness ({d.blade_thickness:g} m: the shank "
+                            f"stands under the blade root), got {d.shank_thickness}")
     if case.contact.clearance >= c.radius - root:
         raise CaseError(path, "contact.clearance", "expected less than casing.radius - "
                         f"(disk.tip_radius - disk.blade_length) = {c.radius - root:g} m (the "

@@ -16,13 +16,15 @@ from modalrub.schema import load_case
 ROOT = Path(__file__).resolve().parents[1]
 CASES = sorted(p.parent.name for p in (ROOT / "cases").glob("*/case.toml"))
 
-# Omega_ct (rad/s) by (model, N, k), with the relative tolerance: Legrand et al. (2009), quoted
-# in docs/model.md section 2, for k = 3, 4, 5 (the beam model is calibrated to 0.02%,
-# docs/calibration.md); where the paper gives none, the values the docs record: k = 2
-# (docs/beam.md), N = 24 (docs/calibration.md) and the 2D model (docs/fem.md)
-CRITICAL_SPEED = {("beam", 22, 3): (301.56, 5e-4), ("beam", 22, 4): (343.58, 5e-4),
-                  ("beam", 22, 5): (390.37, 5e-4), ("beam", 22, 2): (273.38, 5e-4),
-                  ("beam", 24, 3): (296.77, 5e-4), ("fem", 22, 4): (512.89, 1e-3)}
+# Omega_ct (rad/s) by case, with the relative tolerance: Legrand et al. (2009), quoted in
+# docs/model.md section 2, for k = 3, 4, 5 (the beam model is calibrated to 0.02%,
+# docs/calibration.md; the 2D twin must be within 1% of the paper, docs/fem.md); where the
+# paper gives none, the values the docs record: k = 2 (docs/beam.md), N = 24
+# (docs/calibration.md) and the 2D model's solid annulus (docs/fem.md)
+CRITICAL_SPEED = {"paper-n22-k3": (301.56, 5e-4), "paper-n22-k4": (343.58, 5e-4),
+                  "paper-n22-k5": (390.37, 5e-4), "paper-n22-k2": (273.38, 5e-4),
+                  "paper-n24-k3": (296.77, 5e-4), "paper-n22-k4-fem": (343.58, 1e-2),
+                  "paper-n22-k4-fem-annulus": (512.89, 1e-3)}
 
 # The full-order reference (model.type = "beam-full") of cases/paper-n22-k4 at mu = 0.1 over
 # 50 revolutions: docs/data/basis-n22-k4-mu0.1.json, runs.full
@@ -80,7 +82,7 @@ def test_case_runs_end_to_end(name, tmp_path):
     k = case.model.nodal_diameter
     # the beam is within 0.04% of the formula, the continuum within 0.6% (docs/fem.md)
     assert summary["omega_c"] == pytest.approx(thin_ring_frequency(case, k), rel=0.01)
-    ref, rel = CRITICAL_SPEED[(case.model.type, case.disk.n_blades, k)]
+    ref, rel = CRITICAL_SPEED[name]
     assert summary["critical_speed_analytic"] == pytest.approx(ref, rel=rel)
     assert [r["omega"] for r in summary["sweep"]] == pytest.approx(list(case.speeds()))
     assert (case.out / "report" / "index.html").is_file()

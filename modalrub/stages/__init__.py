@@ -49,7 +49,8 @@ def geometry(case: Case) -> tuple[BladedDisk, Casing]:
     disk = BladedDisk(n_blades=d.n_blades, tip_radius=d.tip_radius,
                       blade_length=d.blade_length, blade_thickness=d.blade_thickness,
                       width=d.width, curvature=d.curvature, lean=d.lean,
-                      hub_radius=d.hub_radius)
+                      hub_radius=d.hub_radius, shank_thickness=d.shank_thickness,
+                      ring_radius=d.ring_radius, ring_thickness=d.ring_thickness)
     return disk, Casing(radius=c.radius, thickness=c.thickness, width=c.width)
 
 

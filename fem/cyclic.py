@@ -229,3 +229,40 @@ def full_matrix(layout: SectorLayout, n_sectors: int, A: sp.spmatrix) -> sp.csr_
     size = 2 * n_sectors * m
     return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                          shape=(size, size))
+
+
+def single(layout: SectorLayout, n_sectors: int, k: int) -> bool:
+    """True where the k-nodal-diameter modes are single (k = 0 and k = N/2): their cosine
+    and sine copies decouple into two equal problems and the cosine copy alone is kept."""
+    return k == 0 or 2 * k == n_sectors
+
+
+def reduced_columns(layout: SectorLayout, n_sectors: int, k: int) -> np.ndarray:
+    """Columns of (K_k, M_k) kept for nodal diameter k: all (the cosine and sine copies), or
+    the cosine copy's where the modes are single (:func:`single`)."""
+    q = 2 * len(layout.independent_nodes)
+    return np.arange(q if single(layout, n_sectors, k) else 2 * q)
+
+
+def expansion(layout: SectorLayout, n_sectors: int, k: int) -> sp.csr_matrix:
+    """E_k: (2 N m, c) sparse, reduced unknowns z (:func:`reduced_columns`) -> the full-mesh
+    displacement u_n^1 of :func:`expand_pair` (mode 1 form, no normalisation).
+
+    Its columns span the whole k-nodal-diameter subspace of the full mesh (mode 2 of z is
+    mode 1 of [-z_s, z_c]); E_k^T A_full E_k = c_k A_k for the sector matrices' reduction
+    A_k, with c_k = N / 2 (0 < 2 k < N) or N (single modes). Node numbering as in
+    :func:`expand_pair`.
+    """
+    n = layout.n_nodes
+    T = cyclic_transformation(layout, k)[:, reduced_columns(layout, n_sectors, k)]
+    Tc, Ts = T[:2 * n].tocsr(), T[2 * n:].tocsr()
+    own = layout.owned_nodes
+    own_dofs = (2 * own[:, None] + np.arange(2)).ravel()
+    Tc, Ts = Tc[own_dofs], Ts[own_dofs]
+    m = len(own)
+    blocks = []
+    for s in range(n_sectors):
+        c, si = np.cos(s * k * layout.angle), np.sin(s * k * layout.angle)
+        Q = rotation_blocks(m, s * layout.angle)
+        blocks.append(Q @ (c * Tc - si * Ts))
+    return sp.vstack(blocks, format="csr")

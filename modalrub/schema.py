@@ -156,6 +156,9 @@ class Fem:
     corner_refinement: float = key(0.25, "-", "element size at the blade-root corners as a "
                                    "fraction of blade_mesh_size (a graded mesh at the "
                                    "re-entrant corners, docs/fem.md)", low=0.01, high=1.0)
+    family_modes: int = key(3, "-", "modes per nodal diameter in the further mode families "
+                            "(summary.json 'families'; the frequency table is the lowest)",
+                            low=1, high=50)
     casing_interface_points: int = key(128, "-", "equally spaced points of the casing's "
                                        "contact surface in the modal interface (the FE field "
                                        "interpolated there; more than 2 model.nodal_diameter)",
@@ -173,10 +176,11 @@ class Rom:
                      "'pair': the k-nodal-diameter pair of each structure (the paper's "
                      "model); 'cutoff': every mode below max_frequency; 'family': the modes "
                      "the N blade tips couple to k (the disk's k-family, the casing's "
-                     "harmonics k, N - k, N + k, ...) below max_frequency. All but 'pair' "
-                     "are dense solves of the whole structure, made for the beam model "
-                     "(model.type = 'fem' takes 'pair'); model.type = 'beam-full' "
-                     "integrates every mode whatever the basis",
+                     "harmonics k, N - k, N + k, ...) below max_frequency. On the beam "
+                     "model all but 'pair' are dense solves of the whole structure; the 2D "
+                     "model computes them one nodal diameter at a time on its sector "
+                     "(docs/fem.md); model.type = 'beam-full' integrates every mode "
+                     "whatever the basis",
                      choices=("craig-bampton", "pair", "cutoff", "family"))
     max_frequency: float = key(1e4, "rad/s", "highest mode kept by 'cutoff' and 'family'",
                                low=0, low_open=True)
@@ -185,6 +189,11 @@ class Rom:
                                            "the cheapest basis that agrees with the "
                                            "full-order reference, docs/contact.md)",
                                            low=0.0)
+    casing_max_frequency: float = key(4e5, "rad/s", "2D model only: highest casing mode of "
+                                      "'craig-bampton' (the continuum ring's contact face is "
+                                      "not condensed: its constraint modes reach through the "
+                                      "thickness, ~5e6 rad/s; the beam ring's modes end near "
+                                      "4e5 rad/s)", low=0, low_open=True)
 
 
 @dataclass(frozen=True)
@@ -420,10 +429,6 @@ def _check_consistency(path, case: Case) -> None:
     if m.casing_max_k < m.nodal_diameter:
         raise CaseError(path, "model.casing_max_k", "expected at least model.nodal_diameter "
                         f"({m.nodal_diameter}), got {m.casing_max_k}")
-    if case.rom.basis != "pair" and m.type == "fem":
-        raise CaseError(path, "rom.basis", "expected 'pair' with model.type = 'fem' (the "
-                        "richer bases are dense solves of the whole structure, made for the "
-                        f"beam model), got {case.rom.basis!r}")
     s = case.study
     if not s.speeds and s.speed_count > 1 and s.speed_stop <= s.speed_start:
         raise CaseError(path, "study.speed_stop", f"expected more than study.speed_start "

@@ -17,10 +17,10 @@ from rom.interface import (
                        read_interface,
                        write_interface,
 )
-from rom.modes import StructureModes, read_modes, write_modes
+from rom.modes import ModeSet, StructureModes, read_modes, write_modes
 
 __all__ = ["BASIS_KINDS", "Basis", "INTERFACE_FORMAT_VERSION", "ModalInterface",
-           "StructureInterface", "StructureModes", "atomic_path", "build_interface",
+           "ModeSet", "StructureInterface", "StructureModes", "atomic_path", "build_interface",
            "full_interface", "interface_rows", "orient_pair", "pattern_coefficients",
            "read_interface", "read_modes", "reduced_interface", "spectral_slopes",
            "structure_basis", "write_interface", "write_modes"]

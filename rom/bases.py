@@ -29,7 +29,11 @@ kinds differ in which subspace they span (docs/contact.md, "bases"):
 
 Family bases need the structure's cyclic numbering (dof sector by sector, each sector in its
 own rotated frame: ``StructureModes.sectors`` > 0); every kind but ``pair`` needs the mass and
-stiffness matrices.
+stiffness matrices, which are solved here densely (the beam model). The 2D model's modes
+files instead carry the sets these kinds are cut from (``StructureModes.mode_sets``), computed
+by its modes stage on one cyclic sector per nodal diameter (``fem.bases``): the
+Craig-Bampton basis itself, and eigenmodes of every nodal diameter up to a frequency, from
+which 'cutoff' and 'family' keep theirs by the same rules.
 """
 
 from __future__ import annotations
@@ -241,6 +245,9 @@ def structure_basis(modes: StructureModes, kind: str, *, max_frequency: float = 
     max_harmonic : highest casing harmonic of the family rule (default: the casing's sector
         count).
     """
+    if kind in ("cutoff", "family", "craig-bampton") and modes.mode_sets:
+        return _from_sets(modes, kind, max_frequency=max_frequency, n_blades=n_blades,
+                          max_harmonic=max_harmonic)
     if kind == "cutoff":
         return _cutoff(modes, max_frequency)
     if kind == "family":
@@ -249,3 +256,34 @@ def structure_basis(modes: StructureModes, kind: str, *, max_frequency: float = 
     if kind == "craig-bampton":
         return _craig_bampton(modes, fixed_interface_frequency)
     raise ValueError(f"basis must be one of {BASIS_KINDS[1:]} here, got {kind!r}")
+
+
+def _from_sets(modes: StructureModes, kind: str, *, max_frequency: float,
+               n_blades: int | None, max_harmonic: int | None) -> Basis:
+    """A basis cut from the modes file's precomputed sets (module docstring)."""
+    want = "craig-bampton" if kind == "craig-bampton" else "eigen"
+    mset = modes.mode_sets.get(want)
+    if mset is None:
+        raise ValueError(f"{modes.name}: basis {kind!r} needs the modes stage's {want!r} set, "
+                         f"which this modes file does not hold (it has "
+                         f"{sorted(modes.mode_sets)}); rerun the modes stage")
+    keep = np.ones(mset.omega.size, bool)
+    if kind != "craig-bampton":
+        if max_frequency > mset.top:
+            raise ValueError(f"{modes.name}: basis {kind!r} up to {max_frequency:g} rad/s, but "
+                             f"the modes file's eigenmodes reach {mset.top:g} rad/s only; "
+                             "rerun the modes stage")
+        keep = (mset.omega >= RIGID_BELOW) & (mset.omega <= max_frequency)
+        if kind == "family":
+            n = mset.sectors
+            if modes.name == "disk":
+                diameters = [fold(modes.k, n)]
+            else:
+                diameters = family_diameters(modes.k, n_blades, n, n if max_harmonic is None
+                                             else max_harmonic)
+            keep &= np.isin(mset.nd, diameters)
+    if not keep.any():
+        raise ValueError(f"{modes.name}: basis {kind!r} keeps no mode of the modes file's "
+                         f"{want!r} set (check rom.max_frequency)")
+    return Basis(kind, mset.vectors[:, keep], mset.omega[keep],
+                 _labels("nd", mset.nd[keep]))

@@ -31,12 +31,41 @@ import scipy.sparse as sp
 
 from rom.files import read_npz, write_npz
 
-__all__ = ["StructureModes", "read_modes", "write_modes", "FORMAT_VERSION"]
+__all__ = ["ModeSet", "StructureModes", "read_modes", "write_modes", "FORMAT_VERSION"]
 
 FORMAT_VERSION = 1
 _INTERPOLATIONS = ("points", "hermite", "fourier")
 _OPERATORS = ("radial_op", "tangential_op", "radial_slope_op", "tangential_slope_op",
               "mass", "stiffness")
+
+
+@dataclass(frozen=True)
+class ModeSet:
+    """Modes of one structure that the modes stage computed for a basis kind (the 2D model's
+    cyclic sector solves, ``fem.bases``), so that ``rom.bases`` need not solve the structure.
+
+    kind : "craig-bampton" (the basis itself) or "eigen" (eigenmodes of every nodal diameter
+    up to ``top``, from which 'cutoff' and 'family' take theirs); vectors : (ndof, m)
+    mass-orthonormal, K-diagonal; omega : (m,) rad/s ascending; nd : (m,) nodal diameters;
+    sectors : the structure's number of cyclic sectors (nodal diameters 0 .. sectors / 2);
+    top : rad/s, the set holds every mode of its nodal diameters up to this frequency (eigen).
+    """
+
+    kind: str
+    vectors: np.ndarray
+    omega: np.ndarray
+    nd: np.ndarray
+    sectors: int
+    top: float = np.inf
+
+    def __post_init__(self):
+        m = self.omega.shape[0]
+        if self.kind not in ("craig-bampton", "eigen"):
+            raise ValueError(f"ModeSet: kind must be 'craig-bampton' or 'eigen', got "
+                             f"{self.kind!r}")
+        if self.vectors.ndim != 2 or self.vectors.shape[1] != m or self.nd.shape != (m,):
+            raise ValueError(f"ModeSet({self.kind!r}): {self.vectors.shape} vectors, {m} "
+                             f"frequencies, {self.nd.shape} nodal diameters")
 
 
 @dataclass(frozen=True)
@@ -67,6 +96,9 @@ class StructureModes:
     pair_displacement : (p, 2, 2) m, [point, x/y, mode] displacement of the pair.
     sectors : the number of cyclic sectors of the dof numbering (dof sector by sector, each
         in its own rotated frame: the beam model's), or 0 when the numbering is not cyclic.
+    families : (m, f) rad/s or None: the lowest f frequencies of each k in ``ks`` (pairs
+        counted once), the further mode families (the 2D model).
+    mode_sets : precomputed :class:`ModeSet` s by kind (the 2D model), or empty.
     info : short provenance strings (discretisation, mesh, solver).
     """
 
@@ -91,6 +123,8 @@ class StructureModes:
     mass: sp.csr_matrix | None = None
     stiffness: sp.csr_matrix | None = None
     sectors: int = 0
+    families: np.ndarray | None = None
+    mode_sets: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -129,6 +163,13 @@ class StructureModes:
             fail("non-finite values")
         if self.sectors < 0 or (self.sectors and ndof % self.sectors):
             fail(f"sectors must be 0 or divide ndof = {ndof}, got {self.sectors}")
+        if self.families is not None and (self.families.ndim != 2
+                                          or self.families.shape[0] != self.ks.size):
+            fail(f"families must be (len(ks), f), got {self.families.shape}")
+        for kind, mset in self.mode_sets.items():
+            if kind != mset.kind or mset.vectors.shape[0] != ndof:
+                fail(f"mode set {kind!r}: kind {mset.kind!r}, {mset.vectors.shape[0]} dof "
+                     f"(expected {ndof})")
 
     @property
     def ndof(self) -> int:
@@ -167,6 +208,12 @@ def write_modes(path: str | Path, modes: StructureModes) -> None:
         op = getattr(modes, name)
         if op is not None:
             data.update(_pack_sparse(name, op))
+    if modes.families is not None:
+        data["families"] = modes.families
+    for kind, mset in modes.mode_sets.items():
+        data.update({f"set.{kind}.vectors": mset.vectors, f"set.{kind}.omega": mset.omega,
+                     f"set.{kind}.nd": mset.nd, f"set.{kind}.top": np.array(mset.top),
+                     f"set.{kind}.sectors": np.array(mset.sectors)})
     write_npz(path, data, version=FORMAT_VERSION, info=modes.info)
 
 
@@ -174,10 +221,19 @@ def read_modes(path: str | Path) -> StructureModes:
     """Read and validate a modes file; a wrong or damaged file raises ValueError."""
     with read_npz(path, version=FORMAT_VERSION, what="modes") as (z, info):
         ops = {name: _unpack_sparse(z, name) for name in _OPERATORS}
+        sets = {}
+        for key in z.files:
+            if key.startswith("set.") and key.endswith(".vectors"):
+                kind = key[4:-8]
+                sets[kind] = ModeSet(kind, z[key], z[f"set.{kind}.omega"],
+                                     z[f"set.{kind}.nd"], int(z[f"set.{kind}.sectors"]),
+                                     float(z[f"set.{kind}.top"]))
         return StructureModes(
             name=str(z["name"]), model=str(z["model"]), ks=z["ks"],
             frequencies=z["frequencies"], k=int(z["k"]), omega=z["omega"],
             damping=float(z["damping"]), pair=z["pair"], angles=z["angles"],
             radius=float(z["radius"]), interpolation=str(z["interpolation"]),
             points=z["points"], cells=z["cells"], pair_displacement=z["pair_displacement"],
-            sectors=int(z["sectors"]) if "sectors" in z else 0, info=info, **ops)
+            sectors=int(z["sectors"]) if "sectors" in z else 0,
+            families=z["families"] if "families" in z else None, mode_sets=sets, info=info,
+            **ops)

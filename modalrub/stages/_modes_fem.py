@@ -19,10 +19,11 @@ import numpy as np
 import scipy.sparse as sp
 
 from fem import Material, cyclic_modes, full_annulus_modes
+from fem.bases import craig_bampton, diameter_modes
 from meshing.mesh import full_mesh, read_msh
 from modalrub.schema import Case, CaseError
 from modalrub.stages import mesh as mesh_stage
-from rom import StructureModes
+from rom import ModeSet, StructureModes
 
 __all__ = ["compute", "face_interpolation", "interface_operators"]
 
@@ -115,7 +116,7 @@ def _solve(sector, case: Case, material: Material, ks, clamp, progress):
 
 
 def _structure(name, case, full, result, *, angles, nodes, radius, interpolation, damping,
-               extra) -> StructureModes:
+               extra, families, mode_sets) -> StructureModes:
     ndof = 2 * len(full.points)
     radial, tangential = interface_operators(nodes, angles, ndof)
     disp = result.pair.reshape(-1, 2, 2)
@@ -127,7 +128,38 @@ def _structure(name, case, full, result, *, angles, nodes, radius, interpolation
         k=result.k, omega=result.omega[i_k].copy(), damping=float(damping), pair=result.pair,
         angles=angles, radius=float(radius), interpolation=interpolation, radial_op=radial,
         tangential_op=tangential, mass=result.mass, stiffness=result.stiffness,
-        points=full.points, cells=full.cells[:, :3].copy(), pair_displacement=disp, info=info)
+        points=full.points, cells=full.cells[:, :3].copy(), pair_displacement=disp,
+        families=families, mode_sets=mode_sets, info=info)
+
+
+def _families(sector, material, clamp, ks, count, progress) -> np.ndarray:
+    """(len(ks), count) the lowest ``count`` frequencies of each k (pairs counted once)."""
+    res = diameter_modes(sector, material=material, clamp=clamp, diameters=ks, count=count,
+                         progress=progress)
+    return np.array([res.omega[res.nd == k][::2] for k in ks])
+
+
+def _mode_sets(case: Case, which: str, sector, material, *, clamp, interface=None,
+               interface_nodes=(), progress=None) -> dict:
+    """The precomputed sets of ``rom.basis`` (rom.bases reads them): the Craig-Bampton basis,
+    or eigenmodes up to rom.max_frequency; none for the pair."""
+    r, n = case.rom, sector.n_sectors
+    every = range(0, n // 2 + 1)
+    if r.basis == "pair":
+        return {}
+    if r.basis == "craig-bampton" and which == "disk":
+        b = craig_bampton(sector, material=material, clamp=clamp, interface=interface,
+                          diameters=every, interface_nodes=interface_nodes,
+                          fixed_interface_frequency=r.fixed_interface_frequency,
+                          progress=progress)
+        return {"craig-bampton": ModeSet("craig-bampton", b.vectors, b.omega, b.nd, n)}
+    # the casing of craig-bampton: its contact face is not condensed (its constraint modes
+    # reach through the ring's thickness, ~5e6 rad/s); every mode up to casing_max_frequency
+    top = r.casing_max_frequency if r.basis == "craig-bampton" else r.max_frequency
+    b = diameter_modes(sector, material=material, clamp=clamp, diameters=every,
+                       max_frequency=top, progress=progress)
+    kind = "craig-bampton" if r.basis == "craig-bampton" else "eigen"
+    return {kind: ModeSet(kind, b.vectors, b.omega, b.nd, n, top)}
 
 
 def compute(case: Case, *, progress: bool = False) -> tuple[StructureModes, StructureModes]:
@@ -140,9 +172,10 @@ def compute(case: Case, *, progress: bool = False) -> tuple[StructureModes, Stru
     ds, df, cs, cf = _read(case)
     disk_mat = Material(young=d.young, poisson=d.poisson, density=d.density, width=d.width)
     casing_mat = Material(young=c.young, poisson=c.poisson, density=c.density, width=c.width)
-    disk_res = _solve(ds, case, disk_mat, range(1, (d.n_blades - 1) // 2 + 1), "hub", progress)
-    casing_res = _solve(cs, case, casing_mat, range(2, case.model.casing_max_k + 1), None,
-                        progress)
+    disk_ks = range(1, (d.n_blades - 1) // 2 + 1)
+    casing_ks = range(2, case.model.casing_max_k + 1)
+    disk_res = _solve(ds, case, disk_mat, disk_ks, "hub", progress)
+    casing_res = _solve(cs, case, casing_mat, casing_ks, None, progress)
     # disk interface: the blade tips, in blade order (full_mesh keeps sector order)
     tips = df.groups["tips"]
     theta = 2 * np.pi * np.arange(d.n_blades) / d.n_blades
@@ -158,11 +191,32 @@ def compute(case: Case, *, progress: bool = False) -> tuple[StructureModes, Stru
     weights = face_interpolation(cf.points, cf.cells, cf.groups["contact"], phi)
     sizes = {"disk": f"disk {f.disk_mesh_size:g} m, blade {f.blade_mesh_size:g} m",
              "casing": f"{f.casing_mesh_size:g} m, {f.casing_sectors} sectors"}
+    bar = _bar(progress)
+    disk_rows = sp.vstack(interface_operators(tips, theta, 2 * len(df.points)), format="csr")
+    disk_sets = _mode_sets(case, "disk", ds, disk_mat, clamp="hub", interface=disk_rows,
+                           interface_nodes=ds.groups["tips"], progress=bar("disk basis"))
+    casing_sets = _mode_sets(case, "casing", cs, casing_mat, clamp=None,
+                             progress=bar("casing basis"))
+    count = f.family_modes
     disk = _structure("disk", case, df, disk_res, angles=theta, nodes=tips,
                       radius=d.tip_radius, interpolation="points", damping=d.damping,
-                      extra={"mesh": sizes["disk"], "clamped": "hub"})
+                      extra={"mesh": sizes["disk"], "clamped": "hub"},
+                      families=_families(ds, disk_mat, "hub", disk_ks, count,
+                                         bar("disk families")), mode_sets=disk_sets)
     casing = _structure("casing", case, cf, casing_res, angles=phi, nodes=weights,
                         radius=case.casing.radius - case.casing.thickness / 2,
                         interpolation="fourier", damping=c.damping,
-                        extra={"mesh": sizes["casing"], "clamped": "none (free)"})
+                        extra={"mesh": sizes["casing"], "clamped": "none (free)"},
+                        families=_families(cs, casing_mat, None, casing_ks, count,
+                                           bar("casing families")), mode_sets=casing_sets)
     return disk, casing
+
+
+def _bar(progress: bool):
+    """desc -> a progress wrapper of an iterable of nodal diameters (or None)."""
+    def make(desc):
+        if not progress:
+            return None
+        from tqdm import tqdm
+        return lambda it: tqdm(it, desc=desc, unit="k")
+    return make

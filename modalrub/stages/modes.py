@@ -47,7 +47,7 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     write_modes(casing_path, casing)
     k = case.model.nodal_diameter
     omega_c, omega_bd = casing.frequency(k), disk.frequency(k)
-    return {
+    out = {
         "model": case.model.type,
         "frequencies": {"casing": _table(casing), "disk": _table(disk)},
         "nodal_diameter": k,
@@ -56,8 +56,15 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
         # docs/model.md 1: the casing's forward wave meets the disk's counter-rotating wave
         "critical_speed_analytic": (omega_c + omega_bd) / k,
     }
+    if disk.families is not None and casing.families is not None:
+        # the lowest few frequencies of each nodal diameter (pairs once), lowest first
+        out["families"] = {m.name: {str(int(kk)): [float(w) for w in row]
+                                    for kk, row in zip(m.ks, m.families, strict=True)}
+                           for m in (casing, disk)}
+    return out
 
 
-STAGE = Stage(name="modes", sections=("model", "disk", "casing", "beam", "fem"),
+# "rom": the 2D model's modes stage computes the vectors of the case's basis (fem.bases)
+STAGE = Stage(name="modes", sections=("model", "disk", "casing", "beam", "fem", "rom"),
               packages=("meshing", "beam", "fem", "rom"), inputs=inputs, outputs=outputs,
               run=run)

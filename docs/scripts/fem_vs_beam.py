@@ -1,7 +1,7 @@
 """The 2D continuum twin against the 1D beam model on the paper's geometry (docs/fem.md).
 
 Computes, live, the beam model of cases/paper-n22-k4, its 2D continuum twin
-cases/paper-n22-k4-fem (the same blades on the laced disk fitted by
+cases/paper-n22-k4-fem (the same blades on the linked disk fitted by
 docs/scripts/calibrate_fem.py) and the stiff solid-annulus variant
 cases/paper-n22-k4-fem-annulus, and prints markdown tables:
 
@@ -43,7 +43,7 @@ sys.path.insert(0, str(ROOT))
 
 from fem import Material, cyclic_modes  # noqa: E402
 from meshing.mesh import disk_sector_mesh  # noqa: E402
-from modalrub.schema import load_case  # noqa: E402
+from modalrub.schema import LINKED_KEYS, load_case  # noqa: E402
 from modalrub.stages import _modes_beam, _modes_fem, geometry  # noqa: E402
 from modalrub.stages import mesh as mesh_stage  # noqa: E402
 from rom.build import orient_pair  # noqa: E402
@@ -52,7 +52,7 @@ PAPER_CT = {3: 301.56, 4: 343.58, 5: 390.37}  # Legrand et al. 2009 (docs/model.
 KS = range(1, 11)
 RATIO_TOL = 0.10  # the tip pattern's radial / tangential ratio, twin against beam
 # [disk] keys of the 2D model only: the beam model ignores them
-FEM_ONLY = {"hub_radius", "shank_thickness", "ring_radius", "ring_thickness", "poisson"}
+FEM_ONLY = {"hub_radius", "poisson", *LINKED_KEYS}
 
 
 def thin_ring(c, k):
@@ -232,7 +232,7 @@ def root_table(beam_case, res, patterns):
     rows = [("beam model, rigid root springs (clamped blade)", ratio(rigid)),
             ("FEM solid annulus (blade root in a stiff disk)", ratio(res["annulus"][0])),
             ("beam model, calibrated root springs (paper-n22-k4)", fitted["beam"]["ratio"]),
-            ("FEM twin, laced disk (paper-n22-k4-fem)", fitted["twin"]["ratio"])]
+            ("FEM twin, linked disk (paper-n22-k4-fem)", fitted["twin"]["ratio"])]
     lines = [f"| disk, k = {k0} | radial / tangential at the tips |", "|---|---|"]
     lines += [f"| {name} | {v:.4f} |" for name, v in rows]
     return "\n".join(lines), {name: v for name, v in rows}
@@ -249,7 +249,7 @@ def diagram(res, path):
     ax.semilogy(ks(bd), fr(bd), "s-", color=disk_color, mfc="none", ms=9, lw=1.5,
                 label="disk, beam model (paper-n22-k4)")
     ax.semilogy(ks(td), fr(td), "o--", color="tab:cyan", ms=4.5, lw=1.0,
-                label="disk, FEM twin: laced disk (paper-n22-k4-fem)")
+                label="disk, FEM twin: linked disk (paper-n22-k4-fem)")
     ax.semilogy(ks(bc), fr(bc), "s-", color=casing_color, mfc="none", ms=9, lw=1.5,
                 label="casing, beam model (40 curved elements)")
     ax.semilogy(ks(tc), fr(tc), "o--", color="tab:orange", ms=4.5, lw=1.0,

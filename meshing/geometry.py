@@ -44,11 +44,16 @@ class BladedDisk:
     curvature : c, 0 straight, 1 nominal, negative for the opposite bending.
     lean : tangential tip offset at c = 1, as a fraction of the blade length.
     hub_radius : inner radius of the disk annulus (continuum model only, m).
-    shank_thickness, ring_radius, ring_thickness : the laced disk (continuum model only, m).
-        All zero (the default): the disk is the solid annulus hub_radius <= r <= R_b - L.
-        All positive: each blade stands on a straight radial shank of in-plane thickness
-        shank_thickness from the hub circle (clamped) to the root circle R_b - L, and the
-        shanks are tied by a lacing ring ring_radius +- ring_thickness / 2.
+    shank_thickness, shank_spacing, platform_thickness, platform_width, link_thickness,
+    link_radius : the linked disk (continuum model only, m). All zero (the default): the disk
+        is the solid annulus hub_radius <= r <= R_b - L. All positive: each blade stands on
+        a platform (R_b - L - platform_thickness <= r <= R_b - L, platform_width wide as a
+        chord at the root circle) carried by two radial shanks of in-plane thickness
+        shank_thickness whose centre lines are shank_spacing apart at the root circle,
+        clamped on the hub circle; at each end of the platform a leg of thickness
+        link_thickness hangs down to a link, the arc strip link_radius +- link_thickness / 2
+        that joins it to the neighbouring platform's leg (a U-shaped spring between
+        neighbours).
     """
 
     n_blades: int
@@ -60,8 +65,11 @@ class BladedDisk:
     lean: float
     hub_radius: float
     shank_thickness: float = 0.0
-    ring_radius: float = 0.0
-    ring_thickness: float = 0.0
+    shank_spacing: float = 0.0
+    platform_thickness: float = 0.0
+    platform_width: float = 0.0
+    link_thickness: float = 0.0
+    link_radius: float = 0.0
 
     def __post_init__(self):
         if self.n_blades < 3:
@@ -70,18 +78,24 @@ class BladedDisk:
             raise ValueError("blade_length must lie in (0, tip_radius)")
         if not 0 < self.hub_radius < self.root_radius:
             raise ValueError("hub_radius must lie in (0, tip_radius - blade_length)")
-        laced = [v > 0 for v in (self.shank_thickness, self.ring_radius, self.ring_thickness)]
-        if any(laced) and not all(laced):
-            raise ValueError("shank_thickness, ring_radius and ring_thickness are all zero "
-                             "(solid disk) or all positive (laced disk)")
-        if self.laced and not (self.hub_radius < self.ring_radius - self.ring_thickness / 2
-                               and self.ring_radius + self.ring_thickness / 2
-                               < self.root_radius):
-            raise ValueError("the lacing ring must lie between hub_radius and the root radius")
+        linked = [v > 0 for v in self._linked_values]
+        if any(linked) and not all(linked):
+            raise ValueError("shank_thickness, shank_spacing, platform_thickness, "
+                             "platform_width, link_thickness and link_radius are all zero "
+                             "(solid disk) or all positive (linked disk)")
+        if self.linked and not (self.hub_radius < self.link_radius - self.link_thickness / 2
+                                and self.link_radius + self.link_thickness / 2
+                                < self.root_radius - self.platform_thickness):
+            raise ValueError("the links must lie between hub_radius and the platforms")
 
     @property
-    def laced(self) -> bool:
-        """True for blades on shanks tied by a lacing ring, False for the solid annulus."""
+    def _linked_values(self) -> tuple:
+        return (self.shank_thickness, self.shank_spacing, self.platform_thickness,
+                self.platform_width, self.link_thickness, self.link_radius)
+
+    @property
+    def linked(self) -> bool:
+        """True for blades on linked platforms and shanks, False for the solid annulus."""
         return self.shank_thickness > 0
 
     @property

@@ -201,11 +201,8 @@ def disk_sector_mesh(disk: BladedDisk, *, mesh_size: float, blade_mesh_size: flo
     phi_l, phi_r = mid - a / 2, mid + a / 2
     if not phi_l < ang[-1.0] < ang[1.0] < phi_r:
         raise ValueError("the blade root is wider than a sector (blade_thickness too large)")
-    if disk.laced:
-        half = disk.shank_thickness / 2
-        if not ang[-1.0] < mid - math.asin(half / rr) < mid + math.asin(half / rr) < ang[1.0]:
-            raise ValueError("the shank is wider than the blade root (shank_thickness too "
-                             "large)")
+    if disk.linked:
+        _check_linked(disk, mid, ang, phi_r)
     with _gmsh_model("disk_sector") as model:
         geo = model.geo
         pt = lambda x, y, lc: geo.addPoint(x, y, 0.0, lc)  # noqa: E731
@@ -219,15 +216,15 @@ def disk_sector_mesh(disk: BladedDisk, *, mesh_size: float, blade_mesh_size: flo
             sides[s] = [pt(x, y, blade_mesh_size) for x, y in e]
             # graded mesh at the re-entrant root corners (elasticity singularity r^0.54)
             geo.mesh.setSize([(0, sides[s][0])], blade_mesh_size * corner_refinement)
-        if disk.laced:
-            loop, hub, cut_l, cut_r = _laced_outline(disk, geo, polar, o, sides, mid, phi_l,
-                                                     phi_r, mesh_size, blade_mesh_size,
-                                                     corner_refinement)
+        if disk.linked:
+            loop, hub, cut_l, cut_r = _linked_outline(disk, geo, polar, o, sides, mid, phi_l,
+                                                      phi_r, blade_mesh_size,
+                                                      corner_refinement)
         else:
             loop, hub, cut_l, cut_r = _solid_outline(disk, geo, polar, o, sides, phi_l, phi_r,
                                                      mesh_size, blade_mesh_size)
         tip_mid = sides["tip"]
-        surf = geo.addPlaneSurface([geo.addCurveLoop(loop)])
+        surf = geo.addPlaneSurface([geo.addCurveLoop(c) for c in loop])
         geo.remove([(0, o)])
         geo.synchronize()
         # right cut = left cut turned by a (the left cut runs outward -> inward, the right
@@ -237,7 +234,7 @@ def disk_sector_mesh(disk: BladedDisk, *, mesh_size: float, blade_mesh_size: flo
         model.mesh.setPeriodic(1, [cut_r], [cut_l], affine)
         names = {}
         for i, (name, dim, ents) in enumerate([
-                ("domain", 2, [surf]), ("hub", 1, [hub]), ("left_cut", 1, [cut_l]),
+                ("domain", 2, [surf]), ("hub", 1, hub), ("left_cut", 1, [cut_l]),
                 ("right_cut", 1, [cut_r]), ("tips", 0, [tip_mid])]):
             tag = model.addPhysicalGroup(dim, ents, i + 1)
             model.setPhysicalName(dim, tag, name)
@@ -245,6 +242,26 @@ def disk_sector_mesh(disk: BladedDisk, *, mesh_size: float, blade_mesh_size: flo
         del names["domain"]
         _generate(model, order)
         return _finish_sector(model, disk.n_blades, names)
+
+
+def _check_linked(disk: BladedDisk, mid: float, ang: dict, phi_r: float) -> None:
+    """The linked disk's parts fit in the sector without touching (ValueError if not)."""
+    rr, rh = disk.root_radius, disk.hub_radius
+    rp = rr - disk.platform_thickness
+    gamma = math.asin(disk.platform_width / (2 * rr))
+    beta = math.asin(disk.shank_spacing / (2 * rr))
+    half = disk.shank_thickness / 2
+    if not mid - gamma < ang[-1.0] < ang[1.0] < mid + gamma:
+        raise ValueError("the platform is narrower than the blade root (platform_width too "
+                         "small)")
+    if not mid + gamma < phi_r - math.asin(disk.link_thickness / rp):
+        raise ValueError("the platform is wider than the sector allows (platform_width too "
+                         "large)")
+    if not beta > math.asin(half / rh):
+        raise ValueError("the two shanks overlap at the hub (shank_spacing too small)")
+    if not beta + math.asin(half / rp) < gamma - 2 * math.asin(disk.link_thickness / rp):
+        raise ValueError("the shanks do not fit between the legs under the platform "
+                         "(shank_spacing too large or platform_width too small)")
 
 
 def _blade_curves(disk, geo, sides, blade_mesh_size) -> list:
@@ -266,53 +283,71 @@ def _solid_outline(disk, geo, polar, o, sides, phi_l, phi_r, mesh_size, blade_me
     loop = ([hub, cut_r, geo.addCircleArc(root_r, o, sides[1.0][0])]
             + _blade_curves(disk, geo, sides, blade_mesh_size)
             + [geo.addCircleArc(sides[-1.0][0], o, root_l), cut_l])
-    return loop, hub, cut_l, cut_r
+    return [loop], [hub], cut_l, cut_r
 
 
-def _laced_outline(disk, geo, polar, o, sides, mid, phi_l, phi_r, mesh_size,
-                   blade_mesh_size, corner_refinement):
-    """Curve loop of the laced sector: shank, lacing ring, blade; (loop, hub, cut_l, cut_r).
+def _linked_outline(disk, geo, polar, o, sides, mid, phi_l, phi_r, blade_mesh_size,
+                    corner_refinement):
+    """Curve loop of the linked sector: two shanks, the platform, the links, the blade;
+    (loops, hub curves, cut_l, cut_r).
 
-    The shank is the strip of half-width t_s / 2 about the radial line at angle ``mid`` (the
-    middle of the blade root); the ring's segment runs from cut to cut and crosses it.
+    Angles about ``mid`` (the middle of the blade root): the platform is the annular sector
+    R_r - t_p <= r <= R_r, |theta - mid| <= gamma (gamma from the platform width, a chord at
+    R_r); the shanks are strips of half-width t_s / 2 about the radial lines at mid +- beta
+    (beta from the shank spacing), from the hub circle to the platform; at each end of the
+    platform a leg (a strip of thickness t_l inside the radial end line) hangs down to the
+    link, an arc strip r_l +- t_l / 2 running to the cut, where it meets the neighbour's.
     """
     rr, rh = disk.root_radius, disk.hub_radius
-    ri = disk.ring_radius - disk.ring_thickness / 2
-    ro = disk.ring_radius + disk.ring_thickness / 2
+    rp = rr - disk.platform_thickness
+    lo, hi = disk.link_radius - disk.link_thickness / 2, disk.link_radius + disk.link_thickness / 2
+    gamma = math.asin(disk.platform_width / (2 * rr))
+    beta = math.asin(disk.shank_spacing / (2 * rr))
     half = disk.shank_thickness / 2
-    # sizes relative to the blade's (so that blade_mesh_size refines everything): the shank
-    # as many elements across as the blade, the ring at least one across and up to four
-    # thicknesses long, the shank-ring joints one ring thickness, the shank's top corners
-    # (re-entrant, into the blade root) graded like the blade's
+    # sizes relative to the blade's (so that blade_mesh_size refines everything): shanks and
+    # links at least as many elements across as the blade, graded like the blade at the
+    # re-entrant corners
     scale = blade_mesh_size / disk.blade_thickness
     shank = scale * min(disk.blade_thickness, disk.shank_thickness)
-    ring = scale * min(disk.blade_thickness, 4 * disk.ring_thickness)
-    joint = scale * min(disk.blade_thickness, disk.shank_thickness, disk.ring_thickness)
+    link = scale * min(disk.blade_thickness, disk.link_thickness)
+    plate = scale * disk.blade_thickness
+    arc, line = geo.addCircleArc, geo.addLine
 
-    def side(r, s, size):  # a point of the shank's side s (+1 towards larger angles)
-        return polar(r, mid + s * math.asin(half / r), size)
+    def shank_side(c, r, s, size):  # side s (+1: larger angles) of the shank about angle c
+        return polar(r, c + s * math.asin(half / r), size)
 
-    foot = {s: side(rh, s, shank) for s in (1.0, -1.0)}
-    ring_in = {s: side(ri, s, joint) for s in (1.0, -1.0)}
-    ring_out = {s: side(ro, s, joint) for s in (1.0, -1.0)}
-    top = {s: side(rr, s, shank * corner_refinement) for s in (1.0, -1.0)}
-    cut_in = {1.0: polar(ri, phi_r, ring), -1.0: polar(ri, phi_l, ring)}
-    cut_out = {1.0: polar(ro, phi_r, ring), -1.0: polar(ro, phi_l, ring)}
-    hub = geo.addCircleArc(foot[-1.0], o, foot[1.0])
-    cut_r = geo.addLine(cut_in[1.0], cut_out[1.0])
-    cut_l = geo.addLine(cut_out[-1.0], cut_in[-1.0])
-    loop = [hub, geo.addLine(foot[1.0], ring_in[1.0]),
-            geo.addCircleArc(ring_in[1.0], o, cut_in[1.0]), cut_r,
-            geo.addCircleArc(cut_out[1.0], o, ring_out[1.0]),
-            geo.addLine(ring_out[1.0], top[1.0]),
-            geo.addCircleArc(top[1.0], o, sides[1.0][0])]
+    def leg_inner(s, r, size):  # inner side of the leg at the platform's end s
+        return polar(r, mid + s * (gamma - math.asin(disk.link_thickness / r)), size)
+
+    cut = {(s, r): polar(r, phi_r if s > 0 else phi_l, link) for s in (1.0, -1.0)
+           for r in (lo, hi)}
+    cut_r = line(cut[1.0, lo], cut[1.0, hi])
+    cut_l = line(cut[-1.0, hi], cut[-1.0, lo])
+    loop, hubs = [], []
+    # underneath, left to right: link, leg, platform underside, the two shanks' feet
+    leg_lo = {s: leg_inner(s, lo, link * corner_refinement) for s in (1.0, -1.0)}
+    leg_top = {s: leg_inner(s, rp, link * corner_refinement) for s in (1.0, -1.0)}
+    loop += [arc(cut[-1.0, lo], o, leg_lo[-1.0]), line(leg_lo[-1.0], leg_top[-1.0])]
+    previous = leg_top[-1.0]
+    for c in (mid - beta, mid + beta):
+        top = {s: shank_side(c, rp, s, shank * corner_refinement) for s in (1.0, -1.0)}
+        foot = {s: shank_side(c, rh, s, shank) for s in (1.0, -1.0)}
+        hubs.append(arc(foot[-1.0], o, foot[1.0]))
+        loop += [arc(previous, o, top[-1.0]), line(top[-1.0], foot[-1.0]), hubs[-1],
+                 line(foot[1.0], top[1.0])]
+        previous = top[1.0]
+    loop += [arc(previous, o, leg_top[1.0]), line(leg_top[1.0], leg_lo[1.0]),
+             arc(leg_lo[1.0], o, cut[1.0, lo]), cut_r]
+    # above, right to left: link top, the platform's end, root circle, blade, and back
+    end = {(s, r): polar(r, mid + s * gamma, size) for s in (1.0, -1.0)
+           for r, size in ((hi, link * corner_refinement), (rr, plate))}
+    loop += [arc(cut[1.0, hi], o, end[1.0, hi]), line(end[1.0, hi], end[1.0, rr]),
+             arc(end[1.0, rr], o, sides[1.0][0])]
     loop += _blade_curves(disk, geo, sides, blade_mesh_size)
-    loop += [geo.addCircleArc(sides[-1.0][0], o, top[-1.0]),
-             geo.addLine(top[-1.0], ring_out[-1.0]),
-             geo.addCircleArc(ring_out[-1.0], o, cut_out[-1.0]), cut_l,
-             geo.addCircleArc(cut_in[-1.0], o, ring_in[-1.0]),
-             geo.addLine(ring_in[-1.0], foot[-1.0])]
-    return loop, hub, cut_l, cut_r
+    loop += [arc(sides[-1.0][0], o, end[-1.0, rr]), line(end[-1.0, rr], end[-1.0, hi]),
+             arc(end[-1.0, hi], o, cut[-1.0, hi]), cut_l]
+    return [loop], hubs, cut_l, cut_r
+
 
 def casing_sector_mesh(casing: Casing, *, n_sectors: int, mesh_size: float,
                        order: int = 2) -> MeshData:

@@ -83,14 +83,19 @@ class Disk:
                       "(docs/calibration.md)", low=0, high=1.0)
     hub_radius: float = key(0.2, "m", "inner radius of the disk annulus, clamped (2D model "
                             "only)", low=0, low_open=True)
-    shank_thickness: float = key(0.0, "m", "2D model only: in-plane thickness of the radial "
-                                 "shank each blade stands on, from the hub to the blade root; "
-                                 "0 with ring_radius and ring_thickness: the solid annulus "
-                                 "(docs/fem.md, the laced disk)", low=0.0)
-    ring_radius: float = key(0.0, "m", "2D model only: mean radius of the lacing ring that "
-                             "ties the shanks (0: solid annulus)", low=0.0)
-    ring_thickness: float = key(0.0, "m", "2D model only: radial thickness of the lacing "
-                                "ring (0: solid annulus)", low=0.0)
+    shank_thickness: float = key(0.0, "m", "2D model only: in-plane thickness of the two "
+                                 "radial shanks that carry each blade's platform from the hub; "
+                                 "0 with the other linked-disk keys: the solid annulus "
+                                 "(docs/fem.md, the linked disk)", low=0.0)
+    shank_spacing: float = key(0.0, "m", "2D model only: distance between the two shanks' "
+                               "centre lines at the root circle", low=0.0)
+    platform_thickness: float = key(0.0, "m", "2D model only: radial thickness of the "
+                                    "platform under each blade root", low=0.0)
+    platform_width: float = key(0.0, "m", "2D model only: width of the platform (a chord at "
+                                "the root circle)", low=0.0)
+    link_thickness: float = key(0.0, "m", "2D model only: thickness of the U-shaped links "
+                                "between neighbouring platforms (legs and arc)", low=0.0)
+    link_radius: float = key(0.0, "m", "2D model only: mean radius of the links' arcs", low=0.0)
     young: float = key(210e9, "Pa", "Young's modulus E (Table 1, steel)", low=0, low_open=True)
     density: float = key(7800.0, "kg/m^3", "density rho (Table 1)", low=0, low_open=True)
     poisson: float = key(0.3, "-", "Poisson's ratio (not in the paper; 2D model only)",
@@ -444,6 +449,11 @@ def _check_consistency(path, case: Case) -> None:
     check_run_size(path, case)
 
 
+# the linked disk's keys (2D model only): all zero, or all positive
+LINKED_KEYS = ("shank_thickness", "shank_spacing", "platform_thickness", "platform_width",
+               "link_thickness", "link_radius")
+
+
 def _check_geometry(path, case: Case) -> None:
     """The blade tips inside the casing's inner face, with a gap at rest they can hold."""
     d, c = case.disk, case.casing
@@ -456,24 +466,20 @@ def _check_geometry(path, case: Case) -> None:
                         f"radius (casing.radius - casing.thickness / 2 = {inner:g} m), got "
                         f"{d.tip_radius}")
     root = d.tip_radius - d.blade_length
-    laced = {"shank_thickness": d.shank_thickness, "ring_radius": d.ring_radius,
-             "ring_thickness": d.ring_thickness}
-    if any(laced.values()):
-        for name, value in laced.items():
+    linked = {name: getattr(d, name) for name in LINKED_KEYS}
+    if any(linked.values()):
+        for name, value in linked.items():
             if value <= 0:
-                raise CaseError(path, f"disk.{name}", "expected a value > 0 (the laced disk "
-                                "needs shank_thickness, ring_radius and ring_thickness, the "
-                                f"solid annulus none of them), got {value}")
-        lo, hi = d.ring_radius - d.ring_thickness / 2, d.ring_radius + d.ring_thickness / 2
-        if not d.hub_radius < lo < hi < root:
-            raise CaseError(path, "disk.ring_radius", "expected the lacing ring (ring_radius "
-                            f"+- ring_thickness / 2 = {lo:g} .. {hi:g} m) between "
-                            f"disk.hub_radius ({d.hub_radius:g} m) and the blade root "
-                            f"(tip_radius - blade_length = {root:g} m)")
-        if d.shank_thickness >= d.blade_thickness:
-            raise CaseError(path, "disk.shank_thickness", "expected less than "
-                            f"disk.blade_thickness ({d.blade_thickness:g} m: the shank "
-                            f"stands under the blade root), got {d.shank_thickness}")
+                raise CaseError(path, f"disk.{name}", "expected a value > 0 (the linked disk "
+                                f"needs all of {', '.join(LINKED_KEYS)}, the solid annulus "
+                                f"none of them), got {value}")
+        lo, hi = d.link_radius - d.link_thickness / 2, d.link_radius + d.link_thickness / 2
+        top = root - d.platform_thickness
+        if not d.hub_radius < lo < hi < top:
+            raise CaseError(path, "disk.link_radius", "expected the links (link_radius +- "
+                            f"link_thickness / 2 = {lo:g} .. {hi:g} m) between "
+                            f"disk.hub_radius ({d.hub_radius:g} m) and the platforms' "
+                            f"underside (root radius - platform_thickness = {top:g} m)")
     if case.contact.clearance >= c.radius - root:
         raise CaseError(path, "contact.clearance", "expected less than casing.radius - "
                         f"(disk.tip_radius - disk.blade_length) = {c.radius - root:g} m (the "

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from meshing.geometry import BladedDisk, Casing
-from modalrub.schema import Case
+from modalrub.schema import LINKED_KEYS, Case
 
 __all__ = ["Stage", "StageNotImplemented", "geometry", "stages_for"]
 
@@ -49,8 +49,8 @@ def geometry(case: Case) -> tuple[BladedDisk, Casing]:
     disk = BladedDisk(n_blades=d.n_blades, tip_radius=d.tip_radius,
                       blade_length=d.blade_length, blade_thickness=d.blade_thickness,
                       width=d.width, curvature=d.curvature, lean=d.lean,
-                      hub_radius=d.hub_radius, shank_thickness=d.shank_thickness,
-                      ring_radius=d.ring_radius, ring_thickness=d.ring_thickness)
+                      hub_radius=d.hub_radius,
+                      **{name: getattr(d, name) for name in LINKED_KEYS})
     return disk, Casing(radius=c.radius, thickness=c.thickness, width=c.width)
 
 

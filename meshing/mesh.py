@@ -193,7 +193,6 @@ def disk_sector_mesh(disk: BladedDisk, *, mesh_size: float, blade_mesh_size: flo
         blade_mesh_size (the size grows linearly away from them).
     """
     a = disk.sector_angle
-    rr = disk.root_radius
     xi_root = {s: _root_xi(disk, s) for s in (1.0, -1.0)}
     root_pts = {s: _blade_edge(disk, np.array([xi_root[s]]), s)[0] for s in (1.0, -1.0)}
     ang = {s: math.atan2(root_pts[s][1], root_pts[s][0]) for s in (1.0, -1.0)}

@@ -138,7 +138,7 @@ def _figure(out: dict, path: Path) -> None:
             (f"2D twin ({TWIN}), 200 rev", out["sweeps"][TWIN])]
     rows += [(f"twin, mesh x{m['scale']:g}, {MESH_REVOLUTIONS:g} rev", m) for m in out["meshes"]]
     fig, ax = plt.subplots(figsize=(9, 1.0 + 0.55 * len(rows)), constrained_layout=True)
-    for i, (label, data) in enumerate(rows):
+    for i, (_, data) in enumerate(rows):
         y = len(rows) - 1 - i
         for r in data["sweep"]:
             ax.scatter(r["omega"], y, s=60, marker="s", color=COLOURS[r["motion"]],

@@ -1,16 +1,18 @@
 """Benchmark of the 2D model: accuracy against cost of its meshes, sector against full annulus.
 
-For each element order (P1, P2) and mesh scale s (element sizes = s x the paper case's
-fem.* sizes, s = 1 its default mesh), measures for the disk and the casing of
-``cases/paper-n22-k4-fem``:
+For each element order (P1, P2) and mesh scale s (element sizes = s x the case's fem.*
+sizes, s = 1 its default mesh), measures for the disk and the casing of a case (default
+``cases/paper-n22-k4-fem``, the twin; docs/fem-bench.json holds the solid-annulus variant's):
 - the retained pair's frequency (k = model.nodal_diameter) and the whole frequency table,
+  hence the critical speeds Omega_ct = (omega_c + omega_bd) / k for k = 3, 4, 5,
 - the wall time of the sector route (assembly + one cyclic solve per k) and, where affordable,
   of the full annulus (assembly + one solve for all k), and their dof counts;
-then the whole case at the default mesh (mesh, modes and ROM stages, wall time and peak
-memory). Errors are taken against the finest P2 sector mesh. Prints JSON (``--out`` also
-writes it to a file); docs/scripts/fem_charts.py draws docs/fem-*.png from it.
+then the whole case at the default mesh (mesh, modes and ROM stages with the case's basis,
+wall time and peak memory). Errors are taken against the finest P2 sector mesh. Prints JSON
+(``--out`` also writes it to a file); docs/scripts/fem_charts.py draws the charts from it.
 
-    .venv/bin/python bench/fem.py --json [--quick] [--out docs/data/fem-bench.json]
+    .venv/bin/python bench/fem.py --json [--quick] [--out docs/data/fem-twin-bench.json]
+    .venv/bin/python bench/fem.py --case cases/paper-n22-k4-fem-annulus --out docs/fem-bench.json
 """
 
 from __future__ import annotations
@@ -36,6 +38,7 @@ from modalrub.stages import geometry as stages_geometry  # noqa: E402
 from modalrub.stages import mesh as mesh_stage  # noqa: E402
 
 CASE = ROOT / "cases" / "paper-n22-k4-fem"
+CT_KS = (3, 4, 5)  # the paper's critical speeds (docs/model.md 2)
 
 
 def _materials(case):
@@ -101,8 +104,15 @@ def convergence(case, scales: dict, full_limit: int, reference_scale: float) -> 
         print(f"P{order} s={scale:g}: disk {row['disk']['omega']:.6f} "
               f"({row['disk']['sector_seconds']:.2f} s), casing {row['casing']['omega']:.6f}",
               file=sys.stderr)
+    for row in rows:
+        d = dict(zip(disk_ks, row["disk"]["table"], strict=True))
+        c = dict(zip(casing_ks, row["casing"]["table"], strict=True))
+        row["critical_speeds"] = {str(kk): (c[kk] + d[kk]) / kk for kk in CT_KS
+                                  if kk in c and kk in d}
     ref = rows[0]
     for row in rows:
+        row["critical_speed_error"] = max(
+            abs(v / ref["critical_speeds"][kk] - 1) for kk, v in row["critical_speeds"].items())
         for name in ("disk", "casing"):
             r = row[name]
             r["error"] = abs(r["omega"] / ref[name]["omega"] - 1)
@@ -115,10 +125,11 @@ def convergence(case, scales: dict, full_limit: int, reference_scale: float) -> 
 
 
 def whole_case(case) -> dict:
-    """Mesh, modes and ROM stages of the case at its own mesh, in a scratch directory."""
+    """Mesh, modes and ROM stages of the case at its own mesh, in a scratch directory (the
+    ROM with the case's basis, written as the rom stage writes it)."""
     from modalrub.stages import modes as modes_stage
+    from modalrub.stages import rom as rom_stage
     from rom import read_modes
-    from rom.build import reduced_interface
 
     with tempfile.TemporaryDirectory() as tmp:
         c = case.replace(path=Path(tmp) / "case.toml")
@@ -127,14 +138,14 @@ def whole_case(case) -> dict:
         t1 = time.perf_counter()
         summary = modes_stage.run(c)
         t2 = time.perf_counter()
-        disk, casing = (read_modes(p) for p in modes_stage.outputs(c))
-        reduced_interface(disk, casing)
+        rom = rom_stage.run(c)["basis"]
         t3 = time.perf_counter()
+        disk, casing = (read_modes(p) for p in modes_stage.outputs(c))
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # MiB (Linux: KiB)
     return {"mesh_seconds": t1 - t0, "modes_seconds": t2 - t1, "rom_seconds": t3 - t2,
             "total_seconds": t3 - t0, "peak_rss_mib": peak,
             "omega_c": summary["omega_c"], "omega_bd": summary["omega_bd"],
-            "critical_speed_analytic": summary["critical_speed_analytic"],
+            "critical_speed_analytic": summary["critical_speed_analytic"], "basis": rom,
             "disk_info": dict(disk.info), "casing_info": dict(casing.info)}
 
 
@@ -160,6 +171,9 @@ def main(argv=None):
     if args.quick:
         scales = {1: [1.0, 0.5], 2: [2.0, 1.0]}
         ref_scale, full_limit = 0.5, 30_000
+    elif case.disk.linked:  # the twin's thin shanks and links: ~4 times the annulus's nodes
+        scales = {1: [1.0, 0.7, 0.5, 0.35], 2: [2.0, 1.5, 1.0, 0.7, 0.5]}
+        ref_scale, full_limit = 0.35, 400_000
     else:
         scales = {1: [1.0, 0.5, 0.35, 0.25, 0.175, 0.125],
                   2: [2.0, 1.5, 1.0, 0.7, 0.5, 0.35, 0.25]}

@@ -28,6 +28,10 @@ __all__ = ["build_interface", "full_interface", "orient_pair", "pattern_coeffici
 _FIT_TOL = 1e-3
 # cross terms of the oriented pair (sin part of mode 1, cos part of mode 2) relative to alpha
 _ORIENT_TOL = 1e-6
+# difference of the two members' amplitudes relative to alpha: a discretised ring samples
+# its cos and sin patterns at different places of its elements (the 2D casing's face
+# interpolation: ~2.5e-6 with 15 mm P2 elements, (h k / R)^3 at worst)
+_AMPLITUDE_TOL = 1e-3
 # relative split of the pair's two frequencies above which mixing them is not allowed
 _SPLIT_TOL = 1e-3
 # below this fraction of the tangential amplitude the radial pattern cannot orient the pair
@@ -93,12 +97,14 @@ def orient_pair(modes: StructureModes):
     pair = modes.pair @ turn
     new = turn.T @ coef
     alpha = 0.5 * (new[0, 0] + new[1, 1])
-    cross = max(abs(new[0, 1]), abs(new[1, 0]), abs(new[0, 0] - new[1, 1])) / alpha
-    if not alpha > 0 or cross > _ORIENT_TOL:
+    cross = max(abs(new[0, 1]), abs(new[1, 0])) / alpha
+    mismatch = abs(new[0, 0] - new[1, 1]) / alpha
+    if not alpha > 0 or cross > _ORIENT_TOL or mismatch > _AMPLITUDE_TOL:
         raise ValueError(f"{modes.name}: cannot orient the pair as a cos/sin couple "
                          f"(coefficients {new.tolist()})")
     return pair, {"oriented_by": by, "fit_residual": resid, "alpha": float(alpha),
-                  "cross_terms": float(cross), "coefficients": new.tolist()}
+                  "cross_terms": float(cross), "amplitude_mismatch": float(mismatch),
+                  "coefficients": new.tolist()}
 
 
 def _flexibility(modes: StructureModes, rows: sp.csr_matrix) -> np.ndarray | None:

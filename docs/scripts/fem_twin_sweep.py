@@ -10,7 +10,9 @@ the mesh (docs/fem.md).
 
 Writes docs/data/fem-twin-sweep.json and docs/fem-twin-sweep.png and prints the tables.
 
-    .venv/bin/python docs/scripts/fem_twin_sweep.py [--jobs 2] [--skip-meshes]   # ~15 min
+    .venv/bin/python docs/scripts/fem_twin_sweep.py [--jobs 2] [--parts sweeps,meshes]
+
+Each part updates the JSON as it ends (part 1 about 6 minutes, part 2 about 6 on 2 cores).
 """
 
 from __future__ import annotations
@@ -62,16 +64,22 @@ def _row(s: dict) -> dict:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--jobs", type=int, default=2)
-    p.add_argument("--skip-meshes", action="store_true", help="part 1 only")
+    p.add_argument("--parts", default="sweeps,meshes",
+                   help="comma-separated: sweeps (part 1), meshes (part 2); none: only the "
+                        "tables and the figure from the stored JSON")
     a = p.parse_args(argv)
-    out = {"sweeps": {}, "meshes": []}
+    parts = set(a.parts.split(","))
+    data = ROOT / "docs" / "data" / "fem-twin-sweep.json"
+    out = json.loads(data.read_text()) if data.is_file() else {"sweeps": {}, "meshes": []}
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        for name in (BEAM, TWIN):
+        for name in (BEAM, TWIN) if "sweeps" in parts else ():
             r = _run(load_case(ROOT / "cases" / name), tmp, name, a.jobs)
             out["sweeps"][name] = dict(_row(r["summary"]), wall_seconds=r["wall_seconds"])
             print(f"{name}: {r['wall_seconds']:.0f} s", file=sys.stderr)
-        if not a.skip_meshes:
+            data.write_text(json.dumps(out, indent=1) + "\n")
+        if "meshes" in parts:
+            out["meshes"] = []
             base = load_case(ROOT / "cases" / TWIN)
             for scale in MESH_SCALES:
                 f = base.fem
@@ -91,8 +99,8 @@ def main(argv=None) -> int:
                 s = json.loads(driver.summary_path(case).read_text())
                 out["meshes"].append(dict(_row(s), scale=scale, mesh=s.get("mesh"),
                                           wall_seconds=time.perf_counter() - t0))
+                data.write_text(json.dumps(out, indent=1) + "\n")
                 print(f"mesh {scale:g}: {time.perf_counter() - t0:.0f} s", file=sys.stderr)
-    (ROOT / "docs" / "data" / "fem-twin-sweep.json").write_text(json.dumps(out, indent=1) + "\n")
     _tables(out)
     _figure(out, ROOT / "docs" / "fem-twin-sweep.png")
     return 0
@@ -137,7 +145,7 @@ def _figure(out: dict, path: Path) -> None:
     rows = [(f"beam ({BEAM}), 200 rev", out["sweeps"][BEAM]),
             (f"2D twin ({TWIN}), 200 rev", out["sweeps"][TWIN])]
     rows += [(f"twin, mesh x{m['scale']:g}, {MESH_REVOLUTIONS:g} rev", m) for m in out["meshes"]]
-    fig, ax = plt.subplots(figsize=(9, 1.0 + 0.55 * len(rows)), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(9, 1.4 + 0.55 * len(rows)), layout="constrained")
     for i, (_, data) in enumerate(rows):
         y = len(rows) - 1 - i
         for r in data["sweep"]:
@@ -151,7 +159,7 @@ def _figure(out: dict, path: Path) -> None:
     for motion, colour in COLOURS.items():
         ax.scatter([], [], marker="s", color=colour, label=motion.replace("_", " "))
     ax.scatter([], [], marker="s", color="grey", facecolor="white", label="low confidence")
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.35), ncol=5, frameon=False)
+    fig.legend(loc="outside lower center", ncol=5, frameon=False, fontsize=9)
     ax.grid(axis="x", alpha=0.3)
     fig.savefig(path, dpi=120)
 

@@ -171,7 +171,7 @@ def main(argv=None):
     if args.quick:
         scales = {1: [1.0, 0.5], 2: [2.0, 1.0]}
         ref_scale, full_limit = 0.5, 30_000
-    elif case.disk.linked:  # the twin's thin shanks and links: ~4 times the annulus's nodes
+    elif case.disk.shank_thickness > 0:  # the linked disk: ~4 times the annulus's nodes
         scales = {1: [1.0, 0.7, 0.5, 0.35], 2: [2.0, 1.5, 1.0, 0.7, 0.5]}
         ref_scale, full_limit = 0.35, 400_000
     else:

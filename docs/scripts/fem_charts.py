@@ -1,9 +1,12 @@
 """Charts of the 2D model's benchmark (bench/fem.py): speed against accuracy, convergence.
 
-Reads docs/fem-bench.json (``bench/fem.py --json --out docs/fem-bench.json``) and writes
-docs/fem-speed-accuracy.png and docs/fem-convergence.png; prints the table of docs/fem.md.
+Reads a bench JSON and writes docs/<prefix>speed-accuracy.png and docs/<prefix>convergence.png;
+prints the table of docs/fem.md. With critical speeds in the JSON (the twin's), the
+speed-against-accuracy chart gains a row: the error of Omega_ct (k = 3, 4, 5, the worst)
+against the modes stage's cost.
 
-    .venv/bin/python docs/scripts/fem_charts.py [docs/fem-bench.json]
+    .venv/bin/python docs/scripts/fem_charts.py docs/data/fem-twin-bench.json fem-twin-
+    .venv/bin/python docs/scripts/fem_charts.py docs/fem-bench.json fem-      # the annulus
 """
 
 from __future__ import annotations
@@ -29,8 +32,12 @@ def _rows(data, order):
 
 
 def speed_accuracy(data, path: Path) -> None:
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7.5), constrained_layout=True)
+    with_ct = "critical_speed_error" in data["convergence"]["rows"][0]
+    fig, axes = plt.subplots(3 if with_ct else 2, 2, figsize=(10, 11 if with_ct else 7.5),
+                             constrained_layout=True)
     default_scale = 1.0
+    if with_ct:
+        _critical_speed_row(data, axes[2], default_scale)
     for i, name in enumerate(("disk", "casing")):
         for order in (1, 2):
             rows = _rows(data, order)
@@ -63,9 +70,34 @@ def speed_accuracy(data, path: Path) -> None:
         axes[i, 1].set_xlabel("dofs of the mesh solved (sector, or full annulus)")
         axes[i, 0].legend(fontsize=8)
     fig.suptitle("2D model: frequency error against a fine P2 mesh versus cost "
-                 "(cases/paper-n22-k4-fem, mesh scaled)")
+                 f"({data['case']}, mesh scaled)")
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def _critical_speed_row(data, axes, default_scale) -> None:
+    """Omega_ct's worst error (k = 3, 4, 5) against the modes' cost (disk + casing tables)."""
+    for order in (1, 2):
+        rows = _rows(data, order)
+        err = np.array([max(r["critical_speed_error"], 1e-12) for r in rows])
+        t = np.array([r["disk"]["sector_seconds"] + r["casing"]["sector_seconds"] for r in rows])
+        nd = np.array([r["disk"]["sector_dofs"] for r in rows])
+        axes[0].loglog(t, err, "-", label=f"P{order}", **STYLE[order])
+        axes[1].loglog(nd, err, "-", label=f"P{order}", **STYLE[order])
+        for r, x0, x1, e in zip(rows, t, nd, err, strict=True):
+            axes[1].annotate(f"s={r['scale']:g}", (x1, e), fontsize=7, xytext=(3, 3),
+                             textcoords="offset points")
+            if order == 2 and r["scale"] == default_scale:
+                for ax, x in zip(axes, (x0, x1), strict=True):
+                    ax.plot(x, e, "*", ms=16, color="tab:red", zorder=5, label="default mesh")
+    for ax in axes:
+        ax.axhline(0.01, color="gray", lw=0.8, ls=":")
+        ax.text(ax.get_xlim()[0], 0.0115, " 1%", color="gray", fontsize=8)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.set_ylabel("Omega_ct (k = 3, 4, 5): worst relative error")
+        ax.legend(fontsize=8)
+    axes[0].set_xlabel("wall time of both frequency tables (disk + casing), s")
+    axes[1].set_xlabel("disk sector dofs")
 
 
 def _slope(h, e):
@@ -121,9 +153,10 @@ def table(data) -> str:
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     src = Path(argv[0]) if argv else DOCS / "fem-bench.json"
+    prefix = argv[1] if len(argv) > 1 else "fem-"
     data = json.loads(src.read_text())
-    speed_accuracy(data, DOCS / "fem-speed-accuracy.png")
-    slopes = convergence(data, DOCS / "fem-convergence.png")
+    speed_accuracy(data, DOCS / f"{prefix}speed-accuracy.png")
+    slopes = convergence(data, DOCS / f"{prefix}convergence.png")
     print(table(data))
     print(json.dumps(slopes, indent=1))
     w, s = data["whole_case"], data["sector_vs_full"]

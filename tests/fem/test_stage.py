@@ -113,3 +113,51 @@ def test_casing_sectors_bound_the_nodal_diameters(coarse_case):
     bad = coarse_case.replace(fem=dataclasses.replace(coarse_case.fem, casing_sectors=16))
     with pytest.raises(CaseError, match="model.casing_max_k"):
         mesh_stage.build(bad)
+
+
+@pytest.mark.parametrize("basis", ["craig-bampton", "family", "cutoff"])
+def test_richer_bases_through_the_stages(basis, tmp_path):
+    # the modes stage stores the set each basis needs, the rom stage cuts it by the rules of
+    # rom.bases (docs/fem.md, richer bases): invariants of what reaches the integrator
+    from modalrub.stages import rom as rom_stage
+    from rom.bases import family_diameters
+
+    case = load_case(CASE)
+    fem = dataclasses.replace(case.fem, disk_mesh_size=0.04, blade_mesh_size=0.02,
+                              casing_mesh_size=0.02)
+    top = 3000.0
+    r = dataclasses.replace(case.rom, basis=basis, max_frequency=top,
+                            casing_max_frequency=2e4)
+    case = case.replace(path=tmp_path / "case.toml", fem=fem, rom=r)
+    mesh_stage.run(case)
+    modes_stage.run(case)
+    disk, casing = (read_modes(p) for p in modes_stage.outputs(case))
+    face = rom_stage.interface(case)
+    assert face.basis == basis
+    n = case.disk.n_blades
+    for modes, part in ((disk, face.disk), (casing, face.casing)):
+        nd = np.array([int(lab.split()[1]) for lab in part.labels])
+        assert np.all(np.diff(part.omega) >= 0) and part.omega.min() > 1.0
+        if basis == "craig-bampton" and modes.name == "disk":
+            assert part.n_modes == 2 * n  # one constraint mode per tip dof
+        elif basis == "craig-bampton":
+            assert part.omega.max() <= 2e4
+        else:
+            assert part.omega.max() <= top
+        if basis == "family" and modes.name == "disk":
+            assert set(nd) == {case.model.nodal_diameter}
+        if basis == "family" and modes.name == "casing":
+            # harmonics k, N - k, N + k, ... folded on the casing's 40 sectors: 4, 18, 14, 0
+            expected = family_diameters(case.model.nodal_diameter, n, case.fem.casing_sectors,
+                                        case.fem.casing_sectors)
+            assert set(expected) == {0, 4, 14, 18}
+            assert case.model.nodal_diameter in nd and set(nd) <= set(expected)
+    # the pair's coordinates of the basis (rows of to_pair): the retained pairs are
+    # eigenmodes, so every eigenmode set below its cap holds them exactly (unit norm); the
+    # disk's Craig-Bampton span holds its pair only approximately (a Ritz space)
+    rows = np.linalg.norm(face.to_pair, axis=1)
+    np.testing.assert_allclose(rows[:2], 1.0, atol=1e-6)
+    if basis == "craig-bampton":
+        assert np.all((rows[2:] > 0.99) & (rows[2:] < 1 + 1e-9))
+    else:
+        np.testing.assert_allclose(rows[2:], 1.0, atol=1e-6)

@@ -258,6 +258,11 @@ class Time:
 class Study:
     """The speed sweep."""
 
+    speed_unit: str = key("rad/s", "-", "unit of speeds, speed_start and speed_stop: 'rad/s', "
+                          "or 'critical' for fractions of the analytic critical speed "
+                          "Omega_ct = (omega_c + omega_bd) / k of the case's own modes (the "
+                          "sweep then follows Omega_ct when the structure changes)",
+                          choices=("rad/s", "critical"))
     speeds: list = key([], "rad/s", "explicit list of rotation speeds; overrides the range")
     speed_start: float = key(300.0, "rad/s", "first speed of the range", low=0, low_open=True)
     speed_stop: float = key(400.0, "rad/s", "last speed of the range", low=0, low_open=True)
@@ -320,8 +325,23 @@ class Case:
     def name(self) -> str:
         return self.directory.name
 
-    def speeds(self) -> tuple[float, ...]:
-        """The swept rotation speeds (rad/s)."""
+    def speeds(self, critical_speed: float | None = None) -> tuple[float, ...]:
+        """The swept rotation speeds (rad/s).
+
+        With ``study.speed_unit = "critical"`` the case gives fractions of Omega_ct, and
+        ``critical_speed`` (rad/s, from the case's modes) is required.
+        """
+        s = self.study
+        scale = 1.0
+        if s.speed_unit == "critical":
+            if critical_speed is None:
+                raise ValueError("study.speed_unit = 'critical': the speeds need the case's "
+                                 "critical speed (its modes)")
+            scale = float(critical_speed)
+        return tuple(scale * v for v in self.speed_values())
+
+    def speed_values(self) -> tuple[float, ...]:
+        """The sweep as the case file gives it, in ``study.speed_unit``."""
         s = self.study
         if s.speeds:
             return tuple(float(v) for v in s.speeds)
@@ -341,6 +361,7 @@ class Case:
 
 # Bounds of what a case may ask for (refused up front, with the estimate)
 MAX_TIP_SPEED = 2000.0  # m/s rim speed; fan tips run at about 500 m/s
+MAX_CRITICAL_FRACTION = 100.0  # study.speed_unit = "critical": speeds up to 100 Omega_ct
 WAVE_SPEED_RANGE = (10.0, 1e5)  # m/s, sqrt(E / rho): rubber ~30, steel ~5200, diamond ~18000
 MAX_OUTPUT_BYTES = 2 * 1024**3  # outputs one speed keeps in memory
 MAX_SWEEP_BYTES = 16 * 1024**3  # result files of a whole sweep
@@ -438,6 +459,14 @@ def _check_consistency(path, case: Case) -> None:
     if not s.speeds and s.speed_count > 1 and s.speed_stop <= s.speed_start:
         raise CaseError(path, "study.speed_stop", f"expected more than study.speed_start "
                         f"({s.speed_start}), got {s.speed_stop}")
+    if s.speed_unit == "critical":
+        top = max(case.speed_values())
+        if top > MAX_CRITICAL_FRACTION:
+            raise CaseError(path, "study.speeds" if s.speeds else "study.speed_stop",
+                            f"expected fractions of the critical speed of at most "
+                            f"{MAX_CRITICAL_FRACTION:g} (study.speed_unit = 'critical'), "
+                            f"got {top:g}")
+        return  # the speeds, hence the run size, are known once the modes are
     speeds = case.speeds()
     top = max(speeds)
     if top * d.tip_radius > MAX_TIP_SPEED:
@@ -505,16 +534,18 @@ def _duration(case: Case, speed: float) -> float:
     return t.duration if t.duration > 0 else t.revolutions * 2 * math.pi / speed
 
 
-def check_run_size(path, case: Case, steps: list[float] | None = None) -> dict:
+def check_run_size(path, case: Case, steps: list[float] | None = None,
+                   speeds: list[float] | None = None) -> dict:
     """Refuse a sweep whose outputs, time steps or files are absurd, with the estimate.
 
     ``steps`` are the time steps (s) of the speeds; without them (the case file alone: the
     step derives from the modes) they hold for the longest step a run can take,
-    h <= 2 pi / (N Omega steps_per_passage), so that a refusal is certain. Returns the estimate
-    (``steps``, ``output_bytes`` per speed in memory, ``disk_bytes`` of the sweep).
+    h <= 2 pi / (N Omega steps_per_passage), so that a refusal is certain. ``speeds`` (rad/s)
+    default to the case's (required when they are fractions of Omega_ct). Returns the
+    estimate (``steps``, ``output_bytes`` per speed in memory, ``disk_bytes`` of the sweep).
     """
     t, n = case.time, case.disk.n_blades
-    speeds = case.speeds()
+    speeds = case.speeds() if speeds is None else speeds
     per_step, total_steps, disk, worst = [], 0.0, 0.0, (0.0, None, 0.0)
     for i, w in enumerate(speeds):
         duration = _duration(case, w)

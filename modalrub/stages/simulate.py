@@ -12,15 +12,22 @@ import shutil
 
 from contact import simulation_filename
 from contact.sweep import RunSettings, derive_pulse, derive_step, run_sweep
-from modalrub.schema import Case, CaseError, check_run_size
+from modalrub.schema import MAX_TIP_SPEED, Case, CaseError, check_run_size
 from modalrub.stages import Stage, rom
 from rom import read_interface
 
 
 def outputs(case: Case):
     sim = case.out / "sim"
-    return [sim / simulation_filename(i) for i in range(len(case.speeds()))] + \
+    return [sim / simulation_filename(i) for i in range(len(case.speed_values()))] + \
         [sim / "sweep.npz"]
+
+
+def speeds(case: Case, face) -> tuple[float, ...]:
+    """The case's speeds in rad/s; fractions of Omega_ct (``study.speed_unit = "critical"``)
+    are scaled by the interface's (omega_c + omega_bd) / k, the pairs' frequencies."""
+    omega_c, omega_bd = (float(w) for w in face.pair_omega)
+    return case.speeds((omega_c + omega_bd) / face.k)
 
 
 def inputs(case: Case):
@@ -42,8 +49,15 @@ def settings(case: Case) -> RunSettings:
 def check(case: Case, face, run: RunSettings) -> None:
     """Refuse, before anything runs, a sweep that is absurd in steps, memory or disk, or whose
     pulse is not a finite force (CaseError naming the key; OSError for a disk too full)."""
-    steps = [derive_step(face, run, w) for w in case.speeds()]
-    estimate = check_run_size(case.path, case, steps)
+    swept = speeds(case, face)
+    top = max(swept)
+    if top * case.disk.tip_radius > MAX_TIP_SPEED:  # checked here when the speeds are relative
+        raise CaseError(case.path, "study.speeds" if case.study.speeds else "study.speed_stop",
+                        f"expected a rim speed Omega disk.tip_radius of at most "
+                        f"{MAX_TIP_SPEED:g} m/s, got {top:g} rad/s "
+                        f"({top * case.disk.tip_radius:.3g} m/s)")
+    steps = [derive_step(face, run, w) for w in swept]
+    estimate = check_run_size(case.path, case, steps, list(swept))
     pulse = derive_pulse(face, run)
     if not (math.isfinite(pulse) and pulse > 0):
         key = "excitation.pulse_amplitude" if run.pulse_amplitude > 0 else \
@@ -62,7 +76,7 @@ def check(case: Case, face, run: RunSettings) -> None:
 def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     face = read_interface(rom.outputs(case)[0])
     check(case, face, settings(case))
-    sweep = run_sweep(face, settings(case), case.speeds(), directory=case.out / "sim",
+    sweep = run_sweep(face, settings(case), speeds(case, face), directory=case.out / "sim",
                       jobs=jobs, progress=progress)
     return {"sweep": sweep.rows(), "critical_speed_numerical": sweep.critical_speed_numerical}
 

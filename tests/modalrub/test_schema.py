@@ -140,6 +140,19 @@ def test_speeds_range_and_list():
     assert case.speeds() == (310.0, 320.5)
 
 
+def test_speeds_as_fractions_of_the_critical_speed():
+    case = parse_case('[study]\nspeed_unit = "critical"\nspeed_start = 0.9\nspeed_stop = 1.1\n'
+                      "speed_count = 3\n")
+    assert case.speed_values() == pytest.approx((0.9, 1.0, 1.1))
+    assert case.speeds(343.58) == pytest.approx((0.9 * 343.58, 343.58, 1.1 * 343.58))
+    with pytest.raises(ValueError, match="critical speed"):
+        case.speeds()
+    # refused at load: fractions beyond the bound (the rim speed is checked once known)
+    with pytest.raises(CaseError) as info:
+        parse_case('[study]\nspeed_unit = "critical"\nspeeds = [0.5, 1e3]\n')
+    assert info.value.key == "study.speeds"
+
+
 def test_section_digest_follows_content():
     a, b = parse_case(""), parse_case("[contact]\nfriction = 0.2\n")
     assert a.section_digest("disk", "casing") == b.section_digest("disk", "casing")

@@ -1,0 +1,42 @@
+"""A sweep given as fractions of the critical speed follows the case's own Omega_ct."""
+
+import json
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from modalrub import driver
+from modalrub.schema import load_case
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _toml(data: dict) -> str:
+    def value(v):
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, str):
+            return f'"{v}"'
+        if isinstance(v, list):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        return repr(v)
+
+    return "".join(f"[{name}]\n" + "".join(f"{k} = {value(v)}\n" for k, v in table.items())
+                   for name, table in data.items())
+
+
+@pytest.mark.slow
+def test_relative_sweep_is_scaled_by_the_modes_critical_speed(tmp_path):
+    data = tomllib.loads((ROOT / "cases" / "paper-n22-k4" / "case.toml").read_text())
+    data["study"] = {"speed_unit": "critical", "speeds": [0.95, 1.0]}
+    data["time"] = {"revolutions": 2.0}
+    d = tmp_path / "relative"
+    d.mkdir()
+    (d / "case.toml").write_text(_toml(data))
+    case = load_case(d)
+    assert driver.run_case(case, until="simulate", jobs=1, progress=False) == 0
+    s = json.loads(driver.summary_path(case).read_text())
+    ct = s["critical_speed_analytic"]
+    # Omega_ct of the modes stage (docs/model.md 1), within the pairs' degeneracy
+    assert [r["omega"] for r in s["sweep"]] == pytest.approx([0.95 * ct, ct], rel=1e-7)

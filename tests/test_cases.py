@@ -12,6 +12,7 @@ import pytest
 
 from modalrub import driver
 from modalrub.schema import load_case
+from tests.casefiles import toml_text as _toml
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = sorted(p.parent.name for p in (ROOT / "cases").glob("*/case.toml"))
@@ -38,20 +39,6 @@ def thin_ring_frequency(case, k: int) -> float:
     c = case.casing
     return k * (k * k - 1) / math.sqrt(k * k + 1) * math.sqrt(
         c.young * c.thickness**2 / 12 / (c.density * c.radius**4))
-
-
-def _toml(data: dict) -> str:
-    def value(v):
-        if isinstance(v, bool):
-            return "true" if v else "false"
-        if isinstance(v, str):
-            return f'"{v}"'
-        if isinstance(v, list):
-            return "[" + ", ".join(value(x) for x in v) + "]"
-        return repr(v)
-
-    return "".join(f"[{name}]\n" + "".join(f"{k} = {value(v)}\n" for k, v in table.items())
-                   for name, table in data.items())
 
 
 def small(case_dir: Path, tmp_path: Path) -> Path:

@@ -8,22 +8,9 @@ import pytest
 
 from modalrub import driver
 from modalrub.schema import load_case
+from tests.casefiles import toml_text as _toml
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def _toml(data: dict) -> str:
-    def value(v):
-        if isinstance(v, bool):
-            return "true" if v else "false"
-        if isinstance(v, str):
-            return f'"{v}"'
-        if isinstance(v, list):
-            return "[" + ", ".join(value(x) for x in v) + "]"
-        return repr(v)
-
-    return "".join(f"[{name}]\n" + "".join(f"{k} = {value(v)}\n" for k, v in table.items())
-                   for name, table in data.items())
 
 
 @pytest.mark.slow

@@ -5,20 +5,29 @@ never recomputes them."""
 
 from post.plots import (
     MOTION_COLORS,
+    campbell_lines,
     figure_png,
+    plot_campbell,
     plot_contact_forces,
+    plot_friction_forces,
+    plot_gap_heatmap,
     plot_gaps,
     plot_interaction_diagram,
     plot_modal_coordinates,
     plot_nodal_diameter_diagram,
     plot_sweep,
+    plot_zzenf,
+    zzenf_points,
 )
-from post.report import Parameter, ReportImage, build_report, representative_speeds
+from post.report import Parameter, ReportImage, build_report, history_speeds
 from post.shapes import nodal_diameter_angles, render_pair, render_travelling_wave
 
 __all__ = [
     "MOTION_COLORS", "Parameter", "ReportImage",
-    "build_report", "figure_png", "nodal_diameter_angles", "plot_contact_forces", "plot_gaps",
-    "plot_interaction_diagram", "plot_modal_coordinates", "plot_nodal_diameter_diagram",
-    "plot_sweep", "render_pair", "render_travelling_wave", "representative_speeds",
+    "build_report", "campbell_lines", "figure_png", "history_speeds",
+    "nodal_diameter_angles",
+    "plot_campbell", "plot_contact_forces", "plot_friction_forces", "plot_gap_heatmap",
+    "plot_gaps", "plot_interaction_diagram", "plot_modal_coordinates",
+    "plot_nodal_diameter_diagram", "plot_sweep", "plot_zzenf", "render_pair",
+    "render_travelling_wave", "zzenf_points",
 ]

@@ -17,10 +17,12 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from contact import MOTIONS, SimulationResult, SweepResult
+from rom.bases import fold
 
-__all__ = ["MOTION_COLORS", "figure_png", "plot_contact_forces", "plot_gaps",
+__all__ = ["MOTION_COLORS", "campbell_lines", "figure_png", "plot_campbell",
+           "plot_contact_forces", "plot_friction_forces", "plot_gap_heatmap", "plot_gaps",
            "plot_interaction_diagram", "plot_modal_coordinates", "plot_nodal_diameter_diagram",
-           "plot_sweep"]
+           "plot_sweep", "plot_zzenf", "zzenf_points"]
 
 #: one colour per motion class, used by every plot and the report's table
 MOTION_COLORS = {"damped": "#2c7bb6", "sustained": "#e69f00", "divergent": "#d7191c",
@@ -165,6 +167,51 @@ def _max_pool(values: np.ndarray, bins: int) -> np.ndarray:
     return np.maximum.reduceat(values, edges[:-1], axis=0)
 
 
+def _force_window(history: SimulationResult, focus: float) -> tuple[np.ndarray, str]:
+    """(time selection, title note) of the force plots: the whole run, or the contact period
+    when every contact falls within a fraction ``focus`` of the run."""
+    t, f = history.time, history.normal_force
+    note = "" if f.max() > 0 else " (no contact)"
+    period = _contact_period(history, focus)
+    if period is None:
+        return np.ones(t.shape, bool), note
+    first, last = period
+    pad = 0.1 * (last - first) + 2 * (t[1] - t[0])
+    sel = (t >= max(t[0], first - pad)) & (t <= min(t[-1], last + pad))
+    return sel, f" (all contact within {first:.3g} to {last:.3g} s)"
+
+
+def _force_figure(history: SimulationResult, force: np.ndarray, *, total: str, largest: str,
+                  title: str, columns: int, focus: float):
+    """The force plots' layout: the sum over blades vs time (top) and a blade-by-time map of
+    each window's largest force (bottom). Returns (figure, top axes)."""
+    sel, note = _force_window(history, focus)
+    t, f = history.time[sel], force[sel]
+    fig = _figure(7.0, 4.6)
+    top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(1, 1.3))
+    top.plot(t, f.sum(axis=1), color="k")
+    top.set_ylabel(total)
+    top.set_xlim(t[0], t[-1])
+    top.set_ylim(bottom=0.0)
+    top.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4))
+    n = history.n_blades
+    vmax = float(f.max()) if f.max() > 0 else 1.0
+    image = bottom.imshow(_max_pool(f, columns).T, aspect="auto", origin="lower",
+                          interpolation="nearest", extent=(t[0], t[-1], 0.5, n + 0.5),
+                          cmap="magma_r", norm=mpl.colors.PowerNorm(0.5, 0.0, vmax))
+    bottom.set_xlabel("time (s)")
+    bottom.set_ylabel("blade")
+    bottom.set_yticks(_blade_ticks(n))
+    cbar = fig.colorbar(image, ax=bottom, label=largest, pad=0.01, aspect=20)
+    cbar.formatter.set_powerlimits((-3, 4))
+    top.set_title(f"{title}{note}")
+    return fig, top
+
+
+def _blade_ticks(n: int) -> list[int]:
+    return sorted({1, *range(5, n + 1, 5), n})
+
+
 def plot_contact_forces(history: SimulationResult, *, title: str = "",
                         columns: int = 800, focus: float = 0.2) -> Figure:
     """Contact forces: the sum over blades vs time, and a blade-by-time map of each force.
@@ -174,36 +221,140 @@ def plot_contact_forces(history: SimulationResult, *, title: str = "",
     contact falls within a fraction ``focus`` of the run (a few impacts after the pulse), the
     time axis is narrowed to that period.
     """
-    t, f = history.time, history.normal_force
-    span = (t[0], t[-1])
-    note = "" if f.max() > 0 else " (no contact)"
-    period = _contact_period(history, focus)
-    if period is not None:
-        first, last = period
-        pad = 0.1 * (last - first) + 2 * (t[1] - t[0])
-        span = (max(t[0], first - pad), min(t[-1], last + pad))
-        note = f" (all contact within {first:.3g} to {last:.3g} s)"
-    sel = (t >= span[0]) & (t <= span[1])
-    t, f = t[sel], f[sel]
     with mpl.rc_context(_STYLE):
-        fig = _figure(7.0, 4.6)
-        top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(1, 1.3))
-        top.plot(t, f.sum(axis=1), color="k")
-        top.set_ylabel("total normal force (N)")
-        top.set_xlim(t[0], t[-1])
-        top.set_ylim(bottom=0.0)
-        top.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4))
-        n = history.n_blades
-        vmax = float(f.max()) if f.max() > 0 else 1.0
-        image = bottom.imshow(_max_pool(f, columns).T, aspect="auto", origin="lower",
-                              interpolation="nearest", extent=(t[0], t[-1], 0.5, n + 0.5),
-                              cmap="magma_r", norm=mpl.colors.PowerNorm(0.5, 0.0, vmax))
-        bottom.set_xlabel("time (s)")
-        bottom.set_ylabel("blade")
-        cbar = fig.colorbar(image, ax=bottom, label="largest normal force (N)", pad=0.01,
-                            aspect=20)
-        cbar.formatter.set_powerlimits((-3, 4))
-        top.set_title(title or f"{_history_title(history)}: contact forces{note}")
+        fig, _ = _force_figure(history, history.normal_force, total="total normal force (N)",
+                               largest="largest normal force (N)",
+                               title=title or f"{_history_title(history)}: contact forces",
+                               columns=columns, focus=focus)
+    return fig
+
+
+def plot_friction_forces(history: SimulationResult, *, tip_radius: float | None = None,
+                         title: str = "", columns: int = 800, focus: float = 0.2) -> Figure:
+    """Friction forces: the tangential contact force F_t = mu F_n of each blade (pure sliding:
+    it drags the casing forward and brakes the blade, contact/results.py), summed over the
+    blades vs time (top) and as a blade-by-time map of each window's largest force (bottom),
+    laid out as :func:`plot_contact_forces`.
+
+    ``tip_radius`` (m), when given, adds the braking torque on the disk, R_b sum_j F_t,j
+    (N m), as a second scale of the top panel. The dashed line is the total's mean over the
+    time shown.
+    """
+    mu = history.friction
+    with mpl.rc_context(_STYLE):
+        fig, top = _force_figure(
+            history, history.tangential_force, total="total friction force (N)",
+            largest="largest friction force (N)",
+            title=title or (f"{_history_title(history)}: friction forces, "
+                            rf"$F_t = \mu F_n$, $\mu$ = {mu:g}"),
+            columns=columns, focus=focus)
+        total = top.lines[0].get_ydata()
+        mean = float(np.mean(total))
+        note = f"mean {mean:.3g} N" + (f", {tip_radius * mean:.3g} N m"
+                                       if tip_radius is not None and tip_radius > 0 else "")
+        top.axhline(mean, color=MOTION_COLORS["divergent"], lw=0.8, ls="--", label=note)
+        top.legend(loc="upper right")
+        if tip_radius is not None and tip_radius > 0:
+            top.tick_params(axis="y", right=False)
+            torque = top.secondary_yaxis("right", functions=(lambda f: tip_radius * f,
+                                                              lambda m: m / tip_radius))
+            torque.set_ylabel("braking torque (N m)")
+            torque.tick_params(direction="in")
+    return fig
+
+
+def _min_pool(values: np.ndarray, bins: int) -> np.ndarray:
+    """(n, m) -> (min(n, bins), m): the smallest value of each of ``bins`` consecutive time
+    windows, so that a contact (a zero gap) stays visible once the image is downsampled."""
+    n = values.shape[0]
+    if n <= bins:
+        return values
+    edges = np.linspace(0, n, bins + 1).astype(int)
+    return np.minimum.reduceat(values, edges[:-1], axis=0)
+
+
+def _detail_window(history: SimulationResult, zoom_revolutions: float):
+    """(label, selection) of the gap plots' detail: the contact period when every contact
+    falls within a fifth of the run, else the last ``zoom_revolutions`` revolutions when the
+    run lasts more than twice that long, else None."""
+    t = history.time
+    window = zoom_revolutions * 2 * np.pi / history.omega if history.omega > 0 else np.inf
+    period = _contact_period(history, 0.2)
+    if period is not None:
+        pad = max(0.2 * (period[1] - period[0]), 0.5 * window / zoom_revolutions)
+        return "contact period", (t >= period[0] - pad) & (t <= period[1] + pad)
+    if t[-1] - t[0] > 2 * window:
+        return f"last {zoom_revolutions:g} revolutions", t >= t[-1] - window
+    return None
+
+
+def plot_gap_heatmap(history: SimulationResult, *, clearance: float | None = None,
+                     zoom_revolutions: float = 3.0, columns: int = 1000,
+                     title: str = "") -> Figure:
+    """Every blade's tip gap (mm) as a blade-by-time map, so that 22 blades can be told apart.
+
+    Top: the whole run, each of ``columns`` time windows showing its smallest gap (a contact
+    stays visible once downsampled). Below it, when the run is long enough, the detail of
+    :func:`plot_gaps` (the contact period, or the last ``zoom_revolutions`` revolutions) as a
+    map at full time resolution, and the gap of the blade that touches most over that detail
+    as a curve. Colour: a diverging map centred at zero, black at contact (gap 0), warm for an
+    open gap, blue for a penetration (gap < 0), symmetric limits +-max |gap| on a
+    sign-preserving square-root scale (small gaps stand off the contact's black); blades are
+    numbered 1 to N. ``clearance`` (m), when given, is drawn on the curve as the gap at rest.
+    """
+    t = history.time
+    n = history.n_blades
+    gap = 1e3 * history.gap
+    top_value = float(np.abs(gap).max()) or 1.0
+    # sign-preserving square root: a gap of a few per cent of the largest already stands off
+    # the contact's black
+    norm = mpl.colors.FuncNorm((lambda g: np.sign(g) * np.sqrt(np.abs(g)),
+                                lambda v: np.sign(v) * v**2), -top_value, top_value)
+    cmap = mpl.colormaps["berlin"]
+    detail = _detail_window(history, zoom_revolutions)
+    rows = 1 if detail is None else 3
+    with mpl.rc_context(_STYLE):
+        fig = _figure(7.0, 2.6 if detail is None else 6.2)
+        axes = np.atleast_1d(fig.subplots(rows, 1, height_ratios=(1,) if rows == 1
+                                          else (1, 1, 0.8)))
+        panels = [(axes[0], np.ones(t.shape, bool), _min_pool(gap, columns))]
+        if detail is not None:
+            panels.append((axes[1], detail[1], gap[detail[1]]))
+        for ax, sel, data in panels:
+            ts = t[sel]
+            image = ax.imshow(data.T, aspect="auto", origin="lower", interpolation="nearest",
+                              extent=(ts[0], ts[-1], 0.5, n + 0.5), cmap=cmap, norm=norm)
+            ax.set_ylabel("blade")
+            ax.set_yticks(_blade_ticks(n))
+            ax.set_xlabel("time (s)")
+        bar = fig.colorbar(image, ax=list(axes[:2]), label="blade-tip gap (mm)", pad=0.01,
+                           aspect=30, extend="neither")
+        bar.ax.axhline(0.0, color="w", lw=0.8)
+        # the colour bar spans the data (and a little of the penetration side, which says what
+        # blue would mean); the map's colours keep the symmetric scale
+        bar.ax.set_ylim(min(float(gap.min()), -0.1 * top_value), top_value)
+        axes[0].set_title(title or f"{_history_title(history)}: gaps of the {n} blades"
+                          + (" (smallest of each time window)" if len(t) > columns else ""))
+        if detail is not None:
+            label, sel = detail
+            axes[1].set_title(label)
+            touching = (history.normal_force[sel] > 0).sum(axis=0)
+            j = int(np.argmax(touching))  # the first of the most touching blades
+            curve = axes[2]
+            curve.sharex(axes[1])
+            curve.plot(t[sel], gap[sel, j], color="k", lw=0.7, label=f"blade {j + 1}")
+            curve.axhline(0.0, color="0.3", lw=0.6)
+            if clearance is not None:
+                curve.axhline(1e3 * clearance, color="0.4", lw=0.8, ls="--",
+                              label="clearance at rest")
+            curve.set_xlim(t[sel][0], t[sel][-1])
+            curve.set_ylabel("gap (mm)")
+            curve.set_xlabel("time (s)")
+            curve.legend(loc="upper right", ncols=2)
+            curve.set_title(f"blade {j + 1}, the one most often in contact over the detail"
+                            if touching[j] else f"blade {j + 1}")
+            axes[1].set_xlabel("")
+            axes[1].tick_params(labelbottom=False)
     return fig
 
 
@@ -246,8 +397,15 @@ def plot_interaction_diagram(*, omega_c: float, omega_bd: float, k: int,
         ax.plot([ct], [omega_c / k], marker="o", ms=9, mfc="none", mec="k", mew=1.5, ls="none",
                 zorder=4)
         ax.axvline(ct, color="k", lw=0.6, ls="-.")
+        # the label where it fits in the frame and clears the disk's wave, which rises
+        # through the crossing: below right of it, or above left when the crossing is in the
+        # right part of the axis (the label would run past the frame)
+        right = ct < speed_range[0] + 0.6 * (speed_range[1] - speed_range[0])
         ax.annotate(rf"$\Omega_{{ct}}$ = {ct:.1f} rad/s", xy=(ct, omega_c / k),
-                    xytext=(8, -16), textcoords="offset points")
+                    xytext=(8, -12) if right else (-8, 10), textcoords="offset points",
+                    ha="left" if right else "right", va="top" if right else "bottom",
+                    bbox={"boxstyle": "square,pad=0.15", "fc": "white", "ec": "none"},
+                    zorder=5)
         if critical_speed_numerical is not None:
             ax.axvline(critical_speed_numerical, color=MOTION_COLORS["divergent"], lw=0.8,
                        ls="--", label=f"simulated critical speed {critical_speed_numerical:.1f}")
@@ -267,6 +425,274 @@ def plot_interaction_diagram(*, omega_c: float, omega_bd: float, k: int,
             ax.add_artist(first)
             _motion_legend(ax, sweep.motion, loc="lower right", bbox_to_anchor=(1.0, 0.1),
                            title="swept speeds")
+    return fig
+
+
+def _lookup(ks: np.ndarray, values: np.ndarray, k: int) -> float | None:
+    hit = np.flatnonzero(np.asarray(ks) == k)
+    return float(np.asarray(values)[hit[0]]) if hit.size else None
+
+
+def _hz_axis(ax) -> None:
+    """Hz on the right of ``ax`` (whose y is rad/s)."""
+    ax.tick_params(axis="y", right=False)
+    sec = ax.secondary_yaxis("right", functions=(lambda w: w / (2 * np.pi),
+                                                 lambda f: 2 * np.pi * f))
+    sec.set_ylabel("frequency (Hz)")
+    sec.tick_params(direction="in")
+
+
+def campbell_lines(*, omega_c: float, omega_bd: float, k: int, speeds: np.ndarray) -> dict:
+    """The k-nodal-diameter frequency lines of the Campbell diagram (rad/s) at ``speeds``
+    (docs/model.md 1; Omega > 0 counter-clockwise, "forward" = in the rotation's direction).
+
+    Fixed frame: the casing (which does not turn) at omega_c; the disk's forward wave at
+    omega_bd + k Omega and its backward wave at |k Omega - omega_bd|. Rotating frame: the disk
+    at omega_bd; the casing's backward wave at omega_c + k Omega and its forward wave at
+    |omega_c - k Omega|. The disk's backward wave meets the casing's forward wave where
+    k Omega - omega_bd = omega_c, in both frames at Omega_ct = (omega_c + omega_bd) / k.
+    """
+    w = np.asarray(speeds, float)
+    return {"fixed": {"casing": np.full(w.shape, omega_c), "disk forward": omega_bd + k * w,
+                      "disk backward": np.abs(k * w - omega_bd)},
+            "rotating": {"disk": np.full(w.shape, omega_bd), "casing backward": omega_c + k * w,
+                         "casing forward": np.abs(omega_c - k * w)}}
+
+
+_CASING_COLOR, _DISK_COLOR = "#1b4f8a", "#b35806"
+
+
+def plot_campbell(*, casing_ks: np.ndarray, casing_frequencies: np.ndarray,
+                  disk_ks: np.ndarray, disk_frequencies: np.ndarray, k: int,
+                  n_blades: int | None = None, speed_range: tuple[float, float] | None = None,
+                  sweep_range: tuple[float, float] | None = None,
+                  critical_speed_numerical: float | None = None, neighbours: int = 1,
+                  engine_orders: int | None = None) -> Figure:
+    """Campbell diagram: frequencies (rad/s, Hz on the right) against the rotation speed, in
+    the fixed frame (left) and in the disk's rotating frame (right), lines of
+    :func:`campbell_lines`.
+
+    The retained k in full lines; the nodal diameters k - ``neighbours`` .. k + ``neighbours``
+    that both structures have in lighter lines with their own crossings (a small circle). The
+    engine orders EO n = n Omega, n = 1 .. ``engine_orders`` (default N, else 2k), in light
+    grey, EO k darker. The crossing of the disk's backward wave with the casing's forward wave,
+    Omega_ct = (omega_c + omega_bd) / k, is circled in both frames; ``sweep_range`` (rad/s) is
+    shaded and ``critical_speed_numerical`` drawn when given.
+
+    Frequencies are the lowest pair's of each nodal diameter, without centrifugal stiffening.
+    A dotted stretch of an |...| line is a wave that travels against the rotation in that frame.
+    """
+    omega_c = _lookup(casing_ks, casing_frequencies, k)
+    omega_bd = _lookup(disk_ks, disk_frequencies, k)
+    if omega_c is None or omega_bd is None:
+        raise ValueError(f"plot_campbell: nodal diameter {k} missing from the frequency tables")
+    ct = (omega_c + omega_bd) / k
+    if speed_range is None:
+        hi = 1.25 * max(ct, sweep_range[1] if sweep_range else 0.0)
+        speed_range = (0.0, hi)
+    orders = engine_orders or (n_blades or 2 * k)
+    w = np.linspace(*speed_range, 801)
+    others = [kk for kk in range(k - neighbours, k + neighbours + 1)
+              if kk != k and kk > 0 and _lookup(casing_ks, casing_frequencies, kk) is not None
+              and _lookup(disk_ks, disk_frequencies, kk) is not None]
+    # the retained k's lines set the frequency range
+    lines = campbell_lines(omega_c=omega_c, omega_bd=omega_bd, k=k, speeds=w)
+    top = 1.1 * max(max(v.max() for v in lines[frame].values()) for frame in lines)
+    styles = {"casing": (_CASING_COLOR, "-"), "casing forward": (_CASING_COLOR, "-"),
+              "casing backward": (_CASING_COLOR, "--"), "disk": (_DISK_COLOR, "-"),
+              "disk forward": (_DISK_COLOR, "--"), "disk backward": (_DISK_COLOR, "-")}
+    names = {"casing": r"casing $\omega_c$",
+             "disk forward": r"disk forward $\omega_{bd} + k\Omega$",
+             "disk backward": r"disk backward $|k\Omega - \omega_{bd}|$",
+             "disk": r"disk $\omega_{bd}$",
+             "casing backward": r"casing backward $\omega_c + k\Omega$",
+             "casing forward": r"casing forward $|\omega_c - k\Omega|$"}
+    with mpl.rc_context(_STYLE):
+        fig = _figure(7.6, 4.6)
+        axes = fig.subplots(1, 2, sharey=True)
+        for ax, frame in zip(axes, ("fixed", "rotating"), strict=True):
+            placed: list[tuple[str, float]] = []
+            for n in range(1, orders + 1):
+                strong = n == k
+                ax.plot(w, n * w, color="0.35" if strong else "0.82",
+                        lw=0.9 if strong else 0.45, ls="-." if strong else "-", zorder=1,
+                        label=f"engine order {k}" if strong else None)
+                # the order's number inside the frame where its line leaves it (top or right
+                # edge), when it does not crowd the previous number
+                x_end = min(speed_range[1], top / n)
+                edge = "top" if x_end < speed_range[1] else "right"
+                at = x_end / np.ptp(speed_range) if edge == "top" else n * x_end / top
+                if not strong and any(e == edge and abs(a - at) < 0.04 for e, a in placed):
+                    continue
+                placed.append((edge, at))
+                ax.annotate(f"{n}", xy=(x_end, n * x_end),
+                            xytext=(-1, -1) if edge == "top" else (-2, -1),
+                            textcoords="offset points", fontsize=6.5,
+                            color="0.2" if strong else "0.5",
+                            ha="right" if edge == "right" else "center", va="top")
+            for kk in others:
+                other = campbell_lines(omega_c=_lookup(casing_ks, casing_frequencies, kk),
+                                       omega_bd=_lookup(disk_ks, disk_frequencies, kk), k=kk,
+                                       speeds=w)[frame]
+                for name, values in other.items():
+                    color, ls = styles[name]
+                    ax.plot(w, values, color=color, ls=ls, lw=0.6, alpha=0.4, zorder=2)
+                ck = (_lookup(casing_ks, casing_frequencies, kk)
+                      + _lookup(disk_ks, disk_frequencies, kk)) / kk
+                if speed_range[0] <= ck <= speed_range[1]:
+                    y = (_lookup(casing_ks, casing_frequencies, kk) if frame == "fixed"
+                         else _lookup(disk_ks, disk_frequencies, kk))
+                    ax.plot([ck], [y], marker="o", ms=5, mfc="none", mec="0.4", mew=0.8,
+                            ls="none", zorder=4)
+                    ax.annotate(f"k={kk}", xy=(ck, y), xytext=(0, -5),
+                                textcoords="offset points", fontsize=6.5, color="0.3",
+                                ha="center", va="top")
+            for name, values in lines[frame].items():
+                color, ls = styles[name]
+                if name.endswith(("backward", "forward")) and name in ("disk backward",
+                                                                      "casing forward"):
+                    # |x|: dotted where the wave travels against the rotation in this frame
+                    sign = (k * w - omega_bd) if frame == "fixed" else (k * w - omega_c)
+                    ax.plot(np.where(sign <= 0, w, np.nan), values, color=color, ls=":",
+                            lw=1.2, zorder=3)
+                    ax.plot(np.where(sign >= 0, w, np.nan), values, color=color, ls=ls,
+                            lw=1.2, zorder=3, label=names[name])
+                else:
+                    ax.plot(w, values, color=color, ls=ls, lw=1.2, zorder=3, label=names[name])
+            y = omega_c if frame == "fixed" else omega_bd
+            ax.plot([ct], [y], marker="o", ms=9, mfc="none", mec="k", mew=1.4, ls="none",
+                    zorder=5, label=rf"$\Omega_{{ct}}$ = {ct:.1f} rad/s")
+            ax.axvline(ct, color="k", lw=0.5, ls="-.", zorder=1)
+            if sweep_range is not None:
+                ax.axvspan(*sweep_range, color="#f2e6c9", zorder=0, lw=0, label="swept speeds")
+            if critical_speed_numerical is not None:
+                ax.axvline(critical_speed_numerical, color=MOTION_COLORS["divergent"], lw=0.8,
+                           ls="--",
+                           label=f"simulated critical speed {critical_speed_numerical:.1f}")
+            ax.set_xlim(*speed_range)
+            ax.set_ylim(0.0, top)
+            ax.set_xlabel(r"rotation speed $\Omega$ (rad/s)")
+        axes[0].set_ylabel("frequency (rad/s)")
+        axes[0].set_title("fixed frame (casing at rest)")
+        axes[1].set_title("rotating frame (disk at rest)")
+        axes[1].tick_params(axis="y", labelleft=False)
+        _hz_axis(axes[1])
+        fig.suptitle(f"Campbell diagram, k = {k}" + (f" (light: k = "
+                     f"{', '.join(map(str, others))}; grey: engine orders)" if others else ""))
+        found = {}
+        for ax in axes:
+            for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+                found.setdefault(lab, h)
+        found["dotted: the wave travels against the rotation in that frame"] = \
+            mpl.lines.Line2D([], [], color="0.3", ls=":", lw=1.2)
+        # columns: the fixed frame's lines, the rotating frame's, the marks
+        blank = mpl.lines.Line2D([], [], ls="none")
+        columns = [[names["casing"], names["disk forward"], names["disk backward"],
+                    f"engine order {k}"],
+                   [names["disk"], names["casing backward"], names["casing forward"],
+                    rf"$\Omega_{{ct}}$ = {ct:.1f} rad/s"],
+                   [lab for lab in found if lab not in names.values()
+                    and not lab.startswith(("engine order", r"$\Omega_{ct}"))]]
+        rows = max(len(c) for c in columns)
+        handles, labels = [], []
+        for col in columns:
+            col = col + [""] * (rows - len(col))
+            handles += [found.get(lab, blank) for lab in col]
+            labels += col
+        fig.legend(handles, labels, loc="outside lower center", ncols=3, handlelength=1.8,
+                   columnspacing=1.0)
+    return fig
+
+
+def zzenf_points(h_max: int, n_blades: int, speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """The engine-order zig-zag at ``speed``: harmonic h = 0 .. h_max excites the disk at
+    h Omega in its rotating frame on nodal diameter fold(h) = min(h mod N, N - h mod N)
+    (rom.bases.fold). Returns (nodal diameters, frequencies rad/s) in order of h."""
+    h = np.arange(h_max + 1)
+    return np.array([fold(int(x), n_blades) for x in h]), h * speed
+
+
+def plot_zzenf(*, disk_ks: np.ndarray, disk_families: np.ndarray, n_blades: int, speed: float,
+               casing_ks: np.ndarray | None = None,
+               casing_frequencies: np.ndarray | None = None, k: int | None = None,
+               speed_label: str = "") -> Figure:
+    """ZZENF (SAFE) diagram in the disk's rotating frame: frequency (rad/s, Hz on the right)
+    against nodal diameter 0 .. N/2.
+
+    ``disk_families`` (len(disk_ks), f): the lowest f frequencies of each nodal diameter, one
+    line per family (a 1D array: the lowest family only). The engine orders at ``speed``
+    (rad/s) zig-zag across the nodal diameters (:func:`zzenf_points`): a crossing with a
+    family is a resonance with a static excitation (an out-of-round casing) at that speed.
+    With the casing's lowest family (``casing_ks``, ``casing_frequencies``), its forward
+    h-waves are drawn as the disk sees them at ``speed``, |omega_c(h) - h Omega| on nodal
+    diameter fold(h) (filled: travelling against the rotation in the disk's frame); at
+    Omega_ct the casing's k point lands on the disk's lowest family at k (docs/model.md 1).
+    """
+    fam = np.asarray(disk_families, float)
+    if fam.ndim == 1:
+        fam = fam[:, None]
+    ks = np.asarray(disk_ks)
+    half = n_blades / 2
+    top = 1.08 * float(np.nanmax(fam))
+    with mpl.rc_context(_STYLE):
+        fig = _figure(7.0, 4.8)
+        ax = fig.subplots()
+        h_max = int(np.ceil(top / speed)) + 1 if speed > 0 else 0
+        nd, freq = zzenf_points(h_max, n_blades, speed)
+        ax.plot(nd, freq, color="0.55", lw=0.7, zorder=1,
+                label=rf"engine orders $h\Omega$ at $\Omega$ = {speed:.1f} rad/s")
+        for h in range(1, h_max + 1):  # the orders' numbers where they fall in the frame
+            if freq[h] < top:
+                ax.annotate(f"{h}", xy=(nd[h], freq[h]), xytext=(3, -1),
+                            textcoords="offset points", fontsize=6.5, color="0.45",
+                            ha="left", va="top")
+        shades = ("#b35806", "#e08214", "#8c6bb1", "#4d9221", "#01665e")
+        markers = ("o", "s", "^", "D", "v")
+        for j in range(fam.shape[1]):
+            ax.plot(ks, fam[:, j], marker=markers[j % 5], ms=4, color=shades[j % 5], lw=1.1,
+                    zorder=3, label=f"disk, family {j + 1}" + (" (lowest)" if j == 0 else "")
+                    if fam.shape[1] > 1 else "disk, lowest family (no further families in "
+                    "the modes file)")
+            last = np.flatnonzero(np.isfinite(fam[:, j]))
+            if last.size:
+                ax.annotate(f"family {j + 1}", xy=(ks[last[-1]], fam[last[-1], j]),
+                            xytext=(4, 3), textcoords="offset points", fontsize=7,
+                            color=shades[j % 5], ha="left", va="bottom")
+        if casing_ks is not None and casing_frequencies is not None:
+            hs = np.asarray(casing_ks, int)
+            seen = np.asarray(casing_frequencies, float) - hs * speed
+            cnd = np.array([fold(int(h), n_blades) for h in hs])
+            keep = (np.abs(seen) < top) & (hs > 0)
+            ax.plot(cnd[keep], np.abs(seen[keep]), color=_CASING_COLOR, lw=0.6, ls="--",
+                    zorder=2)
+            back = keep & (seen < 0)
+            fwd = keep & (seen >= 0)
+            ax.plot(cnd[back], np.abs(seen[back]), ls="none", marker="D", ms=4.5,
+                    color=_CASING_COLOR, zorder=4,
+                    label=r"casing forward waves as the disk sees them, $|\omega_c(h) - h\Omega|$"
+                          "\n(filled: travelling backward in the disk's frame)")
+            ax.plot(cnd[fwd], np.abs(seen[fwd]), ls="none", marker="D", ms=4.5, mfc="white",
+                    color=_CASING_COLOR, zorder=4)
+            if k is not None and k in hs and abs(seen[hs == k][0]) < top:
+                ax.plot([fold(k, n_blades)], [abs(seen[hs == k][0])], marker="o", ms=10,
+                        mfc="none", mec="k", mew=1.3, ls="none", zorder=5,
+                        label=f"the casing's k = {k} wave (on the disk's lowest family at "
+                              r"$\Omega_{ct}$)")
+        if k is not None:
+            ax.axvline(k, color=MOTION_COLORS["divergent"], lw=0.7, ls=":", zorder=0,
+                       label=f"retained k = {k}")
+        ax.axvline(half, color="0.6", lw=0.7, ls="-.", zorder=0)
+        ax.set_xlim(-0.3, half + 0.9)
+        ax.set_ylim(0.0, top)
+        ax.set_xticks(np.arange(0, int(half) + 1))
+        ax.set_xlabel(f"nodal diameter (N = {n_blades} blades: 0 to N/2 = {half:g})")
+        ax.set_ylabel("frequency in the disk's rotating frame (rad/s)")
+        _hz_axis(ax)
+        families = f"{fam.shape[1]} disk famil{'ies' if fam.shape[1] > 1 else 'y'}"
+        ax.set_title(f"ZZENF diagram, {families}"
+                     rf", engine orders at $\Omega$ = {speed:.1f} rad/s"
+                     + (f" ({speed_label})" if speed_label else ""))
+        fig.legend(loc="outside lower center", ncols=2, handlelength=1.8)
     return fig
 
 
@@ -298,7 +724,11 @@ def plot_nodal_diameter_diagram(*, casing_ks: np.ndarray, casing_frequencies: np
             ax.yaxis.set_minor_formatter(mpl.ticker.NullFormatter())
         ax.set_xlabel("nodal diameter k")
         ax.set_ylabel(r"natural frequency $\omega$ (rad/s)")
-        ax.set_xticks(np.union1d(casing_ks, disk_ks).astype(int))
+        ticks = np.union1d(casing_ks, disk_ks)
+        if n_blades is not None:
+            ticks = np.union1d(ticks, [n_blades / 2])
+        ax.set_xticks(ticks)
+        ax.set_xticklabels([f"{t:g}" for t in ticks])
         ax.set_title("nodal-diameter diagram")
         ax.legend(loc="upper left")
     return fig
@@ -344,17 +774,21 @@ def plot_sweep(sweep: SweepResult, *, critical_speed_analytic: float | None = No
                 ax.set_yscale("log")
             ax.set_ylabel(label)
         amp = sweep.tail_amplitude
+        extra = []
         if divergence_amplitude is not None and amp.max() > 0.1 * divergence_amplitude:
             axes[0].axhline(1e3 * divergence_amplitude, color="0.5", lw=0.6, ls=":",
-                            label="divergence threshold")
+                            label=f"divergence threshold {1e3 * divergence_amplitude:g} mm")
         elif divergence_amplitude is not None:  # far above the data: say it, keep the scale
-            axes[0].text(0.99, 0.95, f"divergence threshold {1e3 * divergence_amplitude:g} mm "
-                         "(off scale)", transform=axes[0].transAxes, ha="right", va="top",
-                         fontsize=8, color="0.35")
+            extra.append(mpl.lines.Line2D([], [], ls="none", label=(
+                f"divergence threshold {1e3 * divergence_amplitude:g} mm (off scale)")))
         axes[1].set_xlabel(r"rotation speed $\Omega$ (rad/s)")
-        axes[0].set_title(f"speed sweep, {len(sweep)} speeds"
-                          + (" (hollow: near a threshold)" if low.any() else ""))
-        if critical_speed_analytic is not None or critical_speed_numerical is not None:
-            axes[0].legend(loc="upper left")
-        _motion_legend(axes[1], sweep.motion, loc="upper left")
+        fig.suptitle(f"speed sweep, {len(sweep)} speeds"
+                     + (" (hollow: near a threshold)" if low.any() else ""))
+        # one legend below the panels, clear of the markers and of the threshold line
+        handles = [mpl.lines.Line2D([], [], ls="none", marker="o", ms=5,
+                                    color=MOTION_COLORS[m], label=m.replace("_", " "))
+                   for m in MOTIONS if m in sweep.motion]
+        handles += axes[0].get_legend_handles_labels()[0] + extra
+        fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 4),
+                   handlelength=1.6, columnspacing=1.2)
     return fig

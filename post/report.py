@@ -14,10 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from contact import MOTIONS, SweepResult
+from contact import SweepResult
 from post.plots import MOTION_COLORS
 
-__all__ = ["Parameter", "ReportImage", "build_report", "representative_speeds"]
+__all__ = ["Parameter", "ReportImage", "build_report", "history_speeds"]
 
 _MIME = {"png": "image/png", "gif": "image/gif"}
 
@@ -80,6 +80,7 @@ figure img { max-width: 100%; height: auto; border: 1px solid #e3e3e3; }
 figcaption { color: #444; font-size: 0.92em; max-width: 900px; }
 .gifs { display: flex; flex-wrap: wrap; gap: 1.5em; }
 nav a { margin-right: 1em; }
+p.why { color: #333; font-style: italic; }
 """
 
 
@@ -98,27 +99,61 @@ def _motion_badge(motion: str) -> str:
     return f'<span class="motion" style="background:{color}">{_e(motion.replace("_", " "))}</span>'
 
 
-def representative_speeds(sweep: SweepResult, count: int, *, reference: float) -> list[int]:
-    """Indices of up to ``count`` swept speeds worth a time-history plot.
+def history_speeds(sweep: SweepResult, count: int, *,
+                   critical_speed: float) -> list[tuple[int, str]]:
+    """(index, why) of up to ``count`` swept speeds worth a time-history plot, in order of
+    increasing speed; ``why`` says what makes the speed interesting.
 
-    First one speed per motion class present (the one nearest ``reference``, rad/s, e.g. the
-    critical speed; divergent, sustained, permanent contact, damped), then the remaining
-    speeds nearest ``reference``. Returned in order of increasing speed.
+    In order of priority, de-duplicated (a speed that is several of these says so once):
+
+    1. the onset: the lowest speed whose motion is not damped (the simulated critical speed);
+    2. the worst: the divergent speed whose amplitude grows fastest, or, when none diverges,
+       the largest tail amplitude;
+    3. the speed nearest ``critical_speed`` (rad/s, the analytic Omega_ct);
+
+    then, while ``count`` allows, one speed of each motion class not shown yet (the nearest
+    ``critical_speed``), then the remaining speeds nearest ``critical_speed``.
     """
-    order = ("divergent", "sustained", "permanent_contact", "damped")
-    assert set(order) == set(MOTIONS)
-    distance = np.abs(np.asarray(sweep.omega) - reference)
-    chosen: list[int] = []
-    for m in order:
-        idx = [i for i, s in enumerate(sweep.motion) if s == m]
-        if idx and len(chosen) < count:
-            chosen.append(min(idx, key=lambda i: distance[i]))
+    omega = np.asarray(sweep.omega, float)
+    motion = list(sweep.motion)
+    if count <= 0 or not len(omega):
+        return []
+    why: dict[int, list[str]] = {}
+
+    def pick(i: int, reason: str) -> None:
+        if i in why:
+            why[i].append(reason)
+        elif len(why) < count:
+            why[i] = [reason]
+
+    live = [i for i, m in enumerate(motion) if m != "damped"]
+    if live:
+        onset = min(live, key=lambda i: omega[i])
+        pick(onset, f"onset: the lowest swept speed whose motion is not damped "
+                    f"({motion[onset].replace('_', ' ')})")
+    divergent = [i for i, m in enumerate(motion) if m == "divergent"]
+    if divergent:
+        worst = max(divergent, key=lambda i: (sweep.growth_rate[i], -omega[i]))
+        pick(worst, f"worst: divergent, the fastest growth of the sweep's divergent runs "
+                    f"({sweep.growth_rate[worst]:.3g} 1/s)")
+    else:
+        worst = max(range(len(omega)), key=lambda i: (sweep.tail_amplitude[i], -omega[i]))
+        pick(worst, f"worst: the largest tail amplitude of the sweep "
+                    f"({1e3 * sweep.tail_amplitude[worst]:.3g} mm)")
+    distance = np.abs(omega - critical_speed)
+    nearest = int(np.argmin(distance))
+    pick(nearest, f"nearest the analytic critical speed Ωct = {critical_speed:.2f} rad/s")
+    for m in ("divergent", "sustained", "permanent_contact", "damped"):
+        if m in (motion[i] for i in why):
+            continue
+        idx = [i for i, s in enumerate(motion) if s == m]
+        if idx:
+            pick(min(idx, key=lambda i: distance[i]),
+                 f"a {m.replace('_', ' ')} speed, for contrast (the one nearest Ωct)")
     for i in np.argsort(distance, kind="stable"):
-        if len(chosen) >= count:
-            break
-        if int(i) not in chosen:
-            chosen.append(int(i))
-    return sorted(chosen, key=lambda i: sweep.omega[i])
+        if int(i) not in why:
+            pick(int(i), "next nearest Ωct")
+    return [(i, "; ".join(why[i])) for i in sorted(why, key=lambda i: omega[i])]
 
 
 def _key_results(results: Mapping) -> str:
@@ -220,7 +255,7 @@ def _image(img: ReportImage) -> str:
 def build_report(*, title: str, results: Mapping, images: Sequence[ReportImage],
                  parameters: Sequence[Parameter] = (), sweep: SweepResult | None = None,
                  provenance: Mapping[str, Mapping] | None = None,
-                 notes: Sequence[str] = ()) -> str:
+                 notes: Sequence[str] = (), group_notes: Mapping[str, str] | None = None) -> str:
     """The report page as a string.
 
     Parameters
@@ -235,6 +270,8 @@ def build_report(*, title: str, results: Mapping, images: Sequence[ReportImage],
     provenance : {title: {key: value}}: how each result was obtained (the models'
         discretisation and solver, the sweep's settings); numeric lists show as a range.
     notes : remarks shown at the top (what is missing and why).
+    group_notes : {group: text} shown under a group's heading (e.g. why a time history's
+        speed was chosen).
     """
     parts = [f"<h1>{_e(title)}</h1>",
              '<p class="sub">modalrub case report: bladed disk / casing modal interaction '
@@ -264,6 +301,8 @@ def build_report(*, title: str, results: Mapping, images: Sequence[ReportImage],
         parts.append(_sweep_table(sweep))
     for n, group in enumerate(groups):
         parts.append(f'<h2 id="g{n}">{_e(group)}</h2>')
+        if group_notes and group_notes.get(group):
+            parts.append(f'<p class="why">{_e(group_notes[group])}</p>')
         members = [i for i in images if i.group == group]
         gifs = [i for i in members if i.kind == "gif"]
         parts += [_image(i) for i in members if i.kind != "gif"]

@@ -57,13 +57,14 @@ def _frequency_results(case: Case, disk: StructureModes, casing: StructureModes)
 
 
 def _load_simulation(case: Case, critical_speed_analytic: float):
-    """(sweep or None, [SimulationResult] to plot, notes): what the simulate stage left.
+    """(sweep or None, [(SimulationResult, why)] to plot, notes): what the simulate stage left.
 
-    The runs plotted are ``outputs.histories`` speeds chosen around the simulated critical
-    speed (the analytic one when the sweep found none).
+    The runs plotted are up to ``outputs.histories`` speeds chosen by
+    :func:`post.history_speeds`: the onset, the worst, the one nearest the analytic critical
+    speed, then others; ``why`` says which.
     """
     from contact import read_sweep
-    from post import representative_speeds
+    from post import history_speeds
 
     path = next(p for p in simulate.outputs(case) if p.name == "sweep.npz")
     where = path.relative_to(case.directory)
@@ -76,12 +77,10 @@ def _load_simulation(case: Case, critical_speed_analytic: float):
     if not len(sweep):
         return None, [], [f"{where} holds no speeds."]
     notes, runs = [], []
-    reference = sweep.critical_speed_numerical
-    if reference is None:
-        reference = critical_speed_analytic
-    for i in representative_speeds(sweep, case.outputs.histories, reference=reference):
+    for i, why in history_speeds(sweep, case.outputs.histories,
+                                 critical_speed=critical_speed_analytic):
         try:
-            runs.append(sweep.simulation(i))
+            runs.append((sweep.simulation(i), why))
         except ValueError as err:
             notes.append(f"time history at {sweep.omega[i]:.2f} rad/s not shown: {err}")
     return sweep, runs, notes
@@ -89,7 +88,7 @@ def _load_simulation(case: Case, critical_speed_analytic: float):
 
 def _image_count(case: Case, sweep, histories) -> int:
     o = case.outputs
-    return 2 + (sweep is not None) + 2 * o.mode_shapes + 2 * o.animations + 3 * len(histories)
+    return 4 + (sweep is not None) + 2 * o.mode_shapes + 2 * o.animations + 4 * len(histories)
 
 
 def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: None):
@@ -117,6 +116,41 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
                                          disk_ks=disk.ks, disk_frequencies=disk.frequencies,
                                          k=k, n_blades=case.disk.n_blades))
     hi = max(case.speeds())
+    if sweep is not None:
+        swept = (float(sweep.omega.min()), float(sweep.omega.max()))
+    else:
+        swept = (min(case.speeds()), hi)
+    speed_range = (0.0, max(1.25 * hi, 1.25 * ct))
+    fig("Diagrams", "campbell", "Campbell diagram",
+        "Frequencies of the k-nodal-diameter waves against the rotation speed Ω (counter-"
+        "clockwise positive; forward: in the rotation's direction), in the fixed frame (left: "
+        "the casing at ωc, the disk's forward wave at ωbd + kΩ and backward wave at "
+        "|kΩ − ωbd|) and in the disk's rotating frame (right: the disk at ωbd, the casing's "
+        "waves at ωc + kΩ and |ωc − kΩ|). The disk's backward wave meets the casing's "
+        f"forward wave at Ωct = {ct:.2f} rad/s (circle) in both frames; lighter lines are the "
+        "neighbouring nodal diameters with their own crossings, grey lines the engine orders "
+        "nΩ (numbered), the shaded band the swept speeds. No centrifugal stiffening.",
+        post.plot_campbell(casing_ks=casing.ks, casing_frequencies=casing.frequencies,
+                           disk_ks=disk.ks, disk_frequencies=disk.frequencies, k=k,
+                           n_blades=case.disk.n_blades, speed_range=speed_range,
+                           sweep_range=swept, critical_speed_numerical=num))
+    families = disk.families if disk.families is not None else disk.frequencies
+    count = 1 if disk.families is None else disk.families.shape[1]
+    fig("Diagrams", "zzenf", "ZZENF (SAFE) diagram",
+        "Frequency in the disk's rotating frame against nodal diameter (0 to N/2): "
+        + (f"the disk's {count} lowest mode families" if count > 1 else
+           f"the disk's lowest family (the {results['model']} model's modes file holds no "
+           "further families)")
+        + f"; the engine orders hΩ at Ω = Ωct = {ct:.2f} rad/s zig-zag across the nodal "
+        "diameters (harmonic h excites nodal diameter min(h mod N, N − h mod N)), a crossing "
+        "with a family being a resonance with a static casing distortion; diamonds: the "
+        "casing's forward waves as the rotating disk sees them, |ωc(h) − hΩ| (filled: "
+        f"travelling backward in the disk's frame). At Ωct the casing's k = {k} wave lands "
+        "on the disk's lowest family (circle).",
+        post.plot_zzenf(disk_ks=disk.ks, disk_families=families,
+                        n_blades=case.disk.n_blades, speed=ct, casing_ks=casing.ks,
+                        casing_frequencies=casing.frequencies, k=k,
+                        speed_label=r"$\Omega_{ct}$"))
     fig("Diagrams", "interaction", "Interaction diagram",
         "Wave speeds in the fixed frame against the rotation speed: the casing's waves "
         "±ωc/k and the disk's Ω ± ωbd/k. The casing's forward wave meets "
@@ -124,7 +158,7 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
         "swept speeds coloured by the simulated motion.",
         post.plot_interaction_diagram(omega_c=results["omega_c"], omega_bd=results["omega_bd"],
                                       k=k, sweep=sweep, critical_speed_numerical=num,
-                                      speed_range=(0.0, max(1.25 * hi, 1.25 * ct))))
+                                      speed_range=speed_range))
     if sweep is not None:
         fig("Diagrams", "sweep", "Sweep summary",
             "Largest radial displacement of the casing and of the disk at each swept speed, "
@@ -153,20 +187,34 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
                         f"({2 * np.pi / m.omega[0] * 1e3:.2f} ms); the pattern turns by "
                         "one wavelength, 2π/k.",
                 data=post.render_travelling_wave(m)))
-    for h in histories:
+    for h, _why in histories:
         omega = h.omega
-        group = f"Time histories at Ω = {omega:.2f} rad/s"
+        group = _history_group(h)
         label = f"{omega:.2f} rad/s" + (f", {h.motion.replace('_', ' ')}" if h.motion else "")
         fig(group, f"q-{omega:.2f}", f"Modal coordinates, {label}",
             "The four modal coordinates: casing q_c1, q_c2 and bladed disk q_b1, q_b2 (disk in "
             "the rotating frame).", post.plot_modal_coordinates(h))
         fig(group, f"gaps-{omega:.2f}", f"Blade-tip gaps, {label}",
-            "Gap of every blade; zero is contact.",
-            post.plot_gaps(h, clearance=case.contact.clearance))
+            "Gap of every blade (1 to N) against time: black is contact (gap 0), warm an open "
+            "gap, blue would be a penetration. Top: the whole run, each column the smallest gap "
+            "of its time window; middle: the detail at full resolution; bottom: the gap of the "
+            "blade most often in contact over the detail, with the clearance at rest. Stripes "
+            "slanting across the blades are a travelling pattern.",
+            post.plot_gap_heatmap(h, clearance=case.contact.clearance))
         fig(group, f"forces-{omega:.2f}", f"Contact forces, {label}",
             "Total normal contact force and the force on each blade over time.",
             post.plot_contact_forces(h))
+        fig(group, f"friction-{omega:.2f}", f"Friction forces, {label}",
+            f"Tangential (friction) force F_t = μ F_n, μ = {h.friction:g}, pure sliding: it "
+            "brakes the blades and drags the casing forward. Top: summed over the blades, "
+            "with the braking torque on the disk R_b Σ F_t on the right scale and the mean "
+            "(dashed); bottom: the force on each blade.",
+            post.plot_friction_forces(h, tip_radius=case.disk.tip_radius))
     return out
+
+
+def _history_group(h) -> str:
+    return f"Time histories at Ω = {h.omega:.2f} rad/s"
 
 
 def _png(image) -> bytes:
@@ -207,9 +255,10 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     provenance.update({f"{m.name} modes ({m.model} model)": m.info for m in (disk, casing)})
     if sweep is not None:
         provenance["speed sweep"] = sweep.info
+    why = {_history_group(h): f"Why this speed: {reason}." for h, reason in histories}
     page = post.build_report(title=case.name, results=results, images=images,
                              parameters=_parameters(case), sweep=sweep, provenance=provenance,
-                             notes=notes)
+                             notes=notes, group_notes=why)
     target = outputs(case)[0]
     with atomic_path(target) as tmp:
         Path(tmp).write_text(page, encoding="utf-8")

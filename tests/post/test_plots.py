@@ -44,11 +44,30 @@ def _figures(casing, disk, history, sweep):
         "sweep": (post.plot_sweep(sweep, critical_speed_analytic=(OMEGA_C + OMEGA_BD) / K,
                                   critical_speed_numerical=sweep.critical_speed_numerical,
                                   divergence_amplitude=0.05), (7.0, 4.6)),
+        "campbell": (post.plot_campbell(
+            casing_ks=casing.ks, casing_frequencies=casing.frequencies, disk_ks=disk.ks,
+            disk_frequencies=disk.frequencies, k=K, n_blades=N, sweep_range=(300.0, 400.0),
+            critical_speed_numerical=sweep.critical_speed_numerical), (7.6, 4.6)),
+        "zzenf": (post.plot_zzenf(disk_ks=disk.ks, disk_families=_families(disk), n_blades=N,
+                                  speed=(OMEGA_C + OMEGA_BD) / K, casing_ks=casing.ks,
+                                  casing_frequencies=casing.frequencies, k=K), (7.0, 4.8)),
+        "zzenf-one-family": (post.plot_zzenf(disk_ks=disk.ks, disk_families=disk.frequencies,
+                                             n_blades=N, speed=300.0), (7.0, 4.8)),
+        "heatmap": (post.plot_gap_heatmap(history, clearance=0.01), (7.0, 6.2)),
+        "heatmap-short": (post.plot_gap_heatmap(history, zoom_revolutions=100), (7.0, 2.6)),
+        "friction": (post.plot_friction_forces(history, tip_radius=0.4795), (7.0, 4.6)),
     }
 
 
+def _families(disk, count=3):
+    """(len(ks), count) frequencies: the lowest family and two higher ones (as the 2D model's
+    modes files carry them)."""
+    return np.column_stack([disk.frequencies * (1 + 3 * j) for j in range(count)])
+
+
 @pytest.mark.parametrize("name", ["modal", "gaps", "gaps-short", "forces", "interaction",
-                                  "nodal", "sweep"])
+                                  "nodal", "sweep", "campbell", "zzenf", "zzenf-one-family",
+                                  "heatmap", "heatmap-short", "friction"])
 def test_every_figure_is_a_valid_nonblank_png(name, casing, disk, history, sweep):
     fig, size = _figures(casing, disk, history, sweep)[name]
     _check_image(fig, size)
@@ -122,15 +141,6 @@ def test_gaps_one_line_per_blade_in_mm(history):
     assert lo <= history.time[100] and hi >= history.time[109] and hi < history.time[-1] / 2
 
 
-def test_representative_speeds_cover_every_motion(sweep):
-    idx = post.representative_speeds(sweep, 3, reference=sweep.critical_speed_numerical)
-    assert sorted(set(sweep.motion[i] for i in idx)) == ["damped", "divergent", "sustained"]
-    assert idx == sorted(idx, key=lambda i: sweep.omega[i])
-    assert len(post.representative_speeds(sweep, 20, reference=340.0)) == len(sweep)
-    assert post.representative_speeds(sweep, 1, reference=300.0) == [
-        int(np.flatnonzero(np.array(sweep.motion) == "divergent")[0])]
-
-
 def test_contact_forces_focus_on_a_short_contact_period(history):
     import dataclasses
 
@@ -147,3 +157,194 @@ def test_contact_forces_focus_on_a_short_contact_period(history):
     # contact all along: the whole run is shown
     lo, hi = post.plot_contact_forces(history).axes[0].get_xlim()
     assert (lo, hi) == pytest.approx((history.time[0], history.time[-1]))
+
+
+def _marker_xy(ax, label_start):
+    lines = [ln for ln in ax.lines if ln.get_label().startswith(label_start)]
+    assert len(lines) == 1, [ln.get_label() for ln in ax.lines]
+    return lines[0].get_xydata()
+
+
+def test_campbell_crossing_is_the_summarys_critical_speed(tmp_path, casing, disk):
+    from modalrub.schema import load_case
+    from modalrub.stages.report import _frequency_results
+    from tests.post.synthetic import write_case
+
+    # the value the summary and the report state, from the case's own modes files
+    case = load_case(write_case(tmp_path, sweep=False))
+    ct = _frequency_results(case, disk, casing)["critical_speed_analytic"]
+    fig = post.plot_campbell(casing_ks=casing.ks, casing_frequencies=casing.frequencies,
+                             disk_ks=disk.ks, disk_frequencies=disk.frequencies, k=K,
+                             n_blades=N, sweep_range=(300.0, 400.0))
+    fixed, rotating = fig.axes[:2]
+    for ax, y in ((fixed, OMEGA_C), (rotating, OMEGA_BD)):
+        (x0, y0), = _marker_xy(ax, r"$\Omega_{ct}")
+        assert abs(x0 - ct) < 1e-9 and abs(y0 - y) < 1e-9
+    # the lines drawn meet there: the disk's backward wave |k Omega - omega_bd| reaches the
+    # casing's omega_c in the fixed frame, the casing's forward wave |omega_c - k Omega| the
+    # disk's omega_bd in the rotating frame
+    for ax, name, level in ((fixed, "disk backward", OMEGA_C),
+                            (rotating, "casing forward", OMEGA_BD)):
+        x, y = _line(ax, name).get_data()
+        ok = np.isfinite(x)
+        assert np.interp(ct, x[ok], y[ok]) == pytest.approx(level, abs=1e-9)
+    lines = post.campbell_lines(omega_c=OMEGA_C, omega_bd=OMEGA_BD, k=K, speeds=[ct])
+    assert abs(lines["fixed"]["disk backward"][0] - lines["fixed"]["casing"][0]) < 1e-9
+    assert abs(lines["rotating"]["casing forward"][0] - lines["rotating"]["disk"][0]) < 1e-9
+    # forward waves: the disk's at omega_bd + k Omega (fixed), the casing's backward one at
+    # omega_c + k Omega (rotating)
+    x, y = _line(fixed, "disk forward").get_data()
+    assert y == pytest.approx(OMEGA_BD + K * x)
+    x, y = _line(rotating, "casing backward").get_data()
+    assert y == pytest.approx(OMEGA_C + K * x)
+    # engine orders n Omega for n = 1 .. N, EO k labelled; the sweep range shaded
+    def ratio(ln):  # y / x along a line through the origin, else None
+        x, y = (np.asarray(v, float) for v in ln.get_data())
+        if len(x) < 3 or x[0] != 0 or y[0] != 0 or not np.all(np.isfinite(y)):
+            return None
+        r = y[1:] / x[1:]
+        return r[0] if np.allclose(r, r[0]) else None
+
+    slopes = sorted(round(r) for r in map(ratio, fixed.lines) if r is not None)
+    assert slopes == list(range(1, N + 1))
+    assert any(ln.get_label() == f"engine order {K}" for ln in fixed.lines)
+    shaded = [p for p in fixed.patches if p.get_label() == "swept speeds"]
+    assert len(shaded) == 1
+    band = shaded[0]
+    assert (band.get_x(), band.get_x() + band.get_width()) == pytest.approx((300.0, 400.0))
+    # the neighbours' own crossings (k = 3, 5) are circled too, where they fall in the range
+    small = [ln for ln in fixed.lines if ln.get_marker() == "o" and ln.get_markersize() == 5]
+    expected = [(casing.frequency(kk) + disk.frequency(kk)) / kk for kk in (K - 1, K + 1)]
+    assert sorted(ln.get_xdata()[0] for ln in small) == pytest.approx(sorted(
+        e for e in expected if e <= fixed.get_xlim()[1]))
+
+
+def _line(ax, name):
+    hits = [ln for ln in ax.lines if ln.get_label().startswith(name)]
+    assert len(hits) == 1, name
+    return hits[0]
+
+
+def test_campbell_needs_the_retained_k(casing, disk):
+    with pytest.raises(ValueError, match="nodal diameter 40"):
+        post.plot_campbell(casing_ks=casing.ks, casing_frequencies=casing.frequencies,
+                           disk_ks=disk.ks, disk_frequencies=disk.frequencies, k=40)
+
+
+def test_zzenf_families_zigzag_and_the_casing_at_the_critical_speed(casing, disk):
+    ct = (OMEGA_C + OMEGA_BD) / K
+    families = _families(disk)
+    fig = post.plot_zzenf(disk_ks=disk.ks, disk_families=families, n_blades=N, speed=ct,
+                          casing_ks=casing.ks, casing_frequencies=casing.frequencies, k=K)
+    ax = fig.axes[0]
+    drawn = [ln for ln in ax.lines if ln.get_label().startswith("disk, family")]
+    assert [ln.get_label()[:14] for ln in drawn] == [f"disk, family {j}" for j in (1, 2, 3)]
+    for j, ln in enumerate(drawn):
+        assert ln.get_xdata() == pytest.approx(disk.ks)
+        assert ln.get_ydata() == pytest.approx(families[:, j])
+    # the zig-zag: harmonic h at h Omega on nodal diameter min(h mod N, N - h mod N)
+    zig = _line(ax, "engine orders")
+    nd, f = zig.get_data()
+    h = np.arange(len(nd))
+    assert f == pytest.approx(h * ct)
+    assert list(nd) == [min(x % N, N - x % N) for x in h]
+    assert max(nd) == N // 2 and nd[N // 2 + 2] == N // 2 - 2  # folds back at N/2
+    assert f[-1] >= families.max()  # it climbs through every family drawn
+    nd, _ = post.zzenf_points(2 * N + 3, N, 1.0)
+    assert nd[N] == 0 and nd[N + 3] == 3 and nd[2 * N - 1] == 1  # and again at N, 3N/2
+    # the casing's k wave seen from the disk lands on the disk's lowest family at Omega_ct
+    (x0, y0), = _marker_xy(ax, "the casing's k")
+    assert x0 == K and abs(y0 - OMEGA_BD) < 1e-9
+    # one family only: the lowest, and it says so
+    one = post.plot_zzenf(disk_ks=disk.ks, disk_families=disk.frequencies, n_blades=N,
+                          speed=ct).axes[0]
+    assert _line(one, "disk, lowest family").get_ydata() == pytest.approx(disk.frequencies)
+    assert post.zzenf_points(23, 23, 1.0)[0].tolist()[11:14] == [11, 11, 10]  # odd N
+
+
+def test_gap_heatmap_shows_the_gaps(history):
+    fig = post.plot_gap_heatmap(history, clearance=0.01, columns=5000)
+    whole, detail, curve = fig.axes[:3]
+    # blade j (row j) against time (columns), in mm, at full resolution when it fits
+    image = whole.get_images()[0]
+    assert np.asarray(image.get_array()) == pytest.approx(1e3 * history.gap.T)
+    assert image.get_extent() == pytest.approx(
+        [history.time[0], history.time[-1], 0.5, history.n_blades + 0.5])
+    # a diverging scale centred at zero: contact (gap 0) sits in the middle of the colours
+    norm = image.norm
+    top = 1e3 * np.abs(history.gap).max()
+    assert norm(0.0) == pytest.approx(0.5) and norm(top) == pytest.approx(1.0)
+    assert norm(-top) == pytest.approx(0.0)
+    # the detail: the last 3 revolutions at full resolution, and the blade most in contact
+    lo, hi = detail.get_xlim()
+    sel = history.time >= history.time[-1] - 3 * 2 * np.pi / history.omega
+    assert np.asarray(detail.get_images()[0].get_array()) == pytest.approx(
+        1e3 * history.gap[sel].T)
+    j = int(np.argmax((history.normal_force[sel] > 0).sum(axis=0)))
+    assert curve.lines[0].get_label() == f"blade {j + 1}"
+    assert curve.lines[0].get_ydata() == pytest.approx(1e3 * history.gap[sel, j])
+    # downsampled: each column keeps its window's smallest gap, so contact stays visible
+    small = post.plot_gap_heatmap(history, columns=100).axes[0].get_images()[0]
+    pooled = np.asarray(small.get_array())
+    assert pooled.shape == (history.n_blades, 100)
+    edges = np.linspace(0, len(history.time), 101).astype(int)
+    assert pooled[:, 7] == pytest.approx(1e3 * history.gap[edges[7]:edges[8]].min(axis=0))
+    assert pooled.min() == pytest.approx(1e3 * history.gap.min())
+
+
+def test_friction_forces_are_mu_times_the_normal_forces(history):
+    fig = post.plot_friction_forces(history, tip_radius=0.4795, columns=5000)
+    top, bottom = fig.axes[:2]
+    ft = history.friction * history.normal_force
+    assert top.lines[0].get_ydata() == pytest.approx(ft.sum(axis=1))
+    assert np.asarray(bottom.get_images()[0].get_array()) == pytest.approx(ft.T)
+    assert top.lines[1].get_ydata()[0] == pytest.approx(ft.sum(axis=1).mean())  # the mean
+    assert top.get_ylabel() == "total friction force (N)" and r"\mu$ = 0.1" in top.get_title()
+    # the braking torque scale: R_b times the force
+    torque = [a for a in top.child_axes if a.get_ylabel() == "braking torque (N m)"]
+    assert len(torque) == 1
+    assert torque[0]._functions[0](100.0) == pytest.approx(47.95)
+    # without friction the map is empty and the total zero
+    import dataclasses
+
+    still = post.plot_friction_forces(dataclasses.replace(history, friction=0.0))
+    assert not np.any(still.axes[0].lines[0].get_ydata())
+
+
+def _overlaps(a, b) -> bool:
+    return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
+
+
+def test_sweep_legend_clear_of_the_data(sweep):
+    fig = post.plot_sweep(sweep, critical_speed_analytic=(OMEGA_C + OMEGA_BD) / K,
+                          critical_speed_numerical=sweep.critical_speed_numerical,
+                          divergence_amplitude=0.05)
+    renderer = fig.canvas.get_renderer()
+    fig.draw(renderer)
+    legends = fig.legends
+    assert len(legends) == 1 and not any(ax.get_legend() for ax in fig.axes)
+    box = legends[0].get_window_extent(renderer)
+    for ax in fig.axes:
+        assert not _overlaps(box, ax.get_window_extent(renderer))
+    texts = [t.get_text() for t in legends[0].get_texts()]
+    assert "divergence threshold 50 mm" in texts
+    # off scale, the threshold is said in the legend, not over the markers
+    far = post.plot_sweep(sweep, divergence_amplitude=5.0)
+    assert "divergence threshold 5000 mm (off scale)" in [t.get_text()
+                                                           for t in far.legends[0].get_texts()]
+    assert not far.axes[0].texts
+
+
+@pytest.mark.parametrize("omega_c", [OMEGA_C, 2.5 * OMEGA_C])
+def test_critical_speed_label_stays_in_the_frame(omega_c, sweep):
+    # the FEM case's crossing sits near the right edge of its speed axis (0 to 1.25 max)
+    ct = (omega_c + OMEGA_BD) / K
+    fig = post.plot_interaction_diagram(omega_c=omega_c, omega_bd=OMEGA_BD, k=K, sweep=sweep,
+                                        speed_range=(0.0, 1.25 * max(400.0, ct)))
+    renderer = fig.canvas.get_renderer()
+    fig.draw(renderer)
+    ax = fig.axes[0]
+    label = [t for t in ax.texts if "Omega_{ct}" in t.get_text()][0]
+    box, frame = label.get_window_extent(renderer), ax.get_window_extent(renderer)
+    assert frame.x0 <= box.x0 and box.x1 <= frame.x1
+    assert frame.y0 <= box.y0 and box.y1 <= frame.y1

@@ -11,6 +11,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import post
@@ -80,13 +81,26 @@ def test_report_stage_writes_one_self_contained_page(stage_reports):
     assert sorted(p.name for p in out.iterdir()) == ["index.html"]  # no temporaries left
     page = (out / "index.html").read_text()
     srcs = re.findall(r'<img src="([^"]+)"', page)
-    # 3 diagrams + 2 pair images + 2 GIFs + 3 figures for each of outputs.histories runs
-    assert len(srcs) == 3 + 2 + 2 + 3 * case.outputs.histories
+    # 5 diagrams + 2 pair images + 2 GIFs + 4 figures for each of outputs.histories runs
+    assert len(srcs) == 5 + 2 + 2 + 4 * case.outputs.histories
     assert all(s.startswith(("data:image/png;base64,", "data:image/gif;base64,")) for s in srcs)
     assert sum(s.startswith("data:image/gif") for s in srcs) == 2
     assert "lies outside the swept range" not in page  # 343.65 in [300, 400]
     for key in ("blade_length", "friction", "speed_count"):  # the parameters table
         assert f"<code>{key}</code>" in page
+    for key in ("nodal-diameter", "campbell", "zzenf", "interaction", "sweep"):
+        assert f'id="fig-{key}"' in page
+    for kind in ("q", "gaps", "forces", "friction"):
+        assert len(re.findall(f'id="fig-{kind}-', page)) == case.outputs.histories
+    # the histories: onset, worst, nearest Omega_ct (the synthetic sweep: 320, 340, then the
+    # damped speed nearest 343.65 rad/s), each saying why under its heading
+    sweep = read_sweep(case.out)
+    chosen = post.history_speeds(sweep, case.outputs.histories, critical_speed=343.65)
+    assert [sweep.omega[i] for i, _ in chosen] == [320.0, 340.0, 370.0]
+    why = re.findall(r'<h2 id="g\d+">Time histories at Ω = ([\d.]+) rad/s</h2>\s*'
+                     r'<p class="why">Why this speed: ([^<]+)</p>', page)
+    assert [w for w, _ in why] == ["320.00", "340.00", "370.00"]
+    assert why[0][1].startswith("onset") and "worst" in why[1][1] and "nearest" in why[1][1]
 
 
 @pytest.mark.slow
@@ -94,7 +108,8 @@ def test_report_stage_without_sweep(stage_reports):
     page = (stage_reports["bare"].out / "report" / "index.html").read_text()
     assert 'id="no-sweep"' in page and "sweep.npz is missing" in page
     srcs = re.findall(r'<img src="([^"]+)"', page)
-    assert len(srcs) == 2 + 2 + 2  # diagrams without the sweep summary, shapes, GIFs
+    assert len(srcs) == 4 + 2 + 2  # diagrams without the sweep summary, shapes, GIFs
+    assert 'id="fig-campbell"' in page and 'id="fig-zzenf"' in page
 
 
 def test_report_stage_bad_modes_file_writes_nothing(tmp_path):
@@ -142,14 +157,14 @@ def test_report_stage_notes_a_missing_run(tmp_path, capsys):
         fh.write("\n[outputs]\nmode_shapes = false\nanimations = false\n")
     case = load_case(case_dir)
     sweep = read_sweep(case.out)
-    # the runs plotted for outputs.histories = 3 around the simulated critical speed
-    shown = post.representative_speeds(sweep, case.outputs.histories,
-                                       reference=sweep.critical_speed_numerical)
+    # the runs plotted for outputs.histories = 3: onset, worst, nearest Omega_ct
+    shown = [i for i, _ in post.history_speeds(sweep, case.outputs.histories,
+                                               critical_speed=343.65)]
     (case.out / "sim" / sweep.files[shown[0]]).unlink()
     report.run(case, progress=True)
     page = (case.out / "report" / "index.html").read_text()
     assert f"time history at {sweep.omega[shown[0]]:.2f} rad/s not shown" in page
-    assert len(re.findall(r"<img ", page)) == 3 + 3 * 2  # diagrams, two runs left
+    assert len(re.findall(r"<img ", page)) == 5 + 4 * 2  # diagrams, two runs left
     assert "Mode shapes" not in page
     assert "lies outside the swept range" not in page
     assert "report" in capsys.readouterr().err  # the progress bar
@@ -170,3 +185,54 @@ def test_report_notes_a_critical_speed_outside_the_sweep(tmp_path):
     page = (case.out / "report" / "index.html").read_text()
     # Omega_ct = (omega_c + omega_bd) / k = 2 (876.6 + 498) / 4 = 687.3 rad/s, beyond 400
     assert "The analytic critical speed 687.30 rad/s lies outside the swept range" in page
+
+
+def _table(omega, motion, tail, growth):
+    from contact import SweepResult, simulation_filename
+
+    n = len(omega)
+    return SweepResult(directory=Path("."), omega=np.array(omega, float), motion=tuple(motion),
+                       max_amplitude_casing=np.array(tail, float),
+                       max_amplitude_disk=np.array(tail, float),
+                       contact_fraction=np.zeros(n), growth_rate=np.array(growth, float),
+                       files=tuple(simulation_filename(i) for i in range(n)),
+                       critical_speed_numerical=None, tail_amplitude=np.array(tail, float),
+                       confidence=("high",) * n, reason=("",) * n)
+
+
+def test_history_speeds_pick_the_onset_and_the_worst():
+    omega = [300, 310, 320, 330, 340, 350, 360, 370]
+    motion = ["damped", "damped", "sustained", "sustained", "divergent", "divergent",
+              "sustained", "damped"]
+    tail = [1e-6, 1e-6, 0.01, 0.02, 0.05, 0.05, 0.01, 1e-6]
+    growth = [-3, -3, 0.1, 0.1, 2.0, 7.0, 0.1, -3]  # 350 diverges fastest
+    sweep = _table(omega, motion, tail, growth)
+
+    def speeds(count, ct=343.0):
+        return [(sweep.omega[i], why.split(":")[0]) for i, why in
+                post.history_speeds(sweep, count, critical_speed=ct)]
+
+    # onset 320 (the lowest not damped), worst 350 (fastest divergence), nearest Omega_ct 340
+    assert speeds(3) == [(320, "onset"), (340, "nearest the analytic critical speed Ωct = "
+                                               "343.00 rad/s"), (350, "worst")]
+    assert speeds(2) == [(320, "onset"), (350, "worst")]  # by priority
+    assert speeds(1) == [(320, "onset")]
+    assert speeds(0) == []
+    # more room: a damped speed for contrast (the nearest Omega_ct), then the nearest ones
+    four = speeds(4)
+    assert [w for w, _ in four] == [320, 340, 350, 370] and four[-1][1].startswith("a damped")
+    assert len(speeds(20)) == len(omega)
+    # one speed that is several things says so once
+    both = post.history_speeds(sweep, 3, critical_speed=351.0)
+    assert [sweep.omega[i] for i, _ in both] == [320, 350, 370]
+    assert "worst" in both[1][1] and "nearest" in both[1][1]
+    # no divergence: the worst is the largest tail amplitude
+    calm = _table(omega, [m.replace("divergent", "sustained") for m in motion], tail, growth)
+    chosen = post.history_speeds(calm, 2, critical_speed=300.0)
+    assert [calm.omega[i] for i, _ in chosen] == [320, 340]  # 340 and 350 tie: the lower
+    assert "the largest tail amplitude of the sweep (50 mm)" in chosen[1][1]
+    # all damped: no onset; the least damped and the nearest
+    still = _table(omega, ["damped"] * 8, [1e-6 * (1 + i) for i in range(8)], [-3] * 8)
+    chosen = post.history_speeds(still, 3, critical_speed=300.0)
+    assert [still.omega[i] for i, _ in chosen] == [300, 310, 370]
+    assert [why.split(":")[0] for _, why in chosen][0].startswith("nearest")

@@ -115,11 +115,12 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
                                          casing_frequencies=casing.frequencies,
                                          disk_ks=disk.ks, disk_frequencies=disk.frequencies,
                                          k=k, n_blades=case.disk.n_blades))
-    hi = max(case.speeds())
     if sweep is not None:
         swept = (float(sweep.omega.min()), float(sweep.omega.max()))
-    else:
-        swept = (min(case.speeds()), hi)
+    else:  # the case's speeds (fractions of Omega_ct scaled by the modes' Omega_ct)
+        planned = case.speeds(ct)
+        swept = (min(planned), max(planned))
+    hi = swept[1]
     speed_range = (0.0, max(1.25 * hi, 1.25 * ct))
     fig("Diagrams", "campbell", "Campbell diagram",
         "Frequencies of the k-nodal-diameter waves against the rotation speed Ω (counter-"

@@ -243,14 +243,13 @@ def plot_friction_forces(history: SimulationResult, *, tip_radius: float | None 
     mu = history.friction
     with mpl.rc_context(_STYLE):
         fig, top = _force_figure(
-            history, history.tangential_force, total="total friction force (N)",
+            history, history.tangential_force, total=r"total friction $\mu \Sigma F_n$ (N)",
             largest="largest friction force (N)",
-            title=title or (f"{_history_title(history)}: friction forces, "
-                            rf"$F_t = \mu F_n$, $\mu$ = {mu:g}"),
+            title=title or rf"{_history_title(history)}: friction, $\mu$ = {mu:g}",
             columns=columns, focus=focus)
         total = top.lines[0].get_ydata()
         mean = float(np.mean(total))
-        note = f"mean {mean:.3g} N" + (f", {tip_radius * mean:.3g} N m"
+        note = f"mean {mean:.3g} N" + (f" ({tip_radius * mean:.3g} N m)"
                                        if tip_radius is not None and tip_radius > 0 else "")
         top.axhline(mean, color=MOTION_COLORS["divergent"], lw=0.8, ls="--", label=note)
         top.legend(loc="upper right")
@@ -296,11 +295,12 @@ def plot_gap_heatmap(history: SimulationResult, *, clearance: float | None = Non
     Top: the whole run, each of ``columns`` time windows showing its smallest gap (a contact
     stays visible once downsampled). Below it, when the run is long enough, the detail of
     :func:`plot_gaps` (the contact period, or the last ``zoom_revolutions`` revolutions) as a
-    map at full time resolution, and the gap of the blade that touches most over that detail
-    as a curve. Colour: a diverging map centred at zero, black at contact (gap 0), warm for an
-    open gap, blue for a penetration (gap < 0), symmetric limits +-max |gap| on a
-    sign-preserving square-root scale (small gaps stand off the contact's black); blades are
-    numbered 1 to N. ``clearance`` (m), when given, is drawn on the curve as the gap at rest.
+    map at full time resolution. Last, the gap of the blade most often in contact (over the
+    detail, else over the run) as a curve. Colour: a diverging map centred at zero, black at
+    contact (gap 0), warm for an open gap, blue for a penetration (gap < 0), symmetric limits
+    +-max |gap| on a sign-preserving square-root scale (small gaps stand off the contact's
+    black); blades are numbered 1 to N. ``clearance`` (m), when given, is drawn on the curve
+    as the gap at rest.
     """
     t = history.time
     n = history.n_blades
@@ -312,23 +312,27 @@ def plot_gap_heatmap(history: SimulationResult, *, clearance: float | None = Non
                                 lambda v: np.sign(v) * v**2), -top_value, top_value)
     cmap = mpl.colormaps["berlin"]
     detail = _detail_window(history, zoom_revolutions)
-    rows = 1 if detail is None else 3
     with mpl.rc_context(_STYLE):
-        fig = _figure(7.0, 2.6 if detail is None else 6.2)
-        axes = np.atleast_1d(fig.subplots(rows, 1, height_ratios=(1,) if rows == 1
-                                          else (1, 1, 0.8)))
-        panels = [(axes[0], np.ones(t.shape, bool), _min_pool(gap, columns))]
-        if detail is not None:
-            panels.append((axes[1], detail[1], gap[detail[1]]))
-        for ax, sel, data in panels:
-            ts = t[sel]
+        if detail is None:
+            fig = _figure(7.0, 4.4)
+            axes = fig.subplots(2, 1, height_ratios=(1, 0.8))
+            maps = [(axes[0], np.ones(t.shape, bool), _min_pool(gap, columns))]
+            label, sel = "", np.ones(t.shape, bool)
+        else:
+            fig = _figure(7.0, 6.2)
+            axes = fig.subplots(3, 1, height_ratios=(1, 1, 0.8))
+            label, sel = detail
+            maps = [(axes[0], np.ones(t.shape, bool), _min_pool(gap, columns)),
+                    (axes[1], sel, gap[sel])]
+        for ax, rows, data in maps:
+            ts = t[rows]
             image = ax.imshow(data.T, aspect="auto", origin="lower", interpolation="nearest",
                               extent=(ts[0], ts[-1], 0.5, n + 0.5), cmap=cmap, norm=norm)
             ax.set_ylabel("blade")
             ax.set_yticks(_blade_ticks(n))
             ax.set_xlabel("time (s)")
-        bar = fig.colorbar(image, ax=list(axes[:2]), label="blade-tip gap (mm)", pad=0.01,
-                           aspect=30, extend="neither")
+        bar = fig.colorbar(image, ax=[ax for ax, _, _ in maps], label="blade-tip gap (mm)",
+                           pad=0.01, aspect=15 * len(maps))
         bar.ax.axhline(0.0, color="w", lw=0.8)
         # the colour bar spans the data (and a little of the penetration side, which says what
         # blue would mean); the map's colours keep the symmetric scale
@@ -336,25 +340,23 @@ def plot_gap_heatmap(history: SimulationResult, *, clearance: float | None = Non
         axes[0].set_title(title or f"{_history_title(history)}: gaps of the {n} blades"
                           + (" (smallest of each time window)" if len(t) > columns else ""))
         if detail is not None:
-            label, sel = detail
             axes[1].set_title(label)
-            touching = (history.normal_force[sel] > 0).sum(axis=0)
-            j = int(np.argmax(touching))  # the first of the most touching blades
-            curve = axes[2]
-            curve.sharex(axes[1])
-            curve.plot(t[sel], gap[sel, j], color="k", lw=0.7, label=f"blade {j + 1}")
-            curve.axhline(0.0, color="0.3", lw=0.6)
-            if clearance is not None:
-                curve.axhline(1e3 * clearance, color="0.4", lw=0.8, ls="--",
-                              label="clearance at rest")
-            curve.set_xlim(t[sel][0], t[sel][-1])
-            curve.set_ylabel("gap (mm)")
-            curve.set_xlabel("time (s)")
-            curve.legend(loc="upper right", ncols=2)
-            curve.set_title(f"blade {j + 1}, the one most often in contact over the detail"
-                            if touching[j] else f"blade {j + 1}")
-            axes[1].set_xlabel("")
-            axes[1].tick_params(labelbottom=False)
+        touching = (history.normal_force[sel] > 0).sum(axis=0)
+        j = int(np.argmax(touching))  # the first of the most touching blades
+        curve = axes[-1]
+        curve.plot(t[sel], gap[sel, j], color="k", lw=0.7, label=f"blade {j + 1}")
+        curve.axhline(0.0, color="0.3", lw=0.6)
+        if clearance is not None:
+            curve.axhline(1e3 * clearance, color="0.4", lw=0.8, ls="--",
+                          label="clearance at rest")
+        curve.set_xlim(t[sel][0], t[sel][-1])
+        curve.set_ylabel("gap (mm)")
+        curve.set_xlabel("time (s)")
+        where = "over the detail" if detail is not None else "over the run"
+        # said in the title: a legend would sit on the curve's peaks
+        curve.set_title((f"blade {j + 1}, the one most often in contact {where}"
+                         if touching[j] else f"blade {j + 1} (no contact {where})")
+                        + ("; dashed: the clearance at rest" if clearance is not None else ""))
     return fig
 
 

@@ -100,9 +100,10 @@ def _motion_badge(motion: str) -> str:
 
 
 def history_speeds(sweep: SweepResult, count: int, *,
-                   critical_speed: float) -> list[tuple[int, str]]:
-    """(index, why) of up to ``count`` swept speeds worth a time-history plot, in order of
-    increasing speed; ``why`` says what makes the speed interesting.
+                   critical_speed: float) -> list[tuple[int, str, str]]:
+    """(index, tag, why) of up to ``count`` swept speeds worth a time-history plot, in order
+    of increasing speed; ``why`` says what makes the speed interesting, ``tag`` in a word or
+    two ("onset", "worst", "nearest Ωct", "contrast", "near Ωct"; several joined by "and").
 
     In order of priority, de-duplicated (a speed that is several of these says so once):
 
@@ -118,42 +119,44 @@ def history_speeds(sweep: SweepResult, count: int, *,
     motion = list(sweep.motion)
     if count <= 0 or not len(omega):
         return []
-    why: dict[int, list[str]] = {}
+    why: dict[int, list[tuple[str, str]]] = {}
 
-    def pick(i: int, reason: str) -> None:
+    def pick(i: int, tag: str, reason: str) -> None:
         if i in why:
-            why[i].append(reason)
+            why[i].append((tag, reason))
         elif len(why) < count:
-            why[i] = [reason]
+            why[i] = [(tag, reason)]
 
     live = [i for i, m in enumerate(motion) if m != "damped"]
     if live:
         onset = min(live, key=lambda i: omega[i])
-        pick(onset, f"onset: the lowest swept speed whose motion is not damped "
+        pick(onset, "onset", f"onset: the lowest swept speed whose motion is not damped "
                     f"({motion[onset].replace('_', ' ')})")
     divergent = [i for i, m in enumerate(motion) if m == "divergent"]
     if divergent:
         worst = max(divergent, key=lambda i: (sweep.growth_rate[i], -omega[i]))
-        pick(worst, f"worst: divergent, the fastest growth of the sweep's divergent runs "
+        pick(worst, "worst", f"worst: divergent, the fastest growth of the sweep's divergent runs "
                     f"({sweep.growth_rate[worst]:.3g} 1/s)")
     else:
         worst = max(range(len(omega)), key=lambda i: (sweep.tail_amplitude[i], -omega[i]))
-        pick(worst, f"worst: the largest tail amplitude of the sweep "
+        pick(worst, "worst", f"worst: the largest tail amplitude of the sweep "
                     f"({1e3 * sweep.tail_amplitude[worst]:.3g} mm)")
     distance = np.abs(omega - critical_speed)
     nearest = int(np.argmin(distance))
-    pick(nearest, f"nearest the analytic critical speed Ωct = {critical_speed:.2f} rad/s")
+    pick(nearest, "nearest Ωct",
+         f"nearest the analytic critical speed Ωct = {critical_speed:.2f} rad/s")
     for m in ("divergent", "sustained", "permanent_contact", "damped"):
         if m in (motion[i] for i in why):
             continue
         idx = [i for i, s in enumerate(motion) if s == m]
         if idx:
-            pick(min(idx, key=lambda i: distance[i]),
+            pick(min(idx, key=lambda i: distance[i]), "contrast",
                  f"a {m.replace('_', ' ')} speed, for contrast (the one nearest Ωct)")
     for i in np.argsort(distance, kind="stable"):
         if int(i) not in why:
-            pick(int(i), "next nearest Ωct")
-    return [(i, "; ".join(why[i])) for i in sorted(why, key=lambda i: omega[i])]
+            pick(int(i), "near Ωct", "next nearest Ωct")
+    return [(i, " and ".join(t for t, _ in why[i]), "; ".join(r for _, r in why[i]))
+            for i in sorted(why, key=lambda i: omega[i])]
 
 
 def _key_results(results: Mapping) -> str:

@@ -57,11 +57,12 @@ def _frequency_results(case: Case, disk: StructureModes, casing: StructureModes)
 
 
 def _load_simulation(case: Case, critical_speed_analytic: float):
-    """(sweep or None, [(SimulationResult, why)] to plot, notes): what the simulate stage left.
+    """(sweep or None, [(SimulationResult, tag, why)] to plot, notes): what the simulate
+    stage left.
 
     The runs plotted are up to ``outputs.histories`` speeds chosen by
     :func:`post.history_speeds`: the onset, the worst, the one nearest the analytic critical
-    speed, then others; ``why`` says which.
+    speed, then others; ``tag`` and ``why`` say which.
     """
     from contact import read_sweep
     from post import history_speeds
@@ -77,10 +78,10 @@ def _load_simulation(case: Case, critical_speed_analytic: float):
     if not len(sweep):
         return None, [], [f"{where} holds no speeds."]
     notes, runs = [], []
-    for i, why in history_speeds(sweep, case.outputs.histories,
-                                 critical_speed=critical_speed_analytic):
+    for i, tag, why in history_speeds(sweep, case.outputs.histories,
+                                      critical_speed=critical_speed_analytic):
         try:
-            runs.append((sweep.simulation(i), why))
+            runs.append((sweep.simulation(i), tag, why))
         except ValueError as err:
             notes.append(f"time history at {sweep.omega[i]:.2f} rad/s not shown: {err}")
     return sweep, runs, notes
@@ -188,9 +189,9 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
                         f"({2 * np.pi / m.omega[0] * 1e3:.2f} ms); the pattern turns by "
                         "one wavelength, 2π/k.",
                 data=post.render_travelling_wave(m)))
-    for h, _why in histories:
+    for h, tag, _why in histories:
         omega = h.omega
-        group = _history_group(h)
+        group = _history_group(h, tag)
         label = f"{omega:.2f} rad/s" + (f", {h.motion.replace('_', ' ')}" if h.motion else "")
         fig(group, f"q-{omega:.2f}", f"Modal coordinates, {label}",
             "The four modal coordinates: casing q_c1, q_c2 and bladed disk q_b1, q_b2 (disk in "
@@ -214,8 +215,8 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
     return out
 
 
-def _history_group(h) -> str:
-    return f"Time histories at Ω = {h.omega:.2f} rad/s"
+def _history_group(h, tag: str) -> str:
+    return f"Time histories at Ω = {h.omega:.2f} rad/s ({tag})"
 
 
 def _png(image) -> bytes:
@@ -256,7 +257,7 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     provenance.update({f"{m.name} modes ({m.model} model)": m.info for m in (disk, casing)})
     if sweep is not None:
         provenance["speed sweep"] = sweep.info
-    why = {_history_group(h): f"Why this speed: {reason}." for h, reason in histories}
+    why = {_history_group(h, tag): f"Why this speed: {reason}." for h, tag, reason in histories}
     page = post.build_report(title=case.name, results=results, images=images,
                              parameters=_parameters(case), sweep=sweep, provenance=provenance,
                              notes=notes, group_notes=why)

@@ -54,7 +54,7 @@ def _figures(casing, disk, history, sweep):
         "zzenf-one-family": (post.plot_zzenf(disk_ks=disk.ks, disk_families=disk.frequencies,
                                              n_blades=N, speed=300.0), (7.0, 4.8)),
         "heatmap": (post.plot_gap_heatmap(history, clearance=0.01), (7.0, 6.2)),
-        "heatmap-short": (post.plot_gap_heatmap(history, zoom_revolutions=100), (7.0, 2.6)),
+        "heatmap-short": (post.plot_gap_heatmap(history, zoom_revolutions=100), (7.0, 4.4)),
         "friction": (post.plot_friction_forces(history, tip_radius=0.4795), (7.0, 4.6)),
     }
 
@@ -283,6 +283,11 @@ def test_gap_heatmap_shows_the_gaps(history):
     j = int(np.argmax((history.normal_force[sel] > 0).sum(axis=0)))
     assert curve.lines[0].get_label() == f"blade {j + 1}"
     assert curve.lines[0].get_ydata() == pytest.approx(1e3 * history.gap[sel, j])
+    # a run too short for a detail: the map of the run and the curve over the whole run
+    short = post.plot_gap_heatmap(history, zoom_revolutions=100, columns=5000).axes
+    assert len(short) == 3  # map, curve, colour bar
+    j = int(np.argmax((history.normal_force > 0).sum(axis=0)))
+    assert short[1].lines[0].get_ydata() == pytest.approx(1e3 * history.gap[:, j])
     # downsampled: each column keeps its window's smallest gap, so contact stays visible
     small = post.plot_gap_heatmap(history, columns=100).axes[0].get_images()[0]
     pooled = np.asarray(small.get_array())
@@ -299,7 +304,7 @@ def test_friction_forces_are_mu_times_the_normal_forces(history):
     assert top.lines[0].get_ydata() == pytest.approx(ft.sum(axis=1))
     assert np.asarray(bottom.get_images()[0].get_array()) == pytest.approx(ft.T)
     assert top.lines[1].get_ydata()[0] == pytest.approx(ft.sum(axis=1).mean())  # the mean
-    assert top.get_ylabel() == "total friction force (N)" and r"\mu$ = 0.1" in top.get_title()
+    assert top.get_ylabel().endswith("(N)") and r"\mu$ = 0.1" in top.get_title()
     # the braking torque scale: R_b times the force
     torque = [a for a in top.child_axes if a.get_ylabel() == "braking torque (N m)"]
     assert len(torque) == 1

@@ -96,11 +96,12 @@ def test_report_stage_writes_one_self_contained_page(stage_reports):
     # damped speed nearest 343.65 rad/s), each saying why under its heading
     sweep = read_sweep(case.out)
     chosen = post.history_speeds(sweep, case.outputs.histories, critical_speed=343.65)
-    assert [sweep.omega[i] for i, _ in chosen] == [320.0, 340.0, 370.0]
-    why = re.findall(r'<h2 id="g\d+">Time histories at Ω = ([\d.]+) rad/s</h2>\s*'
+    assert [sweep.omega[i] for i, _, _ in chosen] == [320.0, 340.0, 370.0]
+    why = re.findall(r'<h2 id="g\d+">Time histories at Ω = ([\d.]+) rad/s \(([^)]+)\)</h2>\s*'
                      r'<p class="why">Why this speed: ([^<]+)</p>', page)
-    assert [w for w, _ in why] == ["320.00", "340.00", "370.00"]
-    assert why[0][1].startswith("onset") and "worst" in why[1][1] and "nearest" in why[1][1]
+    assert [(w, t) for w, t, _ in why] == [("320.00", "onset"), ("340.00", "worst and nearest Ωct"),
+                                           ("370.00", "contrast")]
+    assert why[0][2].startswith("onset") and "worst" in why[1][2] and "nearest" in why[1][2]
 
 
 @pytest.mark.slow
@@ -158,8 +159,8 @@ def test_report_stage_notes_a_missing_run(tmp_path, capsys):
     case = load_case(case_dir)
     sweep = read_sweep(case.out)
     # the runs plotted for outputs.histories = 3: onset, worst, nearest Omega_ct
-    shown = [i for i, _ in post.history_speeds(sweep, case.outputs.histories,
-                                               critical_speed=343.65)]
+    shown = [i for i, _, _ in post.history_speeds(sweep, case.outputs.histories,
+                                                  critical_speed=343.65)]
     (case.out / "sim" / sweep.files[shown[0]]).unlink()
     report.run(case, progress=True)
     page = (case.out / "report" / "index.html").read_text()
@@ -209,7 +210,7 @@ def test_history_speeds_pick_the_onset_and_the_worst():
     sweep = _table(omega, motion, tail, growth)
 
     def speeds(count, ct=343.0):
-        return [(sweep.omega[i], why.split(":")[0]) for i, why in
+        return [(sweep.omega[i], why.split(":")[0]) for i, _, why in
                 post.history_speeds(sweep, count, critical_speed=ct)]
 
     # onset 320 (the lowest not damped), worst 350 (fastest divergence), nearest Omega_ct 340
@@ -224,15 +225,16 @@ def test_history_speeds_pick_the_onset_and_the_worst():
     assert len(speeds(20)) == len(omega)
     # one speed that is several things says so once
     both = post.history_speeds(sweep, 3, critical_speed=351.0)
-    assert [sweep.omega[i] for i, _ in both] == [320, 350, 370]
-    assert "worst" in both[1][1] and "nearest" in both[1][1]
+    assert [sweep.omega[i] for i, _, _ in both] == [320, 350, 370]
+    assert both[1][1] == "worst and nearest Ωct"
+    assert "worst" in both[1][2] and "nearest" in both[1][2]
     # no divergence: the worst is the largest tail amplitude
     calm = _table(omega, [m.replace("divergent", "sustained") for m in motion], tail, growth)
     chosen = post.history_speeds(calm, 2, critical_speed=300.0)
-    assert [calm.omega[i] for i, _ in chosen] == [320, 340]  # 340 and 350 tie: the lower
-    assert "the largest tail amplitude of the sweep (50 mm)" in chosen[1][1]
+    assert [calm.omega[i] for i, _, _ in chosen] == [320, 340]  # 340 and 350 tie: the lower
+    assert "the largest tail amplitude of the sweep (50 mm)" in chosen[1][2]
     # all damped: no onset; the least damped and the nearest
     still = _table(omega, ["damped"] * 8, [1e-6 * (1 + i) for i in range(8)], [-3] * 8)
     chosen = post.history_speeds(still, 3, critical_speed=300.0)
-    assert [still.omega[i] for i, _ in chosen] == [300, 310, 370]
-    assert [why.split(":")[0] for _, why in chosen][0].startswith("nearest")
+    assert [still.omega[i] for i, _, _ in chosen] == [300, 310, 370]
+    assert [tag for _, tag, _ in chosen] == ["nearest Ωct", "near Ωct", "worst"]

@@ -27,23 +27,39 @@ Arrays (SI units; n output times, N blades):
 Motions: "damped", "sustained", "divergent", "permanent_contact" (docs/contact.md);
 status: "completed", "diverged" (stopped at the divergence threshold), "nonfinite" (stopped
 when the state stopped being finite; the outputs up to there are kept).
+
+Stored precision (format version 3): ``time`` exact (float64); ``q``, ``gap`` and
+``normal_force`` to float32 precision (float64, exact, for an array with a value beyond
+float32's range); the readers return float64 arrays. The classification ran on the run's
+float64 outputs before they were written: its verdict and numbers (``stats``, sweep.npz) are
+stored as computed.
+
+File layout (version 3): a zip of ``.npy`` members, each compressed with bzip2, as
+``numpy.load`` reads them. Scalars, strings and ``normal_force`` (mostly zeros) are plain
+arrays; ``time``, ``q`` and ``gap`` are stored losslessly (to their stored dtype) as byte
+planes of the time differences of their bit patterns (``encoding``, a JSON string, gives
+each one's dtype, shape and difference order; :func:`read_simulation` decodes them): smooth
+histories whose low mantissa bits are noise compress to a third of their size that way, where
+compression alone gains little. Version 2 (uncompressed; ``q`` in float64) is still read.
 """
 
 from __future__ import annotations
 
 import json
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from rom.files import read_npz, write_npz
+from rom.files import atomic_path, read_npz
 
-__all__ = ["MOTIONS", "RESULT_FORMAT_VERSION", "STATUSES", "SimulationResult", "SweepResult",
-           "read_simulation", "read_sweep", "simulation_filename", "write_simulation",
-           "write_sweep"]
+__all__ = ["MOTIONS", "READABLE_VERSIONS", "RESULT_FORMAT_VERSION", "STATUSES",
+           "SimulationResult", "SweepResult", "read_simulation", "read_sweep",
+           "simulation_filename", "write_simulation", "write_sweep"]
 
-RESULT_FORMAT_VERSION = 2
+RESULT_FORMAT_VERSION = 3
+READABLE_VERSIONS = (2, 3)  # version 2: uncompressed, q in float64, histories as plain arrays
 MOTIONS = ("damped", "sustained", "divergent", "permanent_contact")
 STATUSES = ("completed", "diverged", "nonfinite")
 
@@ -122,23 +138,106 @@ def _compact(values: np.ndarray) -> np.ndarray:
     return values.astype(np.float32)
 
 
+# the difference order along time of each encoded history: the output times are evenly
+# spaced (first differences nearly constant), the coordinates and gaps smooth (second)
+_DELTA = {"time": 1, "q": 2, "gap": 2}
+
+
+def _encode(values: np.ndarray, order: int) -> tuple[np.ndarray, dict]:
+    """(uint8 planes (w, m, n), spec): a float array (n, ...) stored losslessly as the byte
+    planes of the order-th time differences (wrapping integers) of its m columns' bit
+    patterns, each plane a byte of every sample (the high bytes of differences are mostly
+    zero: they compress to nothing)."""
+    a = np.asarray(values)
+    n, w = a.shape[0], a.dtype.itemsize
+    m = int(np.prod(a.shape[1:], dtype=int))
+    ints = np.dtype(f"<i{w}")
+    cols = np.ascontiguousarray(a.reshape(n, m).T, dtype=np.dtype(f"<f{w}")).view(ints)
+    for _ in range(order if n > 1 else 0):
+        cols = np.concatenate([cols[:, :1], np.diff(cols, axis=1)], axis=1)
+    planes = np.ascontiguousarray(np.moveaxis(cols.view(np.uint8).reshape(m, n, w), -1, 0))
+    return planes, {"dtype": f"<f{w}", "shape": list(a.shape), "delta": order}
+
+
+def _decode(planes: np.ndarray, spec: dict, name: str) -> np.ndarray:
+    """The float64 array :func:`_encode` stored (ValueError for a malformed one)."""
+    try:
+        kind, shape, order = np.dtype(spec["dtype"]), tuple(spec["shape"]), int(spec["delta"])
+    except (KeyError, TypeError, ValueError) as err:
+        raise ValueError(f"{name}: malformed encoding {spec!r} ({err})") from None
+    w = kind.itemsize
+    n = shape[0] if shape else -1
+    m = int(np.prod(shape[1:], dtype=int)) if shape else -1
+    if kind.kind != "f" or w not in (4, 8) or not 0 <= order <= 3 or \
+            planes.dtype != np.uint8 or planes.shape != (w, m, n):
+        raise ValueError(f"{name}: stored planes {planes.dtype}{list(planes.shape)} do not "
+                         f"match the encoding {spec!r}")
+    ints = np.dtype(f"<i{w}")
+    cols = np.ascontiguousarray(np.moveaxis(planes, 0, -1)).view(ints).reshape(m, n)
+    for _ in range(order if n > 1 else 0):
+        cols = np.cumsum(cols, axis=1, dtype=ints)  # wraps as the differences did
+    return np.ascontiguousarray(cols.view(kind).T).reshape(shape).astype(np.float64)
+
+
+def _write_zip(path: str | Path, arrays: dict, *, version: int) -> None:
+    """Write ``arrays`` atomically as an npz whose members are bzip2-compressed, with the
+    ``format_version`` and the (empty) provenance strings ``rom.files.read_npz`` reads."""
+    data = {"format_version": np.array(version), **arrays,
+            "info_keys": np.array([], dtype=str), "info_values": np.array([], dtype=str)}
+    with atomic_path(path) as tmp, \
+            zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_BZIP2, compresslevel=9) as zf:
+        for name, value in data.items():
+            with zf.open(f"{name}.npy", "w", force_zip64=True) as fh:
+                np.lib.format.write_array(fh, np.asanyarray(value), allow_pickle=False)
+
+
+def _version(path: Path, what: str) -> int:
+    """The format version of a results file, refused unless readable (ValueError naming the
+    file and the version); a file that cannot be opened is left to ``read_npz``."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            found = int(z["format_version"])
+    except Exception:  # read_npz names the problem
+        return RESULT_FORMAT_VERSION
+    if found not in READABLE_VERSIONS:
+        raise ValueError(f"{path}: {what} file of format_version {found}; this modalrub reads "
+                         f"versions {' and '.join(map(str, READABLE_VERSIONS))} (rerun the "
+                         "simulate stage to rewrite it)")
+    return found
+
+
 def write_simulation(path: str | Path, r: SimulationResult) -> None:
-    """Write one run atomically (gaps and forces stored as float32 when they fit)."""
-    data = {"omega": np.array(r.omega), "time": r.time, "q": r.q, "gap": _compact(r.gap),
+    """Write one run atomically (format version 3: module docstring)."""
+    histories = {"time": np.asarray(r.time, dtype=np.float64), "q": _compact(r.q),
+                 "gap": _compact(r.gap)}
+    encoded = {name: _encode(values, _DELTA[name]) for name, values in histories.items()}
+    data = {"omega": np.array(r.omega), **{name: e[0] for name, e in encoded.items()},
+            "encoding": np.array(json.dumps({name: e[1] for name, e in encoded.items()})),
             "normal_force": _compact(r.normal_force),
             "blade_angles": r.blade_angles, "friction": np.array(r.friction),
             "step": np.array(r.step), "method": np.array(r.method),
             "model": np.array(r.model), "motion": np.array(r.motion),
             "status": np.array(r.status), "stats": np.array(json.dumps(r.stats))}
-    write_npz(path, data, version=RESULT_FORMAT_VERSION, info={})
+    _write_zip(path, data, version=RESULT_FORMAT_VERSION)
 
 
 def read_simulation(path: str | Path) -> SimulationResult:
-    """Read one run; a wrong or damaged file raises ValueError."""
-    with read_npz(path, version=RESULT_FORMAT_VERSION, what="simulation") as (z, _):
+    """Read one run (format version 3, or 2); a wrong or damaged file raises ValueError."""
+    version = _version(Path(path), "simulation")
+    with read_npz(path, version=version, what="simulation") as (z, _):
+        if version == 2:
+            time, q, gap = z["time"], z["q"].astype(float), z["gap"].astype(float)
+        else:
+            try:
+                encoding = json.loads(str(z["encoding"]))
+            except json.JSONDecodeError as err:
+                raise ValueError(f"malformed encoding ({err})") from None
+            if not isinstance(encoding, dict):
+                raise ValueError("malformed encoding (not a JSON object)")
+            time, q, gap = (_decode(z[n], encoding.get(n), n) for n in ("time", "q", "gap"))
         return SimulationResult(
-            omega=float(z["omega"]), time=z["time"], q=z["q"],
-            gap=z["gap"].astype(float), normal_force=z["normal_force"].astype(float),
+            omega=float(z["omega"]), time=time, q=q, gap=gap,
+            normal_force=z["normal_force"].astype(float),
             blade_angles=z["blade_angles"], friction=float(z["friction"]),
             step=float(z["step"]), method=str(z["method"]), model=str(z["model"]),
             motion=str(z["motion"]), status=str(z["status"]),
@@ -213,7 +312,7 @@ class SweepResult:
 
 
 def write_sweep(path: str | Path, sweep: SweepResult) -> None:
-    """Write sweep.npz atomically."""
+    """Write sweep.npz atomically (its arrays as in version 2, the members compressed)."""
     crit = sweep.critical_speed_numerical
     data = {"omega": sweep.omega,
             "motion": np.array(sweep.motion, dtype=str),
@@ -226,7 +325,7 @@ def write_sweep(path: str | Path, sweep: SweepResult) -> None:
             "files": np.array(sweep.files, dtype=str),
             "critical_speed_numerical": np.array(np.nan if crit is None else crit),
             "info": np.array(json.dumps(sweep.info))}
-    write_npz(path, data, version=RESULT_FORMAT_VERSION, info={})
+    _write_zip(path, data, version=RESULT_FORMAT_VERSION)
 
 
 def read_sweep(out_dir: str | Path) -> SweepResult:
@@ -234,7 +333,7 @@ def read_sweep(out_dir: str | Path) -> SweepResult:
     out_dir = Path(out_dir)
     directory = out_dir if (out_dir / "sweep.npz").exists() else out_dir / "sim"
     path = directory / "sweep.npz"
-    with read_npz(path, version=RESULT_FORMAT_VERSION, what="sweep") as (z, _):
+    with read_npz(path, version=_version(path, "sweep"), what="sweep") as (z, _):
         crit = float(z["critical_speed_numerical"])
         return SweepResult(
             directory=directory, omega=z["omega"], motion=tuple(z["motion"].tolist()),

@@ -15,6 +15,14 @@ missing or differs from the one recorded is stale.
 
 ``out/summary.json`` gathers the summary fragments of the stages that are up to date; it is
 rewritten after every run.
+
+What a run prints, on stdout: the case's name, then a line as each stage starts
+(``  run  simulate``) and one as it ends, with its wall time (``  done simulate (52.3 s)``, or
+``  fail ...``; the failure's message goes to stderr), or ``  ok   simulate (up to date)``.
+When several cases run (``run_cases``), every line of a case, its stages' included, starts
+with the case's name instead (``paper-n22-k4:   run  simulate``), so that the lines of cases run
+side by side can be told apart; progress bars are then off, as they are when stderr is not a
+terminal.
 """
 
 from __future__ import annotations
@@ -22,9 +30,11 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import hashlib
+import io
 import json
 import multiprocessing
 import os
+import re
 import sqlite3
 import sys
 import time
@@ -169,7 +179,8 @@ def _where(err: BaseException) -> str:
 
 
 def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: dict,
-            stderr):
+            stderr, named: bool = True):
+    who = f"{case.name}: {stage.name}" if named else stage.name
     hook = sys.unraisablehook
     start = time.perf_counter()
     try:
@@ -184,20 +195,20 @@ def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: di
         if isinstance(err, CaseError):
             _BAD_INPUT.add(str(case.path))
         if isinstance(err, OSError) and not err.filename:  # name where it was writing
-            return TaskFailed(f"{case.name}: {stage.name}: {case.out}: {err.strerror or err}")
+            return TaskFailed(f"{who}: {case.out}: {err.strerror or err}")
         if isinstance(err, _EXPECTED_ERRORS):
-            return TaskFailed(f"{case.name}: {stage.name}: {err}")
+            return TaskFailed(f"{who}: {err}")
         if os.environ.get("MODALRUB_TRACEBACK"):
             raise
         # a bug: one line, the traceback on demand
-        return TaskFailed(f"{case.name}: {stage.name}: internal error: "
+        return TaskFailed(f"{who}: internal error: "
                           f"{type(err).__name__}: {err} (at {_where(err)}; set "
                           "MODALRUB_TRACEBACK=1 for the traceback)")
     finally:
         sys.unraisablehook = hook
     missing = [str(p) for p in stage.outputs(case) if not p.is_file()]
     if missing:  # a stage that did not write what it declares must not look finished
-        return TaskFailed(f"{case.name}: {stage.name}: did not write {', '.join(missing)}")
+        return TaskFailed(f"{who}: did not write {', '.join(missing)}")
     frag = _fragment_path(case, stage)
     # how the stage ran, gathered into summary.json's "provenance" (write_summary)
     fragment = dict(fragment, provenance={"seconds": round(time.perf_counter() - start, 3),
@@ -209,10 +220,13 @@ def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: di
                 "outputs": {str(p.relative_to(case.out)): _file_digest(p)
                             for p in stage.outputs(case)}}
     except OSError as err:
-        return TaskFailed(f"{case.name}: {stage.name}: {err}")
+        return TaskFailed(f"{who}: {err}")
 
 
-def _tasks(case: Case, *, jobs: int = 1, progress: bool = False) -> list[Task]:
+def _tasks(case: Case, *, jobs: int = 1, progress: bool = False,
+           named: bool = True) -> list[Task]:
+    """The case's stages as doit tasks; ``named``: failure messages start with the case's
+    name (not when every line already does)."""
     stderr = sys.stderr  # the caller's, before doit wraps it
     tasks = []
     previous = None
@@ -220,7 +234,7 @@ def _tasks(case: Case, *, jobs: int = 1, progress: bool = False) -> list[Task]:
         fingerprint = _fingerprint(case, stage)
         tasks.append(Task(
             name=stage.name,
-            actions=[(_action, (case, stage, jobs, progress, fingerprint, stderr))],
+            actions=[(_action, (case, stage, jobs, progress, fingerprint, stderr, named))],
             file_dep=[str(p) for p in stage.inputs(case)],
             targets=[str(p) for p in stage.outputs(case)],
             task_dep=[previous] if previous else [],
@@ -232,22 +246,43 @@ def _tasks(case: Case, *, jobs: int = 1, progress: bool = False) -> list[Task]:
     return tasks
 
 
+def _seconds(seconds: float) -> str:
+    return f"{seconds:.1f} s" if seconds < 100 else f"{seconds:.0f} s"
+
+
 class _Reporter(ConsoleReporter):
-    """One line per stage; a failing stage's message alone, without a traceback."""
+    """A line as each stage starts and one as it ends, with its wall time; a failing stage's
+    message alone (stderr), without a traceback."""
+
+    def __init__(self, outstream, options):
+        super().__init__(outstream, options)
+        self._started = {}
 
     def write(self, text):
         sys.stdout.write(text)  # the current stdout (doit binds the one of its import time)
+        sys.stdout.flush()  # a line as it happens, also into a pipe or a CI log
+
+    def _took(self, task) -> str:
+        start = self._started.pop(task.name, None)
+        return "" if start is None else f" ({_seconds(time.perf_counter() - start)})"
 
     def execute_task(self, task):
+        self._started[task.name] = time.perf_counter()
         self.write(f"  run  {task.name}\n")
+
+    def add_success(self, task):
+        self.write(f"  done {task.name}{self._took(task)}\n")
 
     def skip_uptodate(self, task):
         self.write(f"  ok   {task.name} (up to date)\n")
 
     def add_failure(self, task, fail):
         self.failures.append({"task": task, "exception": fail})
+        if task.name in self._started:
+            self.write(f"  fail {task.name}{self._took(task)}\n")
         message = fail.message if isinstance(fail, TaskFailed) else fail.get_msg()
         sys.stderr.write(f"modalrub: {message.strip()}\n")
+        sys.stderr.flush()
 
     def complete_run(self):
         for msg in self.runtime_errors:
@@ -379,16 +414,97 @@ def _selected(case: Case, until: str | None) -> list[str]:
     return names[: names.index(until) + 1]
 
 
+class _Prefixed(io.TextIOBase):
+    """A text stream writing to ``stream`` with ``prefix`` at the start of every line.
+
+    Whole lines are written at once (and flushed), so that the lines of processes sharing a
+    terminal or a log do not mix within a line; a partial line waits for its end or a flush.
+    """
+
+    _LINES = re.compile(r"(?<=\n)|(?<=\r)(?!\n)")
+
+    def __init__(self, stream, prefix: str):
+        super().__init__()
+        self._stream, self._prefix = stream, prefix
+        self._start, self._pending = True, ""
+
+    def writable(self) -> bool:
+        return True
+
+    def write(self, text: str) -> int:
+        for piece in self._LINES.split(text):
+            if piece:
+                self._pending += (self._prefix if self._start else "") + piece
+                self._start = piece[-1] in "\n\r"
+        cut = self._pending.rfind("\n") + 1
+        if cut:
+            self._stream.write(self._pending[:cut])
+            self._stream.flush()
+            self._pending = self._pending[cut:]
+        return len(text)
+
+    def flush(self) -> None:
+        if self._pending:
+            self._stream.write(self._pending)
+            self._pending = ""
+        self._stream.flush()
+
+    def finish(self) -> None:
+        """End a last partial line (the stream stays usable: a handler may hold it)."""
+        if not self._start:
+            self._pending += "\n"
+            self._start = True
+        self.flush()
+
+    def isatty(self) -> bool:
+        return self._stream.isatty()
+
+    def fileno(self) -> int:
+        return self._stream.fileno()
+
+    @property
+    def encoding(self):
+        return getattr(self._stream, "encoding", "utf-8")
+
+
+@contextlib.contextmanager
+def _prefixed_output(prefix: str) -> Iterator[None]:
+    """sys.stdout and sys.stderr with ``prefix`` on every line for the block."""
+    out, err = _Prefixed(sys.stdout, prefix), _Prefixed(sys.stderr, prefix)
+    saved = sys.stdout, sys.stderr
+    sys.stdout.flush()
+    sys.stderr.flush()
+    sys.stdout, sys.stderr = out, err
+    try:
+        yield
+    finally:
+        sys.stdout, sys.stderr = saved
+        out.finish()
+        err.finish()
+
+
 def run_case(case: Case, *, until: str | None = None, jobs: int = 1, force: bool = False,
-             progress: bool | None = None) -> int:
+             progress: bool | None = None, prefix: str | None = None) -> int:
     """Bring one case up to date (to ``until``); returns 0 on success, 1 on failure.
 
     ``progress`` shows progress bars for long stages; by default when stderr is a terminal.
+    ``prefix`` starts every line the case's run prints, its stages' included, in place of
+    the line with the case's name (module docstring).
     """
+    if prefix is None:
+        return _run_case(case, until=until, jobs=jobs, force=force, progress=progress)
+    with _prefixed_output(prefix):
+        return _run_case(case, until=until, jobs=jobs, force=force, progress=progress,
+                         named=False)
+
+
+def _run_case(case: Case, *, until: str | None, jobs: int, force: bool,
+              progress: bool | None, named: bool = True) -> int:
     if progress is None:
         progress = sys.stderr.isatty()
     selected = _selected(case, until)
-    print(f"{case.name}:", flush=True)
+    if named:
+        print(f"{case.name}:", flush=True)
     writable = case.out if case.out.exists() else case.directory
     if not os.access(writable, os.W_OK):  # a read-only case: fine if nothing is to run
         todo = [s for s in status(case) if s.name in selected and s.state != "up to date"]
@@ -412,7 +528,7 @@ def run_case(case: Case, *, until: str | None = None, jobs: int = 1, force: bool
             db.unlink()
             for extra in (db.with_name(db.name + "-journal"), db.with_name(db.name + "-wal")):
                 extra.unlink(missing_ok=True)
-        tasks = _tasks(case, jobs=jobs, progress=progress)
+        tasks = _tasks(case, jobs=jobs, progress=progress, named=named)
         args = ["run", *(["--always-execute"] if force else []), *selected]
         main = DoitMain(_Loader(case, tasks), config_filenames=(),
                         extra_config={"BACKEND": {"modalrub": "modalrub.driver:TaskDB"}})
@@ -423,17 +539,30 @@ def run_case(case: Case, *, until: str | None = None, jobs: int = 1, force: bool
     return 2 if str(case.path) in _BAD_INPUT else 1
 
 
-def _run_case_quiet(case, until, jobs, force):
-    return run_case(case, until=until, jobs=jobs, force=force, progress=False)
+def _run_case_quiet(case, until, jobs, force, prefix):
+    return run_case(case, until=until, jobs=jobs, force=force, progress=False, prefix=prefix)
+
+
+def _prefixes(cases: list[Case]) -> list[str]:
+    """``name: `` of each case, padded to the longest name (the columns line up)."""
+    width = max(len(c.name) for c in cases)
+    return [f"{c.name}:".ljust(width + 2) for c in cases]
 
 
 def run_cases(cases: list[Case], *, until: str | None = None, jobs: int = 1,
               force: bool = False) -> int:
-    """Run several cases; with ``jobs`` > 1 and several cases, cases run side by side."""
+    """Run several cases; with ``jobs`` > 1 and several cases, cases run side by side.
+
+    With several cases every line starts with its case's name and there are no progress
+    bars (module docstring); a single case prints as :func:`run_case`.
+    """
     for case in cases:
         _selected(case, until)  # bad --until fails before anything runs
-    if len(cases) == 1 or jobs == 1:
-        codes = [run_case(c, until=until, jobs=jobs, force=force) for c in cases]
+    if len(cases) == 1:
+        codes = [run_case(cases[0], until=until, jobs=jobs, force=force)]
+    elif jobs == 1:
+        codes = [run_case(c, until=until, jobs=jobs, force=force, progress=False, prefix=p)
+                 for c, p in zip(cases, _prefixes(cases), strict=True)]
     else:
         workers = min(jobs, len(cases))
         per_case = max(1, jobs // workers)
@@ -441,7 +570,8 @@ def run_cases(cases: list[Case], *, until: str | None = None, jobs: int = 1,
         with ProcessPoolExecutor(workers,
                                  mp_context=multiprocessing.get_context("forkserver")) as pool:
             codes = list(pool.map(_run_case_quiet, cases, [until] * len(cases),
-                                  [per_case] * len(cases), [force] * len(cases)))
+                                  [per_case] * len(cases), [force] * len(cases),
+                                  _prefixes(cases)))
     return max(codes, default=0)
 
 

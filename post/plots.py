@@ -249,10 +249,11 @@ def plot_friction_forces(history: SimulationResult, *, tip_radius: float | None 
             columns=columns, focus=focus)
         total = top.lines[0].get_ydata()
         mean = float(np.mean(total))
-        note = f"mean {mean:.3g} N" + (f" ({tip_radius * mean:.3g} N m)"
-                                       if tip_radius is not None and tip_radius > 0 else "")
-        top.axhline(mean, color=MOTION_COLORS["divergent"], lw=0.8, ls="--", label=note)
-        top.legend(loc="upper right")
+        note = f"{mean:.3g} N" + (f", a braking torque of {tip_radius * mean:.3g} N m"
+                                  if tip_radius is not None and tip_radius > 0 else "")
+        top.axhline(mean, color=MOTION_COLORS["divergent"], lw=0.8, ls="--", label="mean")
+        # said in the title: a legend would sit on the curve
+        top.set_title(f"{top.get_title()}\nmean over the time shown (dashed): {note}")
         if tip_radius is not None and tip_radius > 0:
             top.tick_params(axis="y", right=False)
             torque = top.secondary_yaxis("right", functions=(lambda f: tip_radius * f,
@@ -653,13 +654,12 @@ def plot_zzenf(*, disk_ks: np.ndarray, disk_families: np.ndarray, n_blades: int,
         for j in range(fam.shape[1]):
             ax.plot(ks, fam[:, j], marker=markers[j % 5], ms=4, color=shades[j % 5], lw=1.1,
                     zorder=3, label=f"disk, family {j + 1}" + (" (lowest)" if j == 0 else "")
-                    if fam.shape[1] > 1 else "disk, lowest family (no further families in "
-                    "the modes file)")
+                    if fam.shape[1] > 1 else "disk, lowest family (the only one given)")
             last = np.flatnonzero(np.isfinite(fam[:, j]))
             if last.size:
                 ax.annotate(f"family {j + 1}", xy=(ks[last[-1]], fam[last[-1], j]),
-                            xytext=(4, 3), textcoords="offset points", fontsize=7,
-                            color=shades[j % 5], ha="left", va="bottom")
+                            xytext=(5, 0), textcoords="offset points", fontsize=7,
+                            color=shades[j % 5], ha="left", va="center")
         if casing_ks is not None and casing_frequencies is not None:
             hs = np.asarray(casing_ks, int)
             seen = np.asarray(casing_frequencies, float) - hs * speed
@@ -671,20 +671,20 @@ def plot_zzenf(*, disk_ks: np.ndarray, disk_families: np.ndarray, n_blades: int,
             fwd = keep & (seen >= 0)
             ax.plot(cnd[back], np.abs(seen[back]), ls="none", marker="D", ms=4.5,
                     color=_CASING_COLOR, zorder=4,
-                    label=r"casing forward waves as the disk sees them, $|\omega_c(h) - h\Omega|$"
+                    label=r"casing forward waves seen from the disk, $|\omega_c(h) - h\Omega|$"
                           "\n(filled: travelling backward in the disk's frame)")
             ax.plot(cnd[fwd], np.abs(seen[fwd]), ls="none", marker="D", ms=4.5, mfc="white",
                     color=_CASING_COLOR, zorder=4)
             if k is not None and k in hs and abs(seen[hs == k][0]) < top:
                 ax.plot([fold(k, n_blades)], [abs(seen[hs == k][0])], marker="o", ms=10,
                         mfc="none", mec="k", mew=1.3, ls="none", zorder=5,
-                        label=f"the casing's k = {k} wave (on the disk's lowest family at "
-                              r"$\Omega_{ct}$)")
+                        label=f"casing k = {k} wave\n"
+                              r"(on the disk's lowest family at $\Omega_{ct}$)")
         if k is not None:
             ax.axvline(k, color=MOTION_COLORS["divergent"], lw=0.7, ls=":", zorder=0,
                        label=f"retained k = {k}")
         ax.axvline(half, color="0.6", lw=0.7, ls="-.", zorder=0)
-        ax.set_xlim(-0.3, half + 0.9)
+        ax.set_xlim(-0.3, max(half + 0.5, float(ks.max()) + 1.3))  # room for the labels
         ax.set_ylim(0.0, top)
         ax.set_xticks(np.arange(0, int(half) + 1))
         ax.set_xlabel(f"nodal diameter (N = {n_blades} blades: 0 to N/2 = {half:g})")

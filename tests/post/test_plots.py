@@ -253,7 +253,7 @@ def test_zzenf_families_zigzag_and_the_casing_at_the_critical_speed(casing, disk
     nd, _ = post.zzenf_points(2 * N + 3, N, 1.0)
     assert nd[N] == 0 and nd[N + 3] == 3 and nd[2 * N - 1] == 1  # and again at N, 3N/2
     # the casing's k wave seen from the disk lands on the disk's lowest family at Omega_ct
-    (x0, y0), = _marker_xy(ax, "the casing's k")
+    (x0, y0), = _marker_xy(ax, f"casing k = {K} wave")
     assert x0 == K and abs(y0 - OMEGA_BD) < 1e-9
     # one family only: the lowest, and it says so
     one = post.plot_zzenf(disk_ks=disk.ks, disk_families=disk.frequencies, n_blades=N,

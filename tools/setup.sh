@@ -57,7 +57,16 @@ if [[ ! -x "$venv/bin/python" ]] || ! "$venv/bin/python" -c 'import sys; sys.exi
 fi
 printf 'numpy==%s\n' "$np_version" > "$venv/constraints.txt"
 say "installing Python packages into $venv (numpy pinned to $np_version)"
-"$venv/bin/python" -m pip install -q --disable-pip-version-check -c "$venv/constraints.txt" -e ".$extras"
+# pip's errors only (-qq: not its page of per-package index warnings); no --log, with which pip
+# prints its warnings again. A failure shows pip's errors, the command to see everything, and
+# exits 1.
+pip_args=(install --progress-bar off --disable-pip-version-check
+          -c "$venv/constraints.txt" -e ".$extras")
+if ! "$venv/bin/python" -m pip -qq "${pip_args[@]}"; then
+    say "pip could not install the Python packages (errors above; all of pip's output:" \
+        "$venv/bin/python -m pip ${pip_args[*]})" >&2
+    exit 1
+fi
 "$venv/bin/python" -c 'import numpy, numba, doit, scipy; print("setup: numpy", numpy.__version__, "numba", numba.__version__)'
 rm -f "$venv"/.modalrub-setup-*
 touch "$stamp"

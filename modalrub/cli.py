@@ -166,8 +166,9 @@ def _cmd_show(args) -> int:
         ran = s.get("provenance")
         if ran:
             total = sum(st.get("seconds", 0.0) for st in ran.get("stages", {}).values())
+            host = f" on {ran['host']}" if ran.get("host") else ""
             print(f"  computed by modalrub {ran.get('version') or '?'} "
-                  f"(commit {ran.get('commit') or 'unknown'}), summary written "
+                  f"(commit {ran.get('commit') or 'unknown'}){host}, summary written "
                   f"{ran.get('written', '?')}, stages {total:.1f} s")
         report = case.out / "report" / "index.html"
         if report.is_file() and s.get("stages", {}).get("report") == "up to date":

@@ -1,4 +1,4 @@
-"""What produced a result: the package version, the source commit, the time (UTC).
+"""What produced a result: the package version, the source commit, the host, the time (UTC).
 
 ``out/summary.json`` and the report carry it, so that a result can be traced to the code that
 computed it.
@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import datetime
 import functools
+import platform
 import subprocess
 from importlib import metadata
 from pathlib import Path
@@ -25,7 +26,8 @@ def now() -> str:
 @functools.cache
 def source() -> dict:
     """{"version": the installed package's, "commit": the source tree's git commit (with
-    "+modified" when the tree has uncommitted changes), or None outside a git checkout}."""
+    "+modified" when the tree has uncommitted changes), or None outside a git checkout,
+    "host": the machine's network name}."""
     try:
         version = metadata.version("modalrub")
     except metadata.PackageNotFoundError:
@@ -42,4 +44,4 @@ def source() -> dict:
                 commit += "+modified"
     except (OSError, subprocess.SubprocessError):
         pass
-    return {"version": version, "commit": commit}
+    return {"version": version, "commit": commit, "host": platform.node() or None}

@@ -31,6 +31,8 @@ def test_status_before_and_after_run(case):
     assert all(st["seconds"] >= 0 and st["finished"].endswith("+00:00")
                for st in ran["stages"].values())
     assert ran["version"] == "0.1.0"  # pyproject.toml
+    import platform
+    assert ran["host"] == platform.node()  # the machine that computed it
 
 
 def test_second_run_does_nothing(case):

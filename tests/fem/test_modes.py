@@ -8,7 +8,7 @@ import pytest
 
 pytest.importorskip("dolfinx")
 
-from fem import Material, cyclic_modes, full_annulus_modes  # noqa: E402
+from fem import Material, cyclic_modes  # noqa: E402
 from fem.assemble import elasticity_matrices  # noqa: E402
 from fem.cyclic import (  # noqa: E402
     CyclicReduction,
@@ -18,6 +18,7 @@ from fem.cyclic import (  # noqa: E402
     sector_layout,
 )
 from meshing.mesh import casing_sector_mesh, disk_sector_mesh, full_mesh  # noqa: E402
+from tests.fem.checks import assert_sector_matches_full_annulus  # noqa: E402
 from tests.fem.conftest import ALUMINIUM, CASING, DISK, STEEL  # noqa: E402
 
 pytestmark = pytest.mark.fem
@@ -100,15 +101,7 @@ def test_sector_equals_full_annulus(which, disk_sector, casing_sector):
         sector, mat, ks, clamp = disk_sector, Material(**STEEL), range(1, 11), "hub"
     else:
         sector, mat, ks, clamp = casing_sector, Material(**ALUMINIUM), range(2, 9), None
-    cyc = cyclic_modes(sector, material=mat, ks=ks, k=4, clamp=clamp)
-    full = full_annulus_modes(sector, material=mat, ks=ks, k=4, clamp=clamp)
-    np.testing.assert_array_equal(cyc.ks, full.ks)
-    # same mesh, same operator: only the eigensolver tolerance separates them
-    np.testing.assert_allclose(cyc.omega, full.omega, rtol=1e-6)
-    # the full annulus pair spans the same space as the expanded sector pair
-    P, Q = cyc.pair, full.pair
-    overlap = Q.T @ (cyc.mass @ P)
-    np.testing.assert_allclose(np.linalg.svd(overlap, compute_uv=False), 1.0, atol=1e-5)
+    assert_sector_matches_full_annulus(sector, mat, ks, clamp)
 
 
 def test_pair_properties(disk_sector):

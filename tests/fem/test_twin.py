@@ -12,12 +12,13 @@ import pytest
 
 pytest.importorskip("dolfinx")
 
-from fem import Material, cyclic_modes, full_annulus_modes  # noqa: E402
+from fem import Material, cyclic_modes  # noqa: E402
 from meshing.geometry import blade_line  # noqa: E402
 from meshing.mesh import casing_sector_mesh, disk_sector_mesh, full_mesh, rotation  # noqa: E402
 from modalrub.schema import LINKED_KEYS, load_case  # noqa: E402
 from modalrub.stages import _modes_beam, geometry  # noqa: E402
 from modalrub.stages._modes_fem import interface_operators  # noqa: E402
+from tests.fem.checks import assert_sector_matches_full_annulus  # noqa: E402
 
 pytestmark = pytest.mark.fem
 
@@ -141,14 +142,7 @@ def test_sector_equals_full_annulus_linked(twin):
     the case's sizes times 2), as tests/fem/test_modes.py does for the solid annulus."""
     sector = _sector(twin, scale=2.0)
     mat, ks = _material(twin.disk), range(1, 11)
-    cyc = cyclic_modes(sector, material=mat, ks=ks, k=4, clamp="hub")
-    full = full_annulus_modes(sector, material=mat, ks=ks, k=4, clamp="hub")
-    np.testing.assert_array_equal(cyc.ks, full.ks)
-    # same mesh, same operator: only the eigensolver tolerance separates them
-    np.testing.assert_allclose(cyc.omega, full.omega, rtol=1e-6)
-    P, Q = cyc.pair, full.pair
-    overlap = Q.T @ (cyc.mass @ P)
-    np.testing.assert_allclose(np.linalg.svd(overlap, compute_uv=False), 1.0, atol=1e-5)
+    assert_sector_matches_full_annulus(sector, mat, ks, "hub")
 
 
 def _p2_area(mesh):

@@ -74,7 +74,9 @@ class _Sector:
         return float(self.n if single(self.layout, self.n, k) else self.n / 2)
 
     def eigen(self, k: int, count: int, Kk, Mk):
-        """The lowest ``count`` eigenpairs of (K_k, M_k) (rigid-body ones included)."""
+        """The lowest ``count`` frequencies of (K_k, M_k) with their vectors (rigid-body ones
+        included): count vectors for single modes, 2 count (both members of each pair)
+        otherwise."""
         if single(self.layout, self.n, k) or not count:
             w2, z = lowest_modes(Kk, Mk, count=max(count, 1), shift=-1.0 if self.free else 0.0)
             return w2[:count], z[:, :count]
@@ -89,7 +91,9 @@ def _expand(sec: _Sector, k: int, z: np.ndarray) -> np.ndarray:
 
 
 def _ritz(Kk, Mk, v: np.ndarray):
-    """Eigenpairs of (K_k, M_k) in span(v): (omega, y) with y M_k-orthonormal."""
+    """Eigenpairs of (K_k, M_k) in span(v): (omega, y) with y M_k-orthonormal. The columns
+    are scaled to unit length first, so that the rank cut compares directions, not sizes."""
+    v = v / np.linalg.norm(v, axis=0)
     u, sv, _ = np.linalg.svd(v, full_matrices=False)
     v = u[:, sv > _RANK_TOL * sv[0]]
     kr, mr = v.T @ (Kk @ v), v.T @ (Mk @ v)
@@ -132,7 +136,7 @@ def diameter_modes(sector, *, material: Material, clamp: str | None, diameters,
     for k in progress(ks) if progress else ks:
         Kk, Mk = sec.matrices(k)
         one = single(sec.layout, sec.n, k)
-        rigid = (1 if k == 0 else 1 if k == 1 else 0) if sec.free else 0  # frequencies
+        rigid = 1 if sec.free and k <= 1 else 0  # frequencies: the turn, the shift pair
         want = count if count is not None else 4
         while True:
             n_eig = min(want + rigid, Kk.shape[0] // (1 if one else 2) - 2)
@@ -181,10 +185,17 @@ def craig_bampton(sector, *, material: Material, clamp: str | None, interface: s
         rhs = np.asarray((E.T @ S.T).todense())
         if not np.abs(rhs).max() > 0:
             continue  # no interface load has a component in this nodal diameter
-        lu = spla.splu((Kk + Mk).tocsc() if sec.free else Kk)
-        v = [lu.solve(rhs)]
+        v = []
         if sec.free and k <= 1:
-            v.append(sec.eigen(k, 1 if k == 0 else 2, Kk, Mk)[1])  # rigid-body motions
+            # the rigid-body motions R (the turn at k = 0, the two shifts at k = 1): the loads'
+            # rigid part is taken out, f = g - M R R^T g, so that (K + M) x = f gives the
+            # flexible response (R^T M x = 0), and R joins the span to be dropped by the Ritz
+            w2, rigid = sec.eigen(k, 1, Kk, Mk)
+            rigid = rigid[:, np.sqrt(np.abs(w2)) < _RIGID]
+            rhs = rhs - Mk @ (rigid @ (rigid.T @ rhs))
+            v.append(rigid)
+        lu = spla.splu((Kk + Mk).tocsc() if sec.free else Kk)
+        v.insert(0, lu.solve(rhs))
         if fixed is not None:
             v.append(_fixed_interface(sec, fixed, k, fixed_interface_frequency))
         omega, y = _ritz(Kk, Mk, np.hstack(v))
@@ -197,12 +208,14 @@ def _fixed_interface(sec: _Sector, fixed: _Sector, k: int, top: float) -> np.nda
     """Fixed-interface modes of nodal diameter k up to ``top`` rad/s, in sec's reduced
     unknowns (zero on the interface nodes)."""
     Kf, Mf = fixed.matrices(k)
-    count = 4
+    one = single(fixed.layout, fixed.n, k)
+    most = Kf.shape[0] // (1 if one else 2) - 2  # what the eigensolver can return
+    count = min(4, most)
     while True:
         w2, z = fixed.eigen(k, count, Kf, Mf)
-        if np.sqrt(max(w2.max(), 0.0)) > top or z.shape[1] >= Kf.shape[0] - 2:
+        if np.sqrt(max(w2.max(), 0.0)) > top or count >= most:
             break
-        count *= 2
+        count = min(2 * count, most)
     z = z[:, np.sqrt(np.clip(w2, 0.0, None)) <= top]
     # fixed's independent nodes are a subset of sec's: insert zeros at the interface nodes
     ind, ind_f = sec.layout.independent_nodes, fixed.layout.independent_nodes

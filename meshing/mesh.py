@@ -35,8 +35,17 @@ from scipy.spatial import cKDTree
 
 from meshing.geometry import BladedDisk, Casing, blade_line
 
-__all__ = ["MeshData", "disk_sector_mesh", "casing_sector_mesh", "full_mesh", "write_msh",
-           "read_msh", "rotation"]
+__all__ = ["GeometryError", "MeshData", "disk_sector_mesh", "casing_sector_mesh", "full_mesh",
+           "write_msh", "read_msh", "rotation"]
+
+
+class GeometryError(ValueError):
+    """A geometry the mesher cannot draw; ``key`` names the [disk] value to change."""
+
+    def __init__(self, key: str, message: str):
+        super().__init__(message)
+        self.key = key
+
 
 # gmsh element types: 3- and 6-node triangles, point
 _TRI = {1: 2, 2: 9}
@@ -123,7 +132,8 @@ def _root_xi(disk: BladedDisk, side: float) -> float:
     lo, hi = -0.5, 0.5
     f = lambda x: np.hypot(*_blade_edge(disk, np.array([x]), side)[0]) - disk.root_radius  # noqa: E731
     if f(lo) > 0 or f(hi) < 0:
-        raise ValueError("blade edge does not cross the root circle; check blade_length")
+        raise GeometryError("blade_length", "a blade edge does not cross the root circle "
+                            f"(blade_length {disk.blade_length:g} m)")
     for _ in range(60):
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if f(mid) < 0 else (lo, mid)
@@ -199,7 +209,8 @@ def disk_sector_mesh(disk: BladedDisk, *, mesh_size: float, blade_mesh_size: flo
     mid = 0.5 * (ang[1.0] + ang[-1.0])
     phi_l, phi_r = mid - a / 2, mid + a / 2
     if not phi_l < ang[-1.0] < ang[1.0] < phi_r:
-        raise ValueError("the blade root is wider than a sector (blade_thickness too large)")
+        raise GeometryError("blade_thickness", "the blade root is wider than a sector "
+                            f"(blade_thickness {disk.blade_thickness:g} m too large)")
     if disk.linked:
         _check_linked(disk, mid, ang, phi_r)
     with _gmsh_model("disk_sector") as model:
@@ -244,23 +255,28 @@ def disk_sector_mesh(disk: BladedDisk, *, mesh_size: float, blade_mesh_size: flo
 
 
 def _check_linked(disk: BladedDisk, mid: float, ang: dict, phi_r: float) -> None:
-    """The linked disk's parts fit in the sector without touching (ValueError if not)."""
+    """The linked disk's parts fit in the sector without touching (GeometryError if not)."""
     rr, rh = disk.root_radius, disk.hub_radius
     rp = rr - disk.platform_thickness
+    lo = disk.link_radius - disk.link_thickness / 2
     gamma = math.asin(disk.platform_width / (2 * rr))
     beta = math.asin(disk.shank_spacing / (2 * rr))
     half = disk.shank_thickness / 2
     if not mid - gamma < ang[-1.0] < ang[1.0] < mid + gamma:
-        raise ValueError("the platform is narrower than the blade root (platform_width too "
-                         "small)")
+        raise GeometryError("platform_width", "the platform is narrower than the blade root "
+                            f"(platform_width {disk.platform_width:g} m too small)")
     if not mid + gamma < phi_r - math.asin(disk.link_thickness / rp):
-        raise ValueError("the platform is wider than the sector allows (platform_width too "
-                         "large)")
+        raise GeometryError("platform_width", "the platform and its legs are wider than a "
+                            f"sector (platform_width {disk.platform_width:g} m too large)")
     if not beta > math.asin(half / rh):
-        raise ValueError("the two shanks overlap at the hub (shank_spacing too small)")
-    if not beta + math.asin(half / rp) < gamma - 2 * math.asin(disk.link_thickness / rp):
-        raise ValueError("the shanks do not fit between the legs under the platform "
-                         "(shank_spacing too large or platform_width too small)")
+        raise GeometryError("shank_spacing", "the two shanks overlap at the hub "
+                            f"(shank_spacing {disk.shank_spacing:g} m too small)")
+    # the gap between a shank's outer side and the leg's inner side grows with r: it is
+    # smallest at the leg's foot, r = link_radius - link_thickness / 2; one link thickness
+    if not beta + math.asin(half / lo) < gamma - 2 * math.asin(disk.link_thickness / lo):
+        raise GeometryError("shank_spacing", "the shanks do not fit between the legs down to "
+                            f"the links (shank_spacing {disk.shank_spacing:g} m too large, or "
+                            "platform_width too small)")
 
 
 def _blade_curves(disk, geo, sides, blade_mesh_size) -> list:

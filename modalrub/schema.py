@@ -459,10 +459,12 @@ def _check_consistency(path, case: Case) -> None:
     if not s.speeds and s.speed_count > 1 and s.speed_stop <= s.speed_start:
         raise CaseError(path, "study.speed_stop", f"expected more than study.speed_start "
                         f"({s.speed_start}), got {s.speed_stop}")
+    where = "study.speeds" if s.speeds else \
+        ("study.speed_stop" if s.speed_count > 1 else "study.speed_start")
     if s.speed_unit == "critical":
         top = max(case.speed_values())
         if top > MAX_CRITICAL_FRACTION:
-            raise CaseError(path, "study.speeds" if s.speeds else "study.speed_stop",
+            raise CaseError(path, where,
                             f"expected fractions of the critical speed of at most "
                             f"{MAX_CRITICAL_FRACTION:g} (study.speed_unit = 'critical'), "
                             f"got {top:g}")
@@ -470,8 +472,6 @@ def _check_consistency(path, case: Case) -> None:
     speeds = case.speeds()
     top = max(speeds)
     if top * d.tip_radius > MAX_TIP_SPEED:
-        where = "study.speeds" if s.speeds else \
-            ("study.speed_stop" if s.speed_count > 1 else "study.speed_start")
         raise CaseError(path, where, f"expected a rim speed Omega disk.tip_radius of at most "
                         f"{MAX_TIP_SPEED:g} m/s (no blade survives more), got {top:g} rad/s "
                         f"({top * d.tip_radius:.3g} m/s)")

@@ -30,8 +30,8 @@ _FIT_TOL = 1e-3
 _ORIENT_TOL = 1e-6
 # difference of the two members' amplitudes relative to alpha: a discretised ring samples
 # its cos and sin patterns at different places of its elements (the 2D casing's face
-# interpolation: ~2.5e-6 with 15 mm P2 elements, (h k / R)^3 at worst)
-_AMPLITUDE_TOL = 1e-3
+# interpolation: 2.5e-6 measured with 15 mm P2 elements, 3e-11 with the default 10 mm)
+_AMPLITUDE_TOL = 1e-4
 # relative split of the pair's two frequencies above which mixing them is not allowed
 _SPLIT_TOL = 1e-3
 # below this fraction of the tangential amplitude the radial pattern cannot orient the pair
@@ -100,8 +100,10 @@ def orient_pair(modes: StructureModes):
     cross = max(abs(new[0, 1]), abs(new[1, 0])) / alpha
     mismatch = abs(new[0, 0] - new[1, 1]) / alpha
     if not alpha > 0 or cross > _ORIENT_TOL or mismatch > _AMPLITUDE_TOL:
+        what = (f"cross terms {cross:.1e} > {_ORIENT_TOL:g}" if cross > _ORIENT_TOL else
+                f"amplitudes differing by {mismatch:.1e} > {_AMPLITUDE_TOL:g}")
         raise ValueError(f"{modes.name}: cannot orient the pair as a cos/sin couple "
-                         f"(coefficients {new.tolist()})")
+                         f"({what}; coefficients {new.tolist()})")
     return pair, {"oriented_by": by, "fit_residual": resid, "alpha": float(alpha),
                   "cross_terms": float(cross), "amplitude_mismatch": float(mismatch),
                   "coefficients": new.tolist()}

@@ -20,7 +20,12 @@ def outputs(case: Case):
 
 def build(case: Case):
     """(disk sector, disk full, casing sector, casing full) meshes of a case."""
-    from meshing.mesh import casing_sector_mesh, disk_sector_mesh, full_mesh  # needs gmsh
+    from meshing.mesh import (  # needs gmsh
+        GeometryError,
+        casing_sector_mesh,
+        disk_sector_mesh,
+        full_mesh,
+    )
 
     f = case.fem
     if not 2 * case.model.casing_max_k < f.casing_sectors:
@@ -28,9 +33,12 @@ def build(case: Case):
                         f"fem.casing_sectors / 2 = {f.casing_sectors / 2:g} (the cyclic "
                         f"casing solve needs 2 k < sectors), got {case.model.casing_max_k}")
     disk, casing = geometry(case)
-    ds = disk_sector_mesh(disk, mesh_size=f.disk_mesh_size, blade_mesh_size=f.blade_mesh_size,
-                          order=f.element_order,
-                          corner_refinement=f.corner_refinement)
+    try:
+        ds = disk_sector_mesh(disk, mesh_size=f.disk_mesh_size,
+                              blade_mesh_size=f.blade_mesh_size, order=f.element_order,
+                              corner_refinement=f.corner_refinement)
+    except GeometryError as err:
+        raise CaseError(case.path, f"disk.{err.key}", str(err)) from None
     cs = casing_sector_mesh(casing, n_sectors=f.casing_sectors, mesh_size=f.casing_mesh_size,
                             order=f.element_order)
     return ds, full_mesh(ds), cs, full_mesh(cs)

@@ -52,9 +52,12 @@ def check(case: Case, face, run: RunSettings) -> None:
     swept = speeds(case, face)
     top = max(swept)
     if top * case.disk.tip_radius > MAX_TIP_SPEED:  # checked here when the speeds are relative
-        raise CaseError(case.path, "study.speeds" if case.study.speeds else "study.speed_stop",
-                        f"expected a rim speed Omega disk.tip_radius of at most "
-                        f"{MAX_TIP_SPEED:g} m/s, got {top:g} rad/s "
+        s = case.study
+        key = "study.speeds" if s.speeds else \
+            ("study.speed_stop" if s.speed_count > 1 else "study.speed_start")
+        fraction = max(case.speed_values())
+        raise CaseError(case.path, key, f"expected a rim speed Omega disk.tip_radius of at most "
+                        f"{MAX_TIP_SPEED:g} m/s, got {fraction:g} Omega_ct = {top:g} rad/s "
                         f"({top * case.disk.tip_radius:.3g} m/s)")
     steps = [derive_step(face, run, w) for w in swept]
     estimate = check_run_size(case.path, case, steps, list(swept))

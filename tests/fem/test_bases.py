@@ -7,6 +7,7 @@ solver, tested against the full annulus in test_modes.py) and by the full annulu
 
 import numpy as np
 import pytest
+import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -47,9 +48,9 @@ def disk_cb(disk):
                          diameters=range(0, DISK.n_blades // 2 + 1))
 
 
-def _held(K, M, full, clamp_nodes):
+def _held(full_size, clamp_nodes):
     """The dofs not clamped."""
-    free = np.setdiff1d(np.arange(K.shape[0]),
+    free = np.setdiff1d(np.arange(full_size),
                         (2 * np.asarray(clamp_nodes)[:, None] + np.arange(2)).ravel())
     return free
 
@@ -64,7 +65,7 @@ def test_craig_bampton_reproduces_the_static_tip_flexibility(disk, disk_cb):
     np.testing.assert_allclose(b.vectors.T @ (K @ b.vectors), np.diag(b.omega**2),
                                atol=1e-8 * b.omega.max() ** 2)
     # S K^-1 S^T by a direct sparse solve of the full annulus, hub clamped
-    free = _held(K, M, full, full.groups["hub"])
+    free = _held(K.shape[0], full.groups["hub"])
     X = spla.splu(K[free][:, free].tocsc()).solve(np.asarray(rows[:, free].T.todense()))
     direct = rows[:, free] @ X
     phi_s = rows @ b.vectors
@@ -94,7 +95,7 @@ def test_diameter_modes_are_the_pair_solver_s(disk):
     # reactions), mass-normalised
     v = e.vectors
     np.testing.assert_allclose(v.T @ (M @ v), np.eye(v.shape[1]), atol=1e-9)
-    free = _held(K, M, full, full.groups["hub"])
+    free = _held(K.shape[0], full.groups["hub"])
     resid = (K @ v - (M @ v) * e.omega**2)[free]
     assert np.abs(resid).max() < 1e-6 * np.abs(K @ v).max()
 
@@ -110,7 +111,7 @@ def test_diameter_modes_up_to_a_frequency_hold_every_mode_below_it(disk):
 
 
 def test_casing_sets_leave_the_rigid_body_motions_out():
-    sector = casing_sector_mesh(CASING, n_sectors=16, mesh_size=0.02, order=2)
+    sector = casing_sector_mesh(CASING, n_sectors=16, mesh_size=0.04, order=2)
     full = full_mesh(sector)
     phi = 2 * np.pi * np.arange(48) / 48
     weights = face_interpolation(full.points, full.cells, full.groups["contact"], phi)
@@ -132,6 +133,18 @@ def test_casing_sets_leave_the_rigid_body_motions_out():
         assert basis.omega.min() > 1.0
         coupling = rigid.T @ (Mf @ basis.vectors)
         assert np.abs(coupling).max() < 1e-8 * np.sqrt(np.abs(rigid.T @ (Mf @ rigid)).max())
+    # the free ring's flexibility on its flexible modes (inertia relief), S Phi Lambda^-1
+    # Phi^T S^T, from a dense eigendecomposition of the full annulus: the Craig-Bampton
+    # basis, whose constraint modes are the shifted static responses to the loads' flexible
+    # part, reproduces it
+    lam, phi = sla.eigh(full_matrix(layout, 16, K).toarray(), Mf.toarray())
+    flexible = np.sqrt(np.clip(lam, 0, None)) > 1.0
+    ref = (rows @ phi[:, flexible]) @ np.diag(1 / lam[flexible]) @ (rows @ phi[:, flexible]).T
+    ps = rows @ b.vectors
+    cb = ps @ np.diag(b.omega ** -2.0) @ ps.T
+    # measured 3.4e-7 (the shifted solve's span is not K^+ S^T exactly); 2.2e-6 when the
+    # loads' rigid part was left in and the rank cut dropped flexible directions
+    assert np.abs(cb - ref).max() < 1e-6 * np.abs(ref).max()
     # the lowest flexible casing mode is the k = 2 ring bending pair, in both sets; the
     # Craig-Bampton value is a Ritz value, an upper bound of the eigenvalue
     assert set(e.nd[:2]) == {2} and set(b.nd[:2]) == {2}

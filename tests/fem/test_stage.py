@@ -161,3 +161,21 @@ def test_richer_bases_through_the_stages(basis, tmp_path):
         assert np.all((rows[2:] > 0.99) & (rows[2:] < 1 + 1e-9))
     else:
         np.testing.assert_allclose(rows[2:], 1.0, atol=1e-6)
+
+
+@pytest.mark.parametrize("disk, key", [
+    ({"platform_width": 0.005}, "disk.platform_width"),
+    # shanks spread wide over a low hub: clear of the legs under the platform, not at the
+    # legs' foot (gmsh aborted the process on this one before the check)
+    ({"hub_radius": 0.09, "link_radius": 0.1018, "shank_spacing": 0.0446},
+     "disk.shank_spacing")])
+def test_linked_parts_that_do_not_fit_name_their_key(disk, key, tmp_path):
+    from modalrub.schema import CaseError
+
+    case = load_case(CASE)
+    case = case.replace(path=tmp_path / "case.toml",
+                        disk=dataclasses.replace(case.disk, **disk))
+    with pytest.raises(CaseError) as info:
+        mesh_stage.build(case)
+    assert info.value.key == key
+    assert not mesh_stage.outputs(case)[0].exists()

@@ -96,8 +96,8 @@ class StructureModes:
     pair_displacement : (p, 2, 2) m, [point, x/y, mode] displacement of the pair.
     sectors : the number of cyclic sectors of the dof numbering (dof sector by sector, each
         in its own rotated frame: the beam model's), or 0 when the numbering is not cyclic.
-    families : (m, f) rad/s or None: the lowest f frequencies of each k in ``ks`` (pairs
-        counted once), the further mode families (the 2D model).
+    families : (len(ks), f) rad/s or None: the lowest f frequencies of each k in ``ks``
+        (pairs counted once), the further mode families (the 2D model).
     mode_sets : precomputed :class:`ModeSet` s by kind (the 2D model), or empty.
     info : short provenance strings (discretisation, mesh, solver).
     """

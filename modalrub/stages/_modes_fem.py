@@ -105,12 +105,7 @@ def _read(case: Case):
 def _solve(sector, case: Case, material: Material, ks, clamp, progress):
     k = case.model.nodal_diameter
     if case.fem.sector:
-        bar = None
-        if progress:
-            from tqdm import tqdm
-
-            def bar(it):
-                return tqdm(it, desc=f"modes {'disk' if clamp else 'casing'}", unit="k")
+        bar = _bar(progress)(f"modes {'disk' if clamp else 'casing'}")
         return cyclic_modes(sector, material=material, ks=ks, k=k, clamp=clamp, progress=bar)
     return full_annulus_modes(sector, material=material, ks=ks, k=k, clamp=clamp)
 

@@ -1,4 +1,4 @@
-"""A sweep given as fractions of the critical speed follows the case's own Omega_ct."""
+"""A sweep given as fractions of the critical speed is scaled by the case's own Omega_ct."""
 
 import json
 import tomllib

@@ -202,14 +202,20 @@ def _family(modes: StructureModes, *, k: int, n_blades: int, max_frequency: floa
     if n <= 0 or modes.ndof % n:
         raise ValueError(f"{modes.name}: basis 'family' needs the structure's cyclic "
                          "numbering (a modes file with sectors > 0)")
-    if modes.name == "disk":
-        diameters = [fold(k, n)]
-    else:
-        diameters = family_diameters(k, n_blades, n, n if max_harmonic is None
-                                     else max_harmonic)
     phi, omega, nd = _ritz_by_diameter(modes, k_mat, m_mat, None, RIGID_BELOW, max_frequency,
-                                       diameters=diameters)
+                                       diameters=_family_of(modes.name, k, n_blades, n,
+                                                            max_harmonic))
     return Basis("family", phi, omega, _label(modes, phi, nd))
+
+
+def _family_of(name: str, k: int, n_blades: int, n_sectors: int,
+               max_harmonic: int | None) -> list[int]:
+    """The nodal diameters of a structure's family (module docstring): the disk's fold of k,
+    the casing's family_diameters up to max_harmonic (default: its sector count)."""
+    if name == "disk":
+        return [fold(k, n_sectors)]
+    return family_diameters(k, n_blades, n_sectors,
+                            n_sectors if max_harmonic is None else max_harmonic)
 
 
 def _craig_bampton(modes: StructureModes, max_frequency: float) -> Basis:
@@ -275,13 +281,8 @@ def _from_sets(modes: StructureModes, kind: str, *, max_frequency: float,
                              "rerun the modes stage")
         keep = (mset.omega >= RIGID_BELOW) & (mset.omega <= max_frequency)
         if kind == "family":
-            n = mset.sectors
-            if modes.name == "disk":
-                diameters = [fold(modes.k, n)]
-            else:
-                diameters = family_diameters(modes.k, n_blades, n, n if max_harmonic is None
-                                             else max_harmonic)
-            keep &= np.isin(mset.nd, diameters)
+            keep &= np.isin(mset.nd, _family_of(modes.name, modes.k, n_blades, mset.sectors,
+                                                max_harmonic))
     if not keep.any():
         raise ValueError(f"{modes.name}: basis {kind!r} keeps no mode of the modes file's "
                          f"{want!r} set (check rom.max_frequency)")

@@ -22,8 +22,8 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, get_type_hints
 
-__all__ = ["Case", "CaseError", "SECTIONS", "check_run_size", "format_value", "load_case",
-           "parse_case", "reference_markdown"]
+__all__ = ["Case", "CaseError", "SECTIONS", "check_rim_speed", "check_run_size", "format_value",
+           "load_case", "parse_case", "reference_markdown"]
 
 
 class CaseError(ValueError):
@@ -459,23 +459,37 @@ def _check_consistency(path, case: Case) -> None:
     if not s.speeds and s.speed_count > 1 and s.speed_stop <= s.speed_start:
         raise CaseError(path, "study.speed_stop", f"expected more than study.speed_start "
                         f"({s.speed_start}), got {s.speed_stop}")
-    where = "study.speeds" if s.speeds else \
-        ("study.speed_stop" if s.speed_count > 1 else "study.speed_start")
     if s.speed_unit == "critical":
         top = max(case.speed_values())
         if top > MAX_CRITICAL_FRACTION:
-            raise CaseError(path, where,
+            raise CaseError(path, _top_speed_key(case),
                             f"expected fractions of the critical speed of at most "
                             f"{MAX_CRITICAL_FRACTION:g} (study.speed_unit = 'critical'), "
                             f"got {top:g}")
         return  # the speeds, hence the run size, are known once the modes are
-    speeds = case.speeds()
-    top = max(speeds)
-    if top * d.tip_radius > MAX_TIP_SPEED:
-        raise CaseError(path, where, f"expected a rim speed Omega disk.tip_radius of at most "
-                        f"{MAX_TIP_SPEED:g} m/s (no blade survives more), got {top:g} rad/s "
-                        f"({top * d.tip_radius:.3g} m/s)")
+    check_rim_speed(path, case, case.speeds())
     check_run_size(path, case)
+
+
+def _top_speed_key(case: Case) -> str:
+    """The key that sets the sweep's highest speed."""
+    s = case.study
+    if s.speeds:
+        return "study.speeds"
+    return "study.speed_stop" if s.speed_count > 1 else "study.speed_start"
+
+
+def check_rim_speed(path, case: Case, speeds) -> None:
+    """Refuse speeds (rad/s) whose rim speed Omega R_b exceeds MAX_TIP_SPEED (at load, or once
+    the speeds are known when they are fractions of Omega_ct)."""
+    top = max(speeds)
+    rim = top * case.disk.tip_radius
+    if rim > MAX_TIP_SPEED:
+        given = (f"{max(case.speed_values()):g} Omega_ct = "
+                 if case.study.speed_unit == "critical" else "")
+        raise CaseError(path, _top_speed_key(case), "expected a rim speed Omega "
+                        f"disk.tip_radius of at most {MAX_TIP_SPEED:g} m/s (no blade survives "
+                        f"more), got {given}{top:g} rad/s ({rim:.3g} m/s)")
 
 
 # the linked disk's keys (2D model only): all zero, or all positive

@@ -12,7 +12,7 @@ import shutil
 
 from contact import simulation_filename
 from contact.sweep import RunSettings, derive_pulse, derive_step, run_sweep
-from modalrub.schema import MAX_TIP_SPEED, Case, CaseError, check_run_size
+from modalrub.schema import Case, CaseError, check_rim_speed, check_run_size
 from modalrub.stages import Stage, rom
 from rom import read_interface
 
@@ -50,15 +50,7 @@ def check(case: Case, face, run: RunSettings) -> None:
     """Refuse, before anything runs, a sweep that is absurd in steps, memory or disk, or whose
     pulse is not a finite force (CaseError naming the key; OSError for a disk too full)."""
     swept = speeds(case, face)
-    top = max(swept)
-    if top * case.disk.tip_radius > MAX_TIP_SPEED:  # checked here when the speeds are relative
-        s = case.study
-        key = "study.speeds" if s.speeds else \
-            ("study.speed_stop" if s.speed_count > 1 else "study.speed_start")
-        fraction = max(case.speed_values())
-        raise CaseError(case.path, key, f"expected a rim speed Omega disk.tip_radius of at most "
-                        f"{MAX_TIP_SPEED:g} m/s, got {fraction:g} Omega_ct = {top:g} rad/s "
-                        f"({top * case.disk.tip_radius:.3g} m/s)")
+    check_rim_speed(case.path, case, swept)  # at load too, unless the speeds are relative
     steps = [derive_step(face, run, w) for w in swept]
     estimate = check_run_size(case.path, case, steps, list(swept))
     pulse = derive_pulse(face, run)

@@ -32,7 +32,7 @@ from fem.cyclic import CyclicReduction, expansion, reduced_columns, sector_layou
 from fem.eigen import lowest_modes
 from fem.modes import Material, sector_matrices
 
-__all__ = ["CyclicBasis", "craig_bampton", "diameter_modes"]
+__all__ = ["CyclicBasis", "craig_bampton", "diameter_frequencies", "diameter_modes"]
 
 # rad/s: below this a mode is a rigid-body motion of a free structure
 _RIGID = 1.0
@@ -85,9 +85,12 @@ class _Sector:
         return w2, z
 
 
-def _expand(sec: _Sector, k: int, z: np.ndarray) -> np.ndarray:
-    """Full-mesh vectors of reduced vectors z (columns), M-orthonormal if z is M_k-orthonormal."""
-    return (expansion(sec.layout, sec.n, k) @ z) / np.sqrt(sec.scale(k))
+def _expand(sec: _Sector, k: int, z: np.ndarray, E=None) -> np.ndarray:
+    """Full-mesh vectors of reduced vectors z (columns), M-orthonormal if z is M_k-orthonormal
+    (E: the expansion of k, if already formed)."""
+    if E is None:
+        E = expansion(sec.layout, sec.n, k)
+    return (E @ z) / np.sqrt(sec.scale(k))
 
 
 def _ritz(Kk, Mk, v: np.ndarray):
@@ -116,22 +119,11 @@ def _diameters(sec: _Sector, diameters) -> list[int]:
     return ks
 
 
-def diameter_modes(sector, *, material: Material, clamp: str | None, diameters,
-                   count: int | None = None, max_frequency: float | None = None,
-                   progress=None) -> CyclicBasis:
-    """The lowest flexible modes of each nodal diameter (module docstring): ``count`` of
-    them, or every one up to ``max_frequency`` rad/s.
-
-    For 0 < 2 k < N each frequency is a pair and both members are returned (2 count
-    vectors); for k = 0 and k = N/2, count vectors. A free structure's rigid-body modes
-    (below 1 rad/s) are left out.
-    """
-    import time
+def _diameter_eigen(sec: _Sector, diameters, count, max_frequency, progress):
+    """(k, omega, z) for each nodal diameter: its lowest flexible frequencies and reduced
+    vectors, ``count`` of them or every one up to ``max_frequency`` (diameter_modes)."""
     if (count is None) == (max_frequency is None):
         raise ValueError("give count or max_frequency")
-    t0 = time.perf_counter()
-    sec = _Sector(sector, material, clamp)
-    parts = []
     ks = _diameters(sec, diameters)
     for k in progress(ks) if progress else ks:
         Kk, Mk = sec.matrices(k)
@@ -150,8 +142,34 @@ def diameter_modes(sector, *, material: Material, clamp: str | None, diameters,
             keep &= np.cumsum(keep) <= (count if one else 2 * count)
         else:
             keep &= omega <= max_frequency
-        parts.append((_expand(sec, k, z[:, keep]), omega[keep], k))
+        yield k, omega[keep], z[:, keep]
+
+
+def diameter_modes(sector, *, material: Material, clamp: str | None, diameters,
+                   count: int | None = None, max_frequency: float | None = None,
+                   progress=None) -> CyclicBasis:
+    """The lowest flexible modes of each nodal diameter (module docstring): ``count`` of
+    them, or every one up to ``max_frequency`` rad/s.
+
+    For 0 < 2 k < N each frequency is a pair and both members are returned (2 count
+    vectors); for k = 0 and k = N/2, count vectors. A free structure's rigid-body modes
+    (below 1 rad/s) are left out.
+    """
+    import time
+    t0 = time.perf_counter()
+    sec = _Sector(sector, material, clamp)
+    parts = [(_expand(sec, k, z), omega, k)
+             for k, omega, z in _diameter_eigen(sec, diameters, count, max_frequency, progress)]
     return _collect(parts, time.perf_counter() - t0)
+
+
+def diameter_frequencies(sector, *, material: Material, clamp: str | None, diameters,
+                         count: int, progress=None) -> dict[int, np.ndarray]:
+    """{k: the lowest ``count`` flexible frequencies of nodal diameter k (pairs counted
+    once)}: :func:`diameter_modes`'s frequencies, without expanding its vectors."""
+    sec = _Sector(sector, material, clamp)
+    return {k: omega if single(sec.layout, sec.n, k) else omega[::2]
+            for k, omega, _ in _diameter_eigen(sec, diameters, count, None, progress)}
 
 
 def craig_bampton(sector, *, material: Material, clamp: str | None, interface: sp.spmatrix,
@@ -200,7 +218,7 @@ def craig_bampton(sector, *, material: Material, clamp: str | None, interface: s
             v.append(_fixed_interface(sec, fixed, k, fixed_interface_frequency))
         omega, y = _ritz(Kk, Mk, np.hstack(v))
         keep = omega > _RIGID
-        parts.append((_expand(sec, k, y[:, keep]), omega[keep], k))
+        parts.append((_expand(sec, k, y[:, keep], E), omega[keep], k))
     return _collect(parts, time.perf_counter() - t0)
 
 

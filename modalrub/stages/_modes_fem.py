@@ -19,7 +19,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from fem import Material, cyclic_modes, full_annulus_modes
-from fem.bases import craig_bampton, diameter_modes
+from fem.bases import craig_bampton, diameter_frequencies, diameter_modes
 from meshing.mesh import full_mesh, read_msh
 from modalrub.schema import Case, CaseError
 from modalrub.stages import mesh as mesh_stage
@@ -129,9 +129,9 @@ def _structure(name, case, full, result, *, angles, nodes, radius, interpolation
 
 def _families(sector, material, clamp, ks, count, progress) -> np.ndarray:
     """(len(ks), count) the lowest ``count`` frequencies of each k (pairs counted once)."""
-    res = diameter_modes(sector, material=material, clamp=clamp, diameters=ks, count=count,
-                         progress=progress)
-    return np.array([res.omega[res.nd == k][::2] for k in ks])
+    table = diameter_frequencies(sector, material=material, clamp=clamp, diameters=ks,
+                                 count=count, progress=progress)
+    return np.array([table[k] for k in ks])
 
 
 def _mode_sets(case: Case, which: str, sector, material, *, clamp, interface=None,

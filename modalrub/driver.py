@@ -444,6 +444,8 @@ class _Prefixed(io.TextIOBase):
         return len(text)
 
     def flush(self) -> None:
+        if getattr(self._stream, "closed", False):
+            return  # the target was closed first (io's finaliser flushes the wrapper late)
         if self._pending:
             self._stream.write(self._pending)
             self._pending = ""

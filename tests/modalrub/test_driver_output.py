@@ -114,3 +114,17 @@ def test_two_cases_side_by_side_carry_their_names(tmp_path):
         assert [DONE.match("  " + g).group(1) for g in got if g.startswith("done")] == \
             ["modes", "rom", "simulate"]
     assert proc.stderr == ""  # no progress bars in a log
+
+
+def test_prefixed_stream_outliving_its_target_does_not_raise():
+    # io's finaliser flushes the wrapper after the captured stream it wraps was closed
+    # (seen under pytest on Python 3.13 as an unraisable ValueError)
+    from modalrub.driver import _Prefixed
+
+    target = io.StringIO()
+    wrapper = _Prefixed(target, "case: ")
+    wrapper.write("a whole line\npartial")
+    assert target.getvalue() == "case: a whole line\n"
+    target.close()
+    wrapper.flush()
+    wrapper.close()

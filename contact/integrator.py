@@ -188,7 +188,7 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
              penalty_stiffness: float = 1e8, initial_displacement: np.ndarray | None = None,
              initial_velocity: np.ndarray | None = None, lcp_iterations: int = 200,
              lcp_tolerance: float | None = None, energy: bool = False,
-             mode_energy: bool = False) -> Run:
+             mode_energy: bool = False, allow_unstable: bool = False) -> Run:
     """Integrate the contact dynamics at one rotation speed.
 
     Parameters
@@ -209,6 +209,8 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
         1e-9 clearance) of the "lcp" method.
     energy, mode_energy : keep the energy audit (``Run.energy``) and each mode's energy
         (``Run.mode_energy``) at the outputs (contact.kernel.integrate).
+    allow_unstable : run a step at or above the stability limit instead of refusing it (for
+        studies of where the scheme fails, bench/atlas.py; such a run blows up).
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {tuple(METHODS)}, got {method!r}")
@@ -225,7 +227,7 @@ def simulate(face: ModalInterface, *, speed: float, clearance: float, friction: 
     mc, mb = c.n_modes, d.n_modes
     m = mc + mb
     limit = stability_limit(face, method=method, penalty_stiffness=penalty_stiffness)
-    if step >= limit:
+    if step >= limit and not allow_unstable:
         raise StepTooLarge(f"time step {step:.4g} s is above the explicit stability limit "
                            f"2/omega_max = {limit:.4g} s of the {method} model "
                            f"(omega_max = {2 / limit:.4g} rad/s)")

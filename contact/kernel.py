@@ -51,10 +51,12 @@ STATUS_COMPLETED, STATUS_DIVERGED, STATUS_NONFINITE = 0, 1, 2
 _TINY = 1e-200
 STAT_NAMES = ("steps", "status", "outputs", "contact_steps", "blade_contact_steps",
               "max_penetration", "max_amplitude_casing", "max_amplitude_disk",
-              "max_multiplier", "solver_failures")
+              "max_multiplier", "solver_failures", "first_solver_failure")
 # what a run returns: steps done, status, outputs kept, steps with contact, blade-steps with
 # contact, largest penetration after correction (m), largest radial amplitudes (m), largest
-# multiplier (N), solver failures (iteration caps or singular systems)
+# multiplier (N), solver failures (contact steps whose solver hit its iteration cap or met a
+# singular system: the correction applied there is not a solution) and the time of the
+# first one (s; -1 when there is none)
 RunStats = namedtuple("RunStats", STAT_NAMES)
 ENERGY_NAMES = ("energy_casing", "energy_disk", "damping_loss", "normal_work", "friction_work",
                 "pulse_work")
@@ -602,6 +604,7 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing
     max_disk = 0.0
     max_lam = 0.0
     failures = 0
+    first_failure = -1.0
     status = STATUS_COMPLETED
     n_out = 0
     window = 0
@@ -717,16 +720,20 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing
             pen_active = False
         # 3. correction
         if touching and method != 2:
+            failed = 0
             if method == 0:
-                failures += _correct_lagrange(g, eidx, hw, n, nb, mc, fc, fb, vc, dvc, uc,
-                                              duc, rb, tb, mu, 1e-12 * g0, lam, force, fnorm,
-                                              ffric, audit, active, wmat, rhs, wcol, have, xs,
-                                              gn, gt)
+                failed = _correct_lagrange(g, eidx, hw, n, nb, mc, fc, fb, vc, dvc, uc, duc,
+                                           rb, tb, mu, 1e-12 * g0, lam, force, fnorm, ffric,
+                                           audit, active, wmat, rhs, wcol, have, xs, gn, gt)
             else:
-                failures += _correct_lcp(g, mc, eidx, hw, vc, dvc, uc, duc, mu, amod, lam,
-                                         gnall, gtall, force, lcp_iters, lcp_tol, cand, diag,
-                                         disk, casing, dq, dg, ub, vt, vn, dvn, ydisk, ycas,
-                                         fnorm, ffric, audit)
+                failed = _correct_lcp(g, mc, eidx, hw, vc, dvc, uc, duc, mu, amod, lam, gnall,
+                                      gtall, force, lcp_iters, lcp_tol, cand, diag, disk,
+                                      casing, dq, dg, ub, vt, vn, dvn, ydisk, ycas, fnorm,
+                                      ffric, audit)
+            if failed > 0:
+                failures += failed
+                if first_failure < 0.0:
+                    first_failure = t1
             for l in range(m):
                 # lagrange: corr (h^2, the projected physical correction, or a); lcp: a
                 b = corr[l] if method == 0 else amod[l]
@@ -773,4 +780,4 @@ def integrate(omega, xi, mc, ang0, vc, dvc, uc, duc, theta, rb, tb, disk, casing
             q[l] = qn[l]
         steps_done = step + 1
     return RunStats(steps_done, status, n_out, contact_steps, blade_steps, max_pen, max_cas,
-                    max_disk, max_lam, failures)
+                    max_disk, max_lam, failures, first_failure)

@@ -265,6 +265,10 @@ class SweepResult:
     confidence : (s,) "high", or "low" for a verdict near a rule's threshold (contact.classify).
     reason : (s,) why a verdict's confidence is low ("" where it is high).
     info : method, model, basis, step, friction, ... of the sweep.
+    solver_failures : (s,) contact steps of each run whose solver failed (iteration cap hit
+        or singular system; contact.kernel.STAT_NAMES): a run with any is not a solution of
+        its contact problem there, and its verdict's confidence is low. Zeros by default
+        (files written before it was recorded).
     """
 
     directory: Path
@@ -280,11 +284,14 @@ class SweepResult:
     confidence: tuple
     reason: tuple
     info: dict = field(default_factory=dict)
+    solver_failures: np.ndarray | None = None
 
     def __post_init__(self):
         s = self.omega.shape[0]
+        if self.solver_failures is None:
+            object.__setattr__(self, "solver_failures", np.zeros(s, dtype=np.int64))
         for name in ("max_amplitude_casing", "max_amplitude_disk", "contact_fraction",
-                     "growth_rate", "tail_amplitude"):
+                     "growth_rate", "tail_amplitude", "solver_failures"):
             if getattr(self, name).shape != (s,):
                 raise ValueError(f"SweepResult: {name} must be ({s},)")
         if not len(self.motion) == len(self.files) == len(self.confidence) == \
@@ -307,7 +314,8 @@ class SweepResult:
                  "max_amplitude_disk": float(self.max_amplitude_disk[i]),
                  "tail_amplitude": float(self.tail_amplitude[i]),
                  "contact_fraction": float(self.contact_fraction[i]),
-                 "confidence": self.confidence[i], "reason": self.reason[i]}
+                 "confidence": self.confidence[i], "reason": self.reason[i],
+                 "solver_failures": int(self.solver_failures[i])}
                 for i in range(len(self))]
 
 
@@ -322,6 +330,7 @@ def write_sweep(path: str | Path, sweep: SweepResult) -> None:
             "tail_amplitude": sweep.tail_amplitude,
             "confidence": np.array(sweep.confidence, dtype=str),
             "reason": np.array(sweep.reason, dtype=str),
+            "solver_failures": np.asarray(sweep.solver_failures, dtype=np.int64),
             "files": np.array(sweep.files, dtype=str),
             "critical_speed_numerical": np.array(np.nan if crit is None else crit),
             "info": np.array(json.dumps(sweep.info))}
@@ -344,4 +353,6 @@ def read_sweep(out_dir: str | Path) -> SweepResult:
             reason=tuple(z["reason"].tolist()),
             files=tuple(z["files"].tolist()),
             critical_speed_numerical=None if np.isnan(crit) else crit,
-            info=json.loads(str(z["info"])))
+            info=json.loads(str(z["info"])),
+            solver_failures=z["solver_failures"].astype(np.int64)
+            if "solver_failures" in z.files else None)

@@ -40,7 +40,7 @@ from contact.results import (
 from rom.interface import ModalInterface
 
 __all__ = ["RunSettings", "critical_speed", "derive_pulse", "derive_step", "run_speed",
-           "run_sweep"]
+           "run_sweep", "solver_failure_reason"]
 
 
 @dataclass(frozen=True)
@@ -51,6 +51,7 @@ class RunSettings:
     friction: float
     method: str = "lcp"
     penalty_stiffness: float = 1e8
+    lcp_iterations: int = 200
     step: float = 0.0
     safety: float = 0.5
     steps_per_passage: int = 100
@@ -66,6 +67,8 @@ class RunSettings:
     def __post_init__(self):
         if self.method not in ("lagrange", "lcp", "penalty"):
             raise ValueError(f"RunSettings: unknown method {self.method!r}")
+        if self.lcp_iterations < 1:
+            raise ValueError("RunSettings: lcp_iterations must be >= 1")
         if self.step < 0 or self.duration < 0 or self.pulse_amplitude < 0:
             raise ValueError("RunSettings: step, duration and pulse_amplitude must be >= 0")
 
@@ -103,17 +106,25 @@ def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
                    duration=duration, output_rate=settings.output_rate,
                    pulse_amplitude=pulse, pulse_duration=settings.pulse_duration,
                    divergence_amplitude=settings.divergence_amplitude,
-                   penalty_stiffness=settings.penalty_stiffness)
+                   penalty_stiffness=settings.penalty_stiffness,
+                   lcp_iterations=settings.lcp_iterations)
     # the envelope window: a period of the slowest pair, or a revolution, whichever is longer
     window = max(2 * math.pi / float(face.pair_omega.min()), 2 * math.pi / speed)
     cls = classify(time=run.time, q=run.q, amplitude=run.amplitude.max(axis=1),
                    normal_force=run.normal_force, status=run.status,
                    n_blades=face.n_blades, k=face.k, window=window)
     stats = dict(run.stats)
+    confidence, reason = cls.confidence, cls.reason
+    failures = int(stats["solver_failures"])
+    if failures:  # the iterate applied in those steps is not a solution: say so
+        reason = "; ".join(filter(None, [solver_failure_reason(
+            failures, int(stats["contact_steps"]), stats["first_solver_failure"],
+            settings.method), reason]))
+        confidence = "low"
     stats.update(contact_fraction=float(stats["contact_steps"] / max(stats["steps"], 1.0)),
                  growth_rate=cls.growth_rate, tail_contact=cls.tail_contact,
-                 tail_amplitude=cls.tail_amplitude, confidence=cls.confidence,
-                 confidence_reason=cls.reason,
+                 tail_amplitude=cls.tail_amplitude, confidence=confidence,
+                 confidence_reason=reason,
                  static_disk=float(cls.static_disk), duration=float(duration),
                  pulse_amplitude=float(pulse), modes=face.n_modes,
                  blade_duty_min=cls.blade_duty_min_max[0],
@@ -126,6 +137,15 @@ def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
                             stats=stats)
 
 
+def solver_failure_reason(failures: int, contact_steps: int, first: float,
+                          method: str) -> str:
+    """The record of a run whose contact solver failed (contact.kernel: the iteration cap of
+    ``lcp`` or of the active set of ``lagrange`` hit, or a singular system)."""
+    return (f"the {method} contact solver failed in {failures} of {contact_steps} contact "
+            f"steps (first at t = {first:.4g} s): an iteration cap was hit or the system was "
+            "singular, and what it applied there is not a solution")
+
+
 def _worker(args):
     face, settings, speed, path, extra = args
     result = run_speed(face, settings, speed, **extra)
@@ -133,7 +153,7 @@ def _worker(args):
     s = result.stats
     return (result.motion, s["max_amplitude_casing"], s["max_amplitude_disk"],
             s["contact_fraction"], s["growth_rate"], result.step, s["tail_amplitude"],
-            s["confidence"], s["confidence_reason"])
+            s["confidence"], s["confidence_reason"], int(s["solver_failures"]))
 
 
 def critical_speed(omega, motion) -> float | None:
@@ -180,12 +200,15 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
     col = lambda i: np.array([r[i] for r in rows], dtype=float)  # noqa: E731
     info = asdict(settings)
     info.update(steps=col(5).tolist(), k=face.k, n_blades=face.n_blades, basis=face.basis,
+                stability_limit=stability_limit(face, method=settings.method,
+                                                penalty_stiffness=settings.penalty_stiffness),
                 modes=face.n_modes)
     sweep = SweepResult(directory=directory, omega=np.array(speeds), motion=motion,
                         max_amplitude_casing=col(1), max_amplitude_disk=col(2),
                         contact_fraction=col(3), growth_rate=col(4), files=tuple(files),
                         critical_speed_numerical=critical_speed(speeds, motion), info=info,
                         tail_amplitude=col(6), confidence=tuple(r[7] for r in rows),
-                        reason=tuple(r[8] for r in rows))
+                        reason=tuple(r[8] for r in rows),
+                        solver_failures=np.array([r[9] for r in rows], dtype=np.int64))
     write_sweep(directory / "sweep.npz", sweep)
     return sweep

@@ -87,6 +87,7 @@ def _sweep_csv(case_name: str, summary: dict) -> str:
 
 
 def _cmd_show(args) -> int:
+    from contact import guard
     from modalrub import driver
 
     header = True
@@ -94,6 +95,8 @@ def _cmd_show(args) -> int:
         path = driver.summary_path(case)
         if not path.is_file():
             print(f"{case.name}: no results yet (run: modalrub run {case.directory})")
+            for line in guard.warnings(guard.setup_of_case(case)):
+                print(f"  {line}")
             continue
         try:
             s = json.loads(path.read_text(encoding="utf-8"))
@@ -163,6 +166,10 @@ def _cmd_show(args) -> int:
             crit = s.get("critical_speed_numerical")
             print(f"  lowest swept speed not damped: "
                   f"{'none' if crit is None else f'{crit:.2f} rad/s ({crit * _RPM:.0f} rpm)'}")
+        # the atlas's failing regions: as the sweep ran, or from the case's keys before it
+        for line in s["warnings"] if "warnings" in s else \
+                guard.warnings(guard.setup_of_case(case)):
+            print(f"  {line}")
         ran = s.get("provenance")
         if ran:
             total = sum(st.get("seconds", 0.0) for st in ran.get("stages", {}).values())

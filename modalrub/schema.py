@@ -219,6 +219,10 @@ class Contact:
                       choices=("lagrange", "lcp", "penalty"))
     penalty_stiffness: float = key(1e8, "N/m", "contact stiffness of the penalty law",
                                    low=0, low_open=True)
+    lcp_iterations: int = key(200, "-", "iteration cap of the 'lcp' Gauss-Seidel sweeps per "
+                              "contact step; a step that reaches it is recorded as a solver "
+                              "failure (summary.json's solver_failures, a warning in show and "
+                              "the report)", low=1)
 
 
 @dataclass(frozen=True)

@@ -245,6 +245,14 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
         if not lo <= ct <= hi:
             notes.append(f"The analytic critical speed {ct:.2f} rad/s lies outside the swept "
                          f"range {lo:g} to {hi:g} rad/s.")
+    from contact import guard
+
+    # the atlas's failing regions this case stands in (as its sweep ran, else by its keys)
+    # and its contact solver's failures
+    setup = guard.setup_of_sweep(sweep.info) if sweep is not None and "method" in sweep.info \
+        else guard.setup_of_case(case)
+    notes[:0] = guard.warnings(setup) + ([] if sweep is None else guard.failure_warnings(
+        sweep.omega, sweep.solver_failures, setup.method))
     from tqdm import tqdm
 
     total = _image_count(case, sweep, histories)

@@ -9,8 +9,9 @@ from __future__ import annotations
 import errno
 import math
 import shutil
+import sys
 
-from contact import simulation_filename
+from contact import guard, simulation_filename
 from contact.sweep import RunSettings, derive_pulse, derive_step, run_sweep
 from modalrub.schema import Case, CaseError, check_rim_speed, check_run_size
 from modalrub.stages import Stage, rom
@@ -38,7 +39,8 @@ def settings(case: Case) -> RunSettings:
     """The run settings of a case (its contact, excitation, time and study keys)."""
     c, e, t, s = case.contact, case.excitation, case.time, case.study
     return RunSettings(clearance=c.clearance, friction=c.friction, method=c.method,
-                       penalty_stiffness=c.penalty_stiffness, step=t.step, safety=t.safety,
+                       penalty_stiffness=c.penalty_stiffness,
+                       lcp_iterations=c.lcp_iterations, step=t.step, safety=t.safety,
                        steps_per_passage=t.steps_per_passage, revolutions=t.revolutions,
                        duration=t.duration, output_rate=t.output_rate,
                        pulse_amplitude=e.pulse_amplitude, pulse_reach=e.pulse_reach,
@@ -73,7 +75,11 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     check(case, face, settings(case))
     sweep = run_sweep(face, settings(case), speeds(case, face), directory=case.out / "sim",
                       jobs=jobs, progress=progress)
-    return {"sweep": sweep.rows(), "critical_speed_numerical": sweep.critical_speed_numerical}
+    lines = guard.sweep_warnings(sweep.omega, sweep.solver_failures, sweep.info)
+    for line in lines:  # the atlas's failing regions, and the solver's failures
+        print(line, file=sys.stderr)
+    return {"sweep": sweep.rows(), "critical_speed_numerical": sweep.critical_speed_numerical,
+            "warnings": lines}
 
 
 STAGE = Stage(name="simulate", sections=("model", "contact", "excitation", "time", "study"),

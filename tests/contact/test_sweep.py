@@ -76,12 +76,15 @@ def test_paper_case_end_to_end(tmp_path):
     assert face.k == 4 and face.n_blades == 22 and face.model == "beam"
     assert face.info["casing.oriented_by"] == "radial"
     out = simulate.run(case, jobs=1)
-    assert sorted(out) == ["critical_speed_numerical", "sweep"]
+    assert sorted(out) == ["critical_speed_numerical", "sweep", "warnings"]
+    assert out["warnings"] == []  # the default basis, lagrange, mu = 0.1 (docs/atlas.md)
     json.dumps(out)
     assert [row["omega"] for row in out["sweep"]] == [300.0, 345.0]
     for row in out["sweep"]:
         assert set(row) == {"omega", "motion", "max_amplitude_casing", "max_amplitude_disk",
-                            "contact_fraction", "tail_amplitude", "confidence", "reason"}
+                            "contact_fraction", "tail_amplitude", "confidence", "reason",
+                            "solver_failures"}
+        assert row["solver_failures"] == 0
         # the derived pulse drives the casing past the clearance: contact happens
         assert row["max_amplitude_casing"] > case.contact.clearance
         assert 0 < row["contact_fraction"] <= 1

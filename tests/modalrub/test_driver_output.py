@@ -113,7 +113,10 @@ def test_two_cases_side_by_side_carry_their_names(tmp_path):
             ["run  modes", "run  rom", "run  simulate"], (name, got)
         assert [DONE.match("  " + g).group(1) for g in got if g.startswith("done")] == \
             ["modes", "rom", "simulate"]
-    assert proc.stderr == ""  # no progress bars in a log
+    # no progress bars in a log: stderr holds only the cases' warnings (contact.guard: the
+    # pair basis misses the rub), each with its case's name
+    assert all(re.match(r"^(tiny-a|tiny-bb):\s+warning: ", line)
+               for line in proc.stderr.splitlines()), proc.stderr
 
 
 def test_prefixed_stream_outliving_its_target_does_not_raise():

@@ -105,6 +105,22 @@ def test_report_stage_writes_one_self_contained_page(stage_reports):
 
 
 @pytest.mark.slow
+def test_report_warns_where_the_atlas_marks_the_case_failing(stage_reports, tmp_path):
+    # the paper case's keys (the default basis, lagrange, mu = 0.1): no warning
+    for case in stage_reports.values():
+        assert "warning:" not in (case.out / "report" / "index.html").read_text()
+    # the pair with the projected lagrange correction at mu = 1 (docs/atlas.md)
+    case_dir = write_case(tmp_path, sweep=False)
+    toml = case_dir / "case.toml"
+    toml.write_text(toml.read_text().replace("[contact]\n", "[contact]\nmethod = \"lagrange\"\n"
+                                             "friction = 1.0\n") + '\n[rom]\nbasis = "pair"\n')
+    case = load_case(case_dir)
+    report.run(case)
+    page = (case.out / "report" / "index.html").read_text()
+    assert '<p class="note">warning: pair basis with lagrange and friction' in page
+
+
+@pytest.mark.slow
 def test_report_stage_without_sweep(stage_reports):
     page = (stage_reports["bare"].out / "report" / "index.html").read_text()
     assert 'id="no-sweep"' in page and "sweep.npz is missing" in page

@@ -1,0 +1,124 @@
+"""The atlas's guard rails (contact.guard) and the record of a failed contact solve."""
+
+import json
+
+import numpy as np
+import pytest
+
+from contact import guard, read_sweep
+from contact.sweep import RunSettings, run_sweep
+from modalrub.cli import main
+from rom import reduced_interface
+from tests.rom.synthetic import casing_modes, disk_modes
+
+
+def _names(setup):
+    return [line.split(" (docs/atlas.md)")[0].removeprefix("warning: ")
+            for line in guard.warnings(setup)]
+
+
+def test_failing_combinations_warn_and_sound_ones_do_not():
+    # the atlas (docs/atlas.md): the pair with the projected lagrange correction diverges at
+    # mu = 1 where the full order is damped; the default basis with exact multipliers at the
+    # case's mu = 0.1 and derived step (0.5 h_crit) agrees with the full order
+    bad = guard.Setup(method="lagrange", basis="pair", friction=1.0, step_ratio=0.004)
+    assert "pair basis with lagrange and friction" in _names(bad)
+    assert all(line.startswith("warning: ") for line in guard.warnings(bad))
+    assert any("contact.method = \"lcp\"" in line for line in guard.warnings(bad))
+    sound = guard.Setup(method="lagrange", basis="craig-bampton", friction=0.1, step_ratio=0.5)
+    assert guard.warnings(sound) == []
+    full = guard.Setup(method="lagrange", basis="full", friction=2.0, step_ratio=0.5)
+    assert guard.warnings(full) == []
+    # each region is reachable, and only by its own setup
+    assert _names(guard.Setup("lcp", "pair", 0.1)) == ["pair basis near the critical speed"]
+    assert "soft penalty law" in _names(guard.Setup("penalty", "craig-bampton", 0.1,
+                                                    penalty_stiffness=1e8))
+    assert _names(guard.Setup("penalty", "craig-bampton", 0.1, penalty_stiffness=1e10)) == []
+    assert _names(guard.Setup("lagrange", "craig-bampton", 0.1, step_ratio=0.95)) == \
+        ["time step at the stability limit"]
+    assert _names(guard.Setup("lagrange", "craig-bampton", 0.1, step_ratio=None)) == []
+
+
+def test_show_warns_from_the_case_keys_before_any_run(tmp_path, capsys):
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    (bad / "case.toml").write_text('[rom]\nbasis = "pair"\n[contact]\nmethod = "lagrange"\n'
+                                   "friction = 1.0\n")
+    sound = tmp_path / "sound"
+    sound.mkdir()
+    (sound / "case.toml").write_text("")  # the defaults: craig-bampton, lagrange, mu = 0.1
+    assert main(["show", str(bad)]) == 0
+    out = capsys.readouterr().out
+    assert "  warning: pair basis with lagrange and friction (docs/atlas.md)" in out
+    assert main(["show", str(sound)]) == 0
+    assert "warning" not in capsys.readouterr().out
+
+
+@pytest.fixture(scope="module")
+def face():
+    return reduced_interface(disk_modes(), casing_modes())
+
+
+@pytest.fixture(scope="module")
+def paper_face():
+    """The paper's beam model in the default basis (201 modes)."""
+    from modalrub.schema import parse_case
+    from modalrub.stages._modes_beam import compute
+    from rom import build_interface
+
+    return build_interface(*compute(parse_case("", "case.toml")), basis="craig-bampton")
+
+
+def test_an_iteration_cap_that_is_hit_is_a_recorded_failure(tmp_path, paper_face, capsys):
+    # one Gauss-Seidel sweep does not solve a step where several blades touch the paper
+    # case rubbing near Omega_ct; 200 (the default) do on these runs
+    face = paper_face
+    speeds = [330.0, 340.0]
+    base = RunSettings(clearance=0.01, friction=0.1, method="lcp", revolutions=2.0,
+                       output_rate=5000.0)
+    capped = run_sweep(face, RunSettings(**{**base.__dict__, "lcp_iterations": 1}), speeds,
+                       directory=tmp_path / "capped")
+    sound = run_sweep(face, base, speeds, directory=tmp_path / "sound")
+    assert np.all(sound.solver_failures == 0)
+    assert sound.confidence == ("high",) * 2 or all("failed" not in r for r in sound.reason)
+    assert np.all(capped.solver_failures > 0)
+    assert capped.confidence == ("low", "low")
+    assert all("the lcp contact solver failed in" in r for r in capped.reason)
+    # the record: in the sweep file, in each run's stats, in the summary rows
+    back = read_sweep(tmp_path / "capped")
+    np.testing.assert_array_equal(back.solver_failures, capped.solver_failures)
+    run = back.simulation(0)
+    assert run.stats["solver_failures"] == capped.solver_failures[0]
+    assert 0 < run.stats["first_solver_failure"] < run.time[-1]
+    assert [r["solver_failures"] for r in capped.rows()] == capped.solver_failures.tolist()
+    assert sound.rows()[0]["solver_failures"] == 0
+    # show: one warning line naming the speeds and the remedy, none for the sound sweep
+    lines = guard.sweep_warnings(capped.omega, capped.solver_failures, capped.info)
+    failure = [line for line in lines if "contact solver failed" in line]
+    assert len(failure) == 1 and "(330, 340 rad/s)" in failure[0]
+    assert "contact.lcp_iterations" in failure[0]
+    assert not [line for line in guard.sweep_warnings(sound.omega, sound.solver_failures,
+                                                      sound.info) if "failed" in line]
+    case = tmp_path / "c"
+    (case / "out").mkdir(parents=True)
+    (case / "case.toml").write_text("")
+    (case / "out" / "summary.json").write_text(json.dumps(
+        {"case": "c", "stages": {}, "sweep": capped.rows(), "warnings": lines}))
+    assert main(["show", str(case)]) == 0
+    assert f"  {failure[0]}" in capsys.readouterr().out.splitlines()
+
+
+def test_a_sweep_file_without_the_record_reads_as_no_failures(tmp_path, face):
+    import zipfile
+
+    s = RunSettings(clearance=0.01, friction=0.1, method="lcp", revolutions=2.0,
+                    output_rate=5000.0)
+    run_sweep(face, s, [340.0], directory=tmp_path)
+    path = tmp_path / "sweep.npz"
+    old = tmp_path / "old.npz"
+    with zipfile.ZipFile(path) as src, zipfile.ZipFile(old, "w") as dst:
+        for item in src.infolist():
+            if item.filename != "solver_failures.npy":
+                dst.writestr(item, src.read(item.filename))
+    old.replace(path)
+    assert read_sweep(tmp_path).solver_failures.tolist() == [0]

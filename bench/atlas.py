@@ -268,6 +268,7 @@ def run_all(points: list[dict], *, jobs: int, partial: Path | None) -> list[dict
 
 _COLORS = {"stable_accurate": "#2ca02c", "stable_wrong": "#e6b800", "blown_up": "#d62728",
            "solver_failed": "#7b3fa0"}
+_LETTERS = {"damped": "d", "sustained": "S", "divergent": "D", "permanent_contact": "P"}
 _LABELS = {"stable_accurate": "stable, accurate", "stable_wrong": "stable, wrong",
            "blown_up": "blown up", "solver_failed": "solver failed"}
 
@@ -285,6 +286,8 @@ def plot(rows: list[dict], prefix: str) -> list[Path]:
     refs = {(r["speed_role"], r["mu"]): r for r in rows if r["kind"] == "reference"}
     written = []
     legend = [Patch(color=_COLORS[o], label=_LABELS[o]) for o in OUTCOMES]
+    legend.append(Patch(color="w", label="letters: the run's motion (d damped, S sustained, "
+                        "D divergent)"))
     for role, speed in SPEEDS.items():
         fig, axes = plt.subplots(3, 3, figsize=(13, 10), sharex=True, sharey=True)
         for i, basis in enumerate(BASES):
@@ -293,9 +296,12 @@ def plot(rows: list[dict], prefix: str) -> list[Path]:
                 sel = [r for r in pts if r["speed_role"] == role and r["basis"] == basis
                        and r["method"] == method and (r["penalty_stiffness"] in (None, 1e8))]
                 for r in sel:  # friction on an even scale: 0 and 0.1 apart
-                    ax.scatter(r["h_ratio_value"], FRICTIONS.index(r["mu"]), s=150,
-                               marker="s", color=_COLORS[r["outcome"]], edgecolor="k",
-                               linewidth=0.4)
+                    xy = (r["h_ratio_value"], FRICTIONS.index(r["mu"]))
+                    ax.scatter(*xy, s=190, marker="s", color=_COLORS[r["outcome"]],
+                               edgecolor="k", linewidth=0.4)
+                    ax.annotate(_LETTERS[r["motion"]], xy, ha="center", va="center",
+                                fontsize=7, color="w" if r["outcome"] != "stable_wrong"
+                                else "k")
                 modes = sel[0]["modes"] if sel else "?"
                 law = " (k_p = 1e8 N/m)" if method == "penalty" else ""
                 ax.set_title(f"{basis} ({modes} modes), {method}{law}", fontsize=10)
@@ -312,34 +318,40 @@ def plot(rows: list[dict], prefix: str) -> list[Path]:
         fig.suptitle(f"N = 22, k = 4 at {speed:g} rad/s ({role}), 50 revolutions; "
                      f"reference (full order, lagrange, h = 0.25 h_crit): {ref_text}",
                      fontsize=10)
-        fig.legend(handles=legend, loc="lower center", ncol=4, frameon=False)
+        fig.legend(handles=legend, loc="lower center", ncol=5, frameon=False)
         fig.tight_layout(rect=(0, 0.04, 1, 0.96))
         path = Path(f"{prefix}-{role}.png")
         fig.savefig(path, dpi=90)
         plt.close(fig)
         written.append(path)
-    fig, axes = plt.subplots(2, 2, figsize=(11, 8), sharex=True, sharey=True)
-    for i, mu in enumerate((0.1, 1.0)):
-        for j, basis in enumerate(("pair", "default")):
+    steps = (0.1, 0.5, 0.9)
+    panels = [(role, mu) for mu in (0.1, 1.0) for role in SPEEDS]
+    fig, axes = plt.subplots(2, 4, figsize=(14, 7), sharex=True, sharey=True)
+    for i, basis in enumerate(("pair", "default")):
+        for j, (role, mu) in enumerate(panels):
             ax = axes[i, j]
-            for role, marker, dx in (("damped", "o", 0.93), ("interacting", "s", 1.07)):
-                sel = [r for r in pts if r["method"] == "penalty" and r["basis"] == basis
-                       and r["mu"] == mu and r["speed_role"] == role
-                       and r["h_ratio"] in (0.1, 0.5, 0.9)]
-                for r in sel:
-                    ax.scatter(r["h_ratio_value"] * dx, r["penalty_stiffness"], s=110,
-                               marker=marker, color=_COLORS[r["outcome"]], edgecolor="k",
-                               linewidth=0.4)
-            ax.set_xscale("log")
-            ax.set_yscale("log")
-            ax.set_title(f"penalty, {basis}, mu = {mu:g} (circles {SPEEDS['damped']:g}, "
-                         f"squares {SPEEDS['interacting']:g} rad/s)", fontsize=10)
+            for r in pts:
+                if r["method"] == "penalty" and r["basis"] == basis and r["mu"] == mu \
+                        and r["speed_role"] == role and r["h_ratio"] in steps:
+                    xy = (steps.index(r["h_ratio"]), STIFFNESSES.index(r["penalty_stiffness"]))
+                    ax.scatter(*xy, s=260, marker="s", color=_COLORS[r["outcome"]],
+                               edgecolor="k", linewidth=0.4)
+                    ax.annotate(_LETTERS[r["motion"]], xy, ha="center", va="center",
+                                fontsize=8, color="w" if r["outcome"] != "stable_wrong"
+                                else "k")
+            ax.set_title(f"{basis}, {SPEEDS[role]:g} rad/s ({role}), mu = {mu:g}", fontsize=10)
+            ax.set_xticks(range(len(steps)), [f"{h:g}" for h in steps])
+            ax.set_yticks(range(len(STIFFNESSES)), [f"{k:.0e}" for k in STIFFNESSES])
+            ax.set_xlim(-0.6, len(steps) - 0.4)
+            ax.set_ylim(-0.6, len(STIFFNESSES) - 0.4)
             if i == 1:
                 ax.set_xlabel("h / h_crit (h_crit includes k_p)")
             if j == 0:
                 ax.set_ylabel("penalty stiffness k_p (N/m)")
-    fig.legend(handles=legend, loc="lower center", ncol=4, frameon=False)
-    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    fig.suptitle("The penalty law: stiffness against the step (N = 22, k = 4, 50 revolutions)",
+                 fontsize=11)
+    fig.legend(handles=legend, loc="lower center", ncol=5, frameon=False)
+    fig.tight_layout(rect=(0, 0.05, 1, 0.97))
     path = Path(f"{prefix}-penalty.png")
     fig.savefig(path, dpi=90)
     plt.close(fig)

@@ -37,6 +37,7 @@ from contact.results import (
     write_simulation,
     write_sweep,
 )
+from rom.files import atomic_path
 from rom.interface import ModalInterface
 
 __all__ = ["RunSettings", "critical_speed", "derive_pulse", "derive_step", "run_speed",
@@ -146,14 +147,30 @@ def solver_failure_reason(failures: int, contact_steps: int, first: float,
             "singular, and what it applied there is not a solution")
 
 
-def _worker(args):
-    face, settings, speed, path, extra = args
-    result = run_speed(face, settings, speed, **extra)
-    write_simulation(path, result)
+def _row(result: SimulationResult) -> tuple:
     s = result.stats
     return (result.motion, s["max_amplitude_casing"], s["max_amplitude_disk"],
             s["contact_fraction"], s["growth_rate"], result.step, s["tail_amplitude"],
             s["confidence"], s["confidence_reason"], int(s["solver_failures"]))
+
+
+def _worker(args):
+    face, settings, speed, path, extra = args
+    result = run_speed(face, settings, speed, **extra)
+    write_simulation(path, result)
+    return _row(result)
+
+
+def _engine_worker(face, settings, speed, extra) -> tuple[tuple, bytes]:
+    """One speed on an engine's worker: its row and its file's bytes (the worker need not
+    see the caller's directory)."""
+    import tempfile
+
+    result = run_speed(face, settings, speed, **extra)
+    with tempfile.TemporaryDirectory(prefix="modalrub-speed-") as tmp:
+        path = Path(tmp) / "speed.npz"
+        write_simulation(path, result)
+        return _row(result), path.read_bytes()
 
 
 def critical_speed(omega, motion) -> float | None:
@@ -163,9 +180,11 @@ def critical_speed(omega, motion) -> float | None:
 
 
 def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory: str | Path,
-              jobs: int = 1, progress: bool = False, **extra) -> SweepResult:
+              jobs: int = 1, progress: bool = False, engine=None, **extra) -> SweepResult:
     """Run every speed, write the files into ``directory``, return the sweep.
 
+    The runs go to ``engine`` (``contact.engine``, e.g. a Dask cluster; the results come back
+    and are written here) when given, else to ``jobs`` local worker processes.
     ``extra`` goes to :func:`run_speed` (step).
     """
     directory = Path(directory)
@@ -179,7 +198,20 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
         from tqdm import tqdm
         bar = tqdm(total=len(tasks), desc="simulate", unit="speed")
     rows = []
-    if jobs <= 1 or len(tasks) == 1:
+    if engine is not None:
+        shared = engine.share(face)
+        pending = {engine.submit(_engine_worker, shared, settings, w, extra): i
+                   for i, w in enumerate(speeds)}
+        rows = [None] * len(speeds)
+        while pending:
+            for fut in engine.wait_any(pending):
+                i = pending.pop(fut)
+                rows[i], data = fut.result()
+                with atomic_path(directory / files[i]) as tmp:
+                    Path(tmp).write_bytes(data)
+                if bar is not None:
+                    bar.update()
+    elif jobs <= 1 or len(tasks) == 1:
         for task in tasks:
             rows.append(_worker(task))
             if bar is not None:

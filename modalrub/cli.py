@@ -1,6 +1,7 @@
 """The ``modalrub`` command line.
 
-    modalrub run CASE... [--until STAGE] [--jobs N] [--force]
+    modalrub run CASE... [--until STAGE] [--jobs N] [--force] [--set KEY=V1,V2,...]
+                 [--scheduler ADDRESS]
     modalrub status CASE...
     modalrub clean CASE...
     modalrub show CASE...
@@ -30,13 +31,47 @@ def _load_all(paths: list[str]) -> list[Case]:
     return [load_case(p) for p in paths]
 
 
+def parse_set(items: list[str]) -> dict[str, list]:
+    """``--set KEY=V1,V2,...`` options as {dotted key: [values]}: each value is read as a
+    TOML value (``0.5``, ``3``, ``true``, ``"pair"``), or else taken as a string (``pair``);
+    the values are checked by the schema (:func:`modalrub.schema.with_grid`)."""
+    import tomllib
+
+    grid: dict[str, list] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise CaseError("--set", item, "expected KEY=V1,V2,... (a dotted case key such "
+                            "as contact.friction, then its values separated by commas)")
+        values = []
+        for token in (t.strip() for t in text.split(",")) if text.strip() else ():
+            try:
+                values.append(tomllib.loads(f"v = {token}")["v"])
+            except tomllib.TOMLDecodeError:
+                values.append(token)
+        if key in grid:
+            raise CaseError("--set", key, "given twice")
+        grid[key] = values
+    return grid
+
+
 def _cmd_run(args) -> int:
     from modalrub import driver
+    from modalrub.schema import with_grid
 
     if args.jobs < 1:
         raise CaseError("--jobs", "", f"expected a positive integer, got {args.jobs}")
-    return driver.run_cases(_load_all(args.case), until=args.until, jobs=args.jobs,
-                            force=args.force)
+    cases = _load_all(args.case)
+    if args.set:
+        grid = parse_set(args.set)
+        cases = [with_grid(c, grid) for c in cases]
+    if args.scheduler is not None:  # an unreachable scheduler fails before anything runs
+        from contact.engine import DaskEngine
+
+        DaskEngine(args.scheduler).close()
+    return driver.run_cases(cases, until=args.until, jobs=args.jobs, force=args.force,
+                            scheduler=args.scheduler)
 
 
 def _cmd_status(args) -> int:
@@ -109,6 +144,11 @@ def _cmd_show(args) -> int:
             print(json.dumps(s))
             continue
         if args.csv:
+            if "map" in s and "study" in s:  # a map: its own columns, a header per case
+                from modalrub.stages.study import map_csv
+
+                print(map_csv(case.name, s), end="")
+                continue
             text = _sweep_csv(case.name, s)
             print(text if header else text.split("\n", 1)[1], end="")
             header = False
@@ -166,6 +206,8 @@ def _cmd_show(args) -> int:
             crit = s.get("critical_speed_numerical")
             print(f"  lowest swept speed not damped: "
                   f"{'none' if crit is None else f'{crit:.2f} rad/s ({crit * _RPM:.0f} rpm)'}")
+        if "map" in s and "study" in s:
+            _show_map(s)
         # the atlas's failing regions: as the sweep ran, or from the case's keys before it
         for line in s["warnings"] if "warnings" in s else \
                 guard.warnings(guard.setup_of_case(case)):
@@ -181,6 +223,33 @@ def _cmd_show(args) -> int:
         if report.is_file() and s.get("stages", {}).get("report") == "up to date":
             print(f"  report: {report}")
     return 0
+
+
+def _show_map(s: dict) -> None:
+    """The map in words: one line per combination of the grid's values, the intervals of
+    each motion over the speeds, then what was computed against the full grid."""
+    from modalrub.schema import format_value
+    from modalrub.stages.study import motion_intervals
+
+    info, rows = s["study"], s["map"]
+    keys = info["keys"]
+    how = (f"adaptive, intervals refined to {info['refine_tolerance']:g} "
+           f"({info['speed_unit']})" if info.get("adaptive") else "full grid")
+    print(f"  map over {', '.join(keys)} ({info['combinations']} combinations, {how}):")
+    groups: dict[tuple, list] = {}
+    for r in rows:
+        groups.setdefault(tuple(r[k] for k in keys), []).append(r)
+    for values, runs in groups.items():
+        label = ", ".join(f"{k} = {format_value(v)}" for k, v in zip(keys, values, strict=True))
+        ct = runs[0].get("critical_speed_analytic")
+        parts = [f"{m.replace('_', ' ')} {a:.1f}" + ("" if a == b else f"-{b:.1f}")
+                 for m, a, b in motion_intervals(runs)]
+        print(f"    {label}: " + ", ".join(parts) + " rad/s"
+              + ("" if ct is None else f" (Omega_ct {ct:.1f})"))
+    share = info["runs"] / max(info["equivalent_runs"], 1)
+    print(f"  map points: {info['runs']} runs against {info['equivalent_runs']} of the "
+          f"equivalent full grid ({share:.0%}); last run computed {info['computed']}, "
+          f"{info['cached']} cached; {info['engine']}")
 
 
 def _cmd_export(args) -> int:
@@ -254,6 +323,14 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--jobs", "-j", type=int, default=1,
                    help="worker processes for the speed sweep and for several cases")
     r.add_argument("--force", action="store_true", help="rerun stages even if up to date")
+    r.add_argument("--set", action="append", default=[], metavar="KEY=V1,V2,...",
+                   help="a study over a case key (dotted, e.g. contact.friction=0,0.5,1): "
+                        "the case's speeds are swept at each value (several --set: every "
+                        "combination); adds to or replaces the case's [study.grid]")
+    r.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="run the sweep's and the study's runs on the Dask scheduler at "
+                        "ADDRESS (e.g. tcp://HOST:8786); without it a study uses a Dask "
+                        "LocalCluster of --jobs workers, a sweep --jobs local processes")
     r.set_defaults(func=_cmd_run)
 
     s = sub.add_parser("status", help="which stages are up to date, stale or missing, and why",

@@ -179,7 +179,7 @@ def _where(err: BaseException) -> str:
 
 
 def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: dict,
-            stderr, named: bool = True):
+            stderr, named: bool = True, scheduler: str | None = None):
     who = f"{case.name}: {stage.name}" if named else stage.name
     hook = sys.unraisablehook
     start = time.perf_counter()
@@ -187,7 +187,8 @@ def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: di
         # the stage writes to the caller's stderr, not to doit's wrapper of it (which has no
         # encoding or terminal size: progress bars would fall back to ASCII)
         with contextlib.redirect_stderr(stderr):
-            fragment = stage.run(case, jobs=jobs, progress=progress)
+            extra = {"scheduler": scheduler} if stage.distributed else {}
+            fragment = stage.run(case, jobs=jobs, progress=progress, **extra)
     except Exception as err:
         # the failure's one line is the message: objects the error leaves half-closed (a
         # zip file on a full disk) must not print "Exception ignored" when they are freed
@@ -224,9 +225,10 @@ def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: di
 
 
 def _tasks(case: Case, *, jobs: int = 1, progress: bool = False,
-           named: bool = True) -> list[Task]:
+           named: bool = True, scheduler: str | None = None) -> list[Task]:
     """The case's stages as doit tasks; ``named``: failure messages start with the case's
-    name (not when every line already does)."""
+    name (not when every line already does); ``scheduler``: the Dask scheduler of the
+    stages whose runs can be distributed."""
     stderr = sys.stderr  # the caller's, before doit wraps it
     tasks = []
     previous = None
@@ -234,7 +236,8 @@ def _tasks(case: Case, *, jobs: int = 1, progress: bool = False,
         fingerprint = _fingerprint(case, stage)
         tasks.append(Task(
             name=stage.name,
-            actions=[(_action, (case, stage, jobs, progress, fingerprint, stderr, named))],
+            actions=[(_action, (case, stage, jobs, progress, fingerprint, stderr, named,
+                                scheduler))],
             file_dep=[str(p) for p in stage.inputs(case)],
             targets=[str(p) for p in stage.outputs(case)],
             task_dep=[previous] if previous else [],
@@ -409,8 +412,10 @@ def _selected(case: Case, until: str | None) -> list[str]:
     if until not in ORDER:
         raise ValueError(f"unknown stage '{until}' (stages: {', '.join(ORDER)})")
     if until not in names:
-        raise ValueError(f"{case.name}: the {until} stage is not part of model = "
-                         f"'{case.model.type}' (stages: {', '.join(names)})")
+        why = "a case without a study grid ([study.grid] or --set)" if until == "study" \
+            else f"model = '{case.model.type}'"
+        raise ValueError(f"{case.name}: the {until} stage is not part of {why} (stages: "
+                         f"{', '.join(names)})")
     return names[: names.index(until) + 1]
 
 
@@ -486,22 +491,26 @@ def _prefixed_output(prefix: str) -> Iterator[None]:
 
 
 def run_case(case: Case, *, until: str | None = None, jobs: int = 1, force: bool = False,
-             progress: bool | None = None, prefix: str | None = None) -> int:
+             progress: bool | None = None, prefix: str | None = None,
+             scheduler: str | None = None) -> int:
     """Bring one case up to date (to ``until``); returns 0 on success, 1 on failure.
 
     ``progress`` shows progress bars for long stages; by default when stderr is a terminal.
     ``prefix`` starts every line the case's run prints, its stages' included, in place of
-    the line with the case's name (module docstring).
+    the line with the case's name (module docstring). ``scheduler``: the address of a Dask
+    scheduler for the sweep's and the study's runs (``contact.engine``).
     """
     if prefix is None:
-        return _run_case(case, until=until, jobs=jobs, force=force, progress=progress)
+        return _run_case(case, until=until, jobs=jobs, force=force, progress=progress,
+                         scheduler=scheduler)
     with _prefixed_output(prefix):
         return _run_case(case, until=until, jobs=jobs, force=force, progress=progress,
-                         named=False)
+                         named=False, scheduler=scheduler)
 
 
 def _run_case(case: Case, *, until: str | None, jobs: int, force: bool,
-              progress: bool | None, named: bool = True) -> int:
+              progress: bool | None, named: bool = True,
+              scheduler: str | None = None) -> int:
     if progress is None:
         progress = sys.stderr.isatty()
     selected = _selected(case, until)
@@ -530,7 +539,7 @@ def _run_case(case: Case, *, until: str | None, jobs: int, force: bool,
             db.unlink()
             for extra in (db.with_name(db.name + "-journal"), db.with_name(db.name + "-wal")):
                 extra.unlink(missing_ok=True)
-        tasks = _tasks(case, jobs=jobs, progress=progress, named=named)
+        tasks = _tasks(case, jobs=jobs, progress=progress, named=named, scheduler=scheduler)
         args = ["run", *(["--always-execute"] if force else []), *selected]
         main = DoitMain(_Loader(case, tasks), config_filenames=(),
                         extra_config={"BACKEND": {"modalrub": "modalrub.driver:TaskDB"}})
@@ -541,8 +550,9 @@ def _run_case(case: Case, *, until: str | None, jobs: int, force: bool,
     return 2 if str(case.path) in _BAD_INPUT else 1
 
 
-def _run_case_quiet(case, until, jobs, force, prefix):
-    return run_case(case, until=until, jobs=jobs, force=force, progress=False, prefix=prefix)
+def _run_case_quiet(case, until, jobs, force, prefix, scheduler=None):
+    return run_case(case, until=until, jobs=jobs, force=force, progress=False, prefix=prefix,
+                    scheduler=scheduler)
 
 
 def _prefixes(cases: list[Case]) -> list[str]:
@@ -552,7 +562,7 @@ def _prefixes(cases: list[Case]) -> list[str]:
 
 
 def run_cases(cases: list[Case], *, until: str | None = None, jobs: int = 1,
-              force: bool = False) -> int:
+              force: bool = False, scheduler: str | None = None) -> int:
     """Run several cases; with ``jobs`` > 1 and several cases, cases run side by side.
 
     With several cases every line starts with its case's name and there are no progress
@@ -561,9 +571,11 @@ def run_cases(cases: list[Case], *, until: str | None = None, jobs: int = 1,
     for case in cases:
         _selected(case, until)  # bad --until fails before anything runs
     if len(cases) == 1:
-        codes = [run_case(cases[0], until=until, jobs=jobs, force=force)]
+        codes = [run_case(cases[0], until=until, jobs=jobs, force=force,
+                          scheduler=scheduler)]
     elif jobs == 1:
-        codes = [run_case(c, until=until, jobs=jobs, force=force, progress=False, prefix=p)
+        codes = [run_case(c, until=until, jobs=jobs, force=force, progress=False, prefix=p,
+                          scheduler=scheduler)
                  for c, p in zip(cases, _prefixes(cases), strict=True)]
     else:
         workers = min(jobs, len(cases))
@@ -573,7 +585,7 @@ def run_cases(cases: list[Case], *, until: str | None = None, jobs: int = 1,
                                  mp_context=multiprocessing.get_context("forkserver")) as pool:
             codes = list(pool.map(_run_case_quiet, cases, [until] * len(cases),
                                   [per_case] * len(cases), [force] * len(cases),
-                                  _prefixes(cases)))
+                                  _prefixes(cases), [scheduler] * len(cases)))
     return max(codes, default=0)
 
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import hashlib
+import itertools
 import json
 import math
 import stat
@@ -22,8 +23,9 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, get_type_hints
 
-__all__ = ["Case", "CaseError", "SECTIONS", "check_rim_speed", "check_run_size", "format_value",
-           "load_case", "parse_case", "reference_markdown"]
+__all__ = ["Case", "CaseError", "MAP_KEYS", "SECTIONS", "check_grid_values", "check_rim_speed",
+           "check_run_size", "dotted_keys", "format_value", "grid_points", "load_case",
+           "override", "parse_case", "reference_markdown", "with_grid"]
 
 
 class CaseError(ValueError):
@@ -45,6 +47,8 @@ def key(default, unit: str, doc: str, *, low=None, high=None, choices=None, low_
             "low_open": low_open}
     if isinstance(default, list):
         return field(default_factory=lambda: tuple(default), metadata=meta)
+    if isinstance(default, dict):  # a study grid: ((dotted key, (values...)), ...)
+        return field(default_factory=lambda: tuple(default.items()), metadata=meta)
     return field(default=default, metadata=meta)
 
 
@@ -274,6 +278,19 @@ class Study:
     divergence_amplitude: float = key(0.05, "m", "radial displacement above which a run is "
                                       "stopped and classified divergent", low=0,
                                       low_open=True)
+    grid: dict = key({}, "-", "a map over other case keys (a table `[study.grid]` of dotted "
+                     "names and lists of values, e.g. `\"contact.friction\" = [0, 0.5]`): "
+                     "the speeds are swept at every combination of the values, each run "
+                     "cached by content under out/points/ (the study stage; "
+                     "docs/studies.md); `modalrub run --set KEY=V1,V2` gives one from the "
+                     "command line")
+    adaptive: bool = key(False, "-", "a map refines its speed axis only where the motion "
+                         "changes: the speeds above are the coarse grid, and every interval "
+                         "whose two ends differ in motion is bisected until it is at most "
+                         "refine_tolerance wide")
+    refine_tolerance: float = key(1.0, "-", "width (in speed_unit) below which an interval "
+                                  "of an adaptive map is not bisected further", low=0,
+                                  low_open=True)
 
 
 @dataclass(frozen=True)
@@ -355,9 +372,26 @@ class Case:
         return tuple(float(s.speed_start + i * step) for i in range(s.speed_count))
 
     def section_digest(self, *names: str) -> str:
-        """Content hash of the named sections (what a stage reads)."""
-        data = {n: dataclasses.asdict(getattr(self, n)) for n in names}
+        """Content hash of the named sections (what a stage reads).
+
+        ``"study"`` is the speed sweep without the map's keys (:data:`MAP_KEYS`: a grid
+        changes no stage but the study); ``"study.grid"`` is those keys alone.
+        """
+        data = {}
+        for n in names:
+            if n == "study.grid":
+                data[n] = {k: getattr(self.study, k) for k in MAP_KEYS}
+                continue
+            data[n] = dataclasses.asdict(getattr(self, n))
+            if n == "study":
+                for k in MAP_KEYS:
+                    data[n].pop(k)
         return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
+
+    @property
+    def grid(self) -> dict[str, tuple]:
+        """The study grid, {dotted key: values} in the order given (empty: no map)."""
+        return dict(self.study.grid)
 
     def replace(self, **sections) -> Case:
         return dataclasses.replace(self, **sections)
@@ -375,7 +409,8 @@ STEPS_PER_SECOND = 1.5e5  # the default basis's rate on one core, for the time e
 
 def _expected(meta: dict, typ) -> str:
     name = {int: "an integer", float: "a number", str: "a string", bool: "true or false",
-            list: "a list of numbers > 0"}[typ]
+            list: "a list of numbers > 0",
+            dict: "a table of dotted case keys and non-empty lists of their values"}[typ]
     if meta["choices"] is not None:
         return "one of " + ", ".join(repr(c) for c in meta["choices"])
     lo, hi = meta["low"], meta["high"]
@@ -407,6 +442,10 @@ def _check_value(path, dotted: str, value: Any, typ, meta: dict):
                 raise CaseError(path, dotted, f"expected {_expected(meta, typ)}, got {value!r} "
                                 f"({format_value(float(bad[0]))} is not a finite number > 0)")
             value = tuple(float(v) for v in value)
+    elif typ is dict:
+        if not isinstance(value, dict):
+            raise CaseError(path, dotted, f"expected {_expected(meta, typ)}, got {value!r}")
+        return tuple((k, check_grid_values(path, k, v)) for k, v in value.items())
     else:  # pragma: no cover - schema error
         raise TypeError(typ)
     if ok and meta["choices"] is not None:
@@ -439,6 +478,93 @@ def _build_section(path, name: str, cls: type, table: Any):
     for k, v in table.items():
         values[k] = _check_value(path, f"{name}.{k}", v, hints[k], known[k].metadata)
     return cls(**values)
+
+
+# the study keys that make a map (not read by the stages of the case's own sweep)
+MAP_KEYS = ("grid", "adaptive", "refine_tolerance")
+# keys a study grid may not vary: the speed axis and the map itself; the outputs change no result
+_NOT_VARIED = {f"study.{k}": "it sets the speed axis of the map (vary the speeds with "
+               "study.adaptive)" for k in ("speed_unit", "speeds", "speed_start", "speed_stop",
+                                            "speed_count")}
+_NOT_VARIED.update({f"study.{k}": "it defines the map itself" for k in MAP_KEYS})
+MAX_GRID_POINTS = 10000  # combinations of a study grid's values
+
+
+def dotted_keys() -> list[str]:
+    """Every case key as ``section.key``."""
+    return [f"{name}.{f.name}" for name, cls in SECTIONS.items() for f in fields(cls)]
+
+
+def check_grid_values(path, dotted, values, *, label: str | None = None) -> tuple:
+    """The values of one grid key, validated as case.toml values of that key (CaseError
+    naming ``label``, by default ``study.grid."KEY"``, and what was expected)."""
+    label = label or f'study.grid."{dotted}"'
+    known = dotted_keys()
+    if not isinstance(dotted, str) or dotted not in known:
+        raise CaseError(path, label, "unknown key, expected a dotted name section.key"
+                        + _did_you_mean(str(dotted), known))
+    if dotted in _NOT_VARIED or dotted.startswith("outputs."):
+        raise CaseError(path, label, "cannot be varied in a study: " +
+                        _NOT_VARIED.get(dotted, "the outputs change no result"))
+    section, name = dotted.split(".")
+    cls = SECTIONS[section]
+    if not isinstance(values, list | tuple) or not values:
+        raise CaseError(path, label, f"expected a non-empty list of values, got {values!r}")
+    f = next(f for f in fields(cls) if f.name == name)
+    typ = get_type_hints(cls)[name]
+    checked = []
+    for v in values:
+        v = _check_value(path, label, v, typ, f.metadata)
+        if v in checked:
+            raise CaseError(path, label, f"the value {format_value(v)} is given twice")
+        checked.append(v)
+    return tuple(checked)
+
+
+def override(case: Case, values: dict) -> Case:
+    """The case with some keys set ({dotted key: value}, values already checked), without a
+    study grid: one point of a map. Not checked for consistency (see :func:`grid_points`)."""
+    by_section: dict[str, dict] = {}
+    for dotted, value in values.items():
+        section, name = dotted.split(".")
+        by_section.setdefault(section, {})[name] = value
+    sections = {s: dataclasses.replace(getattr(case, s), **kv) for s, kv in by_section.items()}
+    study = dataclasses.replace(sections.get("study", case.study), grid=())
+    return case.replace(**{**sections, "study": study})
+
+
+def grid_points(case: Case, *, path=None) -> list[tuple[dict, Case]]:
+    """Every combination of the study grid's values (the first key varying slowest) with its
+    case, each checked like a case file (CaseError naming the combination)."""
+    grid = case.grid
+    if not grid:
+        return []
+    count = math.prod(len(v) for v in grid.values())
+    where = path if path is not None else case.path
+    if count > MAX_GRID_POINTS:
+        raise CaseError(where, "study.grid", f"{count} combinations of values (bound "
+                        f"{MAX_GRID_POINTS})")
+    points = []
+    for combo in itertools.product(*grid.values()):
+        values = dict(zip(grid, combo, strict=True))
+        point = override(case, values)
+        try:
+            _check_consistency(where, point)
+        except CaseError as err:
+            at = ", ".join(f"{k} = {format_value(v)}" for k, v in values.items())
+            raise CaseError(where, "study.grid", f"at {at}: {err.key}: {err.message}") from None
+        points.append((values, point))
+    return points
+
+
+def with_grid(case: Case, grid: dict, *, source: str = "--set") -> Case:
+    """The case with grid keys added or replaced ({dotted key: [values]}, e.g. from the
+    command line), checked as case.toml would be; errors name ``source`` and the key."""
+    checked = {k: check_grid_values(source, k, v, label=k) for k, v in grid.items()}
+    merged = {**case.grid, **checked}
+    new = case.replace(study=dataclasses.replace(case.study, grid=tuple(merged.items())))
+    grid_points(new, path=source)
+    return new
 
 
 def _check_consistency(path, case: Case) -> None:
@@ -632,6 +758,7 @@ def parse_case(text: str, path: str | Path = "case.toml") -> Case:
                 for name, cls in SECTIONS.items()}
     case = Case(path=path.resolve(), **sections)
     _check_consistency(path, case)
+    grid_points(case, path=path)
     return case
 
 
@@ -678,6 +805,9 @@ def format_value(value) -> str:
         return "true" if value else "false"
     if isinstance(value, str):
         return f'"{value}"'
+    if isinstance(value, tuple) and value and all(isinstance(v, tuple) for v in value):  # grid
+        return "{" + ", ".join(f'"{k}" = [' + ", ".join(map(format_value, vs)) + "]"
+                               for k, vs in value) + "}"
     if isinstance(value, tuple):
         return "[" + ", ".join(f"{v:g}" for v in value) + "]"
     if isinstance(value, float):
@@ -702,7 +832,9 @@ def reference_markdown() -> str:
             meta, typ = f.metadata, hints[f.name]
             default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
             allowed = _expected(meta, typ)
-            lines.append(f"| `{f.name}` | {typ.__name__} | {meta['unit']} | "
-                         f"`{format_value(default)}` | {allowed} | {meta['doc']} |")
+            kind = "table" if typ is dict else typ.__name__
+            shown = "{}" if typ is dict and not default else format_value(default)
+            lines.append(f"| `{f.name}` | {kind} | {meta['unit']} | "
+                         f"`{shown}` | {allowed} | {meta['doc']} |")
         lines.append("")
     return "\n".join(lines)

@@ -22,7 +22,7 @@ from rom.bases import fold
 __all__ = ["MOTION_COLORS", "campbell_lines", "figure_png", "plot_campbell",
            "plot_contact_forces", "plot_friction_forces", "plot_gap_heatmap", "plot_gaps",
            "plot_interaction_diagram", "plot_modal_coordinates", "plot_nodal_diameter_diagram",
-           "plot_sweep", "plot_zzenf", "zzenf_points"]
+           "plot_study_map", "plot_sweep", "plot_zzenf", "zzenf_points"]
 
 #: one colour per motion class, used by every plot and the report's table
 MOTION_COLORS = {"damped": "#2c7bb6", "sustained": "#e69f00", "divergent": "#d7191c",
@@ -794,3 +794,113 @@ def plot_sweep(sweep: SweepResult, *, critical_speed_analytic: float | None = No
         fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 4),
                    handlelength=1.6, columnspacing=1.2)
     return fig
+
+
+def _cell_edges(values: np.ndarray) -> np.ndarray:
+    """Edges of the cells around sorted ``values``: halfway between neighbours, and half a
+    neighbour gap beyond the ends (a single value: +- 0.5)."""
+    if values.size == 1:
+        return np.array([values[0] - 0.5, values[0] + 0.5])
+    mid = (values[1:] + values[:-1]) / 2
+    return np.concatenate([[values[0] - (mid[0] - values[0])], mid,
+                           [values[-1] + (values[-1] - mid[-1])]])
+
+
+def _axis_values(values: Sequence) -> tuple[np.ndarray, list[str] | None]:
+    """Positions of a varied key's values on an axis: the numbers themselves, or 0, 1, ...
+    with their labels for strings and booleans."""
+    if all(isinstance(v, int | float) and not isinstance(v, bool) for v in values):
+        return np.array(values, dtype=float), None
+    return np.arange(len(values), dtype=float), [str(v).lower() if isinstance(v, bool)
+                                                 else str(v) for v in values]
+
+
+def plot_study_map(rows: Sequence[dict], keys: Sequence[str], *, title: str = "") -> Figure:
+    """A study's map in the paper's style: the rotation speed across, the first varied key
+    up, each run a cell coloured by its motion (hatched: a verdict near a threshold) spanning
+    halfway to its neighbours, the runs as dots (an adaptive map's refinement shows), and the
+    analytic Omega_ct of each value of the key as a line over it. A second varied key (and
+    any further) gives one panel per combination of its values.
+
+    ``rows`` are summary.json "map" rows: the varied keys by their dotted names, ``omega``
+    (rad/s), ``motion``, ``confidence`` and ``critical_speed_analytic`` (rad/s).
+    """
+    ykey, rest = keys[0], list(keys[1:])
+    panels: dict[tuple, list[dict]] = {}
+    for r in rows:
+        panels.setdefault(tuple(r[k] for k in rest), []).append(r)
+    yvalues = list(dict.fromkeys(r[ykey] for r in rows))
+    ypos, ylabels = _axis_values(yvalues)
+    order = np.argsort(ypos, kind="stable")
+    ypos, yvalues = ypos[order], [yvalues[i] for i in order]
+    yedges = _cell_edges(ypos)
+    where = {v: i for i, v in enumerate(yvalues)}
+    n = len(panels)
+    cols = min(n, 3)
+    nrows = -(-n // cols)
+    motions_seen = set()
+    with mpl.rc_context({**_STYLE, "hatch.linewidth": 0.6}):
+        fig = _figure(max(6.4, 3.4 * cols + 0.6), 2.9 * nrows + 0.9)
+        axes = np.atleast_1d(fig.subplots(nrows, cols, sharex=True, sharey=True,
+                                          squeeze=False)).ravel()
+        for ax, (pvalues, prow) in zip(axes, panels.items(), strict=False):
+            ct_y, ct_x = [], []
+            for value in yvalues:
+                line = sorted((r for r in prow if r[ykey] == value), key=lambda r: r["omega"])
+                if not line:
+                    continue
+                i = where[value]
+                omega = np.array([r["omega"] for r in line])
+                xedges = _cell_edges(omega)
+                lo, hi = yedges[i], yedges[i + 1]
+                pad = 0.04 * (hi - lo)
+                for j, r in enumerate(line):
+                    motions_seen.add(r["motion"])
+                    ax.add_patch(mpl.patches.Rectangle(
+                        (xedges[j], lo + pad), xedges[j + 1] - xedges[j], hi - lo - 2 * pad,
+                        facecolor=MOTION_COLORS.get(r["motion"], "0.5"),
+                        edgecolor=(1, 1, 1, 0.7), lw=0,
+                        hatch="////" if r.get("confidence") == "low" else None, zorder=1))
+                ax.scatter(omega, np.full(omega.shape, ypos[i]), s=3, color="k", lw=0,
+                           zorder=2)
+                ct = line[0].get("critical_speed_analytic")
+                if ct is not None:
+                    ct_x.append(ct)
+                    ct_y.append(ypos[i])
+            if ct_x:
+                ax.plot(ct_x, ct_y, color="white", lw=2.6, zorder=3)
+                ax.plot(ct_x, ct_y, color="k", lw=1.0, ls="--", marker="o", ms=2.5,
+                        zorder=4, label=r"analytic $\Omega_{ct}$")
+            ax.set_xlim(min(r["omega"] for r in rows) - 0.02 * _span(rows),
+                        max(r["omega"] for r in rows) + 0.02 * _span(rows))
+            ax.set_ylim(yedges[0], yedges[-1])
+            if rest:
+                ax.set_title(", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}"
+                                       for k, v in zip(rest, pvalues, strict=True)))
+        for ax in axes[n:]:
+            ax.set_visible(False)
+        for ax in axes[:n]:
+            if ylabels is not None:
+                ax.set_yticks(ypos, [ylabels[i] for i in order])
+        for ax in axes[(nrows - 1) * cols:n]:
+            ax.set_xlabel(r"rotation speed $\Omega$ (rad/s)")
+        for ax in axes[:n:cols]:
+            ax.set_ylabel(ykey)
+        handles = [mpl.patches.Patch(color=MOTION_COLORS[m], label=m.replace("_", " "))
+                   for m in MOTIONS if m in motions_seen]
+        if any(r.get("confidence") == "low" for r in rows):
+            handles.append(mpl.patches.Patch(facecolor="white", edgecolor="0.3",
+                                             hatch="////", label="near a threshold"))
+        handles.append(mpl.lines.Line2D([], [], color="k", ls="--", marker="o", ms=2.5,
+                                        label=r"analytic $\Omega_{ct}$"))
+        handles.append(mpl.lines.Line2D([], [], ls="none", marker="o", ms=2, color="k",
+                                        label="runs"))
+        fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 4),
+                   handlelength=1.6, columnspacing=1.2)
+        fig.suptitle(title or f"map over {', '.join(keys)}, {len(rows)} runs")
+    return fig
+
+
+def _span(rows: Sequence[dict]) -> float:
+    omega = [r["omega"] for r in rows]
+    return max(max(omega) - min(omega), 1e-9)

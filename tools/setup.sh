@@ -45,7 +45,7 @@ stamp_key=$(printf '%s\n' "$np_version" "$extras" "$("$sys_py" -V)" | cat - pypr
             | sha256sum | cut -c1-16)
 stamp="$venv/.modalrub-setup-$stamp_key"
 
-if [[ -f "$stamp" ]] && "$venv/bin/python" -c 'import numba, doit, modalrub' 2>/dev/null; then
+if [[ -f "$stamp" ]] && "$venv/bin/python" -c 'import numba, doit, distributed, modalrub' 2>/dev/null; then
     say "up to date ($venv, numpy $np_version)"
     exit 0
 fi
@@ -67,7 +67,7 @@ if ! "$venv/bin/python" -m pip -qq "${pip_args[@]}"; then
         "$venv/bin/python -m pip ${pip_args[*]})" >&2
     exit 1
 fi
-"$venv/bin/python" -c 'import numpy, numba, doit, scipy; print("setup: numpy", numpy.__version__, "numba", numba.__version__)'
+"$venv/bin/python" -c 'import numpy, numba, doit, scipy, distributed; print("setup: numpy", numpy.__version__, "numba", numba.__version__, "distributed", distributed.__version__)'
 rm -f "$venv"/.modalrub-setup-*
 touch "$stamp"
 say "done"

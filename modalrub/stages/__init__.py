@@ -33,6 +33,8 @@ class Stage:
     inputs : case -> the files it reads (outputs of earlier stages).
     outputs : case -> the files it writes (all of them; ``out/summary.json`` is the driver's).
     run : case, jobs, progress -> summary fragment (a JSON-able dict).
+    distributed : its runs can go to a Dask scheduler: ``run`` also takes ``scheduler``
+        (an address, or None), which the driver passes from ``modalrub run --scheduler``.
     """
 
     name: str
@@ -41,6 +43,7 @@ class Stage:
     inputs: Callable[[Case], list[Path]]
     outputs: Callable[[Case], list[Path]]
     run: Callable[..., dict]
+    distributed: bool = False
 
 
 def geometry(case: Case) -> tuple[BladedDisk, Casing]:
@@ -54,14 +57,17 @@ def geometry(case: Case) -> tuple[BladedDisk, Casing]:
     return disk, Casing(radius=c.radius, thickness=c.thickness, width=c.width)
 
 
-ORDER = ("mesh", "modes", "rom", "simulate", "report")
+ORDER = ("mesh", "modes", "rom", "simulate", "study", "report")
 
 
 def stages_for(case: Case) -> list[Stage]:
-    """The stages of a case's pipeline, in order (``mesh`` only for the 2D model)."""
-    from modalrub.stages import mesh, modes, report, rom, simulate
+    """The stages of a case's pipeline, in order (``mesh`` only for the 2D model, ``study``
+    only for a case with a study grid)."""
+    from modalrub.stages import mesh, modes, report, rom, simulate, study
 
     chain = [modes.STAGE, rom.STAGE, simulate.STAGE, report.STAGE]
     if case.model.type == "fem":
         chain.insert(0, mesh.STAGE)
+    if case.study.grid:
+        chain.insert(-1, study.STAGE)
     return chain

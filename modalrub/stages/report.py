@@ -87,6 +87,47 @@ def _load_simulation(case: Case, critical_speed_analytic: float):
     return sweep, runs, notes
 
 
+def _load_map(case: Case):
+    """(the study stage's fragment or None, notes): the map of a case with a study grid."""
+    import json
+
+    if not case.study.grid:
+        return None, []
+    from modalrub.stages import study
+
+    path = study.outputs(case)[0]
+    where = path.relative_to(case.directory)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        if not data.get("map"):
+            return None, [f"{where} holds no runs."]
+        return data, []
+    except FileNotFoundError:
+        return None, [f"{where} is missing: the study stage has not run for this case."]
+    except (OSError, UnicodeDecodeError, ValueError, AttributeError) as err:
+        return None, [f"{where} could not be read ({err})."]
+
+
+def _map_image(case: Case, study_map: dict):
+    import post
+
+    info = study_map["study"]
+    keys = info["keys"]
+    how = (f"adaptive: the {info['coarse_speeds']} speeds of [study] refined where the motion "
+           f"changes between neighbours, to {info['refine_tolerance']:g} "
+           f"({info['speed_unit']})" if info["adaptive"] else "every speed of [study]")
+    caption = (f"Motion at each run of the study over {', '.join(keys)} ({how}): "
+               f"{info['runs']} runs, against {info['equivalent_runs']} for the full grid of "
+               "the same resolution. Each cell spans halfway to its neighbours, hatched where "
+               "the verdict lies near a classification threshold; dots are the runs; the "
+               "dashed line is the analytic critical speed Ωct = (ωc + ωbd)/k of each "
+               "value" + ("" if len(keys) == 1 else
+                          f" (one panel per value of {', '.join(keys[1:])})") + ".")
+    return post.ReportImage(group="Study", key="map", title=f"Map over {', '.join(keys)}",
+                            caption=caption,
+                            data=post.figure_png(post.plot_study_map(study_map["map"], keys)))
+
+
 def _image_count(case: Case, sweep, histories) -> int:
     o = case.outputs
     return 4 + (sweep is not None) + 2 * o.mode_shapes + 2 * o.animations + 4 * len(histories)
@@ -255,10 +296,17 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
         sweep.omega, sweep.solver_failures, setup.method))
     from tqdm import tqdm
 
+    study_map, map_notes = _load_map(case)
+    notes += map_notes
     total = _image_count(case, sweep, histories)
-    with tqdm(total=total, desc="report", unit="figure", disable=not progress) as bar:
+    with tqdm(total=total + (study_map is not None), desc="report", unit="figure",
+              disable=not progress) as bar:
         images = _images(case, disk, casing, results, sweep, histories, tick=bar.update)
-    assert len(images) == total, "_image_count is out of step with _images"
+        assert len(images) == total, "_image_count is out of step with _images"
+        if study_map is not None:  # after the diagrams and the sweep
+            at = next((i for i, im in enumerate(images) if im.group != "Diagrams"), len(images))
+            images.insert(at, _map_image(case, study_map))
+            bar.update()
     from modalrub import provenance as source
 
     provenance = {"this report": {"written": source.now(), **source.source()}}
@@ -275,7 +323,13 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     return {}
 
 
+def inputs(case: Case):
+    from modalrub.stages import study
+
+    return modes.outputs(case) + simulate.outputs(case) + \
+        (study.outputs(case)[:1] if case.study.grid else [])
+
+
 # the page lists every case key, so any section change redraws it
 STAGE = Stage(name="report", sections=tuple(SECTIONS), packages=("post", "rom", "contact"),
-              inputs=lambda case: modes.outputs(case) + simulate.outputs(case),
-              outputs=outputs, run=run)
+              inputs=inputs, outputs=outputs, run=run)

@@ -70,11 +70,22 @@ def check(case: Case, face, run: RunSettings) -> None:
                       f"{free / 2**20:.3g} MiB free")
 
 
-def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
+def run(case: Case, *, jobs: int = 1, progress: bool = False,
+        scheduler: str | None = None) -> dict:
+    """The sweep on ``jobs`` local processes, or on the Dask scheduler at ``scheduler``."""
     face = read_interface(rom.outputs(case)[0])
     check(case, face, settings(case))
-    sweep = run_sweep(face, settings(case), speeds(case, face), directory=case.out / "sim",
-                      jobs=jobs, progress=progress)
+    engine = None
+    if scheduler is not None:
+        from contact.engine import DaskEngine
+        engine = DaskEngine(scheduler, jobs)
+    try:
+        sweep = run_sweep(face, settings(case), speeds(case, face),
+                          directory=case.out / "sim", jobs=jobs, progress=progress,
+                          engine=engine)
+    finally:
+        if engine is not None:
+            engine.close()
     lines = guard.sweep_warnings(sweep.omega, sweep.solver_failures, sweep.info)
     for line in lines:  # the atlas's failing regions, and the solver's failures
         print(line, file=sys.stderr)
@@ -83,4 +94,5 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
 
 
 STAGE = Stage(name="simulate", sections=("model", "contact", "excitation", "time", "study"),
-              packages=("rom", "contact"), inputs=inputs, outputs=outputs, run=run)
+              packages=("rom", "contact"), inputs=inputs, outputs=outputs, run=run,
+              distributed=True)

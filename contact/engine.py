@@ -1,0 +1,200 @@
+"""Where the runs of a sweep or a map execute: this process, local worker processes, or Dask.
+
+Every engine has the same small interface, so that the code that plans runs (a sweep, an
+adaptive map) does not care where they go:
+
+- ``submit(fn, *args)`` returns a future (``result()`` gives the value or raises the task's
+  error);
+- ``wait_any(futures)`` blocks until at least one of them is done and returns those done, so
+  that a caller can submit new runs as results come back (the bisection of an adaptive map);
+- ``share(obj)`` makes a large argument used by many runs (a modal interface) available to
+  the workers once, and returns what to pass to ``submit`` in its place;
+- ``close()`` (or ``with``) stops what the engine started.
+
+:class:`LocalEngine` runs the tasks in this process (``jobs`` = 1) or in ``jobs`` worker
+processes (``concurrent.futures``, forkserver: forking a process that holds threads, numba's or
+BLAS's, can deadlock). :class:`DaskEngine` sends them to a Dask distributed scheduler: an
+existing one (``address``, started with ``dask scheduler`` and fed by ``dask worker ADDRESS``
+processes, each running this project's environment) or a ``LocalCluster`` of ``jobs``
+single-threaded worker processes on this machine. ``dask`` and ``distributed`` are imported
+only by :class:`DaskEngine`.
+
+Task functions and their arguments travel by pickle, so they must be importable module-level
+functions; results come back to the caller (the workers need not share its file system).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import contextlib
+import logging
+import multiprocessing
+import os
+import time
+
+__all__ = ["DaskEngine", "EngineError", "LocalEngine", "open_engine"]
+
+CONNECT_TIMEOUT = 5.0  # s to reach a scheduler
+WORKER_TIMEOUT = 10.0  # s for a reached scheduler to have a worker
+
+
+class EngineError(ValueError):
+    """The engine cannot run anything (an unreachable scheduler, no workers)."""
+
+
+class _Deferred(cf.Future):
+    """A task of ``LocalEngine`` with one job: run in this process when waited for, one at a
+    time in the order submitted (so that each result is handled, and written, before the next
+    task starts, as it would be with workers)."""
+
+    def __init__(self, fn, args):
+        super().__init__()
+        self._task = (fn, args)
+
+    def run(self) -> None:
+        fn, args = self._task
+        self._task = None
+        try:
+            self.set_result(fn(*args))
+        except Exception as err:  # re-raised by result(), as from a worker
+            self.set_exception(err)
+
+
+class LocalEngine:
+    """Tasks in this process (``jobs`` = 1) or in ``jobs`` worker processes of this machine."""
+
+    name = "local"
+
+    def __init__(self, jobs: int = 1):
+        self.jobs = max(1, min(int(jobs), os.cpu_count() or 1))
+        self._pool = None
+        self._order = 0
+        if self.jobs > 1:
+            self._pool = cf.ProcessPoolExecutor(
+                max_workers=self.jobs, mp_context=multiprocessing.get_context("forkserver"))
+
+    @property
+    def workers(self) -> int:
+        return self.jobs
+
+    def share(self, obj):
+        return obj
+
+    def submit(self, fn, *args):
+        if self._pool is None:
+            self._order += 1
+            fut = _Deferred(fn, args)
+            fut.order = self._order
+            return fut
+        return self._pool.submit(fn, *args)
+
+    def wait_any(self, futures):
+        futures = list(futures)
+        if self._pool is None:
+            done = {f for f in futures if f.done()}
+            if not done:
+                first = min(futures, key=lambda f: f.order)
+                first.run()
+                done = {first}
+            return done
+        done, _ = cf.wait(futures, return_when=cf.FIRST_COMPLETED)
+        return done
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class DaskEngine:
+    """Tasks on a Dask distributed cluster: the scheduler at ``address``, or, without one, a
+    ``LocalCluster`` of ``jobs`` single-threaded worker processes (no dashboard).
+
+    An address where no scheduler answers within ``CONNECT_TIMEOUT`` seconds, or a scheduler
+    without a worker after ``WORKER_TIMEOUT`` seconds, raises :class:`EngineError` naming it.
+    """
+
+    name = "dask"
+
+    def __init__(self, address: str | None = None, jobs: int = 1, *,
+                 connect_timeout: float = CONNECT_TIMEOUT,
+                 worker_timeout: float = WORKER_TIMEOUT):
+        try:
+            import distributed
+        except ImportError as err:  # pragma: no cover - a dependency of the project
+            raise EngineError(f"Dask distributed is not installed ({err}); tools/setup.sh "
+                              "installs it") from None
+        self.address = address
+        self._cluster = None
+        # the cluster's and the client's own chatter (reconnection attempts, worker start-up)
+        # is not the run's: its errors reach the caller as exceptions
+        for name in ("distributed", "tornado"):
+            logging.getLogger(name).setLevel(logging.ERROR)
+        start = time.perf_counter()
+        if address is None:
+            self._cluster = distributed.LocalCluster(
+                n_workers=max(1, int(jobs)), threads_per_worker=1, processes=True,
+                dashboard_address=None, silence_logs=logging.ERROR, memory_limit=0)
+            self.client = distributed.Client(self._cluster)
+        else:
+            try:
+                self.client = distributed.Client(address, timeout=connect_timeout,
+                                                 set_as_default=False)
+            except (OSError, TimeoutError, ValueError) as err:
+                raise EngineError(f"--scheduler {address}: no Dask scheduler answers there "
+                                  f"within {connect_timeout:g} s ({type(err).__name__}: "
+                                  f"{str(err).splitlines()[0] if str(err) else 'no reply'}); "
+                                  "start one with `dask scheduler` and its workers with "
+                                  "`dask worker ADDRESS`") from None
+            try:
+                self.client.wait_for_workers(1, timeout=worker_timeout)
+            except (TimeoutError, OSError):
+                self.client.close()
+                raise EngineError(f"--scheduler {address}: the scheduler has no worker after "
+                                  f"{worker_timeout:g} s (start some with `dask worker "
+                                  f"{address}`)") from None
+        self.startup_seconds = time.perf_counter() - start
+
+    @property
+    def workers(self) -> int:
+        return max(1, len(self.client.scheduler_info().get("workers", {})))
+
+    def share(self, obj):
+        return self.client.scatter(obj, broadcast=True, hash=False)
+
+    def submit(self, fn, *args):
+        return self.client.submit(fn, *args, pure=False)
+
+    def wait_any(self, futures):
+        import distributed
+
+        done, _ = distributed.wait(list(futures), return_when="FIRST_COMPLETED")
+        return done
+
+    def close(self) -> None:
+        with contextlib.suppress(Exception):
+            self.client.close()
+        if self._cluster is not None:
+            with contextlib.suppress(Exception):
+                self._cluster.close()
+            self._cluster = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def open_engine(*, scheduler: str | None = None, jobs: int = 1, dask: bool = True):
+    """The engine for a run: Dask at ``scheduler``; else a Dask LocalCluster of ``jobs``
+    workers when ``dask``, else :class:`LocalEngine`."""
+    if scheduler is not None:
+        return DaskEngine(scheduler, jobs)
+    return DaskEngine(None, jobs) if dask else LocalEngine(jobs)

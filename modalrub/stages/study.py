@@ -1,0 +1,421 @@
+"""The ``study`` stage: the speed sweep at every combination of a grid of other case keys.
+
+A case with a ``[study.grid]`` (or ``modalrub run --set KEY=V1,V2,...``) is a map: each
+combination of the grid's values is the case with those keys set (``schema.grid_points``,
+checked like a case file), and its speeds are swept as the simulate stage would. Each run is
+an ordinary run whose result is cached by content under ``out/points/``:
+
+- ``out/points/structure-<hash>/``: a combination's modes and modal interface (``modes/``,
+  ``rom.npz``, the layout of a case's ``out/``) and ``point.json`` (the stages' summary
+  fragments); the hash covers the sections those stages read (model, disk, casing, beam, fem,
+  rom) and the source digest of their code, so combinations that differ only in contact,
+  excitation or time keys share one;
+- ``out/points/run-<hash>/``: one speed of one combination, ``speed.npz`` (the simulate
+  stage's format) and ``point.json`` (its row); the hash covers the structure's hash, every
+  run setting (``simulate.settings``: contact, excitation, time, the divergence threshold,
+  the model type), the speed in rad/s and the source digest of the simulate stage's code.
+
+A point is written into ``out/points/.partial-...`` and renamed when complete, so a point
+directory that exists is finished; rerunning, extending or interrupting a study recomputes
+only what is missing, and a changed key or changed code never reuses a result.
+
+With ``study.adaptive = true`` the case's speeds are a coarse grid, refined per combination
+where the motion changes between neighbours: every interval whose ends differ in motion is
+bisected until it is at most ``study.refine_tolerance`` wide (:func:`next_speeds`); the
+equivalent full grid is the coarse grid refined everywhere to the finest level
+(:func:`equivalent_count`). Bisection submits a midpoint as soon as both ends are known, so
+the workers stay busy; the points computed do not depend on the order results arrive in.
+
+The runs go to an engine (``contact.engine``): a Dask scheduler (``--scheduler ADDRESS``) or,
+without one, a Dask LocalCluster of ``--jobs`` workers. Results come back to this process,
+which writes them; a tqdm bar counts the runs on stderr when interactive.
+
+The stage writes ``out/map.json`` and ``out/map.csv`` and returns the summary's ``"map"``
+rows (the varied keys by their dotted names, ``omega`` in rad/s, the motion, ...) and
+``"study"`` (what was computed against the equivalent full grid).
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import hashlib
+import io
+import json
+import math
+import os
+import shutil
+import sys
+import tempfile
+import time
+from collections.abc import Callable, Iterable, Sequence
+from pathlib import Path
+
+from modalrub.schema import SECTIONS, Case, format_value, grid_points
+from modalrub.stages import Stage, mesh, modes, rom, simulate
+from rom import atomic_path
+
+__all__ = ["MAP_COLUMNS", "bisect", "equivalent_count", "map_csv", "next_speeds",
+           "run_study", "run_key", "structure_key"]
+
+_STRUCTURE_SECTIONS = ("model", "disk", "casing", "beam", "fem", "rom")
+MAP_COLUMNS = ("omega", "motion", "contact_fraction", "tail_amplitude", "confidence",
+               "critical_speed_analytic", "reason", "point")
+_RPM = 60.0 / (2.0 * math.pi)
+
+
+# ---------------------------------------------------------------- adaptive refinement
+
+
+def next_speeds(known: dict[float, str], tolerance: float,
+                pending: Iterable[float] = ()) -> list[float]:
+    """The midpoints to evaluate next: of every two neighbouring speeds, both known, whose
+    motions differ and which are more than ``tolerance`` apart. Neighbours are taken among
+    the known and the ``pending`` speeds (submitted, not back yet), so that results may come
+    back in any order: an interval with a pending speed inside is not one yet."""
+    s = sorted(set(known) | set(pending))
+    return [a + (b - a) / 2 for a, b in zip(s, s[1:], strict=False)
+            if a in known and b in known and known[a] != known[b] and b - a > tolerance]
+
+
+def levels(width: float, tolerance: float) -> int:
+    """Bisections that bring an interval of ``width`` to at most ``tolerance``."""
+    return max(0, math.ceil(math.log2(width / tolerance) - 1e-12))
+
+
+def equivalent_count(coarse: Sequence[float], tolerance: float) -> int:
+    """Points of the full grid the bisection is equivalent to: every coarse interval divided
+    as finely as the bisection divides its narrowest (``levels`` of its width)."""
+    s = sorted(coarse)
+    return 1 + sum(2 ** levels(b - a, tolerance) for a, b in zip(s, s[1:], strict=False))
+
+
+def bisect(coarse: Sequence[float], tolerance: float,
+           evaluate: Callable[[list[float]], list[str]]) -> dict[float, str]:
+    """{speed: motion}: the coarse grid, then bisection rounds until no interval whose ends
+    differ is wider than ``tolerance``; ``evaluate`` gives the motions of a batch."""
+    todo = sorted(set(float(w) for w in coarse))
+    known: dict[float, str] = {}
+    while todo:
+        known.update(zip(todo, evaluate(todo), strict=True))
+        todo = next_speeds(known, tolerance)
+    return known
+
+
+# ---------------------------------------------------------------- content addresses
+
+
+def _digest(data) -> str:
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:20]
+
+
+def _chain(case: Case) -> list[Stage]:
+    """The stages that make a combination's modal interface."""
+    return ([mesh.STAGE] if case.model.type == "fem" else []) + [modes.STAGE, rom.STAGE]
+
+
+def structure_key(case: Case) -> str:
+    """Content address of a combination's modes and interface: the sections its stages read
+    and the source digest the driver uses for their staleness."""
+    from modalrub.driver import _code_digest
+
+    return _digest({"sections": {n: dataclasses.asdict(getattr(case, n))
+                                 for n in _STRUCTURE_SECTIONS},
+                    "code": [_code_digest(s) for s in _chain(case)]})
+
+
+def run_key(structure: str, settings, speed: float) -> str:
+    """Content address of one run: its structure, its settings, its speed (rad/s, exactly)
+    and the simulate stage's source digest."""
+    from modalrub.driver import _code_digest
+
+    return _digest({"structure": structure, "settings": dataclasses.asdict(settings),
+                    "speed": float(speed).hex(), "code": _code_digest(simulate.STAGE)})
+
+
+# ---------------------------------------------------------------- the tasks (on a worker)
+
+
+def _structure_task(case: Case) -> tuple[dict[str, bytes], dict]:
+    """Run a combination's mesh/modes/rom stages in a scratch directory; return their files
+    (relative to out/) and merged summary fragments."""
+    with tempfile.TemporaryDirectory(prefix="modalrub-structure-") as tmp:
+        point = case.replace(path=Path(tmp) / "case.toml")
+        fragment = {}
+        for stage in _chain(point):
+            fragment.update(stage.run(point, jobs=1, progress=False))
+        files = {}
+        for stage in (modes.STAGE, rom.STAGE):
+            for p in stage.outputs(point):
+                files[str(p.relative_to(point.out))] = p.read_bytes()
+    return files, fragment
+
+
+def _run_task(face, settings, speed: float) -> tuple[dict, bytes]:
+    """One run: its row and its file (the simulate stage's format) as bytes."""
+    from contact.results import write_simulation
+    from contact.sweep import run_speed
+
+    r = run_speed(face, settings, speed)
+    s = r.stats
+    row = {"motion": r.motion, "contact_fraction": float(s["contact_fraction"]),
+           "tail_amplitude": float(s["tail_amplitude"]),
+           "max_amplitude_casing": float(s["max_amplitude_casing"]),
+           "max_amplitude_disk": float(s["max_amplitude_disk"]),
+           "growth_rate": float(s["growth_rate"]), "confidence": s["confidence"],
+           "reason": s["confidence_reason"], "solver_failures": int(s["solver_failures"]),
+           "step": float(r.step)}
+    with tempfile.TemporaryDirectory(prefix="modalrub-run-") as tmp:
+        path = Path(tmp) / "speed.npz"
+        write_simulation(path, r)
+        return row, path.read_bytes()
+
+
+# ---------------------------------------------------------------- the cache (this process)
+
+
+def _points(case: Case) -> Path:
+    return case.out / "points"
+
+
+def _read_point(directory: Path) -> dict | None:
+    """A finished point's record, or None (absent or damaged: it is recomputed)."""
+    try:
+        data = json.loads((directory / "point.json").read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def _store(final: Path, files: dict[str, bytes], record: dict) -> None:
+    """Write a point into a partial directory and rename it when complete."""
+    tmp = final.parent / f".partial-{final.name}-{os.getpid()}"
+    shutil.rmtree(tmp, ignore_errors=True)
+    for name, data in files.items():
+        (tmp / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp / name).write_bytes(data)
+    (tmp / "point.json").write_text(json.dumps(record, indent=1))
+    if final.exists():  # a damaged one (no readable point.json): replaced
+        shutil.rmtree(final)
+    os.replace(tmp, final)
+
+
+class _Combination:
+    """One combination of the grid's values: its case, structure and known speeds."""
+
+    def __init__(self, values: dict, case: Case, coarse: tuple[float, ...]):
+        self.values, self.case, self.coarse = values, case, coarse
+        self.structure = structure_key(case)
+        self.settings = simulate.settings(case)
+        self.scale = None  # rad/s per speed unit, once the structure is known
+        self.critical = None
+        self.known: dict[float, str] = {}  # speed in study.speed_unit -> motion
+        self.rows: dict[float, dict] = {}
+        self.pending: set[float] = set()
+
+
+def _todo(c: _Combination, case: Case) -> list[float]:
+    """The speeds (study.speed_unit) of a combination to look up or run next: the coarse
+    grid first, then (adaptive) the midpoints of the intervals to bisect."""
+    if not c.known and not c.pending:
+        return list(c.coarse)
+    if case.study.adaptive:
+        return next_speeds(c.known, case.study.refine_tolerance, c.pending)
+    return []
+
+
+def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None = None,
+              progress: bool = False) -> dict:
+    """Bring a case's map up to date (module docstring); returns the summary fragment.
+
+    ``engine`` (``contact.engine``) by default: Dask at ``scheduler``, else a LocalCluster
+    of ``jobs`` workers.
+    """
+    from contact.engine import open_engine
+    from rom import read_interface
+
+    start = time.perf_counter()
+    points = grid_points(case)
+    if not points:
+        raise ValueError(f"{case.name}: no study grid ([study.grid] or --set)")
+    coarse = tuple(sorted(set(case.speed_values())))
+    combos = [_Combination(v, c, coarse) for v, c in points]
+    where = _points(case)
+    where.mkdir(parents=True, exist_ok=True)
+    for tmp in where.glob(".partial-*"):  # an interrupted write: never finished
+        shutil.rmtree(tmp, ignore_errors=True)
+    counts = {"computed": 0, "cached": 0, "structures_computed": 0}
+    own = engine is None
+    if own:
+        engine = open_engine(scheduler=scheduler, jobs=jobs)
+    engine_name = _engine_name(engine, scheduler)
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=0, desc="study", unit="run")
+    pending: dict = {}  # future -> ("structure", key) or ("run", combo, speed, key)
+    shared: dict[str, object] = {}  # structure key -> the face as the engine shares it
+    faces: dict[str, object] = {}
+    try:
+        def structure_ready(key: str, record: dict) -> None:
+            face = read_interface(where / f"structure-{key}" / "rom.npz")
+            faces[key], shared[key] = face, None
+            for c in combos:
+                if c.structure != key:
+                    continue
+                c.critical = float(record["fragment"]["critical_speed_analytic"])
+                c.scale = c.critical if case.study.speed_unit == "critical" else 1.0
+                simulate.check(c.case, face, c.settings)  # absurd runs refused up front
+                advance(c)
+
+        def advance(c: _Combination) -> None:
+            """Look up or submit the combination's next speeds (until none is cached)."""
+            while True:
+                todo = _todo(c, case)
+                if not todo:
+                    return
+                new = False
+                for u in todo:
+                    w = u * c.scale
+                    key = run_key(c.structure, c.settings, w)
+                    record = _read_point(where / f"run-{key}")
+                    if record is not None and "row" in record:
+                        c.known[u], c.rows[u] = record["row"]["motion"], record["row"]
+                        c.rows[u]["point"] = key
+                        counts["cached"] += 1
+                        new = True
+                        continue
+                    if shared[c.structure] is None:
+                        shared[c.structure] = engine.share(faces[c.structure])
+                    fut = engine.submit(_run_task, shared[c.structure], c.settings, w)
+                    pending[fut] = ("run", c, u, key)
+                    c.pending.add(u)
+                    if bar is not None:
+                        bar.total += 1
+                        bar.refresh()
+                if not new:
+                    return
+
+        asked = set()
+        for c in combos:
+            if c.structure in asked:
+                continue
+            asked.add(c.structure)
+            record = _read_point(where / f"structure-{c.structure}")
+            if record is not None and (where / f"structure-{c.structure}" / "rom.npz").is_file():
+                structure_ready(c.structure, record)
+            else:
+                pending[engine.submit(_structure_task, c.case)] = ("structure", c.structure)
+        while pending:
+            for fut in engine.wait_any(pending):
+                job = pending.pop(fut)
+                if job[0] == "structure":
+                    files, fragment = fut.result()
+                    record = {"key": job[1], "fragment": fragment}
+                    _store(where / f"structure-{job[1]}", files, record)
+                    counts["structures_computed"] += 1
+                    structure_ready(job[1], record)
+                    continue
+                _, c, u, key = job
+                row, data = fut.result()
+                w = u * c.scale
+                _store(where / f"run-{key}", {"speed.npz": data},
+                       {"key": key, "structure": c.structure, "omega": w,
+                        "values": c.values, "settings": dataclasses.asdict(c.settings),
+                        "row": row})
+                c.pending.discard(u)
+                c.known[u], c.rows[u] = row["motion"], dict(row, point=key)
+                counts["computed"] += 1
+                if bar is not None:
+                    bar.update()
+                advance(c)
+    finally:
+        if bar is not None:
+            bar.close()
+        if own:
+            engine.close()
+    rows = []
+    for c in combos:
+        for u in sorted(c.known):
+            r = c.rows[u]
+            rows.append({**c.values, "omega": u * c.scale, "motion": r["motion"],
+                         "contact_fraction": r["contact_fraction"],
+                         "tail_amplitude": r["tail_amplitude"], "confidence": r["confidence"],
+                         "critical_speed_analytic": c.critical, "reason": r["reason"],
+                         "point": r["point"]})
+    s = case.study
+    equivalent = len(combos) * (equivalent_count(coarse, s.refine_tolerance) if s.adaptive
+                                else len(coarse))
+    info = {"keys": list(case.grid), "values": {k: list(v) for k, v in case.grid.items()},
+            "combinations": len(combos), "speed_unit": s.speed_unit,
+            "coarse_speeds": len(coarse), "adaptive": s.adaptive,
+            "refine_tolerance": s.refine_tolerance if s.adaptive else None,
+            "runs": len(rows), "equivalent_runs": equivalent,
+            "computed": counts["computed"], "cached": counts["cached"],
+            "structures": len({c.structure for c in combos}),
+            "structures_computed": counts["structures_computed"],
+            "engine": engine_name, "seconds": time.perf_counter() - start}
+    return {"map": rows, "study": info}
+
+
+def _engine_name(engine, scheduler) -> str:
+    if getattr(engine, "name", "") == "dask":
+        where = scheduler or "LocalCluster"
+        return f"dask ({where}, {engine.workers} workers)"
+    return f"local ({getattr(engine, 'workers', 1)} processes)"
+
+
+def map_csv(case_name: str, fragment: dict, *, header: bool = True) -> str:
+    """The map rows as CSV: the case, the varied keys, the speed in rad/s and rpm, then the
+    motion and the run's numbers (SI)."""
+    keys = fragment["study"]["keys"]
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    if header:
+        w.writerow(["case", *keys, "omega_rad_s", "omega_rpm", "motion", "contact_fraction",
+                    "tail_amplitude_m", "confidence", "critical_speed_analytic_rad_s",
+                    "reason", "point"])
+    for r in fragment["map"]:
+        w.writerow([case_name, *(r[k] for k in keys), r["omega"], round(r["omega"] * _RPM, 3),
+                    r["motion"], r["contact_fraction"], r["tail_amplitude"], r["confidence"],
+                    r["critical_speed_analytic"], r["reason"], r["point"]])
+    return buf.getvalue()
+
+
+def motion_intervals(rows: list[dict]) -> list[tuple[str, float, float]]:
+    """(motion, first speed, last speed) of each run of equal motions along one combination's
+    speeds (rad/s), in order."""
+    out: list[list] = []
+    for r in sorted(rows, key=lambda r: r["omega"]):
+        if out and out[-1][0] == r["motion"]:
+            out[-1][2] = r["omega"]
+        else:
+            out.append([r["motion"], r["omega"], r["omega"]])
+    return [tuple(x) for x in out]
+
+
+def outputs(case: Case):
+    return [case.out / "map.json", case.out / "map.csv"]
+
+
+def run(case: Case, *, jobs: int = 1, progress: bool = False,
+        scheduler: str | None = None) -> dict:
+    fragment = run_study(case, jobs=jobs, scheduler=scheduler, progress=progress)
+    info = fragment["study"]
+    values = ", ".join(f"{k} = " + " ".join(format_value(v) for v in vs)
+                       for k, vs in info["values"].items())
+    print(f"  study: {values}; {info['runs']} runs ({info['computed']} computed now, "
+          f"{info['cached']} cached), equivalent full grid {info['equivalent_runs']}, "
+          f"{info['engine']}", file=sys.stderr)
+    json_path, csv_path = outputs(case)
+    with atomic_path(json_path) as tmp:
+        tmp.write_text(json.dumps(fragment, indent=1))
+    with atomic_path(csv_path) as tmp:
+        tmp.write_text(map_csv(case.name, fragment))
+    return fragment
+
+
+# every section but the outputs, and the map's keys ("study" alone leaves them out)
+STAGE = Stage(name="study", sections=tuple(n for n in SECTIONS if n != "outputs") +
+              ("study.grid",), packages=("meshing", "beam", "fem", "rom", "contact"),
+              inputs=lambda case: [], outputs=outputs, run=run, distributed=True)

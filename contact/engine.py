@@ -31,6 +31,7 @@ import logging
 import multiprocessing
 import os
 import time
+import warnings
 
 __all__ = ["DaskEngine", "EngineError", "LocalEngine", "open_engine"]
 
@@ -138,14 +139,18 @@ class DaskEngine:
             logging.getLogger(name).setLevel(logging.ERROR)
         start = time.perf_counter()
         if address is None:
-            self._cluster = distributed.LocalCluster(
-                n_workers=max(1, int(jobs)), threads_per_worker=1, processes=True,
-                dashboard_address=None, silence_logs=logging.ERROR, memory_limit=0)
+            with warnings.catch_warnings():
+                # the scheduler's HTTP routes (health, metrics) move to a free port when 8787
+                # is taken, and say so: not the run's business
+                warnings.filterwarnings("ignore", message="Port .* is already in use")
+                self._cluster = distributed.LocalCluster(
+                    n_workers=max(1, int(jobs)), threads_per_worker=1, processes=True,
+                    host="127.0.0.1", dashboard_address=None, silence_logs=logging.ERROR,
+                    memory_limit=0)
             self.client = distributed.Client(self._cluster)
         else:
             try:
-                self.client = distributed.Client(address, timeout=connect_timeout,
-                                                 set_as_default=False)
+                self.client = distributed.Client(address, timeout=connect_timeout)
             except (OSError, TimeoutError, ValueError) as err:
                 raise EngineError(f"--scheduler {address}: no Dask scheduler answers there "
                                   f"within {connect_timeout:g} s ({type(err).__name__}: "

@@ -81,7 +81,7 @@ def grid(quick: bool) -> list[dict]:
 
     if quick:
         for role in SPEEDS:
-            for mu in (0.1, 1.0):
+            for mu in (0.1, 1.0, 2.0):
                 add("full", "lagrange", role, 0.25, mu)
                 for method in METHODS:
                     for h in ("derived", 1.2):
@@ -313,13 +313,13 @@ def plot(rows: list[dict], prefix: str) -> list[Path]:
                     ax.set_xlabel("h / h_crit")
                 if j == 0:
                     ax.set_ylabel("friction coefficient mu")
-        ref_text = ", ".join(f"mu {mu:g}: {r['motion']} ({100 * r['contact_fraction']:.0f}%)"
+        ref_text = ", ".join(f"mu {mu:g} {r['motion']} ({100 * r['contact_fraction']:.0f}%)"
                              for (rr, mu), r in sorted(refs.items()) if rr == role)
-        fig.suptitle(f"N = 22, k = 4 at {speed:g} rad/s ({role}), 50 revolutions; "
-                     f"reference (full order, lagrange, h = 0.25 h_crit): {ref_text}",
-                     fontsize=10)
+        fig.suptitle(f"N = 22, k = 4 at {speed:g} rad/s ({role}), 50 revolutions\n"
+                     f"reference (full order, lagrange, h = 0.25 h_crit; contact in % of the "
+                     f"steps): {ref_text}", fontsize=10)
         fig.legend(handles=legend, loc="lower center", ncol=5, frameon=False)
-        fig.tight_layout(rect=(0, 0.04, 1, 0.96))
+        fig.tight_layout(rect=(0, 0.04, 1, 0.95))
         path = Path(f"{prefix}-{role}.png")
         fig.savefig(path, dpi=90)
         plt.close(fig)

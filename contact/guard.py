@@ -24,15 +24,15 @@ class Setup:
     """What decides where a run stands in the atlas.
 
     method : "lagrange", "lcp" or "penalty"; basis : "pair", "cutoff", "family",
-    "craig-bampton" or "full" (model ``beam-full``); friction : mu; step_ratio : the largest
-    h / h_crit of the sweep (None when not known yet: the regions that need it are skipped);
-    penalty_stiffness : N/m.
+    "craig-bampton" or "full" (model ``beam-full``); friction : mu; penalty_stiffness : N/m.
+    (The step is not in it: inside the stability limit, up to 0.9 h_crit, the atlas found no
+    step that failed where the same run at a smaller step did not, and a step at or above
+    the limit is refused by contact.integrator.simulate.)
     """
 
     method: str
     basis: str
     friction: float
-    step_ratio: float | None = None
     penalty_stiffness: float = 1e8
 
 
@@ -47,39 +47,40 @@ class Region:
     alternative: str
 
 
-def _ratio_above(limit: float) -> Callable[[Setup], bool]:
-    return lambda s: s.step_ratio is not None and s.step_ratio > limit
-
-
+# docs/atlas.md section 2 gives the rows behind each region (docs/data/atlas.jsonl)
 REGIONS: tuple[Region, ...] = (
-    Region("pair basis with lagrange and friction",
-           lambda s: s.basis == "pair" and s.method == "lagrange" and s.friction >= 0.5,
-           "the paper's projected correction leaves the modal gaps open; at mu >= 0.5 the "
-           "runs diverge at damped and interacting speeds alike, where the full order is "
-           "damped",
-           "contact.method = \"lcp\" for the pair, or the default basis "
-           "(rom.basis = \"craig-bampton\")"),
-    Region("pair basis near the critical speed",
-           lambda s: s.basis == "pair",
-           "the pair misses the rub: damped at 335 rad/s (0.98 Omega_ct of the paper case) "
-           "where the full order is sustained, with every treatment and step",
-           "rom.basis = \"craig-bampton\" (the default)"),
-    Region("penalty law on the pair with friction",
+    Region("pair basis with lagrange at high friction",
+           lambda s: s.basis == "pair" and s.method == "lagrange" and s.friction > 0.5,
+           "at mu = 1 the paper's projected correction diverges at the derived step at 310 "
+           "and 335 rad/s, where the full order is damped (mu = 0.5 was sound; between them "
+           "the atlas has no point)",
+           "contact.method = \"lcp\" with the pair, or the default rom.basis = "
+           "\"craig-bampton\""),
+    Region("pair basis at low friction",
+           lambda s: s.basis == "pair" and s.friction < 0.5,
+           "the pair misses the rub: damped at 335 rad/s (0.98 Omega_ct) where the full "
+           "order is sustained with 84% of the steps in contact at mu = 0.1, with every "
+           "treatment and step",
+           "the default rom.basis = \"craig-bampton\""),
+    Region("pair basis with the penalty law and friction",
            lambda s: s.basis == "pair" and s.method == "penalty" and s.friction >= 0.5,
-           "the runs diverge at mu >= 0.5 where the full order is damped",
-           "contact.method = \"lcp\" for the pair"),
+           "at mu = 0.5 and 1 the runs diverge for k_p >= 1e7 N/m where the full order is "
+           "damped",
+           "contact.method = \"lcp\" with the pair"),
     Region("soft penalty law",
-           lambda s: s.method == "penalty" and s.penalty_stiffness < 1e10,
-           "below 1e10 N/m the penetration (0.7 mm at 1e8 N/m) changes the verdict or the "
-           "contact fraction: 1e6 N/m misses the rub, 1e8 N/m finds it with 52% of the steps "
-           "in contact against 84%",
+           lambda s: s.method == "penalty" and s.penalty_stiffness < 1e9,
+           "on the default and full bases k_p <= 1e7 N/m misses the rub at mu = 0.1 and "
+           "diverges at mu = 1 where the full order is damped; 1e8 N/m finds the rub with "
+           "52 to 56% of the steps in contact against 84%, penetrating 0.7 to 0.9 mm",
            "contact.method = \"lagrange\" (exact multipliers), or "
-           "contact.penalty_stiffness >= 1e10"),
-    Region("time step at the stability limit",
-           _ratio_above(0.9),
-           "above 0.9 h_crit the atlas's runs are not reliable, and above 1 every basis "
-           "blows up",
-           "time.step = 0 with time.safety = 0.5 (the default)"),
+           "contact.penalty_stiffness >= 1e9"),
+    Region("reduced basis at very high friction",
+           lambda s: s.basis != "full" and s.friction > 1.0,
+           "at mu = 2 the full order diverges at 310 and 335 rad/s (friction feeds the "
+           "motion); the default basis diverges at 310 but is damped at 335 rad/s, and the "
+           "pair is damped at most steps (mu = 1 was sound; between them the atlas has no "
+           "point)",
+           "model.type = \"beam-full\" to check the verdicts at this friction"),
 )
 
 
@@ -90,7 +91,7 @@ def warnings(setup: Setup) -> list[str]:
 
 
 def setup_of_case(case) -> Setup:
-    """The setup a case's keys give, before any run (the step ratio is not known yet)."""
+    """The setup a case's keys give, before any run."""
     basis = "full" if case.model.type == "beam-full" else case.rom.basis
     return Setup(method=case.contact.method, basis=basis, friction=case.contact.friction,
                  penalty_stiffness=case.contact.penalty_stiffness)
@@ -98,12 +99,9 @@ def setup_of_case(case) -> Setup:
 
 def setup_of_sweep(info: Mapping) -> Setup:
     """The setup of a finished sweep, from its info (contact.sweep.run_sweep)."""
-    steps, limit = info.get("steps") or [], info.get("stability_limit")
-    ratio = max(steps) / limit if steps and limit else None
     basis = "full" if info.get("model") == "beam-full" else str(info.get("basis", "pair"))
     return Setup(method=str(info["method"]), basis=basis, friction=float(info["friction"]),
-                 step_ratio=ratio, penalty_stiffness=float(info.get("penalty_stiffness",
-                                                                     1e8)))
+                 penalty_stiffness=float(info.get("penalty_stiffness", 1e8)))
 
 
 def failure_warnings(omega, solver_failures, method: str) -> list[str]:

@@ -18,25 +18,26 @@ def _names(setup):
 
 
 def test_failing_combinations_warn_and_sound_ones_do_not():
-    # the atlas (docs/atlas.md): the pair with the projected lagrange correction diverges at
-    # mu = 1 where the full order is damped; the default basis with exact multipliers at the
-    # case's mu = 0.1 and derived step (0.5 h_crit) agrees with the full order
-    bad = guard.Setup(method="lagrange", basis="pair", friction=1.0, step_ratio=0.004)
-    assert "pair basis with lagrange and friction" in _names(bad)
+    # the atlas (docs/atlas.md, docs/data/atlas.jsonl): the pair with the projected lagrange
+    # correction diverges at mu = 1 where the full order is damped; the default basis with
+    # exact multipliers at the case's mu = 0.1 agrees with the full order at every step
+    bad = guard.Setup(method="lagrange", basis="pair", friction=1.0)
+    assert _names(bad) == ["pair basis with lagrange at high friction"]
     assert all(line.startswith("warning: ") for line in guard.warnings(bad))
-    assert any("contact.method = \"lcp\"" in line for line in guard.warnings(bad))
-    sound = guard.Setup(method="lagrange", basis="craig-bampton", friction=0.1, step_ratio=0.5)
-    assert guard.warnings(sound) == []
-    full = guard.Setup(method="lagrange", basis="full", friction=2.0, step_ratio=0.5)
-    assert guard.warnings(full) == []
-    # each region is reachable, and only by its own setup
-    assert _names(guard.Setup("lcp", "pair", 0.1)) == ["pair basis near the critical speed"]
-    assert "soft penalty law" in _names(guard.Setup("penalty", "craig-bampton", 0.1,
-                                                    penalty_stiffness=1e8))
-    assert _names(guard.Setup("penalty", "craig-bampton", 0.1, penalty_stiffness=1e10)) == []
-    assert _names(guard.Setup("lagrange", "craig-bampton", 0.1, step_ratio=0.95)) == \
-        ["time step at the stability limit"]
-    assert _names(guard.Setup("lagrange", "craig-bampton", 0.1, step_ratio=None)) == []
+    assert "use contact.method = \"lcp\" with the pair" in guard.warnings(bad)[0]
+    for mu in (0.0, 0.1, 0.5, 1.0):  # sound wherever the atlas found it sound
+        for method in ("lagrange", "lcp"):
+            assert guard.warnings(guard.Setup(method, "craig-bampton", mu)) == []
+    assert guard.warnings(guard.Setup("penalty", "craig-bampton", 0.1, 1e9)) == []
+    assert guard.warnings(guard.Setup("lagrange", "full", 2.0)) == []
+    assert guard.warnings(guard.Setup("lcp", "pair", 0.5)) == []
+    # each region by its own setup
+    assert _names(guard.Setup("lcp", "pair", 0.1)) == ["pair basis at low friction"]
+    assert _names(guard.Setup("penalty", "pair", 0.5, 1e10)) == \
+        ["pair basis with the penalty law and friction"]
+    assert _names(guard.Setup("penalty", "craig-bampton", 0.1, 1e8)) == ["soft penalty law"]
+    assert _names(guard.Setup("lagrange", "craig-bampton", 2.0)) == \
+        ["reduced basis at very high friction"]
 
 
 def test_show_warns_from_the_case_keys_before_any_run(tmp_path, capsys):
@@ -49,7 +50,7 @@ def test_show_warns_from_the_case_keys_before_any_run(tmp_path, capsys):
     (sound / "case.toml").write_text("")  # the defaults: craig-bampton, lagrange, mu = 0.1
     assert main(["show", str(bad)]) == 0
     out = capsys.readouterr().out
-    assert "  warning: pair basis with lagrange and friction (docs/atlas.md)" in out
+    assert "  warning: pair basis with lagrange at high friction (docs/atlas.md)" in out
     assert main(["show", str(sound)]) == 0
     assert "warning" not in capsys.readouterr().out
 
@@ -122,3 +123,26 @@ def test_a_sweep_file_without_the_record_reads_as_no_failures(tmp_path, face):
                 dst.writestr(item, src.read(item.filename))
     old.replace(path)
     assert read_sweep(tmp_path).solver_failures.tolist() == [0]
+
+
+def test_the_regions_cover_every_failing_run_of_the_atlas():
+    # the stored atlas (bench/atlas.py --out docs/data/atlas.jsonl): every run inside the
+    # stability limit that blew up or gave another verdict than the converged full order
+    # stands in a region, and every region holds at least one such run (its evidence)
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "docs" / "data" / "atlas.jsonl"
+    rows = [json.loads(line) for line in path.read_text().splitlines()]
+    basis = {"pair": "pair", "default": "craig-bampton", "full": "full"}
+    evidence = {r.name: 0 for r in guard.REGIONS}
+    points = [r for r in rows if r["kind"] == "point" and r["h_ratio_value"] < 1.0]
+    assert len(points) > 400
+    for r in points:
+        setup = guard.Setup(r["method"], basis[r["basis"]], r["mu"],
+                            r["penalty_stiffness"] or 1e8)
+        regions = [g.name for g in guard.REGIONS if g.applies(setup)]
+        if r["outcome"] != "stable_accurate":
+            assert regions, f"a failing run outside every region: {r}"
+            for name in regions:
+                evidence[name] += 1
+    assert all(evidence.values()), evidence

@@ -117,7 +117,7 @@ def test_report_warns_where_the_atlas_marks_the_case_failing(stage_reports, tmp_
     case = load_case(case_dir)
     report.run(case)
     page = (case.out / "report" / "index.html").read_text()
-    assert '<p class="note">warning: pair basis with lagrange and friction' in page
+    assert '<p class="note">warning: pair basis with lagrange at high friction' in page
 
 
 @pytest.mark.slow

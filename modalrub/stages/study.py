@@ -114,23 +114,31 @@ def _chain(case: Case) -> list[Stage]:
     return ([mesh.STAGE] if case.model.type == "fem" else []) + [modes.STAGE, rom.STAGE]
 
 
-def structure_key(case: Case) -> str:
-    """Content address of a combination's modes and interface: the sections its stages read
-    and the source digest the driver uses for their staleness."""
+def _code(stage: Stage, memo: dict | None) -> str:
+    """The source digest the driver uses for a stage's staleness (read once per study)."""
     from modalrub.driver import _code_digest
 
+    if memo is None:
+        return _code_digest(stage)
+    if stage.name not in memo:
+        memo[stage.name] = _code_digest(stage)
+    return memo[stage.name]
+
+
+def structure_key(case: Case, memo: dict | None = None) -> str:
+    """Content address of a combination's modes and interface: the sections its stages read
+    and the source digest the driver uses for their staleness (``memo``: digests already
+    read)."""
     return _digest({"sections": {n: dataclasses.asdict(getattr(case, n))
                                  for n in _STRUCTURE_SECTIONS},
-                    "code": [_code_digest(s) for s in _chain(case)]})
+                    "code": [_code(s, memo) for s in _chain(case)]})
 
 
-def run_key(structure: str, settings, speed: float) -> str:
+def run_key(structure: str, settings, speed: float, memo: dict | None = None) -> str:
     """Content address of one run: its structure, its settings, its speed (rad/s, exactly)
     and the simulate stage's source digest."""
-    from modalrub.driver import _code_digest
-
     return _digest({"structure": structure, "settings": dataclasses.asdict(settings),
-                    "speed": float(speed).hex(), "code": _code_digest(simulate.STAGE)})
+                    "speed": float(speed).hex(), "code": _code(simulate.STAGE, memo)})
 
 
 # ---------------------------------------------------------------- the tasks (on a worker)
@@ -203,9 +211,9 @@ def _store(final: Path, files: dict[str, bytes], record: dict) -> None:
 class _Combination:
     """One combination of the grid's values: its case, structure and known speeds."""
 
-    def __init__(self, values: dict, case: Case, coarse: tuple[float, ...]):
+    def __init__(self, values: dict, case: Case, coarse: tuple[float, ...], memo: dict):
         self.values, self.case, self.coarse = values, case, coarse
-        self.structure = structure_key(case)
+        self.structure = structure_key(case, memo)
         self.settings = simulate.settings(case)
         self.scale = None  # rad/s per speed unit, once the structure is known
         self.critical = None
@@ -239,7 +247,8 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
     if not points:
         raise ValueError(f"{case.name}: no study grid ([study.grid] or --set)")
     coarse = tuple(sorted(set(case.speed_values())))
-    combos = [_Combination(v, c, coarse) for v, c in points]
+    memo: dict[str, str] = {}  # the stages' source digests, read once
+    combos = [_Combination(v, c, coarse, memo) for v, c in points]
     where = _points(case)
     where.mkdir(parents=True, exist_ok=True)
     for tmp in where.glob(".partial-*"):  # an interrupted write: never finished
@@ -277,7 +286,7 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                 new = False
                 for u in todo:
                     w = u * c.scale
-                    key = run_key(c.structure, c.settings, w)
+                    key = run_key(c.structure, c.settings, w, memo)
                     record = _read_point(where / f"run-{key}")
                     if record is not None and "row" in record:
                         c.known[u], c.rows[u] = record["row"]["motion"], record["row"]

@@ -347,3 +347,25 @@ def test_adaptive_map_on_a_cheap_case(tmp_path):
                 assert a in known and b in known
                 found += 1
         assert found >= 1
+
+
+@pytest.mark.slow
+def test_the_report_draws_the_map(tmp_path):
+    case = _case(tmp_path, extra="\n[outputs]\nmode_shapes = false\nanimations = false\n"
+                                  "histories = 0\n")
+    from modalrub.stages import modes, report, rom, simulate
+
+    modes.run(case)
+    rom.run(case)
+    simulate.run(case)
+    with LocalEngine(1) as engine:
+        fragment = study.run_study(case, engine=engine)
+    for path, text in zip(study.outputs(case), (json.dumps(fragment, indent=1),
+                                                study.map_csv(case.name, fragment)),
+                          strict=True):
+        path.write_text(text)
+    assert study.outputs(case)[0] in report.STAGE.inputs(case)  # a new map redraws it
+    report.run(case)
+    page = report.outputs(case)[0].read_text()
+    assert 'id="fig-map"' in page and "Map over contact.friction" in page
+    assert "6 runs, against 6 for the full grid" in page

@@ -2,11 +2,12 @@
 
 Prints one JSON object:
 
-- ``map``: an adaptive map of cases/paper-n22-k4 with the default basis over ``--key``
-  (default contact.friction, 20 values) and the rotation speed (a coarse grid of
-  ``--coarse`` speeds over 300-400 rad/s bisected to ``--tolerance`` rad/s where the motion
-  changes), run from scratch on a Dask LocalCluster of ``--jobs`` workers: the runs computed
-  against the equivalent full grid, the wall time, the revolutions and the time step used;
+- ``map``: an adaptive map of ``--case`` (cases/paper-n22-k4) with the default basis over
+  ``--key`` (default contact.friction, 20 values) and the rotation speed (a coarse grid of
+  ``--coarse`` speeds over ``--speed-range`` in ``--unit``, 300-400 rad/s by default,
+  bisected to ``--tolerance`` where the motion changes), run from scratch on a Dask
+  LocalCluster of ``--jobs`` workers: the runs computed against the equivalent full grid, the
+  wall time, the revolutions and the time step used;
 - ``overhead``: the same ``--overhead-runs`` runs (short ones, ``--overhead-revolutions``)
   through a one-worker LocalCluster and in a direct loop in this process, median of
   ``--repeats``: the Dask overhead per run (submission, transfer of the run's file back,
@@ -15,6 +16,9 @@ Prints one JSON object:
   local processes (the default of ``modalrub run``) and on a LocalCluster of as many workers.
 
     .venv/bin/python bench/maps.py [--jobs 2] [--revolutions 200] [--sweep] [--out DIR]
+    .venv/bin/python bench/maps.py --case cases/paper-n22-k3 --key disk.curvature \
+        --values 0.05,0.1,...,1 --fixed contact.friction=1 --unit critical \
+        --speed-range 0.8,1.2 --tolerance 0.02
 
 ``--out DIR`` keeps the map's case directory (a rerun is then a cached, resumed map).
 """
@@ -45,14 +49,19 @@ CASE = ROOT / "cases" / "paper-n22-k4"
 
 
 def _map_case(directory: Path, args) -> Path:
-    """cases/paper-n22-k4 with the map's [time] and [study] keys (its own [study] replaced)."""
-    text = (CASE / "case.toml").read_text()
+    """The case with the map's [time] and [study] keys (its own [study] replaced)."""
+    text = (Path(args.case) / "case.toml").read_text()
     text = text.split("\n[study]")[0]  # the case's own sweep keys go: the map sets them
     values = ", ".join(f"{v:g}" for v in args.values)
     text += (f"\n[time]\nrevolutions = {args.revolutions:g}\n" if "[time]" not in text else "")
-    text += (f"\n[study]\nspeed_start = 300.0\nspeed_stop = 400.0\nspeed_count = {args.coarse}"
+    lo, hi = args.speed_range
+    text += (f'\n[study]\nspeed_unit = "{args.unit}"\nspeed_start = {lo:g}\n'
+             f"speed_stop = {hi:g}\nspeed_count = {args.coarse}"
              f"\nadaptive = true\nrefine_tolerance = {args.tolerance:g}\n"
              f'\n[study.grid]\n"{args.key}" = [{values}]\n')
+    for item in args.fixed:  # a key held at one value: a second grid key of one value
+        key, _, value = item.partition("=")
+        text += f'"{key.strip()}" = [{value.strip()}]\n'
     directory.mkdir(parents=True, exist_ok=True)
     (directory / "case.toml").write_text(text)
     return directory
@@ -71,17 +80,20 @@ def bench_map(args) -> dict:
             fragment = study_stage.run_study(case, engine=engine, progress=args.progress)
         wall = time.perf_counter() - start
         info = fragment["study"]
-        face = read_interface(next((root / "map" / "out" / "points").glob("structure-*"))
-                              / "rom.npz")
-        steps = sorted({derive_step(face, simulate.settings(case), w)
-                        for w in (300.0, 400.0)})
-        return {"case": "paper-n22-k4", "basis": face.basis, "modes": face.n_modes,
-                "key": args.key, "values": len(args.values),
-                "speeds": "300-400 rad/s", "coarse_speeds": args.coarse,
-                "refine_tolerance_rad_s": args.tolerance,
+        faces = [read_interface(p / "rom.npz")
+                 for p in sorted((root / "map" / "out" / "points").glob("structure-*"))]
+        omega = [r["omega"] for r in fragment["map"]]
+        steps = sorted({derive_step(f, simulate.settings(case), w)
+                        for f in faces for w in (min(omega), max(omega))})
+        face = faces[0]
+        return {"case": Path(args.case).name, "basis": face.basis, "modes": face.n_modes,
+                "key": args.key, "values": len(args.values), "fixed": args.fixed,
+                "speeds": f"{args.speed_range[0]:g}-{args.speed_range[1]:g} {args.unit}",
+                "coarse_speeds": args.coarse,
+                "refine_tolerance": f"{args.tolerance:g} {args.unit}",
                 "revolutions": args.revolutions,
                 "time_step_s": {"derived": "min(0.5 * 2 / omega_max, 2 pi / (N Omega) / 100)",
-                                "at_400_rad_s": steps[0], "at_300_rad_s": steps[-1]},
+                                "smallest": steps[0], "largest": steps[-1]},
                 "runs_computed": info["computed"], "runs_cached": info["cached"],
                 "equivalent_full_grid": info["equivalent_runs"],
                 "equivalent_grid_shape": [len(args.values),
@@ -174,14 +186,21 @@ def bench_sweep(args) -> dict:
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--jobs", type=int, default=2, help="workers of the map (LocalCluster)")
+    p.add_argument("--case", default=str(CASE), help="the case directory")
     p.add_argument("--key", default="contact.friction", help="the varied key")
     p.add_argument("--values", type=lambda s: [float(v) for v in s.split(",")],
                    default=[round(0.05 * i, 2) for i in range(20)],
                    help="its values, comma-separated (default: 0 to 0.95 by 0.05)")
-    p.add_argument("--coarse", type=int, default=6, help="coarse speeds over 300-400 rad/s")
+    p.add_argument("--fixed", action="append", default=[], metavar="KEY=VALUE",
+                   help="hold another key at a value (e.g. contact.friction=1)")
+    p.add_argument("--coarse", type=int, default=6, help="coarse speeds over the range")
+    p.add_argument("--speed-range", type=lambda s: [float(v) for v in s.split(",")],
+                   default=[300.0, 400.0], help="first,last speed (in --unit)")
+    p.add_argument("--unit", choices=("rad/s", "critical"), default="rad/s",
+                   help="study.speed_unit: rad/s, or fractions of each value's Omega_ct")
     p.add_argument("--tolerance", type=float, default=5.0,
-                   help="rad/s: bisection stops below it (default: 20 / 2^2, equivalent to "
-                        "21 speeds)")
+                   help="in --unit: bisection stops below it (default: 20 rad/s / 2^2, "
+                        "equivalent to 21 speeds)")
     p.add_argument("--revolutions", type=float, default=200.0,
                    help="revolutions per run (the case's default: 200)")
     p.add_argument("--overhead-runs", type=int, default=8)

@@ -317,7 +317,8 @@ def _parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="bring cases up to date, stage by stage",
                        description="Run the stages of each case that are not up to date "
                                    f"(stages in order: {', '.join(ORDER)}; 'mesh' only for "
-                                   "model = 'fem').")
+                                   "model = 'fem', 'study' only with a study grid: "
+                                   "[study.grid] or --set).")
     r.add_argument("case", nargs="+", help="case directory (holding case.toml) or file")
     r.add_argument("--until", choices=ORDER, help="stop after this stage")
     r.add_argument("--jobs", "-j", type=int, default=1,

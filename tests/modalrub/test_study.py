@@ -369,3 +369,21 @@ def test_the_report_draws_the_map(tmp_path):
     page = report.outputs(case)[0].read_text()
     assert 'id="fig-map"' in page and "Map over contact.friction" in page
     assert "6 runs, against 6 for the full grid" in page
+
+
+@pytest.mark.slow
+def test_a_new_grid_reruns_the_study_not_the_sweep(tmp_path, capsys):
+    case = _case(tmp_path, grid="")
+    d = str(case.directory)
+    assert main(["run", d, "--until", "study", "--set", "contact.friction=0.1"]) == 0
+    assert main(["run", d, "--until", "study", "--set", "contact.friction=0.1,0.5"]) == 0
+    out = capsys.readouterr()
+    second = out.out.split("c:\n")[2]
+    assert "  ok   simulate (up to date)" in second and "  run  study" in second
+    assert "study: contact.friction = 0.1 0.5; 6 runs (3 computed now, 3 cached)" in out.err
+    summary = json.loads((case.out / "summary.json").read_text())
+    assert len(summary["map"]) == 6 and summary["study"]["cached"] == 3
+    # without a grid there is no study stage to stop at
+    assert main(["run", d, "--until", "study"]) == 2
+    assert "the study stage is not part of a case without a study grid" in \
+        capsys.readouterr().err

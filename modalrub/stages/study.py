@@ -288,7 +288,8 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                     w = u * c.scale
                     key = run_key(c.structure, c.settings, w, memo)
                     record = _read_point(where / f"run-{key}")
-                    if record is not None and "row" in record:
+                    if record is not None and isinstance(record.get("row"), dict) and \
+                            (where / f"run-{key}" / "speed.npz").is_file():
                         c.known[u], c.rows[u] = record["row"]["motion"], record["row"]
                         c.rows[u]["point"] = key
                         counts["cached"] += 1
@@ -311,7 +312,10 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                 continue
             asked.add(c.structure)
             record = _read_point(where / f"structure-{c.structure}")
-            if record is not None and (where / f"structure-{c.structure}" / "rom.npz").is_file():
+            finished = record is not None and isinstance(record.get("fragment"), dict) and \
+                "critical_speed_analytic" in record["fragment"] and \
+                (where / f"structure-{c.structure}" / "rom.npz").is_file()
+            if finished:
                 structure_ready(c.structure, record)
             else:
                 pending[engine.submit(_structure_task, c.case)] = ("structure", c.structure)

@@ -194,6 +194,12 @@ def test_a_point_is_finished_or_absent(tmp_path, monkeypatch):
     again = _run(case)["study"]
     assert (again["computed"], again["cached"]) == (1, 5)
     assert victim.is_dir() and not list(points.glob(".partial-*"))
+    # a damaged record is not a finished point: recomputed, replaced
+    (runs[1] / "point.json").write_text("{not json")
+    (runs[2] / "speed.npz").unlink()
+    again = _run(case)["study"]
+    assert (again["computed"], again["cached"]) == (2, 4)
+    assert json.loads((runs[1] / "point.json").read_text())["key"] == runs[1].name[4:]
 
 
 @pytest.mark.slow

@@ -234,7 +234,8 @@ def _show_map(s: dict) -> None:
     info, rows = s["study"], s["map"]
     keys = info["keys"]
     how = (f"adaptive, intervals refined to {info['refine_tolerance']:g} "
-           f"({info['speed_unit']})" if info.get("adaptive") else "full grid")
+           + ("rad/s" if info["speed_unit"] == "rad/s" else "Omega_ct")
+           if info.get("adaptive") else "full grid")
     print(f"  map over {', '.join(keys)} ({info['combinations']} combinations, {how}):")
     groups: dict[tuple, list] = {}
     for r in rows:

@@ -446,7 +446,15 @@ def _check_value(path, dotted: str, value: Any, typ, meta: dict):
     elif typ is dict:
         if not isinstance(value, dict):
             raise CaseError(path, dotted, f"expected {_expected(meta, typ)}, got {value!r}")
-        return tuple((k, check_grid_values(path, k, v)) for k, v in value.items())
+        # "contact.friction" = [...] (a quoted key) or contact.friction = [...] (TOML's dotted
+        # key: a table contact holding friction): the same grid key
+        flat = []
+        for k, v in value.items():
+            if isinstance(v, dict):
+                flat += [(f"{k}.{k2}", v2) for k2, v2 in v.items()]
+            else:
+                flat.append((k, v))
+        return tuple((k, check_grid_values(path, k, v)) for k, v in flat)
     else:  # pragma: no cover - schema error
         raise TypeError(typ)
     if ok and meta["choices"] is not None:

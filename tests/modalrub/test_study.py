@@ -92,6 +92,14 @@ def test_grid_keys_are_checked_like_case_values(tmp_path, grid, expected):
     assert str(err.value).startswith(f"{tmp_path / 'case.toml'}: {expected}")
 
 
+def test_dotted_grid_keys_quoted_or_not(tmp_path):
+    quoted = parse_case(CHEAP + '[study.grid]\n"contact.friction" = [0.1, 0.5]\n',
+                        tmp_path / "case.toml")
+    dotted = parse_case(CHEAP + "[study.grid]\ncontact.friction = [0.1, 0.5]\n",
+                        tmp_path / "case.toml")
+    assert quoted.grid == dotted.grid == {"contact.friction": (0.1, 0.5)}
+
+
 def test_set_values_are_checked_like_case_values(tmp_path):
     case = _case(tmp_path, grid="")
     with pytest.raises(CaseError, match=r"^--set: disk.curvatrue: unknown key.*did you mean "

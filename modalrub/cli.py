@@ -353,7 +353,8 @@ def _parser() -> argparse.ArgumentParser:
     form.add_argument("--json", action="store_true",
                       help="the summary as JSON, one object per case and line")
     form.add_argument("--csv", action="store_true",
-                      help="the speed sweeps as CSV (SI units, speeds also in rpm)")
+                      help="the speed sweeps as CSV (SI units, speeds also in rpm); for a case "
+                           "with a study, its map (out/map.csv)")
     w.set_defaults(func=_cmd_show)
 
     e = sub.add_parser("export", help="ParaView files of the results",

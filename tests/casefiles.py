@@ -2,7 +2,9 @@
 
 
 def toml_text(data: dict) -> str:
-    """``{"study": {"speeds": [300.0]}, ...}`` as TOML (the subset case files use)."""
+    """``{"study": {"speeds": [300.0], "grid": {"contact.friction": [0.1]}}, ...}`` as TOML
+    (the subset case files use: a table inside a section, such as ``[study.grid]``, is
+    written after the section's keys, a dotted key quoted)."""
     def value(v):
         if isinstance(v, bool):
             return "true" if v else "false"
@@ -12,5 +14,13 @@ def toml_text(data: dict) -> str:
             return "[" + ", ".join(value(x) for x in v) + "]"
         return repr(v)
 
-    return "".join(f"[{name}]\n" + "".join(f"{k} = {value(v)}\n" for k, v in table.items())
-                   for name, table in data.items())
+    def key(k):
+        return f'"{k}"' if "." in k else k
+
+    def table(name, t):
+        plain = "".join(f"{key(k)} = {value(v)}\n" for k, v in t.items()
+                        if not isinstance(v, dict))
+        inner = "".join(table(f"{name}.{k}", v) for k, v in t.items() if isinstance(v, dict))
+        return f"[{name}]\n{plain}{inner}"
+
+    return "".join(table(name, t) for name, t in data.items())

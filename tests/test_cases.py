@@ -25,7 +25,11 @@ CASES = sorted(p.parent.name for p in (ROOT / "cases").glob("*/case.toml"))
 CRITICAL_SPEED = {"paper-n22-k3": (301.56, 5e-4), "paper-n22-k4": (343.58, 5e-4),
                   "paper-n22-k5": (390.37, 5e-4), "paper-n22-k2": (273.38, 5e-4),
                   "paper-n24-k3": (296.77, 5e-4), "paper-n22-k4-fem": (343.58, 1e-2),
-                  "paper-n22-k4-fem-annulus": (512.89, 1e-3)}
+                  "paper-n22-k4-fem-annulus": (512.89, 1e-3),
+                  # the study cases' own keys: the paper's for k = 3 and 4 at curvature 1;
+                  # at the friction study's 70% curvature the value docs/studies.md records
+                  "paper-map-curvature": (301.56, 5e-4), "paper-map-pulse": (343.58, 5e-4),
+                  "paper-nk-table": (343.58, 5e-4), "paper-map-friction": (345.51, 1e-4)}
 
 # The full-order reference (model.type = "beam-full") of cases/paper-n22-k4 at mu = 0.1 over
 # 50 revolutions: docs/data/basis-n22-k4-mu0.1.json, runs.full
@@ -46,8 +50,13 @@ def small(case_dir: Path, tmp_path: Path) -> Path:
     data = tomllib.loads((case_dir / "case.toml").read_text())
     study = data.setdefault("study", {})
     centre = 0.5 * (study.get("speed_start", 300.0) + study.get("speed_stop", 400.0))
+    unit, grid = study.get("speed_unit"), study.get("grid")
     study.clear()
     study["speeds"] = [0.9 * centre, centre, 1.1 * centre]
+    if unit is not None:  # fractions of Omega_ct stay fractions
+        study["speed_unit"] = unit
+    if grid:  # a study case: the first two values of each of its keys, not refined
+        study["grid"] = {key: values[:2] for key, values in grid.items()}
     data.setdefault("time", {})["revolutions"] = 5.0
     data.setdefault("outputs", {}).update(animations=False, histories=1)
     out = tmp_path / case_dir.name
@@ -71,7 +80,11 @@ def test_case_runs_end_to_end(name, tmp_path):
     assert summary["omega_c"] == pytest.approx(thin_ring_frequency(case, k), rel=0.01)
     ref, rel = CRITICAL_SPEED[name]
     assert summary["critical_speed_analytic"] == pytest.approx(ref, rel=rel)
-    assert [r["omega"] for r in summary["sweep"]] == pytest.approx(list(case.speeds()))
+    ct = summary["critical_speed_analytic"] if case.study.speed_unit == "critical" else None
+    assert [r["omega"] for r in summary["sweep"]] == pytest.approx(list(case.speeds(ct)))
+    if case.grid:  # a study case: its (cut) map, every combination at every speed
+        combos = math.prod(len(v) for v in case.grid.values())
+        assert len(summary["map"]) == combos * 3
     assert (case.out / "report" / "index.html").is_file()
     shutil.rmtree(case.out)
 

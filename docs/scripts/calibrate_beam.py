@@ -34,25 +34,31 @@ def disk_frequencies(length, lean, tangential, rotational, coupling, ks=KS, curv
     return lowest_frequencies(s, ks)
 
 
+def calibrate(length: float, lean: float):
+    """(casing omega_c, springs (tangential, rotational, coupling) rounded to three digits,
+    omega_bd, Omega_ct) for k = 3, 4, 5 at blade length ``length`` and lean ``lean``."""
+    casing = ring(Casing(radius=0.4895, thickness=0.01, width=0.1), n_elements=40,
+                  young=70e9, density=2800.0)
+    omega_c = lowest_frequencies(casing, KS)
+    target = KS * PAPER - omega_c
+
+    def residual(logp):
+        return disk_frequencies(length, lean, *np.exp(logp)) / target - 1
+
+    fit = least_squares(residual, np.log([1e6, 1e5, 1e6]))
+    springs = np.array([float(f"{v:.3g}") for v in np.exp(fit.x)])
+    omega_bd = disk_frequencies(length, lean, *springs)
+    return omega_c, springs, omega_bd, (omega_c + omega_bd) / KS
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--length", type=float, default=0.2)
     p.add_argument("--lean", type=float, default=0.2)
     args = p.parse_args()
-    casing = ring(Casing(radius=0.4895, thickness=0.01, width=0.1), n_elements=40,
-                  young=70e9, density=2800.0)
-    omega_c = lowest_frequencies(casing, KS)
-    target = KS * PAPER - omega_c
+    omega_c, springs, omega_bd, omega_ct = calibrate(args.length, args.lean)
     print("casing omega_c (rad/s):", np.round(omega_c, 2))
-    print("target omega_bd (rad/s):", np.round(target, 2))
-
-    def residual(logp):
-        return disk_frequencies(args.length, args.lean, *np.exp(logp)) / target - 1
-
-    fit = least_squares(residual, np.log([1e6, 1e5, 1e6]))
-    springs = np.array([float(f"{v:.3g}") for v in np.exp(fit.x)])
-    omega_bd = disk_frequencies(args.length, args.lean, *springs)
-    omega_ct = (omega_c + omega_bd) / KS
+    print("target omega_bd (rad/s):", np.round(KS * PAPER - omega_c, 2))
     print(f"L = {args.length} m, lean = {args.lean}, root radial = {ROOT_RADIAL:g} N/m")
     print("root tangential, rotational, coupling:", ", ".join(f"{v:.3g}" for v in springs))
     for k, w, om, ref in zip(KS, omega_bd, omega_ct, PAPER, strict=True):

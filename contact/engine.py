@@ -197,9 +197,7 @@ class DaskEngine:
         self.close()
 
 
-def open_engine(*, scheduler: str | None = None, jobs: int = 1, dask: bool = True):
-    """The engine for a run: Dask at ``scheduler``; else a Dask LocalCluster of ``jobs``
-    workers when ``dask``, else :class:`LocalEngine`."""
-    if scheduler is not None:
-        return DaskEngine(scheduler, jobs)
-    return DaskEngine(None, jobs) if dask else LocalEngine(jobs)
+def open_engine(*, scheduler: str | None = None, jobs: int = 1):
+    """The engine for a study: Dask at ``scheduler``, else a Dask LocalCluster of ``jobs``
+    workers."""
+    return DaskEngine(scheduler, jobs)

@@ -232,8 +232,6 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
     col = lambda i: np.array([r[i] for r in rows], dtype=float)  # noqa: E731
     info = asdict(settings)
     info.update(steps=col(5).tolist(), k=face.k, n_blades=face.n_blades, basis=face.basis,
-                stability_limit=stability_limit(face, method=settings.method,
-                                                penalty_stiffness=settings.penalty_stiffness),
                 modes=face.n_modes)
     sweep = SweepResult(directory=directory, omega=np.array(speeds), motion=motion,
                         max_amplitude_casing=col(1), max_amplitude_disk=col(2),

@@ -251,6 +251,8 @@ def _show_map(s: dict) -> None:
     print(f"  map points: {info['runs']} runs against {info['equivalent_runs']} of the "
           f"equivalent full grid ({share:.0%}); last run computed {info['computed']}, "
           f"{info['cached']} cached; {info['engine']}")
+    for line in info.get("warnings", []):  # the atlas's regions the combinations reach
+        print(f"  {line}")
 
 
 def _cmd_export(args) -> int:

@@ -454,6 +454,11 @@ def _check_value(path, dotted: str, value: Any, typ, meta: dict):
                 flat += [(f"{k}.{k2}", v2) for k2, v2 in v.items()]
             else:
                 flat.append((k, v))
+        keys = [k for k, _ in flat]
+        for k in keys:
+            if keys.count(k) > 1:
+                raise CaseError(path, f'study.grid."{k}"', "given twice (quoted and as a "
+                                "dotted key)")
         return tuple((k, check_grid_values(path, k, v)) for k, v in flat)
     else:  # pragma: no cover - schema error
         raise TypeError(typ)
@@ -598,6 +603,13 @@ def _check_consistency(path, case: Case) -> None:
     if not s.speeds and s.speed_count > 1 and s.speed_stop <= s.speed_start:
         raise CaseError(path, "study.speed_stop", f"expected more than study.speed_start "
                         f"({s.speed_start}), got {s.speed_stop}")
+    if s.grid and s.adaptive:
+        coarse = sorted(set(case.speed_values()))
+        widest = max((b - a for a, b in zip(coarse, coarse[1:], strict=False)), default=0.0)
+        if not s.refine_tolerance < widest:
+            raise CaseError(path, "study.refine_tolerance", "expected less than the widest "
+                            f"interval of the coarse speeds ({widest:g} {s.speed_unit}) for "
+                            f"an adaptive map to refine, got {s.refine_tolerance:g}")
     if s.speed_unit == "critical":
         top = max(case.speed_values())
         if top > MAX_CRITICAL_FRACTION:

@@ -40,6 +40,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import hashlib
+import inspect
 import io
 import json
 import math
@@ -51,16 +52,14 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
-from modalrub.schema import SECTIONS, Case, format_value, grid_points
+from modalrub.schema import SECTIONS, Case, CaseError, format_value, grid_points
 from modalrub.stages import Stage, mesh, modes, rom, simulate
 from rom import atomic_path
 
-__all__ = ["MAP_COLUMNS", "bisect", "equivalent_count", "map_csv", "next_speeds",
+__all__ = ["bisect", "equivalent_count", "map_csv", "next_speeds", "study_warnings",
            "run_study", "run_key", "structure_key"]
 
 _STRUCTURE_SECTIONS = ("model", "disk", "casing", "beam", "fem", "rom")
-MAP_COLUMNS = ("omega", "motion", "contact_fraction", "tail_amplitude", "confidence",
-               "critical_speed_analytic", "reason", "point")
 _RPM = 60.0 / (2.0 * math.pi)
 
 
@@ -75,7 +74,8 @@ def next_speeds(known: dict[float, str], tolerance: float,
     back in any order: an interval with a pending speed inside is not one yet."""
     s = sorted(set(known) | set(pending))
     return [a + (b - a) / 2 for a, b in zip(s, s[1:], strict=False)
-            if a in known and b in known and known[a] != known[b] and b - a > tolerance]
+            if a in known and b in known and known[a] != known[b]
+            and b - a > tolerance * (1 + 1e-9)]  # the slack of levels(): no extra level
 
 
 def levels(width: float, tolerance: float) -> int:
@@ -125,20 +125,33 @@ def _code(stage: Stage, memo: dict | None) -> str:
     return memo[stage.name]
 
 
+def _task_code(memo: dict | None) -> str:
+    """Digest of this module's task functions, which make what a point stores (the driver's
+    digests do not cover this module)."""
+    if memo is not None and "tasks" in memo:
+        return memo["tasks"]
+    text = inspect.getsource(_structure_task) + inspect.getsource(_run_task)
+    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    if memo is not None:
+        memo["tasks"] = digest
+    return digest
+
+
 def structure_key(case: Case, memo: dict | None = None) -> str:
-    """Content address of a combination's modes and interface: the sections its stages read
-    and the source digest the driver uses for their staleness (``memo``: digests already
-    read)."""
+    """Content address of a combination's modes and interface: the sections its stages read,
+    the source digest the driver uses for their staleness and the task's own code
+    (``memo``: digests already read)."""
     return _digest({"sections": {n: dataclasses.asdict(getattr(case, n))
                                  for n in _STRUCTURE_SECTIONS},
-                    "code": [_code(s, memo) for s in _chain(case)]})
+                    "code": [_code(s, memo) for s in _chain(case)] + [_task_code(memo)]})
 
 
 def run_key(structure: str, settings, speed: float, memo: dict | None = None) -> str:
-    """Content address of one run: its structure, its settings, its speed (rad/s, exactly)
-    and the simulate stage's source digest."""
+    """Content address of one run: its structure, its settings, its speed (rad/s, exactly),
+    the simulate stage's source digest and the task's own code."""
     return _digest({"structure": structure, "settings": dataclasses.asdict(settings),
-                    "speed": float(speed).hex(), "code": _code(simulate.STAGE, memo)})
+                    "speed": float(speed).hex(),
+                    "code": [_code(simulate.STAGE, memo), _task_code(memo)]})
 
 
 # ---------------------------------------------------------------- the tasks (on a worker)
@@ -273,8 +286,15 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                 if c.structure != key:
                     continue
                 c.critical = float(record["fragment"]["critical_speed_analytic"])
-                c.scale = c.critical if case.study.speed_unit == "critical" else 1.0
-                simulate.check(c.case, face, c.settings)  # absurd runs refused up front
+                # relative speeds as the simulate stage scales them (simulate.speeds)
+                c.scale = float(sum(face.pair_omega)) / face.k \
+                    if case.study.speed_unit == "critical" else 1.0
+                try:  # absurd runs refused up front, naming the combination
+                    simulate.check(c.case, face, c.settings)
+                except CaseError as err:
+                    at = ", ".join(f"{k} = {format_value(v)}" for k, v in c.values.items())
+                    raise CaseError(case.path, "study.grid",
+                                    f"at {at}: {err.key}: {err.message}") from None
                 advance(c)
 
         def advance(c: _Combination) -> None:
@@ -355,6 +375,7 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                          "contact_fraction": r["contact_fraction"],
                          "tail_amplitude": r["tail_amplitude"], "confidence": r["confidence"],
                          "critical_speed_analytic": c.critical, "reason": r["reason"],
+                         "solver_failures": int(r.get("solver_failures", 0)),
                          "point": r["point"]})
     s = case.study
     equivalent = len(combos) * (equivalent_count(coarse, s.refine_tolerance) if s.adaptive
@@ -367,8 +388,29 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
             "computed": counts["computed"], "cached": counts["cached"],
             "structures": len({c.structure for c in combos}),
             "structures_computed": counts["structures_computed"],
-            "engine": engine_name, "seconds": time.perf_counter() - start}
+            "engine": engine_name, "seconds": time.perf_counter() - start,
+            "warnings": study_warnings(combos, rows)}
     return {"map": rows, "study": info}
+
+
+def study_warnings(combos, rows: list[dict]) -> list[str]:
+    """The atlas's failing regions the map's combinations stand in (contact.guard), each
+    once with the values that reach it, and one line for the runs whose contact solver
+    failed."""
+    from contact import guard
+
+    where: dict[str, list[str]] = {}
+    for c in combos:
+        at = ", ".join(f"{k} = {format_value(v)}" for k, v in c.values.items())
+        for line in guard.warnings(guard.setup_of_case(c.case)):
+            where.setdefault(line, []).append(at)
+    lines = [f"{line} (at {'; '.join(ats)})" for line, ats in where.items()]
+    failed = [r for r in rows if r.get("solver_failures", 0) > 0]
+    if failed:
+        method = "/".join(sorted({c.case.contact.method for c in combos}))
+        lines += guard.failure_warnings([r["omega"] for r in failed],
+                                        [r["solver_failures"] for r in failed], method)
+    return lines
 
 
 def _engine_name(engine, scheduler) -> str:

@@ -81,7 +81,7 @@ def test_an_iteration_cap_that_is_hit_is_a_recorded_failure(tmp_path, paper_face
                        directory=tmp_path / "capped")
     sound = run_sweep(face, base, speeds, directory=tmp_path / "sound")
     assert np.all(sound.solver_failures == 0)
-    assert sound.confidence == ("high",) * 2 or all("failed" not in r for r in sound.reason)
+    assert all("contact solver failed" not in r for r in sound.reason)
     assert np.all(capped.solver_failures > 0)
     assert capped.confidence == ("low", "low")
     assert all("the lcp contact solver failed in" in r for r in capped.reason)

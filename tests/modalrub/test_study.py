@@ -401,3 +401,58 @@ def test_a_new_grid_reruns_the_study_not_the_sweep(tmp_path, capsys):
     assert main(["run", d, "--until", "study"]) == 2
     assert "the study stage is not part of a case without a study grid" in \
         capsys.readouterr().err
+
+
+def test_bisection_of_non_dyadic_widths_stays_on_the_equivalent_grid():
+    # a coarse grid in fractions of Omega_ct (0.85 to 1.15 by 0.05) whose widths are a few
+    # ulps off 4 x 0.0125: levels() gives 2 bisections, and no interval is cut a third time
+    import numpy as np
+
+    coarse = list(np.linspace(0.85, 1.15, 7))
+    tol = 0.0125
+    assert all(study.levels(b - a, tol) == 2 for a, b in zip(coarse, coarse[1:], strict=False))
+    for edge in np.linspace(0.851, 1.149, 41):  # one boundary anywhere in the range
+        known = study.bisect(coarse, tol,
+                             lambda ws, e=edge: ["S" if w > e else "d" for w in ws])
+        assert len(known) == 7 + 2  # the coarse grid and two levels in one interval
+        step = (coarse[1] - coarse[0]) / 4
+        assert all(abs((w - 0.85) / step - round((w - 0.85) / step)) < 1e-6 for w in known)
+
+
+def test_grid_keys_given_twice_and_an_adaptive_map_that_cannot_refine_are_refused(tmp_path):
+    from modalrub.schema import CaseError, parse_case
+
+    with pytest.raises(CaseError, match='study.grid."contact.friction": given twice'):
+        parse_case('[study.grid]\n"contact.friction" = [0.1]\ncontact.friction = [0.2]\n',
+                   tmp_path / "case.toml")
+    text = ('[study]\nspeed_start = 300.0\nspeed_stop = 400.0\nspeed_count = 11\n'
+            'adaptive = true\nrefine_tolerance = {}\n[study.grid]\n"contact.friction" = [0.1]\n')
+    with pytest.raises(CaseError, match="study.refine_tolerance: expected less than the "
+                       "widest interval of the coarse speeds \\(10 rad/s"):
+        parse_case(text.format(10.0), tmp_path / "case.toml")
+    assert parse_case(text.format(2.5), tmp_path / "case.toml").study.refine_tolerance == 2.5
+
+
+def test_the_map_warns_where_the_atlas_marks_its_combinations_failing(tmp_path):
+    # contact.guard's regions (docs/atlas.md): the pair with the projected lagrange correction
+    # above mu = 0.5 and the pair at low friction; the default basis at mu = 0.1 none
+    from types import SimpleNamespace
+
+    from modalrub.schema import override, parse_case
+
+    base = parse_case('[rom]\nbasis = "pair"\n', tmp_path / "case.toml")
+    combos = [SimpleNamespace(values={"contact.friction": mu},
+                              case=override(base, {"contact.friction": mu}))
+              for mu in (0.1, 1.0)]
+    lines = study.study_warnings(combos, [{"omega": 300.0, "solver_failures": 0}])
+    assert len(lines) == 2
+    assert lines[0].startswith("warning: pair basis at low friction") and \
+        lines[0].endswith("(at contact.friction = 0.1)")
+    assert lines[1].startswith("warning: pair basis with lagrange at high friction") and \
+        lines[1].endswith("(at contact.friction = 1)")
+    failed = study.study_warnings(combos[:1], [{"omega": 310.0, "solver_failures": 3}])
+    assert "the lagrange contact solver failed in 3 steps at 1 speed(s) (310 rad/s)" in \
+        failed[-1]
+    sound = parse_case("", tmp_path / "case.toml")
+    assert study.study_warnings([SimpleNamespace(values={"contact.friction": 0.1},
+                                                 case=sound)], []) == []

@@ -134,10 +134,10 @@ def _faces():
 
 
 def run_point(point: dict) -> dict:
-    """One run of the grid, classified (contact.sweep's classification, its window)."""
-    from contact.classify import classify
-    from contact.integrator import simulate, stability_limit
-    from contact.sweep import derive_pulse, derive_step
+    """One run of the grid, integrated and classified as a sweep's speed is
+    (contact.sweep.run_speed), at the point's step even above the stability limit."""
+    from contact.integrator import stability_limit
+    from contact.sweep import derive_step, run_speed
     from modalrub.schema import load_case
     from modalrub.stages.simulate import settings as case_settings
 
@@ -150,25 +150,15 @@ def run_point(point: dict) -> dict:
     limit = stability_limit(face, method=s.method, penalty_stiffness=kp)
     h = derive_step(face, s, speed) if point["h_ratio"] == "derived" else \
         point["h_ratio"] * limit
-    duration = REVOLUTIONS * 2 * math.pi / speed
     t0 = time.process_time()
-    run = simulate(face, speed=speed, clearance=s.clearance, friction=s.friction,
-                   method=s.method, step=h, duration=duration, output_rate=s.output_rate,
-                   pulse_amplitude=derive_pulse(face, s), pulse_duration=s.pulse_duration,
-                   divergence_amplitude=s.divergence_amplitude, penalty_stiffness=kp,
-                   allow_unstable=True)
+    run = run_speed(face, s, speed, step=h, allow_unstable=True)
     cpu = time.process_time() - t0
-    window = max(2 * math.pi / float(face.pair_omega.min()), 2 * math.pi / speed)
-    cls = classify(time=run.time, q=run.q, amplitude=run.amplitude.max(axis=1),
-                   normal_force=run.normal_force, status=run.status,
-                   n_blades=face.n_blades, k=face.k, window=window)
     st = run.stats
     passage = 2 * math.pi / (face.n_blades * speed)
     return {**point, "kind": "point", "modes": face.n_modes, "speed": speed,
             "h_ratio_value": h / limit, "step": h, "stability_limit": limit,
-            "steps_per_passage": passage / h, "motion": cls.motion, "status": run.status,
-            "contact_fraction": st["contact_steps"] / max(st["steps"], 1.0),
-            "tail_amplitude": cls.tail_amplitude,
+            "steps_per_passage": passage / h, "motion": run.motion, "status": run.status,
+            "contact_fraction": st["contact_fraction"], "tail_amplitude": st["tail_amplitude"],
             "max_penetration": st["max_penetration"],
             "solver_failures": int(st["solver_failures"]),
             "first_solver_failure": st["first_solver_failure"],

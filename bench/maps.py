@@ -109,20 +109,22 @@ def bench_map(args) -> dict:
             shutil.rmtree(root, ignore_errors=True)
 
 
-def _face_of(case):
+def _scratch_case(tmp: str):
+    """(case, modal interface) of a copy of the paper case in ``tmp``, its modes and rom
+    stages run there."""
+    d = Path(tmp) / "c"
+    d.mkdir()
+    shutil.copy(CASE / "case.toml", d / "case.toml")
+    case = load_case(d)
     modes.run(case)
     rom.run(case)
-    return read_interface(rom.outputs(case)[0])
+    return case, read_interface(rom.outputs(case)[0])
 
 
 def bench_overhead(args) -> dict:
     """Per-run cost through a one-worker LocalCluster against a direct loop (same runs)."""
     with tempfile.TemporaryDirectory(prefix="modalrub-overhead-") as tmp:
-        d = Path(tmp) / "c"
-        d.mkdir()
-        shutil.copy(CASE / "case.toml", d / "case.toml")
-        case = load_case(d)
-        face = _face_of(case)
+        case, face = _scratch_case(tmp)
         settings = dataclasses.replace(simulate.settings(case),
                                        revolutions=args.overhead_revolutions)
         speeds = [300.0 + 100.0 * i / (args.overhead_runs - 1)
@@ -163,11 +165,7 @@ def bench_overhead(args) -> dict:
 def bench_sweep(args) -> dict:
     """The case's own sweep on local processes and on a LocalCluster of as many workers."""
     with tempfile.TemporaryDirectory(prefix="modalrub-sweep-") as tmp:
-        d = Path(tmp) / "c"
-        d.mkdir()
-        shutil.copy(CASE / "case.toml", d / "case.toml")
-        case = load_case(d)
-        face = _face_of(case)
+        case, face = _scratch_case(tmp)
         speeds = simulate.speeds(case, face)
         out = {"speeds": len(speeds), "revolutions": case.time.revolutions, "jobs": args.jobs}
         t = time.perf_counter()

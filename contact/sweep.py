@@ -41,7 +41,7 @@ from rom.files import atomic_path
 from rom.interface import ModalInterface
 
 __all__ = ["RunSettings", "critical_speed", "derive_pulse", "derive_step", "run_speed",
-           "run_sweep", "solver_failure_reason"]
+           "ROW_FIELDS", "run_sweep", "solver_failure_reason", "speed_task"]
 
 
 @dataclass(frozen=True)
@@ -96,8 +96,10 @@ def derive_pulse(face: ModalInterface, settings: RunSettings) -> float:
 
 
 def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
-              step: float | None = None) -> SimulationResult:
-    """Integrate and classify one speed; ``step`` overrides the derived step."""
+              step: float | None = None, allow_unstable: bool = False) -> SimulationResult:
+    """Integrate and classify one speed; ``step`` overrides the derived step, and
+    ``allow_unstable`` runs one at or above the stability limit (contact.integrator.simulate,
+    for studies of where the scheme fails)."""
     h = step if step is not None else derive_step(face, settings, speed)
     duration = settings.duration if settings.duration > 0 else \
         settings.revolutions * 2 * math.pi / speed
@@ -108,7 +110,7 @@ def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
                    pulse_amplitude=pulse, pulse_duration=settings.pulse_duration,
                    divergence_amplitude=settings.divergence_amplitude,
                    penalty_stiffness=settings.penalty_stiffness,
-                   lcp_iterations=settings.lcp_iterations)
+                   lcp_iterations=settings.lcp_iterations, allow_unstable=allow_unstable)
     # the envelope window: a period of the slowest pair, or a revolution, whichever is longer
     window = max(2 * math.pi / float(face.pair_omega.min()), 2 * math.pi / speed)
     cls = classify(time=run.time, q=run.q, amplitude=run.amplitude.max(axis=1),
@@ -147,7 +149,12 @@ def solver_failure_reason(failures: int, contact_steps: int, first: float,
             "singular, and what it applied there is not a solution")
 
 
+ROW_FIELDS = ("motion", "max_amplitude_casing", "max_amplitude_disk", "contact_fraction",
+              "growth_rate", "step", "tail_amplitude", "confidence", "reason", "solver_failures")
+
+
 def _row(result: SimulationResult) -> tuple:
+    """A run's sweep row, the fields of :data:`ROW_FIELDS` in order."""
     s = result.stats
     return (result.motion, s["max_amplitude_casing"], s["max_amplitude_disk"],
             s["contact_fraction"], s["growth_rate"], result.step, s["tail_amplitude"],
@@ -161,12 +168,12 @@ def _worker(args):
     return _row(result)
 
 
-def _engine_worker(face, settings, speed, extra) -> tuple[tuple, bytes]:
-    """One speed on an engine's worker: its row and its file's bytes (the worker need not
-    see the caller's directory)."""
+def speed_task(face, settings, speed, extra=None) -> tuple[tuple, bytes]:
+    """One speed on an engine's worker: its row (:data:`ROW_FIELDS`) and its file's bytes
+    (the worker need not see the caller's directory); ``extra`` goes to :func:`run_speed`."""
     import tempfile
 
-    result = run_speed(face, settings, speed, **extra)
+    result = run_speed(face, settings, speed, **(extra or {}))
     with tempfile.TemporaryDirectory(prefix="modalrub-speed-") as tmp:
         path = Path(tmp) / "speed.npz"
         write_simulation(path, result)
@@ -200,7 +207,7 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
     rows = []
     if engine is not None:
         shared = engine.share(face)
-        pending = {engine.submit(_engine_worker, shared, settings, w, extra): i
+        pending = {engine.submit(speed_task, shared, settings, w, extra): i
                    for i, w in enumerate(speeds)}
         rows = [None] * len(speeds)
         while pending:

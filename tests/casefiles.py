@@ -1,4 +1,17 @@
-"""Writing case files in tests: a dict of sections as case.toml text."""
+"""Writing case files in tests: a dict of sections as case.toml text, and a cheap study case."""
+
+# a case whose runs take a fraction of a second: the pair basis, 2 revolutions, 3 speeds
+CHEAP = """[rom]
+basis = "pair"
+
+[time]
+revolutions = 2.0
+
+[study]
+speed_start = 320.0
+speed_stop = 360.0
+speed_count = 3
+"""
 
 
 def toml_text(data: dict) -> str:

@@ -174,22 +174,10 @@ def _structure_task(case: Case) -> tuple[dict[str, bytes], dict]:
 
 def _run_task(face, settings, speed: float) -> tuple[dict, bytes]:
     """One run: its row and its file (the simulate stage's format) as bytes."""
-    from contact.results import write_simulation
-    from contact.sweep import run_speed
+    from contact.sweep import ROW_FIELDS, speed_task
 
-    r = run_speed(face, settings, speed)
-    s = r.stats
-    row = {"motion": r.motion, "contact_fraction": float(s["contact_fraction"]),
-           "tail_amplitude": float(s["tail_amplitude"]),
-           "max_amplitude_casing": float(s["max_amplitude_casing"]),
-           "max_amplitude_disk": float(s["max_amplitude_disk"]),
-           "growth_rate": float(s["growth_rate"]), "confidence": s["confidence"],
-           "reason": s["confidence_reason"], "solver_failures": int(s["solver_failures"]),
-           "step": float(r.step)}
-    with tempfile.TemporaryDirectory(prefix="modalrub-run-") as tmp:
-        path = Path(tmp) / "speed.npz"
-        write_simulation(path, r)
-        return row, path.read_bytes()
+    row, data = speed_task(face, settings, speed)
+    return dict(zip(ROW_FIELDS, row, strict=True)), data
 
 
 # ---------------------------------------------------------------- the cache (this process)

@@ -16,19 +16,10 @@ from pathlib import Path
 import pytest
 
 from modalrub.cli import main
+from tests.casefiles import CHEAP
 
 DASK = Path(sys.executable).with_name("dask")
-CASE = """[rom]
-basis = "pair"
-
-[time]
-revolutions = 2.0
-
-[study]
-speed_start = 320.0
-speed_stop = 360.0
-speed_count = 3
-
+CASE = CHEAP + """
 [study.grid]
 "contact.friction" = [0.1, 0.5]
 """

@@ -28,19 +28,7 @@ from contact.engine import LocalEngine
 from modalrub.cli import main, parse_set
 from modalrub.schema import CaseError, load_case, parse_case, with_grid
 from modalrub.stages import study
-
-CHEAP = """[rom]
-basis = "pair"
-
-[time]
-revolutions = 2.0
-
-[study]
-speed_start = 320.0
-speed_stop = 360.0
-speed_count = 3
-"""
-
+from tests.casefiles import CHEAP
 
 RUBBING = CHEAP.replace('basis = "pair"', 'basis = "craig-bampton"').replace(
     "revolutions = 2.0", "revolutions = 4.0")

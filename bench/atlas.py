@@ -4,7 +4,7 @@ For each contact treatment (``lagrange``, ``lcp``, ``penalty``) and basis (the p
 ``pair``, the ``default`` Craig-Bampton basis of the case, the ``full`` order: every beam
 mode) the outcome of a run of cases/paper-n22-k4 (N = 22, k = 4) at a damped speed (310
 rad/s) and at an interacting one (335 rad/s, where the full order rubs) over the time step
-h / h_crit (h_crit = 2 / omega_max of what is integrated, contact.integrator.stability_limit;
+h / h_crit (h_crit = 2 / omega_max of what is integrated, contact.plan.stability_limit;
 steps above it are run, not refused), the friction coefficient and, for the penalty law, its
 stiffness. Every run lasts 50 revolutions from the case's derived pulse. Outcomes:
 
@@ -136,8 +136,8 @@ def _faces():
 def run_point(point: dict) -> dict:
     """One run of the grid, integrated and classified as a sweep's speed is
     (contact.sweep.run_speed), at the point's step even above the stability limit."""
-    from contact.integrator import stability_limit
-    from contact.sweep import derive_step, run_speed
+    from contact.plan import stability_limit, time_step
+    from contact.sweep import run_speed
     from modalrub.schema import load_case
     from modalrub.stages.simulate import settings as case_settings
 
@@ -148,7 +148,7 @@ def run_point(point: dict) -> dict:
                             friction=point["mu"], penalty_stiffness=kp,
                             revolutions=REVOLUTIONS)
     limit = stability_limit(face, method=s.method, penalty_stiffness=kp)
-    h = derive_step(face, s, speed) if point["h_ratio"] == "derived" else \
+    h = time_step(face, s, speed) if point["h_ratio"] == "derived" else \
         point["h_ratio"] * limit
     t0 = time.process_time()
     run = run_speed(face, s, speed, step=h, allow_unstable=True)

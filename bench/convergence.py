@@ -7,7 +7,7 @@ On cases/paper-n22-k4 (N = 22, k = 4, clearance and mu from the case) at an inte
    each contact treatment (lagrange, lcp, penalty at the case's stiffness): the run from rest
    with the case's derived pulse (it drives the casing past the clearance within the first
    millisecond) over a short horizon, at h0, h0/2, h0/4, h0/8, h0/16, against a reference at
-   h0/64 (h0/32 for the full order). h0 is the derived step (contact.sweep.derive_step)
+   h0/64 (h0/32 for the full order). h0 is the derived step (contact.plan.time_step)
    rounded down to a whole fraction of the pulse duration, so that the pulse lasts the same
    time at every step (with the raw step it lasts round(tau/h) steps and its impulse jumps by
    up to 2% between step sizes, an erratic O(h) error of its own; --derived-step keeps it).
@@ -62,7 +62,7 @@ sys.path.insert(0, str(ROOT))
 
 from contact.integrator import simulate  # noqa: E402
 from contact.kernel import ENERGY_NAMES  # noqa: E402
-from contact.sweep import RunSettings, derive_pulse, derive_step  # noqa: E402
+from contact.plan import RunSettings, make_plan, pulse_amplitude, time_step  # noqa: E402
 from modalrub.schema import load_case  # noqa: E402
 from rom import build_interface, full_interface, read_interface, read_modes  # noqa: E402
 
@@ -103,7 +103,7 @@ def faces(case, names) -> dict:
 def base_step(face, settings: RunSettings, *, aligned: bool) -> tuple[float, float]:
     """(h0, the derived step): h0 is the derived step, rounded down to tau / n for a whole n
     (tau the pulse duration) when ``aligned``."""
-    derived = derive_step(face, settings, SPEED)
+    derived = time_step(face, settings, SPEED)
     if not aligned:
         return derived, derived
     tau = settings.pulse_duration
@@ -114,19 +114,20 @@ def integrate(face, settings: RunSettings, *, step: float, duration: float, inte
               clearance: float, impulse: bool = False, energy: bool = False):
     """One run from rest at SPEED; ``impulse``: the pulse's impulse as an initial velocity
     instead of the pulse. Returns (Run, CPU seconds)."""
-    force = derive_pulse(face, settings)
+    force = pulse_amplitude(face, settings)
     extra = {}
     if impulse:
         extra["initial_velocity"] = np.asarray(face.pulse, float) * force * \
             settings.pulse_duration
         force = 0.0
     t0 = time.process_time()
-    run = simulate(face, speed=SPEED, clearance=clearance, friction=settings.friction,
-                   method=settings.method, step=step, duration=duration,
-                   output_rate=1.0 / interval, pulse_amplitude=force,
-                   pulse_duration=settings.pulse_duration,
-                   divergence_amplitude=settings.divergence_amplitude,
-                   penalty_stiffness=settings.penalty_stiffness, energy=energy, **extra)
+    plan = make_plan(face, speed=SPEED, clearance=clearance, friction=settings.friction,
+                     method=settings.method, step=step, duration=duration,
+                     output_rate=1.0 / interval, pulse_amplitude=force,
+                     pulse_duration=settings.pulse_duration,
+                     divergence_amplitude=settings.divergence_amplitude,
+                     penalty_stiffness=settings.penalty_stiffness, energy=energy, **extra)
+    run = simulate(face, plan)
     return run, time.process_time() - t0
 
 
@@ -136,7 +137,7 @@ def closed_form(face, settings: RunSettings, times: np.ndarray, *, impulse: bool
     c, d = face.casing, face.disk
     omega = np.concatenate([c.omega, d.omega])
     xi = np.concatenate([c.damping, d.damping])
-    force = derive_pulse(face, settings) * np.asarray(face.pulse, float)
+    force = pulse_amplitude(face, settings) * np.asarray(face.pulse, float)
     tau = settings.pulse_duration
     wd = omega * np.sqrt(1.0 - xi**2)
     sigma = xi * omega
@@ -274,7 +275,7 @@ def series(basis, face, settings: RunSettings, *, contact: bool, levels: int, re
 def energy_run(basis, face, settings: RunSettings, *, revolutions: float) -> dict:
     """The energy audit of one long run at SPEED with the derived step."""
     s = dataclasses.replace(settings, method="lagrange")
-    h = derive_step(face, s, SPEED)
+    h = time_step(face, s, SPEED)
     run, cpu = integrate(face, s, step=h, duration=revolutions * 2 * math.pi / SPEED,
                          interval=1.0 / s.output_rate, clearance=s.clearance, energy=True)
     e = dict(zip(ENERGY_NAMES, run.energy.T, strict=True))

@@ -27,7 +27,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from contact.integrator import simulate  # noqa: E402
-from contact.sweep import RunSettings, derive_pulse, derive_step, run_sweep  # noqa: E402
+from contact.plan import RunSettings, make_plan, pulse_amplitude, time_step  # noqa: E402
+from contact.sweep import run_sweep  # noqa: E402
 from modalrub.schema import load_case  # noqa: E402
 from rom import build_interface, full_interface, read_interface, read_modes  # noqa: E402
 
@@ -60,19 +61,19 @@ def _steps_per_second(face, settings: RunSettings, *, reach: float, hold: bool,
     / alpha_c): the casing is held against the passing blades, contact lasts all run;
     otherwise the case's pulse scaled to a free response of ``reach`` clearances."""
     s = dataclasses.replace(settings, pulse_reach=reach, pulse_amplitude=0.0)
-    h = derive_step(face, s, SPEED)
+    h = time_step(face, s, SPEED)
     if hold:
         omega, alpha = face.pair_omega[0], face.pair_alpha[0]
         force, pulse_duration = reach * s.clearance * omega**2 / alpha, duration
     else:
-        force, pulse_duration = derive_pulse(face, s), s.pulse_duration
+        force, pulse_duration = pulse_amplitude(face, s), s.pulse_duration
     kw = dict(speed=SPEED, clearance=s.clearance, friction=s.friction, method=s.method,
               step=h, output_rate=s.output_rate, pulse_amplitude=force,
               pulse_duration=pulse_duration, divergence_amplitude=1.0,
               penalty_stiffness=s.penalty_stiffness)
-    simulate(face, duration=10 * h, **kw)  # compile / load the cached kernel
+    simulate(face, make_plan(face, duration=10 * h, **kw))  # compile / load the kernel
     t0 = time.perf_counter()
-    run = simulate(face, duration=duration, **kw)
+    run = simulate(face, make_plan(face, duration=duration, **kw))
     wall = time.perf_counter() - t0
     st = run.stats
     return {"steps_per_second": st["steps"] / wall, "steps": st["steps"], "step": h,

@@ -39,7 +39,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from contact.engine import DaskEngine  # noqa: E402
-from contact.sweep import derive_step, run_sweep  # noqa: E402
+from contact.plan import time_step  # noqa: E402
+from contact.sweep import run_sweep  # noqa: E402
 from modalrub.schema import load_case  # noqa: E402
 from modalrub.stages import modes, rom, simulate  # noqa: E402
 from modalrub.stages import study as study_stage  # noqa: E402
@@ -83,7 +84,7 @@ def bench_map(args) -> dict:
         faces = [read_interface(p / "rom.npz")
                  for p in sorted((root / "map" / "out" / "points").glob("structure-*"))]
         omega = [r["omega"] for r in fragment["map"]]
-        steps = sorted({derive_step(f, simulate.settings(case), w)
+        steps = sorted({time_step(f, simulate.settings(case), w)
                         for f in faces for w in (min(omega), max(omega))})
         face = faces[0]
         return {"case": Path(args.case).name, "basis": face.basis, "modes": face.n_modes,

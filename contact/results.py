@@ -54,7 +54,7 @@ import numpy as np
 
 from rom.files import atomic_path, read_npz
 
-__all__ = ["MOTIONS", "READABLE_VERSIONS", "RESULT_FORMAT_VERSION", "STATUSES",
+__all__ = ["MOTIONS", "READABLE_VERSIONS", "RESULT_FORMAT_VERSION", "Row", "STATUSES",
            "SimulationResult", "SweepResult", "read_simulation", "read_sweep",
            "simulation_filename", "write_simulation", "write_sweep"]
 
@@ -62,6 +62,7 @@ RESULT_FORMAT_VERSION = 3
 READABLE_VERSIONS = (2, 3)  # version 2: uncompressed, q in float64, histories as plain arrays
 MOTIONS = ("damped", "sustained", "divergent", "permanent_contact")
 STATUSES = ("completed", "diverged", "nonfinite")
+CONFIDENCES = ("high", "low")
 
 
 def simulation_filename(index: int) -> str:
@@ -245,6 +246,83 @@ def read_simulation(path: str | Path) -> SimulationResult:
 
 
 @dataclass(frozen=True)
+class Row:
+    """One run's line of a sweep or a map: what summary.json, ``show``, the CSV and the study
+    read of a run (SI units).
+
+    omega : rad/s; motion : one of MOTIONS; max_amplitude_casing, max_amplitude_disk : m,
+    the largest radial displacement of the casing (at its interface points) and of the blade
+    tips over the run; contact_fraction : fraction of the time steps with a blade in contact;
+    growth_rate : 1/s, the fitted growth rate of the amplitude envelope over the run's tail;
+    step : s, the time step; tail_amplitude : m, the largest radial amplitude over the tail;
+    confidence : "high", or "low" for a verdict near a rule's threshold (contact.classify);
+    reason : why it is low ("" where high); solver_failures : contact steps whose solver
+    failed (contact.kernel.STAT_NAMES).
+    """
+
+    omega: float
+    motion: str
+    max_amplitude_casing: float
+    max_amplitude_disk: float
+    contact_fraction: float
+    growth_rate: float
+    step: float
+    tail_amplitude: float
+    confidence: str
+    reason: str
+    solver_failures: int
+
+    # the fields summary.json's "sweep" rows hold, in their order
+    SUMMARY = ("omega", "motion", "max_amplitude_casing", "max_amplitude_disk",
+               "tail_amplitude", "contact_fraction", "confidence", "reason", "solver_failures")
+
+    def __post_init__(self):
+        if self.motion not in MOTIONS or self.confidence not in CONFIDENCES:
+            raise ValueError(f"Row: motion {self.motion!r} or confidence "
+                             f"{self.confidence!r} unknown")
+
+    @classmethod
+    def of(cls, result: SimulationResult) -> Row:
+        """The row of one run."""
+        s = result.stats
+        return cls(omega=float(result.omega), motion=result.motion,
+                   max_amplitude_casing=float(s["max_amplitude_casing"]),
+                   max_amplitude_disk=float(s["max_amplitude_disk"]),
+                   contact_fraction=float(s["contact_fraction"]),
+                   growth_rate=float(s["growth_rate"]), step=float(result.step),
+                   tail_amplitude=float(s["tail_amplitude"]), confidence=s["confidence"],
+                   reason=s["confidence_reason"], solver_failures=int(s["solver_failures"]))
+
+    def as_dict(self) -> dict:
+        """Every field, as JSON values."""
+        return {f: getattr(self, f) for f in self.__dataclass_fields__}
+
+    def summary(self) -> dict:
+        """The summary.json "sweep" row (:attr:`SUMMARY`)."""
+        return {f: getattr(self, f) for f in self.SUMMARY}
+
+    @classmethod
+    def from_dict(cls, data, where: str = "row") -> Row:
+        """A row read back (a study point's record): ValueError naming ``where`` and the first
+        missing or mistyped field."""
+        if not isinstance(data, dict):
+            raise ValueError(f"{where}: not a JSON object")
+        values = {}
+        for name, f in cls.__dataclass_fields__.items():
+            if name not in data:
+                raise ValueError(f"{where}: no {name!r}")
+            v = data[name]
+            kind = {"float": float, "int": int, "str": str}[f.type]
+            ok = isinstance(v, str) if kind is str else \
+                isinstance(v, int | float) and not isinstance(v, bool) and \
+                (kind is float or float(v).is_integer())
+            if not ok:
+                raise ValueError(f"{where}: {name!r} is {v!r}, expected {f.type}")
+            values[name] = kind(v)
+        return cls(**values)
+
+
+@dataclass(frozen=True)
 class SweepResult:
     """A speed sweep: one row per speed, in the sweep's order.
 
@@ -307,15 +385,35 @@ class SweepResult:
         """The index-th run, read from its file."""
         return read_simulation(self.directory / self.files[index])
 
-    def rows(self) -> list[dict]:
-        """The summary.json "sweep" list."""
-        return [{"omega": float(self.omega[i]), "motion": self.motion[i],
-                 "max_amplitude_casing": float(self.max_amplitude_casing[i]),
-                 "max_amplitude_disk": float(self.max_amplitude_disk[i]),
-                 "tail_amplitude": float(self.tail_amplitude[i]),
-                 "contact_fraction": float(self.contact_fraction[i]),
-                 "confidence": self.confidence[i], "reason": self.reason[i],
-                 "solver_failures": int(self.solver_failures[i])}
+    @classmethod
+    def from_rows(cls, directory: str | Path, rows: list[Row], files, info: dict) -> SweepResult:
+        """The sweep of ``rows`` (one per file of ``files``, in the sweep's order)."""
+        col = lambda name: np.array([getattr(r, name) for r in rows], dtype=float)  # noqa: E731
+        omega = [r.omega for r in rows]
+        motion = tuple(r.motion for r in rows)
+        hits = [w for w, m in zip(omega, motion, strict=True) if m != "damped"]
+        return cls(directory=Path(directory), omega=np.array(omega), motion=motion,
+                   max_amplitude_casing=col("max_amplitude_casing"),
+                   max_amplitude_disk=col("max_amplitude_disk"),
+                   contact_fraction=col("contact_fraction"), growth_rate=col("growth_rate"),
+                   files=tuple(files), critical_speed_numerical=min(hits) if hits else None,
+                   info=info, tail_amplitude=col("tail_amplitude"),
+                   confidence=tuple(r.confidence for r in rows),
+                   reason=tuple(r.reason for r in rows),
+                   solver_failures=np.array([r.solver_failures for r in rows],
+                                            dtype=np.int64))
+
+    def rows(self) -> list[Row]:
+        """One :class:`Row` per speed; the step of each is in ``info["steps"]``."""
+        steps = self.info.get("steps") or [float("nan")] * len(self)
+        return [Row(omega=float(self.omega[i]), motion=self.motion[i],
+                    max_amplitude_casing=float(self.max_amplitude_casing[i]),
+                    max_amplitude_disk=float(self.max_amplitude_disk[i]),
+                    contact_fraction=float(self.contact_fraction[i]),
+                    growth_rate=float(self.growth_rate[i]), step=float(steps[i]),
+                    tail_amplitude=float(self.tail_amplitude[i]),
+                    confidence=self.confidence[i], reason=self.reason[i],
+                    solver_failures=int(self.solver_failures[i]))
                 for i in range(len(self))]
 
 

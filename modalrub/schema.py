@@ -718,7 +718,7 @@ def check_run_size(path, case: Case, steps: list[float] | None = None,
             h = steps[i]
         elif t.step > 0:
             h = t.step
-        else:  # a lower bound on the number of steps: the passage bound of derive_step
+        else:  # a lower bound on the number of steps: the passage bound of contact.plan.time_step
             h = 2 * math.pi / (n * w * t.steps_per_passage)
         count = duration / h
         samples = min(duration * t.output_rate, count) + 2

@@ -18,6 +18,7 @@ from matplotlib.figure import Figure
 
 from contact import MOTIONS, SimulationResult, SweepResult
 from rom.bases import fold
+from rom.interface import critical_speed
 
 __all__ = ["MOTION_COLORS", "campbell_lines", "figure_png", "plot_campbell",
            "plot_contact_forces", "plot_friction_forces", "plot_gap_heatmap", "plot_gaps",
@@ -379,7 +380,7 @@ def plot_interaction_diagram(*, omega_c: float, omega_bd: float, k: int,
     critical_speed_numerical : rad/s, the simulated critical speed, drawn when given.
     speed_range : (low, high) rad/s of the Omega axis; default: around Omega_ct and the sweep.
     """
-    ct = (omega_c + omega_bd) / k
+    ct = critical_speed(omega_c, omega_bd, k)
     if speed_range is None:
         lo, hi = 0.0, 1.6 * ct
         if sweep is not None:
@@ -489,7 +490,7 @@ def plot_campbell(*, casing_ks: np.ndarray, casing_frequencies: np.ndarray,
     omega_bd = _lookup(disk_ks, disk_frequencies, k)
     if omega_c is None or omega_bd is None:
         raise ValueError(f"plot_campbell: nodal diameter {k} missing from the frequency tables")
-    ct = (omega_c + omega_bd) / k
+    ct = critical_speed(omega_c, omega_bd, k)
     if speed_range is None:
         hi = 1.25 * max(ct, sweep_range[1] if sweep_range else 0.0)
         speed_range = (0.0, hi)

@@ -14,6 +14,7 @@ from rom.interface import (
                        INTERFACE_FORMAT_VERSION,
                        ModalInterface,
                        StructureInterface,
+                       critical_speed,
                        read_interface,
                        write_interface,
 )
@@ -21,6 +22,6 @@ from rom.modes import ModeSet, StructureModes, read_modes, write_modes
 
 __all__ = ["BASIS_KINDS", "Basis", "INTERFACE_FORMAT_VERSION", "ModalInterface",
            "ModeSet", "StructureInterface", "StructureModes", "atomic_path", "build_interface",
-           "full_interface", "interface_rows", "orient_pair", "pattern_coefficients",
-           "read_interface", "read_modes", "reduced_interface", "spectral_slopes",
-           "structure_basis", "write_interface", "write_modes"]
+           "critical_speed", "full_interface", "interface_rows", "orient_pair",
+           "pattern_coefficients", "read_interface", "read_modes", "reduced_interface",
+           "spectral_slopes", "structure_basis", "write_interface", "write_modes"]

@@ -44,7 +44,7 @@ import numpy as np
 from rom.files import read_npz, write_npz
 
 __all__ = ["INTERFACE_FORMAT_VERSION", "ModalInterface", "StructureInterface",
-           "read_interface", "write_interface"]
+           "critical_speed", "read_interface", "write_interface"]
 
 INTERFACE_FORMAT_VERSION = 2
 # tolerance of the orthonormality checks on read (mass Gram matrix of the retained modes)
@@ -52,6 +52,13 @@ _GRAM_TOL = 1e-6
 _ARRAYS = ("omega", "damping", "angles", "radial", "tangential", "radial_slope",
            "tangential_slope", "flexibility", "gram")
 _COUPLING = ("to_pair", "pulse", "pair_omega", "pair_alpha")
+
+
+def critical_speed(omega_c: float, omega_bd: float, k: int) -> float:
+    """Omega_ct = (omega_c + omega_bd) / k (rad/s): the rotation speed at which the disk's
+    counter-rotating k-nodal-diameter wave travels with the casing's forward one, from the two
+    pairs' frequencies (rad/s; docs/model.md 1)."""
+    return (float(omega_c) + float(omega_bd)) / k
 
 
 @dataclass(frozen=True)
@@ -231,6 +238,11 @@ class ModalInterface:
     @property
     def omega_max(self) -> float:
         return float(max(self.casing.omega.max(), self.disk.omega.max()))
+
+    @property
+    def critical_speed(self) -> float:
+        """rad/s, Omega_ct of the retained pairs (:func:`critical_speed`)."""
+        return critical_speed(self.pair_omega[0], self.pair_omega[1], self.k)
 
 
 def _pack(prefix: str, s: StructureInterface) -> dict:

@@ -37,3 +37,14 @@ def toml_text(data: dict) -> str:
         return f"[{name}]\n{plain}{inner}"
 
     return "".join(table(name, t) for name, t in data.items())
+
+
+def run_settings(**changes):
+    """The run settings of a case file without keys (the schema's defaults), with
+    ``changes`` (contact.plan.RunSettings fields)."""
+    import dataclasses
+
+    from modalrub.schema import parse_case
+    from modalrub.stages.simulate import settings
+
+    return dataclasses.replace(settings(parse_case("", "case.toml")), **changes)

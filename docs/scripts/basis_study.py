@@ -63,8 +63,8 @@ def _one(args):
     case = load_case(case_dir)
     face = _face(case_dir, kind, cut)
     s = dataclasses.replace(case_settings(case), method=method, **over)
-    from contact.sweep import derive_step
-    h = derive_step(face, s, speed) * step_scale
+    from contact.plan import time_step
+    h = time_step(face, s, speed) * step_scale
     t0 = time.process_time()
     r = run_speed(face, s, speed, step=h)
     cpu = time.process_time() - t0

@@ -26,7 +26,7 @@ sys.path.insert(0, str(ROOT))
 
 from contact.integrator import simulate  # noqa: E402
 from contact.kernel import ENERGY_NAMES  # noqa: E402
-from contact.sweep import derive_pulse, derive_step  # noqa: E402
+from contact.plan import make_plan, pulse_amplitude, time_step  # noqa: E402
 from modalrub import driver  # noqa: E402
 from modalrub.schema import load_case  # noqa: E402
 from modalrub.stages import modes  # noqa: E402
@@ -38,12 +38,12 @@ SPEEDS = {"sustained": 330.0, "divergent": 345.0}  # rad/s, the reference's verd
 
 def run(face, settings, speed, revolutions):
     s = dataclasses.replace(settings, method="lagrange", revolutions=revolutions)
-    h = derive_step(face, s, speed)
-    return simulate(face, speed=speed, clearance=s.clearance, friction=s.friction,
-                    method=s.method, step=h, duration=revolutions * 2 * math.pi / speed,
-                    output_rate=1000.0, pulse_amplitude=derive_pulse(face, s),
-                    pulse_duration=s.pulse_duration,
-                    divergence_amplitude=s.divergence_amplitude, mode_energy=True)
+    h = time_step(face, s, speed)
+    return simulate(face, make_plan(
+        face, speed=speed, clearance=s.clearance, friction=s.friction, method=s.method,
+        step=h, duration=revolutions * 2 * math.pi / speed, output_rate=1000.0,
+        pulse_amplitude=pulse_amplitude(face, s), pulse_duration=s.pulse_duration,
+        divergence_amplitude=s.divergence_amplitude, mode_energy=True))
 
 
 def by_family(face, mode_energy):

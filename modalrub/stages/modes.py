@@ -11,7 +11,7 @@ import importlib
 
 from modalrub.schema import Case
 from modalrub.stages import Stage, StageNotImplemented
-from rom import write_modes
+from rom import critical_speed, write_modes
 
 _BACKENDS = {"beam": "_modes_beam", "beam-full": "_modes_beam", "fem": "_modes_fem"}
 
@@ -54,7 +54,7 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
         "omega_c": omega_c,
         "omega_bd": omega_bd,
         # docs/model.md 1: the casing's forward wave meets the disk's counter-rotating wave
-        "critical_speed_analytic": (omega_c + omega_bd) / k,
+        "critical_speed_analytic": critical_speed(omega_c, omega_bd, k),
     }
     if disk.families is not None and casing.families is not None:
         # the lowest few frequencies of each nodal diameter (pairs once), lowest first

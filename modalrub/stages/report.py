@@ -15,7 +15,7 @@ import numpy as np
 
 from modalrub.schema import SECTIONS, Case, format_value
 from modalrub.stages import Stage, modes, simulate
-from rom import StructureModes, atomic_path, read_modes
+from rom import StructureModes, atomic_path, critical_speed, read_modes
 
 
 def outputs(case: Case):
@@ -48,7 +48,7 @@ def _frequency_results(case: Case, disk: StructureModes, casing: StructureModes)
         "omega_c": omega_c,
         "omega_bd": omega_bd,
         # docs/model.md 1, as the modes stage reports it
-        "critical_speed_analytic": (omega_c + omega_bd) / k,
+        "critical_speed_analytic": critical_speed(omega_c, omega_bd, k),
         "critical_speed_numerical": None,
         "frequencies": {m.name: {str(int(kk)): float(w)
                                  for kk, w in zip(m.ks, m.frequencies, strict=True)}

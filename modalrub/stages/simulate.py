@@ -12,7 +12,8 @@ import shutil
 import sys
 
 from contact import guard, simulation_filename
-from contact.sweep import RunSettings, derive_pulse, derive_step, run_sweep
+from contact.plan import RunSettings, StepTooLarge, plan_run
+from contact.sweep import run_sweep
 from modalrub.schema import Case, CaseError, check_rim_speed, check_run_size
 from modalrub.stages import Stage, rom
 from rom import read_interface
@@ -26,9 +27,8 @@ def outputs(case: Case):
 
 def speeds(case: Case, face) -> tuple[float, ...]:
     """The case's speeds in rad/s; fractions of Omega_ct (``study.speed_unit = "critical"``)
-    are scaled by the interface's (omega_c + omega_bd) / k, the pairs' frequencies."""
-    omega_c, omega_bd = (float(w) for w in face.pair_omega)
-    return case.speeds((omega_c + omega_bd) / face.k)
+    are scaled by the interface's critical speed (its pairs' frequencies)."""
+    return case.speeds(face.critical_speed)
 
 
 def inputs(case: Case):
@@ -53,9 +53,12 @@ def check(case: Case, face, run: RunSettings) -> None:
     pulse is not a finite force (CaseError naming the key; OSError for a disk too full)."""
     swept = speeds(case, face)
     check_rim_speed(case.path, case, swept)  # at load too, unless the speeds are relative
-    steps = [derive_step(face, run, w) for w in swept]
-    estimate = check_run_size(case.path, case, steps, list(swept))
-    pulse = derive_pulse(face, run)
+    try:
+        plans = [plan_run(face, run, w) for w in swept]
+    except StepTooLarge as err:  # a given time.step above the basis's limit: the input's
+        raise CaseError(case.path, "time.step", str(err)) from None
+    estimate = check_run_size(case.path, case, [p.step for p in plans], list(swept))
+    pulse = plans[0].pulse_amplitude
     if not (math.isfinite(pulse) and pulse > 0):
         key = "excitation.pulse_amplitude" if run.pulse_amplitude > 0 else \
             "excitation.pulse_reach"
@@ -89,7 +92,8 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False,
     lines = guard.sweep_warnings(sweep.omega, sweep.solver_failures, sweep.info)
     for line in lines:  # the atlas's failing regions, and the solver's failures
         print(line, file=sys.stderr)
-    return {"sweep": sweep.rows(), "critical_speed_numerical": sweep.critical_speed_numerical,
+    return {"sweep": [r.summary() for r in sweep.rows()],
+            "critical_speed_numerical": sweep.critical_speed_numerical,
             "warnings": lines}
 
 

@@ -172,12 +172,12 @@ def _structure_task(case: Case) -> tuple[dict[str, bytes], dict]:
     return files, fragment
 
 
-def _run_task(face, settings, speed: float) -> tuple[dict, bytes]:
-    """One run: its row and its file (the simulate stage's format) as bytes."""
-    from contact.sweep import ROW_FIELDS, speed_task
+def _run_task(face, settings, speed: float):
+    """One run: its row (contact.results.Row) and its file (the simulate stage's format) as
+    bytes."""
+    from contact.sweep import speed_task
 
-    row, data = speed_task(face, settings, speed)
-    return dict(zip(ROW_FIELDS, row, strict=True)), data
+    return speed_task(face, settings, speed)
 
 
 # ---------------------------------------------------------------- the cache (this process)
@@ -194,6 +194,20 @@ def _read_point(directory: Path) -> dict | None:
     except (OSError, UnicodeDecodeError, json.JSONDecodeError):
         return None
     return data if isinstance(data, dict) else None
+
+
+def _cached_row(directory: Path):
+    """A finished run point's row (contact.results.Row), or None (absent, incomplete or
+    damaged: it is recomputed)."""
+    from contact.results import Row
+
+    record = _read_point(directory)
+    if record is None or not (directory / "speed.npz").is_file():
+        return None
+    try:
+        return Row.from_dict(record.get("row"), str(directory / "point.json"))
+    except ValueError:
+        return None
 
 
 def _store(final: Path, files: dict[str, bytes], record: dict) -> None:
@@ -219,7 +233,7 @@ class _Combination:
         self.scale = None  # rad/s per speed unit, once the structure is known
         self.critical = None
         self.known: dict[float, str] = {}  # speed in study.speed_unit -> motion
-        self.rows: dict[float, dict] = {}
+        self.rows: dict[float, tuple] = {}  # speed -> (its Row, its point key)
         self.pending: set[float] = set()
 
 
@@ -275,7 +289,7 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                     continue
                 c.critical = float(record["fragment"]["critical_speed_analytic"])
                 # relative speeds as the simulate stage scales them (simulate.speeds)
-                c.scale = float(sum(face.pair_omega)) / face.k \
+                c.scale = face.critical_speed \
                     if case.study.speed_unit == "critical" else 1.0
                 try:  # absurd runs refused up front, naming the combination
                     simulate.check(c.case, face, c.settings)
@@ -295,11 +309,9 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                 for u in todo:
                     w = u * c.scale
                     key = run_key(c.structure, c.settings, w, memo)
-                    record = _read_point(where / f"run-{key}")
-                    if record is not None and isinstance(record.get("row"), dict) and \
-                            (where / f"run-{key}" / "speed.npz").is_file():
-                        c.known[u], c.rows[u] = record["row"]["motion"], record["row"]
-                        c.rows[u]["point"] = key
+                    row = _cached_row(where / f"run-{key}")
+                    if row is not None:
+                        c.known[u], c.rows[u] = row.motion, (row, key)
                         counts["cached"] += 1
                         new = True
                         continue
@@ -343,9 +355,9 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                 _store(where / f"run-{key}", {"speed.npz": data},
                        {"key": key, "structure": c.structure, "omega": w,
                         "values": c.values, "settings": dataclasses.asdict(c.settings),
-                        "row": row})
+                        "row": row.as_dict()})
                 c.pending.discard(u)
-                c.known[u], c.rows[u] = row["motion"], dict(row, point=key)
+                c.known[u], c.rows[u] = row.motion, (row, key)
                 counts["computed"] += 1
                 if bar is not None:
                     bar.update()
@@ -358,13 +370,12 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
     rows = []
     for c in combos:
         for u in sorted(c.known):
-            r = c.rows[u]
-            rows.append({**c.values, "omega": u * c.scale, "motion": r["motion"],
-                         "contact_fraction": r["contact_fraction"],
-                         "tail_amplitude": r["tail_amplitude"], "confidence": r["confidence"],
-                         "critical_speed_analytic": c.critical, "reason": r["reason"],
-                         "solver_failures": int(r.get("solver_failures", 0)),
-                         "point": r["point"]})
+            r, point = c.rows[u]
+            rows.append({**c.values, "omega": u * c.scale, "motion": r.motion,
+                         "contact_fraction": r.contact_fraction,
+                         "tail_amplitude": r.tail_amplitude, "confidence": r.confidence,
+                         "critical_speed_analytic": c.critical, "reason": r.reason,
+                         "solver_failures": r.solver_failures, "point": point})
     s = case.study
     equivalent = len(combos) * (equivalent_count(coarse, s.refine_tolerance) if s.adaptive
                                 else len(coarse))

@@ -1,14 +1,16 @@
 """The atlas's guard rails (contact.guard) and the record of a failed contact solve."""
 
+import dataclasses
 import json
 
 import numpy as np
 import pytest
 
 from contact import guard, read_sweep
-from contact.sweep import RunSettings, run_sweep
+from contact.sweep import run_sweep
 from modalrub.cli import main
 from rom import reduced_interface
+from tests.casefiles import run_settings
 from tests.rom.synthetic import casing_modes, disk_modes
 
 
@@ -75,9 +77,9 @@ def test_an_iteration_cap_that_is_hit_is_a_recorded_failure(tmp_path, paper_face
     # case rubbing near Omega_ct; 200 (the default) do on these runs
     face = paper_face
     speeds = [330.0, 340.0]
-    base = RunSettings(clearance=0.01, friction=0.1, method="lcp", revolutions=2.0,
+    base = run_settings(clearance=0.01, friction=0.1, method="lcp", revolutions=2.0,
                        output_rate=5000.0)
-    capped = run_sweep(face, RunSettings(**{**base.__dict__, "lcp_iterations": 1}), speeds,
+    capped = run_sweep(face, dataclasses.replace(base, lcp_iterations=1), speeds,
                        directory=tmp_path / "capped")
     sound = run_sweep(face, base, speeds, directory=tmp_path / "sound")
     assert np.all(sound.solver_failures == 0)
@@ -91,8 +93,8 @@ def test_an_iteration_cap_that_is_hit_is_a_recorded_failure(tmp_path, paper_face
     run = back.simulation(0)
     assert run.stats["solver_failures"] == capped.solver_failures[0]
     assert 0 < run.stats["first_solver_failure"] < run.time[-1]
-    assert [r["solver_failures"] for r in capped.rows()] == capped.solver_failures.tolist()
-    assert sound.rows()[0]["solver_failures"] == 0
+    assert [r.solver_failures for r in capped.rows()] == capped.solver_failures.tolist()
+    assert sound.rows()[0].solver_failures == 0
     # show: one warning line naming the speeds and the remedy, none for the sound sweep
     lines = guard.sweep_warnings(capped.omega, capped.solver_failures, capped.info)
     failure = [line for line in lines if "contact solver failed" in line]
@@ -104,7 +106,8 @@ def test_an_iteration_cap_that_is_hit_is_a_recorded_failure(tmp_path, paper_face
     (case / "out").mkdir(parents=True)
     (case / "case.toml").write_text("")
     (case / "out" / "summary.json").write_text(json.dumps(
-        {"case": "c", "stages": {}, "sweep": capped.rows(), "warnings": lines}))
+        {"case": "c", "stages": {}, "sweep": [r.summary() for r in capped.rows()],
+         "warnings": lines}))
     assert main(["show", str(case)]) == 0
     assert f"  {failure[0]}" in capsys.readouterr().out.splitlines()
 
@@ -112,7 +115,7 @@ def test_an_iteration_cap_that_is_hit_is_a_recorded_failure(tmp_path, paper_face
 def test_a_sweep_file_without_the_record_reads_as_no_failures(tmp_path, face):
     import zipfile
 
-    s = RunSettings(clearance=0.01, friction=0.1, method="lcp", revolutions=2.0,
+    s = run_settings(clearance=0.01, friction=0.1, method="lcp", revolutions=2.0,
                     output_rate=5000.0)
     run_sweep(face, s, [340.0], directory=tmp_path)
     path = tmp_path / "sweep.npz"

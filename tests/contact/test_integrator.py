@@ -3,8 +3,10 @@
 import numpy as np
 import pytest
 
-from contact.integrator import StepTooLarge, simulate, stability_limit
+from contact.integrator import simulate
+from contact.plan import StepTooLarge, make_plan, stability_limit
 from rom import StructureInterface, reduced_interface
+from tests.casefiles import run_settings
 from tests.rom.synthetic import casing_modes, disk_modes, interface, one_blade, rigid_casing
 
 G0 = 0.01
@@ -15,7 +17,7 @@ def _run(face, **kw):
                 duration=0.05, output_rate=1e5, pulse_amplitude=0.0, pulse_duration=1e-4,
                 divergence_amplitude=0.05)
     args.update(kw)
-    return simulate(face, **args)
+    return simulate(face, make_plan(face, **args))
 
 
 def test_free_damped_oscillator_order_two():
@@ -201,11 +203,15 @@ def test_lagrange_without_physical_flexibility_is_the_exact_complementarity():
 
 
 def test_cached_columns_equal_the_direct_sum():
-    # two implementations of W_ij = h^2 c_N,i^T F (c_N,j + mu c_T,j): the row-cached column
-    # used in the loop and the entry-wise sum
-    from contact import kernel
+    # two implementations of W_ij = c_N,i^T F (c_N,j + mu c_T,j): the row-cached column used
+    # in the loop (contact.laws) and the entry-wise sum over each blade's four Hermite dofs
+    # (casing rows [radial value; radial slope; tangential value; tangential slope], disk
+    # rows [radial; tangential], c_N = -1 on radial dof i, c_T = -1 on tangential dof j)
+    from collections import namedtuple
+
+    from contact import laws
     rng = np.random.default_rng(3)
-    n, nb, mu, h2 = 12, 7, 0.3, 1e-10
+    n, nb, mu = 12, 7, 0.3
     a = rng.standard_normal((4 * n, 4 * n))
     fc = a @ a.T
     b = rng.standard_normal((2 * nb, 2 * nb))
@@ -215,13 +221,27 @@ def test_cached_columns_equal_the_direct_sum():
     s = rng.random(nb)
     hw = np.stack([1 - 3 * s**2 + 2 * s**3, s - 2 * s**2 + s**3, 3 * s**2 - 2 * s**3,
                    -s**2 + s**3], axis=1)
-    wcol = np.zeros((nb, nb))
-    have = np.zeros(nb, dtype=np.bool_)
+    law = laws.Law(code=0, friction=mu, clearance=G0, penalty_stiffness=0.0, flex_casing=fc,
+                   flex_disk=fb, response=np.zeros(1), exact=False, lcp_iterations=1,
+                   lcp_tolerance=0.0)
+    work = namedtuple("W", "have eidx hw xs wcol")(np.zeros(nb, dtype=np.bool_), eidx, hw,
+                                                   np.zeros(2 * n), np.zeros((nb, nb)))
     for j in range(nb):
-        kernel._column(j, eidx, hw, n, nb, fc, fb, mu, h2, wcol, have, np.zeros(2 * n))
-    direct = np.array([[kernel._w_physical(i, j, eidx, hw, n, nb, fc, fb, mu, h2)
-                        for j in range(nb)] for i in range(nb)])
-    np.testing.assert_allclose(wcol, direct, rtol=1e-12, atol=1e-12 * np.abs(direct).max())
+        laws._column(j, law, work, n, nb)
+
+    def dofs(e):
+        e1 = (e + 1) % n
+        return [e, n + e, e1, n + e1], [2 * n + e, 3 * n + e, 2 * n + e1, 3 * n + e1]
+
+    direct = np.zeros((nb, nb))
+    for i in range(nb):
+        ri, _ = dofs(eidx[i])
+        for j in range(nb):
+            rj, tj = dofs(eidx[j])
+            cas = hw[i] @ (fc[np.ix_(ri, rj)] + mu * fc[np.ix_(ri, tj)]) @ hw[j]
+            direct[i, j] = cas + fb[i, j] + mu * fb[i, nb + j]
+    np.testing.assert_allclose(work.wcol, direct, rtol=1e-12,
+                               atol=1e-12 * np.abs(direct).max())
 
 
 def test_gaps_follow_the_rotating_blades():
@@ -259,13 +279,13 @@ def test_energy_audit_closes(method, basis):
     # up to the work of the applied forces (contact.kernel.integrate): a discrete identity,
     # so E - E0 = pulse + normal + friction - damping to round-off, on the paper's beam model
     # rubbing near its critical speed (five revolutions at 335 rad/s)
-    from contact.sweep import RunSettings, derive_pulse
+    from contact.plan import pulse_amplitude
     from modalrub.schema import parse_case
     from modalrub.stages._modes_beam import compute
     from rom import build_interface
     disk, casing = compute(parse_case("", "case.toml"))
     face = build_interface(disk, casing, basis=basis)
-    pulse = derive_pulse(face, RunSettings(clearance=G0, friction=0.1))
+    pulse = pulse_amplitude(face, run_settings(clearance=G0, friction=0.1))
     run = _run(face, method=method, speed=335.0, friction=0.1, step=1e-6,
                duration=5 * 2 * np.pi / 335.0, output_rate=2e4, pulse_amplitude=pulse,
                energy=True)

@@ -14,9 +14,10 @@ from contact.results import (
     read_simulation,
     write_simulation,
 )
-from contact.sweep import RunSettings, run_speed
+from contact.sweep import run_speed
 from rom import reduced_interface
 from rom.files import write_npz
+from tests.casefiles import run_settings
 from tests.rom.synthetic import casing_modes, disk_modes
 
 
@@ -84,7 +85,8 @@ def test_values_beyond_float32_are_kept_exactly(tmp_path):
 
 def test_a_run_file_is_far_smaller_than_the_uncompressed_layout(tmp_path):
     face = reduced_interface(disk_modes(), casing_modes())
-    s = RunSettings(clearance=0.01, friction=0.1, revolutions=3.0, output_rate=20000.0)
+    s = run_settings(clearance=0.01, friction=0.1, method="lcp", revolutions=3.0,
+                     output_rate=20000.0)
     r = run_speed(face, s, 330.0)
     assert r.time.size > 500 and r.normal_force.max() > 0  # a run with contact
     write_simulation(tmp_path / "v3.npz", r)

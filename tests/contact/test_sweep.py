@@ -9,9 +9,11 @@ import numpy as np
 import pytest
 
 from contact import read_simulation, read_sweep
-from contact.sweep import RunSettings, derive_pulse, derive_step, run_sweep
+from contact.plan import pulse_amplitude, time_step
+from contact.sweep import run_sweep
 from modalrub.schema import load_case
 from rom import reduced_interface
+from tests.casefiles import run_settings
 from tests.rom.synthetic import casing_modes, disk_modes
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -23,20 +25,20 @@ def face():
 
 
 def test_derived_step_and_pulse(face):
-    s = RunSettings(clearance=0.01, friction=0.1, safety=0.5, steps_per_passage=50)
+    s = run_settings(clearance=0.01, friction=0.1, safety=0.5, steps_per_passage=50)
     speed = 300.0
     # h = min(safety 2 / omega_max, 2 pi / (N Omega) / steps_per_passage)
     expected = min(0.5 * 2 / face.omega_max, 2 * np.pi / (22 * speed) / 50)
-    assert derive_step(face, s, speed) == pytest.approx(expected)
+    assert time_step(face, s, speed) == pytest.approx(expected)
     # the derived pulse drives the free casing to pulse_reach * clearance: check by the
     # closed-form response of an undamped oscillator to a rectangular pulse
-    f = derive_pulse(face, s)
+    f = pulse_amplitude(face, s)
     w, tau = face.casing.omega[0], s.pulse_duration
     assert 0.47 * 2 * f / w**2 * abs(np.sin(w * tau / 2)) == pytest.approx(2 * 0.01)
 
 
 def test_parallel_sweep_files_and_reader(tmp_path, face):
-    s = RunSettings(clearance=0.01, friction=0.3, method="lcp", revolutions=3.0,
+    s = run_settings(clearance=0.01, friction=0.3, method="lcp", revolutions=3.0,
                     output_rate=5000.0)
     speeds = [250.0, 300.0, 350.0]
     sweep = run_sweep(face, s, speeds, directory=tmp_path, jobs=2)

@@ -159,7 +159,8 @@ def test_simulation_file_keeps_values_beyond_float32(tmp_path):
 
 
 def test_a_step_longer_than_the_pulse_keeps_the_pulse():
-    from contact.sweep import derive_step, run_speed
+    from contact.plan import time_step
+    from contact.sweep import run_speed
     from modalrub.schema import parse_case
     from modalrub.stages import _modes_beam, simulate
     from rom import build_interface
@@ -168,7 +169,7 @@ def test_a_step_longer_than_the_pulse_keeps_the_pulse():
     disk, casing = _modes_beam.compute(case)
     face = build_interface(disk, casing, basis="pair")
     settings = simulate.settings(case)
-    fine = derive_step(face, settings, 330.0)
+    fine = time_step(face, settings, 330.0)
     peaks = {}
     for h in (fine, 2.5 * case.excitation.pulse_duration):
         run = run_speed(face, settings, 330.0, step=h)
@@ -247,7 +248,7 @@ def test_a_user_who_cannot_write_the_installation_compiles_the_kernels(tmp_path)
         pytest.skip("needs root to run as another user")
     prefix, _ = _other_user(tmp_path)
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
-    code = ("import os, contact.kernel as k; print(k.hermite_weights(0.5)[0]); "
+    code = ("import os, contact.fields as k; print(k.hermite(0.5)[0]); "
             "print(os.environ['NUMBA_CACHE_DIR'])")
     res = subprocess.run([*prefix, sys.executable, "-c", code], capture_output=True,
                          text=True, timeout=300, env=env, cwd="/")

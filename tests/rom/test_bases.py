@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from contact.integrator import _gap_gradients
+from contact.plan import gap_gradients
 from modalrub.schema import parse_case
 from modalrub.stages._modes_beam import compute
 from rom import build_interface, interface_rows, structure_basis
@@ -99,7 +99,7 @@ def test_family_rule_against_the_full_annulus_decomposition(paper):
     assert purity.min() > 1 - 1e-9
     coupling = np.zeros(nd.size)
     for offset in np.linspace(0.0, 2 * np.pi / n_blades, 5, endpoint=False):
-        g = _gap_gradients(face, offset)[:, :face.casing.n_modes]
+        g = gap_gradients(face, offset)[:, :face.casing.n_modes]
         theta = disk.angles + offset
         for w in (np.cos(k * theta), np.sin(k * theta)):
             coupling = np.maximum(coupling, np.abs(w @ g))
@@ -120,6 +120,7 @@ def test_cutoff_above_every_mode_runs_as_the_full_order_model(tmp_path):
     # model's) and model.type = "beam-full" are one model: the same interface, and a rubbing
     # run on each gives the same history to round-off
     from contact.integrator import simulate
+    from contact.plan import make_plan
     from modalrub.stages import modes as modes_stage
     from modalrub.stages import rom as rom_stage
 
@@ -137,6 +138,6 @@ def test_cutoff_above_every_mode_runs_as_the_full_order_model(tmp_path):
     kw = dict(speed=335.0, clearance=0.01, friction=0.1, method="lagrange", step=5e-7,
               duration=4e-3, output_rate=1e5, pulse_amplitude=4e5, pulse_duration=1e-4,
               divergence_amplitude=0.05)
-    a, b = simulate(cut, **kw), simulate(full, **kw)
+    a, b = simulate(cut, make_plan(cut, **kw)), simulate(full, make_plan(full, **kw))
     assert a.stats["contact_steps"] > 0
     np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-12 * np.abs(b.q).max())

@@ -1,0 +1,239 @@
+"""The interface fields of the compiled loop: blade tips and casing surface, gaps and their
+gradients (docs/model.md 4.1; numba, no I/O).
+
+Two named groups describe the structures to the loop (:func:`casing_group`,
+:func:`blade_group`, made once per run by contact.integrator):
+
+- ``Casing``: the angle of point 0 (rad), the radial and tangential values and d/ds at the n
+  equally spaced points (n, m_c; m per unit coordinate), and the same radial fields in the
+  gap pass's form (:func:`gap_fields`);
+- ``Blades``: the N tip angles theta_j (rad, rotating frame), the radial and tangential tip
+  patterns (N, m_b), the tip radius (m), and both patterns in the gap pass's form.
+
+The gap of blade j at modal state x and time t is g_j = g0 + v_c(beta_j) - u_b^j with
+beta_j = Omega t + theta_j + v_b^j / R_b, v_c the Hermite interpolant of the casing's radial
+field in the element that holds beta_j (:func:`hermite`, the rule of
+:func:`contact.plan.hermite_weights`). The element and the weights of each blade are stored
+in the workspace (``eidx``, ``hw``): within a step beta is frozen, so the gap is linear in x.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import namedtuple
+
+import numpy as np
+import scipy.sparse as sp
+from numba import njit
+
+from contact.plan import hermite_weights
+
+__all__ = ["Blades", "Casing", "blade_group", "casing_group", "fourier_synthesis",
+           "gap_fields", "hermite"]
+
+Casing = namedtuple("Casing", ("angle0", "radial", "radial_slope", "tangential",
+                               "tangential_slope", "fields"))
+Blades = namedtuple("Blades", ("angles", "radial", "tangential", "radius", "fields"))
+
+hermite = njit(cache=True)(hermite_weights)
+
+
+def fourier_synthesis(n: int) -> np.ndarray:
+    """(n, n) orthogonal real Fourier basis of n equally spaced points: columns 1/sqrt(n),
+    sqrt(2/n) cos(p theta_i), sqrt(2/n) sin(p theta_i) for p = 1 .. (n-1)/2, and the
+    alternating column at p = n/2 for even n."""
+    theta = 2 * np.pi * np.arange(n) / n
+    cols = [np.full(n, 1 / math.sqrt(n))]
+    for p in range(1, (n - 1) // 2 + 1):
+        cols += [math.sqrt(2 / n) * np.cos(p * theta), math.sqrt(2 / n) * np.sin(p * theta)]
+    if n % 2 == 0:
+        cols.append(np.cos(n // 2 * theta) / math.sqrt(n))
+    return np.ascontiguousarray(np.stack(cols, axis=1))
+
+
+def _csr(matrix: np.ndarray):
+    c = sp.csr_matrix(matrix)
+    return (c.indptr.astype(np.int64), c.indices.astype(np.int64),
+            np.ascontiguousarray(c.data, dtype=float))
+
+
+def gap_fields(values: list[np.ndarray]):
+    """(synthesis, spectral, CSR...) of fields sampled at n equally spaced points, for the
+    gap pass (:func:`_field`).
+
+    The fields of a cyclic structure's modes are pure harmonics of the points: in the real
+    Fourier basis F each mode is two coefficients, so C = F^T values is sparse (entries
+    below 1e-14 of the largest are the transform's round-off) and values = F C costs
+    nnz(C) + n^2 instead of n m per evaluation. Used where that is cheaper; otherwise the
+    values themselves (a dense CSR) with no synthesis.
+    """
+    n = values[0].shape[0]
+    synth = fourier_synthesis(n)
+    coefs = []
+    for v in values:
+        c = synth.T @ v
+        c[np.abs(c) <= 1e-14 * max(np.abs(c).max(), 1e-300)] = 0.0
+        coefs.append(c)
+    spectral = sum(np.count_nonzero(c) for c in coefs) + len(values) * n * n < \
+        sum(v.size for v in values)
+    mats = coefs if spectral else values
+    return (synth if spectral else np.zeros((1, 1)), spectral) + tuple(_csr(m) for m in mats)
+
+
+def casing_group(face) -> Casing:
+    """The casing of a modal interface as the loop reads it."""
+    c = face.casing
+    vc, dvc = np.ascontiguousarray(c.radial), np.ascontiguousarray(c.radial_slope)
+    return Casing(angle0=float(c.angles[0]), radial=vc, radial_slope=dvc,
+                  tangential=np.ascontiguousarray(c.tangential),
+                  tangential_slope=np.ascontiguousarray(c.tangential_slope),
+                  fields=gap_fields([vc, dvc]))
+
+
+def blade_group(face) -> Blades:
+    """The blade tips of a modal interface as the loop reads them."""
+    d = face.disk
+    return Blades(angles=np.ascontiguousarray(d.angles, dtype=float),
+                  radial=np.ascontiguousarray(d.radial),
+                  tangential=np.ascontiguousarray(d.tangential), radius=float(d.radius),
+                  fields=gap_fields([d.radial, d.tangential]))
+
+
+@njit(cache=True)
+def _locate(beta, ang0, n):
+    """Element index e and local coordinate s in [0, 1) of angle beta on n equal elements."""
+    if not np.isfinite(beta):  # a blown-up state: any valid index (the run stops at output)
+        return 0, 0.0
+    x = (beta - ang0) * (0.5 / np.pi)
+    x = (x - np.floor(x)) * n
+    e = int(x)  # x >= 0: truncation is the floor
+    if e >= n:
+        e = n - 1
+    return e, x - e
+
+
+@njit(cache=True)
+def _element(beta, ang0, n):
+    """The casing element (e, e + 1) under angle beta and the Hermite weights there."""
+    e, s = _locate(beta, ang0, n)
+    e1 = e + 1 if e + 1 < n else 0
+    h0, h1, h2, h3 = hermite(s)
+    return e, e1, h0, h1, h2, h3
+
+
+@njit(cache=True, fastmath=True)
+def _dot(a, x, offset):
+    """sum_l a[l] x[offset + l] (a contiguous row; vectorised)."""
+    s = 0.0
+    for l in range(a.shape[0]):
+        s += a[l] * x[offset + l]
+    return s
+
+
+@njit(cache=True, fastmath=True)
+def _field(field, synth, spectral, x, offset, y, out):
+    """out (n,) = a field's values at the n interface points for the modal state x.
+
+    ``field`` = (indptr, indices, data): a CSR (n, m_s) matrix of the field's coefficients per
+    mode (over x[offset:offset + m_s]). With ``spectral`` the rows are the real Fourier
+    harmonics of the points and out = synth @ (C x) (a mode of a cyclic structure is two
+    numbers there); otherwise the rows are the points and out = C x.
+    """
+    ip, ix, dat = field
+    n = out.shape[0]
+    dst = y if spectral else out
+    for r in range(n):
+        acc = 0.0
+        for p in range(ip[r], ip[r + 1]):
+            acc += dat[p] * x[offset + ix[p]]
+        dst[r] = acc
+    if spectral:
+        for i in range(n):
+            out[i] = _dot(synth[i], y, 0)
+
+
+@njit(cache=True)
+def fields_at(x, mc, blades, casing, work):
+    """Radial and tangential tip displacements (work.ub, work.vt, (N,)) and the casing's
+    radial values and slopes at its points (work.vn, work.dvn, (n,)) for the modal state x."""
+    dsynth, dspec, rad, tan = blades.fields
+    csynth, cspec, val, slope = casing.fields
+    _field(rad, dsynth, dspec, x, mc, work.ydisk, work.ub)
+    _field(tan, dsynth, dspec, x, mc, work.ydisk, work.vt)
+    _field(val, csynth, cspec, x, 0, work.ycas, work.vn)
+    _field(slope, csynth, cspec, x, 0, work.ycas, work.dvn)
+
+
+@njit(cache=True)
+def gaps(x, t, mc, g0, speed, blades, casing, work):
+    """Gaps work.g (N,) of all blades at state x and time t; stores each blade's casing
+    element and Hermite weights (work.eidx, work.hw), and leaves the fields of
+    :func:`fields_at` in the workspace."""
+    theta = blades.angles
+    nb = theta.shape[0]
+    n = work.vn.shape[0]
+    eidx, hw, g, ub, vt, vn, dvn = work.eidx, work.hw, work.g, work.ub, work.vt, work.vn, \
+        work.dvn
+    fields_at(x, mc, blades, casing, work)
+    inv_r = 1.0 / blades.radius
+    ang0 = casing.angle0
+    for j in range(nb):
+        beta = speed * t + theta[j] + vt[j] * inv_r
+        e, e1, h0, h1, h2, h3 = _element(beta, ang0, n)
+        eidx[j] = e
+        hw[j, 0] = h0
+        hw[j, 1] = h1
+        hw[j, 2] = h2
+        hw[j, 3] = h3
+        g[j] = g0 + h0 * vn[e] + h1 * dvn[e] + h2 * vn[e1] + h3 * dvn[e1] - ub[j]
+
+
+@njit(cache=True)
+def gap_changes(dq, mc, blades, casing, work, dg):
+    """dg (N,): the change of every blade's gap for a change dq of the state, beta frozen
+    (the stored elements and weights): dg_j = G_N,j . dq."""
+    fields_at(dq, mc, blades, casing, work)
+    eidx, hw, ub, vn, dvn = work.eidx, work.hw, work.ub, work.vn, work.dvn
+    n = vn.shape[0]
+    for j in range(dg.shape[0]):
+        e = eidx[j]
+        e1 = e + 1 if e + 1 < n else 0
+        dg[j] = (hw[j, 0] * vn[e] + hw[j, 1] * dvn[e] + hw[j, 2] * vn[e1]
+                 + hw[j, 3] * dvn[e1] - ub[j])
+
+
+@njit(cache=True, fastmath=True)
+def casing_row(j, mc, eidx, hw, a, da, out):
+    """out[:mc]: the casing field (a, da) (n, mc) interpolated at blade j's stored element and
+    weights (the casing part of G_N,j from the radial fields, of G_T,j from the tangential)."""
+    n = a.shape[0]
+    e = eidx[j]
+    e1 = e + 1 if e + 1 < n else 0
+    h0, h1, h2, h3 = hw[j, 0], hw[j, 1], hw[j, 2], hw[j, 3]
+    for l in range(mc):
+        out[l] = h0 * a[e, l] + h1 * da[e, l] + h2 * a[e1, l] + h3 * da[e1, l]
+
+
+@njit(cache=True)
+def _gradient_row(j, mc, eidx, hw, a, da, b, out):
+    """out (m,): :func:`casing_row`, then minus the blade's row b[j]."""
+    casing_row(j, mc, eidx, hw, a, da, out)
+    for l in range(b.shape[1]):
+        out[mc + l] = -b[j, l]
+
+
+@njit(cache=True)
+def directions(j, mc, blades, casing, work, gn, gt):
+    """G_N,j and G_T,j (m,) from the stored element and weights of blade j."""
+    _gradient_row(j, mc, work.eidx, work.hw, casing.radial, casing.radial_slope,
+                  blades.radial, gn)
+    _gradient_row(j, mc, work.eidx, work.hw, casing.tangential, casing.tangential_slope,
+                  blades.tangential, gt)
+
+
+@njit(cache=True)
+def casing_rows(j, mc, casing, work, gn, gt):
+    """The casing parts of G_N,j and G_T,j (gn[:mc], gt[:mc]; the disk parts, -rb[j] and
+    -tb[j], do not change and are set once)."""
+    casing_row(j, mc, work.eidx, work.hw, casing.radial, casing.radial_slope, gn)
+    casing_row(j, mc, work.eidx, work.hw, casing.tangential, casing.tangential_slope, gt)

@@ -4,17 +4,27 @@ gradients (docs/model.md 4.1; numba, no I/O).
 Two named groups describe the structures to the loop (:func:`casing_group`,
 :func:`blade_group`, made once per run by contact.integrator):
 
-- ``Casing``: the angle of point 0 (rad), the radial and tangential values and d/ds at the n
-  equally spaced points (n, m_c; m per unit coordinate), and the same radial fields in the
-  gap pass's form (:func:`gap_fields`);
-- ``Blades``: the N tip angles theta_j (rad, rotating frame), the radial and tangential tip
-  patterns (N, m_b), the tip radius (m), and both patterns in the gap pass's form.
+- ``Casing``: the angle of point 0 (rad), the radial values and d/ds at the n equally spaced
+  points in the gap pass's form (``fields``, :func:`gap_fields`), and ``dirs`` = (radial,
+  radial slope, tangential, tangential slope) (n, m_c; m per unit coordinate), the fields
+  the contact directions interpolate;
+- ``Blades``: the N tip angles theta_j (rad, rotating frame), the tip radius (m), the radial
+  and tangential tip patterns in the gap pass's form (``fields``) and as ``dirs`` = (radial,
+  tangential) (N, m_b).
+
+Each compiled function takes the parts of the groups it reads (a call's cost grows with the
+arrays passed).
+
+The gap pass writes into a :data:`Probe` of scratch arrays (kernel.workspace makes it): per
+blade the casing element and Hermite weights (``eidx`` (N,), ``hw`` (N, 4)), the gaps ``g``,
+the tip fields ``ub``, ``vt`` and their harmonics ``ydisk``; per casing point the radial
+values and slopes ``vn``, ``dvn`` and their harmonics ``ycas``.
 
 The gap of blade j at modal state x and time t is g_j = g0 + v_c(beta_j) - u_b^j with
 beta_j = Omega t + theta_j + v_b^j / R_b, v_c the Hermite interpolant of the casing's radial
 field in the element that holds beta_j (:func:`hermite`, the rule of
 :func:`contact.plan.hermite_weights`). The element and the weights of each blade are stored
-in the workspace (``eidx``, ``hw``): within a step beta is frozen, so the gap is linear in x.
+in the probe (``eidx``, ``hw``): within a step beta is frozen, so the gap is linear in x.
 """
 
 from __future__ import annotations
@@ -28,12 +38,12 @@ from numba import njit
 
 from contact.plan import hermite_weights
 
-__all__ = ["Blades", "Casing", "blade_group", "casing_group", "fourier_synthesis",
+__all__ = ["Blades", "Casing", "Probe", "blade_group", "casing_group", "fourier_synthesis",
            "gap_fields", "hermite"]
 
-Casing = namedtuple("Casing", ("angle0", "radial", "radial_slope", "tangential",
-                               "tangential_slope", "fields"))
-Blades = namedtuple("Blades", ("angles", "radial", "tangential", "radius", "fields"))
+Casing = namedtuple("Casing", ("angle0", "fields", "dirs"))
+Blades = namedtuple("Blades", ("angles", "radius", "fields", "dirs"))
+Probe = namedtuple("Probe", ("eidx", "hw", "g", "ub", "vt", "ydisk", "vn", "dvn", "ycas"))
 
 hermite = njit(cache=True)(hermite_weights)
 
@@ -84,19 +94,17 @@ def casing_group(face) -> Casing:
     """The casing of a modal interface as the loop reads it."""
     c = face.casing
     vc, dvc = np.ascontiguousarray(c.radial), np.ascontiguousarray(c.radial_slope)
-    return Casing(angle0=float(c.angles[0]), radial=vc, radial_slope=dvc,
-                  tangential=np.ascontiguousarray(c.tangential),
-                  tangential_slope=np.ascontiguousarray(c.tangential_slope),
-                  fields=gap_fields([vc, dvc]))
+    return Casing(angle0=float(c.angles[0]), fields=gap_fields([vc, dvc]),
+                  dirs=(vc, dvc, np.ascontiguousarray(c.tangential),
+                        np.ascontiguousarray(c.tangential_slope)))
 
 
 def blade_group(face) -> Blades:
     """The blade tips of a modal interface as the loop reads them."""
     d = face.disk
-    return Blades(angles=np.ascontiguousarray(d.angles, dtype=float),
-                  radial=np.ascontiguousarray(d.radial),
-                  tangential=np.ascontiguousarray(d.tangential), radius=float(d.radius),
-                  fields=gap_fields([d.radial, d.tangential]))
+    return Blades(angles=np.ascontiguousarray(d.angles, dtype=float), radius=float(d.radius),
+                  fields=gap_fields([d.radial, d.tangential]),
+                  dirs=(np.ascontiguousarray(d.radial), np.ascontiguousarray(d.tangential)))
 
 
 @njit(cache=True)
@@ -153,33 +161,32 @@ def _field(field, synth, spectral, x, offset, y, out):
 
 
 @njit(cache=True)
-def fields_at(x, mc, blades, casing, work):
-    """Radial and tangential tip displacements (work.ub, work.vt, (N,)) and the casing's
-    radial values and slopes at its points (work.vn, work.dvn, (n,)) for the modal state x."""
-    dsynth, dspec, rad, tan = blades.fields
-    csynth, cspec, val, slope = casing.fields
-    _field(rad, dsynth, dspec, x, mc, work.ydisk, work.ub)
-    _field(tan, dsynth, dspec, x, mc, work.ydisk, work.vt)
-    _field(val, csynth, cspec, x, 0, work.ycas, work.vn)
-    _field(slope, csynth, cspec, x, 0, work.ycas, work.dvn)
+def fields_at(x, mc, disk_fields, casing_fields, probe):
+    """Radial and tangential tip displacements (probe.ub, probe.vt, (N,)) and the casing's
+    radial values and slopes at its points (probe.vn, probe.dvn, (n,)) for the modal state x
+    (``disk_fields``, ``casing_fields``: the groups' ``fields``)."""
+    dsynth, dspec, rad, tan = disk_fields
+    csynth, cspec, val, slope = casing_fields
+    _field(rad, dsynth, dspec, x, mc, probe.ydisk, probe.ub)
+    _field(tan, dsynth, dspec, x, mc, probe.ydisk, probe.vt)
+    _field(val, csynth, cspec, x, 0, probe.ycas, probe.vn)
+    _field(slope, csynth, cspec, x, 0, probe.ycas, probe.dvn)
 
 
 @njit(cache=True)
-def gaps(x, t, mc, g0, speed, blades, casing, work):
-    """Gaps work.g (N,) of all blades at state x and time t; stores each blade's casing
-    element and Hermite weights (work.eidx, work.hw), and leaves the fields of
-    :func:`fields_at` in the workspace."""
-    theta = blades.angles
+def gaps(x, t, mc, g0, speed, theta, radius, angle0, disk_fields, casing_fields, probe):
+    """Gaps probe.g (N,) of the blades at angles theta (tip radius ``radius``) for state x at
+    time t, the casing's point 0 at ``angle0``; stores each blade's casing element and Hermite
+    weights (probe.eidx, probe.hw), and leaves the fields of :func:`fields_at` in the probe."""
     nb = theta.shape[0]
-    n = work.vn.shape[0]
-    eidx, hw, g, ub, vt, vn, dvn = work.eidx, work.hw, work.g, work.ub, work.vt, work.vn, \
-        work.dvn
-    fields_at(x, mc, blades, casing, work)
-    inv_r = 1.0 / blades.radius
-    ang0 = casing.angle0
+    eidx, hw, g, ub, vt, vn, dvn = probe.eidx, probe.hw, probe.g, probe.ub, probe.vt, \
+        probe.vn, probe.dvn
+    n = vn.shape[0]
+    fields_at(x, mc, disk_fields, casing_fields, probe)
+    inv_r = 1.0 / radius
     for j in range(nb):
         beta = speed * t + theta[j] + vt[j] * inv_r
-        e, e1, h0, h1, h2, h3 = _element(beta, ang0, n)
+        e, e1, h0, h1, h2, h3 = _element(beta, angle0, n)
         eidx[j] = e
         hw[j, 0] = h0
         hw[j, 1] = h1
@@ -189,11 +196,11 @@ def gaps(x, t, mc, g0, speed, blades, casing, work):
 
 
 @njit(cache=True)
-def gap_changes(dq, mc, blades, casing, work, dg):
+def gap_changes(dq, mc, disk_fields, casing_fields, probe, dg):
     """dg (N,): the change of every blade's gap for a change dq of the state, beta frozen
     (the stored elements and weights): dg_j = G_N,j . dq."""
-    fields_at(dq, mc, blades, casing, work)
-    eidx, hw, ub, vn, dvn = work.eidx, work.hw, work.ub, work.vn, work.dvn
+    fields_at(dq, mc, disk_fields, casing_fields, probe)
+    eidx, hw, ub, vn, dvn = probe.eidx, probe.hw, probe.ub, probe.vn, probe.dvn
     n = vn.shape[0]
     for j in range(dg.shape[0]):
         e = eidx[j]
@@ -223,17 +230,19 @@ def _gradient_row(j, mc, eidx, hw, a, da, b, out):
 
 
 @njit(cache=True)
-def directions(j, mc, blades, casing, work, gn, gt):
-    """G_N,j and G_T,j (m,) from the stored element and weights of blade j."""
-    _gradient_row(j, mc, work.eidx, work.hw, casing.radial, casing.radial_slope,
-                  blades.radial, gn)
-    _gradient_row(j, mc, work.eidx, work.hw, casing.tangential, casing.tangential_slope,
-                  blades.tangential, gt)
+def directions(j, mc, eidx, hw, casing_dirs, blade_dirs, gn, gt):
+    """G_N,j and G_T,j (m,) from the stored element and weights of blade j (the groups'
+    ``dirs``)."""
+    vc, dvc, uc, duc = casing_dirs
+    rb, tb = blade_dirs
+    _gradient_row(j, mc, eidx, hw, vc, dvc, rb, gn)
+    _gradient_row(j, mc, eidx, hw, uc, duc, tb, gt)
 
 
 @njit(cache=True)
-def casing_rows(j, mc, casing, work, gn, gt):
+def casing_rows(j, mc, eidx, hw, casing_dirs, gn, gt):
     """The casing parts of G_N,j and G_T,j (gn[:mc], gt[:mc]; the disk parts, -rb[j] and
     -tb[j], do not change and are set once)."""
-    casing_row(j, mc, work.eidx, work.hw, casing.radial, casing.radial_slope, gn)
-    casing_row(j, mc, work.eidx, work.hw, casing.tangential, casing.tangential_slope, gt)
+    vc, dvc, uc, duc = casing_dirs
+    casing_row(j, mc, eidx, hw, vc, dvc, gn)
+    casing_row(j, mc, eidx, hw, uc, duc, gt)

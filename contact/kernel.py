@@ -34,12 +34,21 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from contact.fields import gap_changes, gaps
-from contact.laws import LAGRANGE, PENALTY, correct_lagrange, correct_lcp, penalty_force
+from contact.fields import Probe, gap_changes, gaps
+from contact.laws import (
+    LAGRANGE,
+    PENALTY,
+    Active,
+    Forces,
+    Sweeps,
+    correct_lagrange,
+    correct_lcp,
+    penalty_force,
+)
 
 __all__ = ["ENERGY_NAMES", "Modes", "Output", "RunStats", "STATUS_COMPLETED",
-           "STATUS_DIVERGED", "STATUS_NONFINITE", "STAT_NAMES", "Schedule", "Workspace",
-           "integrate", "workspace"]
+           "STATUS_DIVERGED", "STATUS_NONFINITE", "STAT_NAMES", "Schedule", "State",
+           "Workspace", "integrate", "workspace"]
 
 STATUS_COMPLETED, STATUS_DIVERGED, STATUS_NONFINITE = 0, 1, 2
 _TINY = 1e-200
@@ -82,50 +91,51 @@ forces, by friction and by the pulse, each step's generalised force times
 E - E_0 = pulse + normal + friction - damping, to round-off. mode_energy : (k, m) J, each
 mode's E_{n-1/2} at the outputs, or (0, m)."""
 
-Workspace = namedtuple("Workspace", (
-    "q", "qp", "qn", "fext", "force", "dq", "fnorm", "ffric", "gn", "gt", "work",
-    "eidx", "hw", "g", "lam", "fsum", "dg", "ub", "vt", "active", "wmat", "rhs", "wcol",
-    "have", "cand", "diag", "gnall", "gtall", "ydisk", "vn", "dvn", "ycas", "xs"))
+State = namedtuple("State", ("q", "qp", "qn", "fsum", "work"))
+"""q, qp, qn (m,): q_n, q_{n-1} and the next state; fsum (N,) the contact forces summed over
+the current output interval; work (4,) the audit's damping, normal, friction and pulse work."""
+
+Workspace = namedtuple("Workspace", ("state", "probe", "forces", "active", "sweeps"))
+"""The loop's state (:data:`State`) and scratch: the gap pass's (contact.fields.Probe), the
+forces' (contact.laws.Forces) and each law's (contact.laws.Active, contact.laws.Sweeps)."""
 
 
 def workspace(q0: np.ndarray, qm1: np.ndarray, n_casing: int, blades, n_points: int):
-    """The loop's state (q = q0, qp = q_{-1}) and scratch arrays, for m = q0.size modes,
-    ``n_casing`` of them the casing's, the blade tips ``blades`` (contact.fields.Blades) and
-    ``n_points`` casing points. Per mode (m,): the states, the external and contact forces and
-    their audit parts, two gradient rows; ``work`` (4,) the audit's damping, normal, friction
-    and pulse work. Per blade (N,): the element, the Hermite weights (N, 4), the gaps, the
-    multipliers and the force sums of the output interval, gap changes, the tip fields; the
-    active set and W's blocks of "lagrange"; the candidates, diagonal and gradient rows
-    (N, m, the disk parts set once: they do not change) of "lcp"; per casing point the
-    fields; xs (2n,) the W column's scratch."""
+    """The loop's state (q = q0, qp = q_{-1}) and scratch arrays (:data:`Workspace`) for
+    m = q0.size modes, ``n_casing`` of them the casing's, the blade tips ``blades``
+    (contact.fields.Blades) and ``n_points`` casing points."""
     m = q0.shape[0]
     nb = blades.angles.shape[0]
     n = n_points
     gnall = np.empty((nb, m))
     gtall = np.empty((nb, m))
-    gnall[:, n_casing:] = -blades.radial
-    gtall[:, n_casing:] = -blades.tangential
+    gnall[:, n_casing:] = -blades.dirs[0]
+    gtall[:, n_casing:] = -blades.dirs[1]
     return Workspace(
-        q=q0.copy(), qp=qm1.copy(), qn=np.empty(m), fext=np.zeros(m), force=np.zeros(m),
-        dq=np.zeros(m), fnorm=np.zeros(m), ffric=np.zeros(m), gn=np.empty(m), gt=np.empty(m),
-        work=np.zeros(4), eidx=np.zeros(nb, dtype=np.int64), hw=np.zeros((nb, 4)),
-        g=np.empty(nb), lam=np.zeros(nb), fsum=np.zeros(nb), dg=np.zeros(nb),
-        ub=np.zeros(nb), vt=np.zeros(nb), active=np.zeros(nb + 1, dtype=np.int64),
-        wmat=np.zeros((nb + 1, nb + 1)), rhs=np.zeros(nb + 1), wcol=np.zeros((nb, nb)),
-        have=np.zeros(nb, dtype=np.bool_), cand=np.zeros(nb, dtype=np.bool_),
-        diag=np.zeros(nb), gnall=gnall, gtall=gtall, ydisk=np.zeros(nb), vn=np.zeros(n),
-        dvn=np.zeros(n), ycas=np.zeros(n), xs=np.zeros(2 * n))
+        state=State(q=q0.copy(), qp=qm1.copy(), qn=np.empty(m), fsum=np.zeros(nb),
+                    work=np.zeros(4)),
+        probe=Probe(eidx=np.zeros(nb, dtype=np.int64), hw=np.zeros((nb, 4)), g=np.empty(nb),
+                    ub=np.zeros(nb), vt=np.zeros(nb), ydisk=np.zeros(nb), vn=np.zeros(n),
+                    dvn=np.zeros(n), ycas=np.zeros(n)),
+        forces=Forces(lam=np.zeros(nb), force=np.zeros(m), fnorm=np.zeros(m),
+                      ffric=np.zeros(m), fext=np.zeros(m), gn=np.empty(m), gt=np.empty(m),
+                      dq=np.zeros(m), dg=np.zeros(nb)),
+        active=Active(active=np.zeros(nb + 1, dtype=np.int64),
+                      wmat=np.zeros((nb + 1, nb + 1)), rhs=np.zeros(nb + 1),
+                      wcol=np.zeros((nb, nb)), have=np.zeros(nb, dtype=np.bool_),
+                      xs=np.zeros(2 * n)),
+        sweeps=Sweeps(cand=np.zeros(nb, dtype=np.bool_), diag=np.zeros(nb), gnall=gnall,
+                      gtall=gtall))
 
 
 @njit(cache=True)
-def _output(k, t, h, window, modes, blades, casing, law, schedule, output, work):
-    """Output sample k of the state work.q at time t (the gaps, the pair coordinates, the
-    largest radial displacements, the force averaged over the last ``window`` steps, the
-    energy audit); returns the (casing, disk) amplitudes."""
-    q, qp, g, ub, vn, fsum = work.q, work.qp, work.g, work.ub, work.vn, work.fsum
-    omega, mc = modes.omega, modes.n_casing
+def _record(k, t, h, window, omega, mc, state, probe, output):
+    """Output sample k of the state at time t from the probe's gaps and fields (the pair
+    coordinates, the largest radial displacements, the force averaged over the last
+    ``window`` steps, the energy audit); returns the (casing, disk) amplitudes."""
+    q, qp, fsum = state.q, state.qp, state.fsum
+    g, ub, vn = probe.g, probe.ub, probe.vn
     m = q.shape[0]
-    gaps(q, t, mc, law.clearance, schedule.speed, blades, casing, work)
     output.time[k] = t
     to_pair = output.to_pair
     for r in range(4):
@@ -162,44 +172,8 @@ def _output(k, t, h, window, modes, blades, casing, law, schedule, output, work)
         energy[k, 0] = ec
         energy[k, 1] = ed
         for r in range(4):
-            energy[k, 2 + r] = work.work[r]
+            energy[k, 2 + r] = state.work[r]
     return amp_c, amp_d
-
-
-@njit(cache=True)
-def _predict(modes, schedule, work):
-    """The prediction work.qn from work.q, work.qp and the external force
-    work.fext; returns the bound on the blades' reach (m)."""
-    amod, c1, c2, mc = modes.amod, modes.c1, modes.c2, modes.n_casing
-    q, qp, qn, fext = work.q, work.qp, work.qn, work.fext
-    m = q.shape[0]
-    for l in range(m):
-        v = amod[l] * (c1[l] * q[l] + c2[l] * qp[l] + fext[l])
-        # flush the decaying high modes to zero before they turn subnormal (arithmetic
-        # on subnormals is two orders of magnitude slower; 1e-200 m is no displacement)
-        qn[l] = v if abs(v) > _TINY else 0.0
-    nc = 0.0
-    nd = 0.0
-    for l in range(mc):
-        nc += qn[l] * qn[l]
-    for l in range(mc, m):
-        nd += qn[l] * qn[l]
-    bound = schedule.bound
-    return bound[0] * np.sqrt(nc) + bound[1] * np.sqrt(nd)
-
-
-@njit(cache=True)
-def _audit(step, h, modes, schedule, work):
-    """Add the step's damping loss and normal, friction and pulse work to work.work."""
-    omega, xi = modes.omega, modes.xi
-    qn, qp, fnorm, ffric, acc = work.qn, work.qp, work.fnorm, work.ffric, work.work
-    pulse = schedule.pulse
-    for l in range(qn.shape[0]):
-        half = 0.5 * (qn[l] - qp[l])  # (q_{n+1} - q_{n-1}) / 2
-        acc[0] += 2.0 * xi[l] * omega[l] * (half / h) * half
-        acc[1] += fnorm[l] * half
-        acc[2] += ffric[l] * half
-        acc[3] += (pulse[l] if step < schedule.pulse_steps else 0.0) * half
 
 
 @njit(cache=True)
@@ -212,20 +186,27 @@ def integrate(modes, blades, casing, law, schedule, output, work):
     Returns a :data:`RunStats`. Each law's correction is a function of its own
     (contact.laws), chosen by ``law.code`` once per contact step. (Compiling a loop per law,
     with the law a numba literal, measured 20 to 37% slower on the paper case, and was left
-    out.)
+    out.) The groups are taken apart once, here: a compiled call's cost grows with the arrays
+    it is passed, so each call in the loop gets the parts it reads.
     """
-    mc = modes.n_casing
-    amod = modes.amod
-    h = schedule.step
-    n_steps = schedule.n_steps
+    omega, xi, mc, amod, c1, c2 = modes.omega, modes.xi, modes.n_casing, modes.amod, \
+        modes.c1, modes.c2
+    theta, rtip, dfields, bdirs = blades.angles, blades.radius, blades.fields, blades.dirs
+    ang0, cfields, cdirs = casing.angle0, casing.fields, casing.dirs
+    h, n_steps, pulse, pulse_steps = schedule.step, schedule.n_steps, schedule.pulse, \
+        schedule.pulse_steps
+    speed, bound, div_amp = schedule.speed, schedule.bound, schedule.divergence_amplitude
     out_every = output.every
-    pulse = schedule.pulse
-    g0 = law.clearance
-    kpen = law.penalty_stiffness
-    method = law.code
-    q, qp, qn, fext, g, lam, fsum, force, dq, dg = work.q, work.qp, work.qn, work.fext, \
-        work.g, work.lam, work.fsum, work.force, work.dq, work.dg
-    fnorm, ffric, wcol = work.fnorm, work.ffric, work.wcol
+    g0, kpen, mu, method, response = law.clearance, law.penalty_stiffness, law.friction, \
+        law.code, law.response
+    exact_w = law.exact
+    state, probe, forces, active, sweeps = work.state, work.probe, work.forces, work.active, \
+        work.sweeps
+    q, qp, qn, fsum, acc = state.q, state.qp, state.qn, state.fsum, state.work
+    g = probe.g
+    lam, force, fnorm, ffric, fext, dq, dg = forces.lam, forces.force, forces.fnorm, \
+        forces.ffric, forces.fext, forces.dq, forces.dg
+    wcol = active.wcol
     m = q.shape[0]
     nb = g.shape[0]
     audit = output.energy.shape[0] > 0
@@ -253,35 +234,46 @@ def integrate(modes, blades, casing, law, schedule, output, work):
             if not finite:
                 status = STATUS_NONFINITE
                 break
-            amp_c, amp_d = _output(n_out, t, h, window, modes, blades, casing, law, schedule,
-                                   output, work)
+            gaps(q, t, mc, g0, speed, theta, rtip, ang0, dfields, cfields, probe)
+            amp_c, amp_d = _record(n_out, t, h, window, omega, mc, state, probe, output)
             window = 0
             n_out += 1
             if amp_c > max_cas:
                 max_cas = amp_c
             if amp_d > max_disk:
                 max_disk = amp_d
-            if amp_c > schedule.divergence_amplitude or amp_d > schedule.divergence_amplitude:
+            if amp_c > div_amp or amp_d > div_amp:
                 status = STATUS_DIVERGED
                 break
         if step == n_steps:
             break
         # external force of step `step`
         for l in range(m):
-            fext[l] = pulse[l] if step < schedule.pulse_steps else 0.0
+            fext[l] = pulse[l] if step < pulse_steps else 0.0
         if audit:
             for l in range(m):
                 fnorm[l] = 0.0
                 ffric[l] = 0.0
         if method == PENALTY and pen_active:
-            penalty_force(mc, law, blades, casing, work)
+            penalty_force(mc, mu, probe, cdirs, bdirs, forces)
         # 1. prediction
-        reach = _predict(modes, schedule, work)
+        for l in range(m):
+            v = amod[l] * (c1[l] * q[l] + c2[l] * qp[l] + fext[l])
+            # flush the decaying high modes to zero before they turn subnormal (arithmetic
+            # on subnormals is two orders of magnitude slower; 1e-200 m is no displacement)
+            qn[l] = v if abs(v) > _TINY else 0.0
         t1 = t + h
         # 2. gaps, unless no blade can reach the casing
+        nc = 0.0
+        nd = 0.0
+        for l in range(mc):
+            nc += qn[l] * qn[l]
+        for l in range(mc, m):
+            nd += qn[l] * qn[l]
+        reach = bound[0] * np.sqrt(nc) + bound[1] * np.sqrt(nd)
         touching = False
         if reach >= g0:
-            gaps(qn, t1, mc, g0, schedule.speed, blades, casing, work)
+            gaps(qn, t1, mc, g0, speed, theta, rtip, ang0, dfields, cfields, probe)
             if method == PENALTY:
                 pen_active = False
                 for j in range(nb):
@@ -304,14 +296,14 @@ def integrate(modes, blades, casing, law, schedule, output, work):
         # 3. correction
         if touching and method != PENALTY:
             if method == LAGRANGE:
-                failed = correct_lagrange(mc, law, blades, casing, work, audit)
+                failed = correct_lagrange(mc, law, probe, cdirs, bdirs, forces, active, audit)
             else:
-                failed = correct_lcp(mc, amod, law, blades, casing, work, audit)
+                failed = correct_lcp(mc, amod, law, probe, dfields, cfields, cdirs, forces,
+                                     sweeps, audit)
             if failed > 0:
                 failures += failed
                 if first_failure < 0.0:
                     first_failure = t1
-            response = law.response
             for l in range(m):
                 # lagrange: its response (h^2, the projected physical correction, or a);
                 # lcp: a
@@ -324,14 +316,14 @@ def integrate(modes, blades, casing, law, schedule, output, work):
             # the integrated model's gaps after correction (beta frozen), for the statistics:
             # from the cached W columns where W is the integrated model's own response
             # (exact multipliers), else through the modal increment
-            if method == LAGRANGE and law.exact:
+            if method == LAGRANGE and exact_w:
                 for j in range(nb):
                     dg[j] = 0.0
                     for i in range(nb):
                         if lam[i] > 0.0:
                             dg[j] += wcol[j, i] * lam[i]
             else:
-                gap_changes(dq, mc, blades, casing, work, dg)
+                gap_changes(dq, mc, dfields, cfields, probe, dg)
             for j in range(nb):
                 if -(g[j] + dg[j]) > max_pen:
                     max_pen = -(g[j] + dg[j])
@@ -348,7 +340,12 @@ def integrate(modes, blades, casing, law, schedule, output, work):
                     lam[j] = 0.0
         window += 1
         if audit:
-            _audit(step, h, modes, schedule, work)
+            for l in range(m):
+                half = 0.5 * (qn[l] - qp[l])  # (q_{n+1} - q_{n-1}) / 2
+                acc[0] += 2.0 * xi[l] * omega[l] * (half / h) * half
+                acc[1] += fnorm[l] * half
+                acc[2] += ffric[l] * half
+                acc[3] += (pulse[l] if step < pulse_steps else 0.0) * half
         for l in range(m):
             qp[l] = q[l]
             q[l] = qn[l]

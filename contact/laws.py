@@ -1,8 +1,9 @@
 """The contact laws of the compiled loop: the multipliers lambda >= 0 (N, force) of one step.
 
-Each law sees the step's gaps and stored elements (contact.fields) and returns the modal
-force sum_j lambda_j (G_N,j + mu G_T,j) in ``work.force`` (and its normal and friction parts
-for the energy audit), with ``work.lam`` holding the multipliers:
+Each law sees the step's gaps and stored elements (the probe, contact.fields) and returns
+the modal force sum_j lambda_j (G_N,j + mu G_T,j) in ``forces.force`` (and its normal and
+friction parts for the energy audit), with ``forces.lam`` holding the multipliers
+(:data:`Forces`; each law's own scratch: :data:`Active`, :data:`Sweeps`):
 
 - "lagrange" (:func:`correct_lagrange`): W_ij = c_N,i^T F (c_N,j + mu c_T,j) from an interface
   flexibility F (``law.flex_casing``, ``law.flex_disk``), W_AA lambda_A = -g_A on the active
@@ -34,13 +35,25 @@ from numba import njit
 from contact.fields import casing_rows, directions, gap_changes
 from contact.plan import METHODS
 
-__all__ = ["LAW_CODES", "Law", "correct_lagrange", "correct_lcp", "penalty_force"]
+__all__ = ["Active", "Forces", "LAW_CODES", "Law", "Sweeps", "correct_lagrange",
+           "correct_lcp", "penalty_force"]
 
 LAW_CODES = {name: code for code, name in enumerate(METHODS)}
 LAGRANGE, LCP, PENALTY = (LAW_CODES[name] for name in ("lagrange", "lcp", "penalty"))
 
 Law = namedtuple("Law", ("code", "friction", "clearance", "penalty_stiffness", "flex_casing",
                          "flex_disk", "response", "exact", "lcp_iterations", "lcp_tolerance"))
+Forces = namedtuple("Forces", ("lam", "force", "fnorm", "ffric", "fext", "gn", "gt", "dq",
+                               "dg"))
+"""lam (N,) the multipliers; force, fnorm, ffric, fext (m,) the contact force, its normal and
+friction parts, the external force; gn, gt (m,) two gradient rows; dq (m,) the correction;
+dg (N,) gap changes."""
+Active = namedtuple("Active", ("active", "wmat", "rhs", "wcol", "have", "xs"))
+"""The "lagrange" law's scratch: the active set (N + 1,), W_AA and its right side, W's cached
+columns (N, N) and which are cached (N,), xs (2n,) a column's scratch."""
+Sweeps = namedtuple("Sweeps", ("cand", "diag", "gnall", "gtall"))
+"""The "lcp" law's scratch: the candidates (N,), W's diagonal (N,), the gradient rows (N, m)
+(their disk parts set once: they do not change)."""
 
 
 @njit(cache=True)
@@ -78,18 +91,18 @@ def _solve_dense(a, b, k):
 
 
 @njit(cache=True)
-def _column(j, law, work, n, nb):
-    """Cache column j of W (all rows) in work.wcol[:, j].
+def _column(j, fc, fb, mu, eidx, hw, scratch, n, nb):
+    """Cache column j of W (all rows) in scratch.wcol[:, j] (an :data:`Active`), from F's
+    blocks fc, fb and blade j's stored element and weights (eidx, hw).
 
-    work.xs (2n,) scratch: x = F_rows (c_N,j + mu c_T,j) over the casing's radial value and
+    scratch.xs (2n,): x = F_rows (c_N,j + mu c_T,j) over the casing's radial value and
     slope rows (F symmetric: its rows of blade j's dofs are read contiguously); then
     W_ij = c_N,i . x + the disk part (c_N = -1 on radial dof i, c_T = -1 on tangential dof j).
     """
-    have = work.have
+    have = scratch.have
     if have[j]:
         return
-    eidx, hw, x, wcol = work.eidx, work.hw, work.xs, work.wcol
-    fc, fb, mu = law.flex_casing, law.flex_disk, law.friction
+    x, wcol = scratch.xs, scratch.wcol
     e = eidx[j]
     e1 = e + 1 if e + 1 < n else 0
     for r in range(2 * n):
@@ -118,14 +131,14 @@ def _column(j, law, work, n, nb):
 
 
 @njit(cache=True)
-def _lagrange(law, work, n, tol):
+def _lagrange(g, eidx, hw, fc, fb, mu, lam, scratch, n, tol):
     """Active-set solve of W_AA lambda_A = -g_A with lambda >= 0 and no new penetration.
 
     Columns of W are computed once per step, when their blade first enters the active set.
-    Returns the number of solver failures (0 or 1). work.lam (N,) is overwritten.
+    Returns the number of solver failures (0 or 1). lam (N,) is overwritten.
     """
-    g, lam, active, wmat, rhs, wcol, have = work.g, work.lam, work.active, work.wmat, \
-        work.rhs, work.wcol, work.have
+    active, wmat, rhs, wcol, have = scratch.active, scratch.wmat, scratch.rhs, \
+        scratch.wcol, scratch.have
     nb = g.shape[0]
     na = 0
     for j in range(nb):
@@ -138,7 +151,7 @@ def _lagrange(law, work, n, tol):
         if na == 0:
             return 0
         for b in range(na):
-            _column(active[b], law, work, n, nb)
+            _column(active[b], fc, fb, mu, eidx, hw, scratch, n, nb)
         for a in range(na):
             for b in range(na):
                 wmat[a, b] = wcol[active[a], active[b]]
@@ -198,26 +211,27 @@ def _lcp_diagonal(gn, gt, amod, mu):
 
 
 @njit(cache=True)
-def _lcp(mc, amod, law, blades, casing, work):
+def _lcp(mc, amod, mu, iters, tol, probe, disk_fields, casing_fields, casing_dirs, forces,
+         sweeps):
     """Projected Gauss-Seidel for lambda >= 0, w = g + W lambda >= 0, lambda w = 0 with the
     reduced W = G_N diag(a) (G_N + mu G_T)^T, kept in low-rank form through the modal force.
 
     The sweeps run over a candidate set (first the penetrating blades, whose gradient rows
     are built as they enter); once they converge, one pass over all blades (through the
     gap changes of the current correction, contact.fields.gap_changes) adds any blade the
-    correction would make penetrate, and the sweeps resume. work.force (m,) returns
+    correction would make penetrate, and the sweeps resume. forces.force (m,) returns
     sum_j lambda_j (G_N,j + mu G_T,j). Returns 1 if not converged within the cap.
     """
-    g, lam, gnall, gtall, force, cand, diag, dq, dg = work.g, work.lam, work.gnall, \
-        work.gtall, work.force, work.cand, work.diag, work.dq, work.dg
-    mu, iters, tol = law.friction, law.lcp_iterations, law.lcp_tolerance
+    g, eidx, hw = probe.g, probe.eidx, probe.hw
+    lam, force, dq, dg = forces.lam, forces.force, forces.dq, forces.dg
+    cand, diag, gnall, gtall = sweeps.cand, sweeps.diag, sweeps.gnall, sweeps.gtall
     nb = g.shape[0]
     m = force.shape[0]
     for j in range(nb):
         lam[j] = 0.0
         cand[j] = g[j] < 0.0
         if cand[j]:
-            casing_rows(j, mc, casing, work, gnall[j], gtall[j])
+            casing_rows(j, mc, eidx, hw, casing_dirs, gnall[j], gtall[j])
             diag[j] = _lcp_diagonal(gnall[j], gtall[j], amod, mu)
     for l in range(m):
         force[l] = 0.0
@@ -250,14 +264,14 @@ def _lcp(mc, amod, law, blades, casing, work):
         added = False
         for l in range(m):
             dq[l] = amod[l] * force[l]
-        gap_changes(dq, mc, blades, casing, work, dg)
+        gap_changes(dq, mc, disk_fields, casing_fields, probe, dg)
         for j in range(nb):
             if cand[j]:
                 continue
             if g[j] + dg[j] < -tol:
                 cand[j] = True
                 added = True
-                casing_rows(j, mc, casing, work, gnall[j], gtall[j])
+                casing_rows(j, mc, eidx, hw, casing_dirs, gnall[j], gtall[j])
                 diag[j] = _lcp_diagonal(gnall[j], gtall[j], amod, mu)
         if not added:
             return 0
@@ -265,21 +279,23 @@ def _lcp(mc, amod, law, blades, casing, work):
 
 
 @njit(cache=True)
-def correct_lagrange(mc, law, blades, casing, work, audit):
+def correct_lagrange(mc, law, probe, casing_dirs, blade_dirs, forces, scratch, audit):
     """The "lagrange" law: the active-set multipliers (:func:`_lagrange`) and the modal force
-    sum_j lambda_j (G_N,j + mu G_T,j) (work.force), with its normal and friction parts for the
-    energy audit. Returns the solver failures (0 or 1)."""
-    n = casing.radial.shape[0]
-    failures = _lagrange(law, work, n, 1e-12 * law.clearance)
-    lam, force, gn, gt, fnorm, ffric = work.lam, work.force, work.gn, work.gt, work.fnorm, \
-        work.ffric
+    sum_j lambda_j (G_N,j + mu G_T,j) (forces.force), with its normal and friction parts for
+    the energy audit. Returns the solver failures (0 or 1)."""
+    eidx, hw = probe.eidx, probe.hw
+    n = casing_dirs[0].shape[0]
+    lam, force, gn, gt, fnorm, ffric = forces.lam, forces.force, forces.gn, forces.gt, \
+        forces.fnorm, forces.ffric
     mu = law.friction
+    failures = _lagrange(probe.g, eidx, hw, law.flex_casing, law.flex_disk, mu, lam, scratch,
+                         n, 1e-12 * law.clearance)
     m = force.shape[0]
     for l in range(m):
         force[l] = 0.0
     for j in range(lam.shape[0]):
         if lam[j] > 0.0:
-            directions(j, mc, blades, casing, work, gn, gt)
+            directions(j, mc, eidx, hw, casing_dirs, blade_dirs, gn, gt)
             for l in range(m):
                 force[l] += lam[j] * (gn[l] + mu * gt[l])
                 if audit:
@@ -289,31 +305,34 @@ def correct_lagrange(mc, law, blades, casing, work, audit):
 
 
 @njit(cache=True)
-def correct_lcp(mc, amod, law, blades, casing, work, audit):
+def correct_lcp(mc, amod, law, probe, disk_fields, casing_fields, casing_dirs, forces, sweeps,
+                audit):
     """The "lcp" law: the reduced complementarity (:func:`_lcp`), the modal force and, for the
     audit, its normal and friction parts. Returns the solver failures (0 or 1)."""
-    failures = _lcp(mc, amod, law, blades, casing, work)
+    mu = law.friction
+    failures = _lcp(mc, amod, mu, law.lcp_iterations, law.lcp_tolerance, probe, disk_fields,
+                    casing_fields, casing_dirs, forces, sweeps)
     if audit:  # the candidates' rows are built: split the force
-        lam, force, fnorm, ffric = work.lam, work.force, work.fnorm, work.ffric
-        mu = law.friction
+        lam, force, fnorm, ffric = forces.lam, forces.force, forces.fnorm, forces.ffric
+        gnall, gtall = sweeps.gnall, sweeps.gtall
         for j in range(lam.shape[0]):
             if lam[j] > 0.0:
                 for l in range(force.shape[0]):
-                    fnorm[l] += lam[j] * work.gnall[j, l]
-                    ffric[l] += lam[j] * mu * work.gtall[j, l]
+                    fnorm[l] += lam[j] * gnall[j, l]
+                    ffric[l] += lam[j] * mu * gtall[j, l]
     return failures
 
 
 @njit(cache=True)
-def penalty_force(mc, law, blades, casing, work):
+def penalty_force(mc, mu, probe, casing_dirs, blade_dirs, forces):
     """The "penalty" law's force of the current step, lambda_j (G_N,j + mu G_T,j) from the
-    multipliers of the previous gaps, added to work.fext (and its parts to fnorm, ffric)."""
-    lam, fext, fnorm, ffric, gn, gt = work.lam, work.fext, work.fnorm, work.ffric, work.gn, \
-        work.gt
-    mu = law.friction
+    multipliers of the previous gaps, added to forces.fext (and its parts to fnorm, ffric)."""
+    lam, fext, fnorm, ffric, gn, gt = forces.lam, forces.fext, forces.fnorm, forces.ffric, \
+        forces.gn, forces.gt
+    eidx, hw = probe.eidx, probe.hw
     for j in range(lam.shape[0]):
         if lam[j] > 0.0:
-            directions(j, mc, blades, casing, work, gn, gt)
+            directions(j, mc, eidx, hw, casing_dirs, blade_dirs, gn, gt)
             for l in range(fext.shape[0]):
                 fext[l] += lam[j] * (gn[l] + mu * gt[l])
                 fnorm[l] += lam[j] * gn[l]

@@ -221,13 +221,10 @@ def test_cached_columns_equal_the_direct_sum():
     s = rng.random(nb)
     hw = np.stack([1 - 3 * s**2 + 2 * s**3, s - 2 * s**2 + s**3, 3 * s**2 - 2 * s**3,
                    -s**2 + s**3], axis=1)
-    law = laws.Law(code=0, friction=mu, clearance=G0, penalty_stiffness=0.0, flex_casing=fc,
-                   flex_disk=fb, response=np.zeros(1), exact=False, lcp_iterations=1,
-                   lcp_tolerance=0.0)
-    work = namedtuple("W", "have eidx hw xs wcol")(np.zeros(nb, dtype=np.bool_), eidx, hw,
-                                                   np.zeros(2 * n), np.zeros((nb, nb)))
+    scratch = namedtuple("Scratch", "have xs wcol")(np.zeros(nb, dtype=np.bool_),
+                                                    np.zeros(2 * n), np.zeros((nb, nb)))
     for j in range(nb):
-        laws._column(j, law, work, n, nb)
+        laws._column(j, fc, fb, mu, eidx, hw, scratch, n, nb)
 
     def dofs(e):
         e1 = (e + 1) % n
@@ -240,7 +237,7 @@ def test_cached_columns_equal_the_direct_sum():
             rj, tj = dofs(eidx[j])
             cas = hw[i] @ (fc[np.ix_(ri, rj)] + mu * fc[np.ix_(ri, tj)]) @ hw[j]
             direct[i, j] = cas + fb[i, j] + mu * fb[i, nb + j]
-    np.testing.assert_allclose(work.wcol, direct, rtol=1e-12,
+    np.testing.assert_allclose(scratch.wcol, direct, rtol=1e-12,
                                atol=1e-12 * np.abs(direct).max())
 
 

@@ -11,13 +11,12 @@
 
 from __future__ import annotations
 
-import hashlib
-
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from rom.bases import Basis, structure_basis
+from rom.files import content_digest
 from rom.interface import ModalInterface, StructureInterface
 from rom.modes import StructureModes
 
@@ -144,13 +143,6 @@ def _check_structures(disk: StructureModes, casing: StructureModes):
         raise ValueError("the casing needs an interpolation rule ('hermite' or 'fourier')")
 
 
-def _digest(*arrays) -> str:
-    h = hashlib.sha256()
-    for a in arrays:
-        h.update(np.ascontiguousarray(a).tobytes())
-    return h.hexdigest()[:16]
-
-
 def _oriented(modes: StructureModes, info: dict) -> np.ndarray:
     """The oriented pair, its checks recorded in ``info``."""
     pair, check = orient_pair(modes)
@@ -178,7 +170,8 @@ def build_interface(disk: StructureModes, casing: StructureModes, *, basis: str 
     """
     _check_structures(disk, casing)
     info = {"model": model or disk.model, "basis": basis,
-            "source": _digest(disk.pair, casing.pair)}
+            "source": content_digest(*(np.ascontiguousarray(a).tobytes()
+                                       for a in (disk.pair, casing.pair)))}
     parts, blocks, peaks = {}, {}, {}
     for modes in (casing, disk):
         pair = _oriented(modes, info)

@@ -1,8 +1,9 @@
-"""File output and input of the stages: atomic writes, versioned npz files."""
+"""File output and input of the stages: atomic writes, versioned npz files, content digests."""
 
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import os
 import tempfile
 import zipfile
@@ -11,7 +12,29 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["atomic_path", "read_npz", "write_npz"]
+__all__ = ["DIGEST_LENGTH", "DamagedFileError", "atomic_path", "content_digest", "file_digest",
+           "read_npz", "write_npz"]
+
+DIGEST_LENGTH = 16  # hex characters of a content digest (64 bits)
+
+
+class DamagedFileError(ValueError):
+    """A stored file (results, modes, modal interface) that cannot be read: one line naming
+    the file."""
+
+
+def content_digest(*chunks: bytes) -> str:
+    """SHA-256 of the chunks, one after the other, as :data:`DIGEST_LENGTH` hex characters."""
+    h = hashlib.sha256()
+    for chunk in chunks:
+        h.update(chunk)
+    return h.hexdigest()[:DIGEST_LENGTH]
+
+
+def file_digest(path: str | Path) -> str:
+    """:func:`content_digest` of a file's bytes, read in blocks."""
+    with open(path, "rb") as fh:
+        return hashlib.file_digest(fh, "sha256").hexdigest()[:DIGEST_LENGTH]
 
 
 @contextlib.contextmanager
@@ -50,19 +73,18 @@ def read_npz(path: str | Path, *, version: int, what: str) -> Iterator[tuple[dic
     """Open a file written by :func:`write_npz`; yield its arrays and its ``info``.
 
     Every problem, in the file or in what the block builds from it (a validation error),
-    becomes one ``ValueError`` that names the file.
+    becomes one :class:`DamagedFileError` that names the file.
     """
     path = Path(path)
     try:
         with np.load(path, allow_pickle=False) as z:
             found = int(z["format_version"])
             if found != version:
-                raise ValueError(f"format_version {found}, expected {version}")
+                raise DamagedFileError(f"format_version {found}, expected {version}")
             info = dict(zip(z["info_keys"].tolist(), z["info_values"].tolist(), strict=True))
             yield z, info
     except (KeyError, OSError, EOFError, zipfile.BadZipFile) as err:
-        raise ValueError(f"{path}: not a readable {what} file ({err})") from None
+        raise DamagedFileError(f"{path}: not a readable {what} file ({err})") from None
     except ValueError as err:  # numpy's refusal of a non-npz file lands here too
-        if str(err).startswith(str(path)):
-            raise
-        raise ValueError(f"{path}: {err}") from None
+        message = str(err) if str(err).startswith(str(path)) else f"{path}: {err}"
+        raise DamagedFileError(message) from None

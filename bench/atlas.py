@@ -122,7 +122,7 @@ _FACES = {}
 def _faces():
     """The three modal interfaces (built once per process from the case's files)."""
     if not _FACES:
-        from modalrub.schema import load_case
+        from modalrub.loading import load_case
         from modalrub.stages import modes
         from rom import build_interface, full_interface, read_interface, read_modes
 
@@ -138,7 +138,7 @@ def run_point(point: dict) -> dict:
     (contact.sweep.run_speed), at the point's step even above the stability limit."""
     from contact.integrator import stability_limit
     from contact.sweep import derive_step, run_speed
-    from modalrub.schema import load_case
+    from modalrub.loading import load_case
     from modalrub.stages.simulate import settings as case_settings
 
     face = _faces()[point["basis"]]
@@ -367,7 +367,7 @@ def main(argv=None) -> int:
         rows = [json.loads(line) for line in a.source.read_text().splitlines() if line]
     else:
         from modalrub import driver
-        from modalrub.schema import load_case
+        from modalrub.loading import load_case
 
         with contextlib.redirect_stdout(sys.stderr):  # stdout is for the JSON lines
             if driver.run_case(load_case(CASE), until="rom", progress=False) != 0:

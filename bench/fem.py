@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT))
 
 from fem import Material, cyclic_modes, full_annulus_modes  # noqa: E402
 from meshing.mesh import casing_sector_mesh, disk_sector_mesh  # noqa: E402
-from modalrub.schema import load_case  # noqa: E402
+from modalrub.loading import load_case  # noqa: E402
 from modalrub.stages import geometry as stages_geometry  # noqa: E402
 from modalrub.stages import mesh as mesh_stage  # noqa: E402
 

@@ -28,7 +28,7 @@ sys.path.insert(0, str(ROOT))
 
 from contact.integrator import simulate  # noqa: E402
 from contact.sweep import RunSettings, derive_pulse, derive_step, run_sweep  # noqa: E402
-from modalrub.schema import load_case  # noqa: E402
+from modalrub.loading import load_case  # noqa: E402
 from rom import build_interface, full_interface, read_interface, read_modes  # noqa: E402
 
 CASE = ROOT / "cases" / "paper-n22-k4"

@@ -40,7 +40,7 @@ sys.path.insert(0, str(ROOT))
 
 from contact.engine import DaskEngine  # noqa: E402
 from contact.sweep import derive_step, run_sweep  # noqa: E402
-from modalrub.schema import load_case  # noqa: E402
+from modalrub.loading import load_case  # noqa: E402
 from modalrub.stages import modes, rom, simulate  # noqa: E402
 from modalrub.stages import study as study_stage  # noqa: E402
 from rom import read_interface  # noqa: E402

@@ -21,7 +21,9 @@ import math
 import sys
 from pathlib import Path
 
-from modalrub.schema import Case, CaseError, load_case, reference_markdown
+from modalrub.errors import CaseError
+from modalrub.loading import load_case
+from modalrub.schema import Case, reference_markdown
 from modalrub.stages import ORDER
 
 __all__ = ["main"]
@@ -34,7 +36,7 @@ def _load_all(paths: list[str]) -> list[Case]:
 def parse_set(items: list[str]) -> dict[str, list]:
     """``--set KEY=V1,V2,...`` options as {dotted key: [values]}: each value is read as a
     TOML value (``0.5``, ``3``, ``true``, ``"pair"``), or else taken as a string (``pair``);
-    the values are checked by the schema (:func:`modalrub.schema.with_grid`)."""
+    the values are checked by the schema (:func:`modalrub.grids.with_grid`)."""
     import tomllib
 
     grid: dict[str, list] = {}
@@ -58,7 +60,7 @@ def parse_set(items: list[str]) -> dict[str, list]:
 
 def _cmd_run(args) -> int:
     from modalrub import driver
-    from modalrub.schema import with_grid
+    from modalrub.grids import with_grid
 
     if args.jobs < 1:
         raise CaseError("--jobs", "", f"expected a positive integer, got {args.jobs}")

@@ -52,7 +52,8 @@ from doit.reporter import ConsoleReporter
 from doit.task import Task
 
 from modalrub import provenance
-from modalrub.schema import Case, CaseError
+from modalrub.errors import CaseError
+from modalrub.schema import Case
 from modalrub.stages import ORDER, Stage, StageNotImplemented, stages_for
 from rom import atomic_path
 

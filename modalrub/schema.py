@@ -1,9 +1,10 @@
 """The case format: every key of case.toml with its type, unit, default, range and meaning.
 
 A case file is TOML with the sections below. Each section is a frozen dataclass whose fields
-carry their schema in ``metadata`` (see :func:`key`); :func:`load_case` reads a file into a
-:class:`Case`, and every problem is a :class:`CaseError` that names the file, the key and what
-was expected. ``modalrub schema`` prints this reference; docs/case-format.md is generated from it.
+carry their schema in ``metadata`` (see :func:`key`); ``modalrub.loading.load_case`` reads a
+file into a :class:`Case`, and every problem is a ``modalrub.errors.CaseError`` that names the
+file, the key and what was expected. ``modalrub schema`` prints this reference;
+docs/case-format.md is generated from it.
 
 Defaults are the paper's (Legrand et al. 2009, Table 1, docs/model.md section 2) where the paper
 gives a value; the rest are ours and say where they come from.
@@ -12,29 +13,21 @@ gives a value; the rest are ours and say where they come from.
 from __future__ import annotations
 
 import dataclasses
-import difflib
-import hashlib
-import itertools
 import json
-import math
-import stat
-import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, get_type_hints
+from typing import get_type_hints
 
-__all__ = ["Case", "CaseError", "MAP_KEYS", "SECTIONS", "check_grid_values", "check_rim_speed",
-           "check_run_size", "dotted_keys", "format_value", "grid_points", "load_case",
-           "override", "parse_case", "reference_markdown", "with_grid"]
+from rom.files import content_digest
 
+__all__ = ["LINKED_KEYS", "MAP_KEYS", "SECTIONS", "Case", "dotted_keys", "expected",
+           "format_value", "key", "reference_markdown"]
 
-class CaseError(ValueError):
-    """A case file that does not follow the schema: one line, file, key and what was expected."""
-
-    def __init__(self, path: str | Path, key: str, message: str):
-        self.path, self.key, self.message = str(path), key, message
-        where = f"{self.path}: {key}: " if key else f"{self.path}: "
-        super().__init__(where + message)
+# the study keys that make a map (not read by the stages of the case's own sweep)
+MAP_KEYS = ("grid", "adaptive", "refine_tolerance")
+# the linked disk's keys (2D model only): all zero, or all positive
+LINKED_KEYS = ("shank_thickness", "shank_spacing", "platform_thickness", "platform_width",
+               "link_thickness", "link_radius")
 
 
 def key(default, unit: str, doc: str, *, low=None, high=None, choices=None, low_open=False):
@@ -387,7 +380,7 @@ class Case:
             if n == "study":
                 for k in MAP_KEYS:
                     data[n].pop(k)
-        return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:16]
+        return content_digest(json.dumps(data, sort_keys=True).encode())
 
     @property
     def grid(self) -> dict[str, tuple]:
@@ -398,17 +391,13 @@ class Case:
         return dataclasses.replace(self, **sections)
 
 
-# Bounds of what a case may ask for (refused up front, with the estimate)
-MAX_TIP_SPEED = 2000.0  # m/s rim speed; fan tips run at about 500 m/s
-MAX_CRITICAL_FRACTION = 100.0  # study.speed_unit = "critical": speeds up to 100 Omega_ct
-WAVE_SPEED_RANGE = (10.0, 1e5)  # m/s, sqrt(E / rho): rubber ~30, steel ~5200, diamond ~18000
-MAX_OUTPUT_BYTES = 2 * 1024**3  # outputs one speed keeps in memory
-MAX_SWEEP_BYTES = 16 * 1024**3  # result files of a whole sweep
-MAX_STEPS = 1e10  # time steps of a whole sweep
-STEPS_PER_SECOND = 1.5e5  # the default basis's rate on one core, for the time estimate
+def dotted_keys() -> list[str]:
+    """Every case key as ``section.key``."""
+    return [f"{name}.{f.name}" for name, cls in SECTIONS.items() for f in fields(cls)]
 
 
-def _expected(meta: dict, typ) -> str:
+def expected(meta: dict, typ) -> str:
+    """What a key allows, in words (its type, range or choices)."""
     name = {int: "an integer", float: "a number", str: "a string", bool: "true or false",
             list: "a list of numbers > 0",
             dict: "a table of dotted case keys and non-empty lists of their values"}[typ]
@@ -420,404 +409,6 @@ def _expected(meta: dict, typ) -> str:
     if lo is not None:
         return f"{name} {'>' if meta['low_open'] else '>='} {lo}"
     return name
-
-
-def _check_value(path, dotted: str, value: Any, typ, meta: dict):
-    if typ is bool:
-        ok = isinstance(value, bool)
-    elif typ is int:
-        ok = isinstance(value, int) and not isinstance(value, bool)
-    elif typ is float:
-        ok = isinstance(value, int | float) and not isinstance(value, bool)
-        if ok:
-            value = float(value)
-            ok = math.isfinite(value)
-    elif typ is str:
-        ok = isinstance(value, str)
-    elif typ is list:
-        ok = isinstance(value, list) and all(
-            isinstance(v, int | float) and not isinstance(v, bool) for v in value)
-        if ok:
-            bad = [v for v in value if not (math.isfinite(v) and v > 0)]
-            if bad:
-                raise CaseError(path, dotted, f"expected {_expected(meta, typ)}, got {value!r} "
-                                f"({format_value(float(bad[0]))} is not a finite number > 0)")
-            value = tuple(float(v) for v in value)
-    elif typ is dict:
-        if not isinstance(value, dict):
-            raise CaseError(path, dotted, f"expected {_expected(meta, typ)}, got {value!r}")
-        # "contact.friction" = [...] (a quoted key) or contact.friction = [...] (TOML's dotted
-        # key: a table contact holding friction): the same grid key
-        flat = []
-        for k, v in value.items():
-            if isinstance(v, dict):
-                flat += [(f"{k}.{k2}", v2) for k2, v2 in v.items()]
-            else:
-                flat.append((k, v))
-        keys = [k for k, _ in flat]
-        for k in keys:
-            if keys.count(k) > 1:
-                raise CaseError(path, f'study.grid."{k}"', "given twice (quoted and as a "
-                                "dotted key)")
-        return tuple((k, check_grid_values(path, k, v)) for k, v in flat)
-    else:  # pragma: no cover - schema error
-        raise TypeError(typ)
-    if ok and meta["choices"] is not None:
-        ok = value in meta["choices"]
-    if ok and typ in (int, float):
-        lo, hi = meta["low"], meta["high"]
-        if lo is not None and (value < lo or (meta["low_open"] and value == lo)):
-            ok = False
-        if hi is not None and value > hi:
-            ok = False
-    if not ok:
-        raise CaseError(path, dotted, f"expected {_expected(meta, typ)}, got {value!r}")
-    return value
-
-
-def _did_you_mean(word: str, options) -> str:
-    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
-    return f" (did you mean '{close[0]}'?)" if close else ""
-
-
-def _build_section(path, name: str, cls: type, table: Any):
-    if not isinstance(table, dict):
-        raise CaseError(path, name, "expected a table (a [section])")
-    hints = get_type_hints(cls)
-    known = {f.name: f for f in fields(cls)}
-    for k in table:
-        if k not in known:
-            raise CaseError(path, f"{name}.{k}", "unknown key" + _did_you_mean(k, known))
-    values = {}
-    for k, v in table.items():
-        values[k] = _check_value(path, f"{name}.{k}", v, hints[k], known[k].metadata)
-    return cls(**values)
-
-
-# the study keys that make a map (not read by the stages of the case's own sweep)
-MAP_KEYS = ("grid", "adaptive", "refine_tolerance")
-# keys a study grid may not vary: the speed axis and the map itself; the outputs change no result
-_NOT_VARIED = {f"study.{k}": "it sets the speed axis of the map (vary the speeds with "
-               "study.adaptive)" for k in ("speed_unit", "speeds", "speed_start", "speed_stop",
-                                            "speed_count")}
-_NOT_VARIED.update({f"study.{k}": "it defines the map itself" for k in MAP_KEYS})
-MAX_GRID_POINTS = 10000  # combinations of a study grid's values
-
-
-def dotted_keys() -> list[str]:
-    """Every case key as ``section.key``."""
-    return [f"{name}.{f.name}" for name, cls in SECTIONS.items() for f in fields(cls)]
-
-
-def check_grid_values(path, dotted, values, *, label: str | None = None) -> tuple:
-    """The values of one grid key, validated as case.toml values of that key (CaseError
-    naming ``label``, by default ``study.grid."KEY"``, and what was expected)."""
-    label = label or f'study.grid."{dotted}"'
-    known = dotted_keys()
-    if not isinstance(dotted, str) or dotted not in known:
-        raise CaseError(path, label, "unknown key, expected a dotted name section.key"
-                        + _did_you_mean(str(dotted), known))
-    if dotted in _NOT_VARIED or dotted.startswith("outputs."):
-        raise CaseError(path, label, "cannot be varied in a study: " +
-                        _NOT_VARIED.get(dotted, "the outputs change no result"))
-    section, name = dotted.split(".")
-    cls = SECTIONS[section]
-    if not isinstance(values, list | tuple) or not values:
-        raise CaseError(path, label, f"expected a non-empty list of values, got {values!r}")
-    f = next(f for f in fields(cls) if f.name == name)
-    typ = get_type_hints(cls)[name]
-    checked = []
-    for v in values:
-        v = _check_value(path, label, v, typ, f.metadata)
-        if v in checked:
-            raise CaseError(path, label, f"the value {format_value(v)} is given twice")
-        checked.append(v)
-    return tuple(checked)
-
-
-def override(case: Case, values: dict) -> Case:
-    """The case with some keys set ({dotted key: value}, values already checked), without a
-    study grid: one point of a map. Not checked for consistency (see :func:`grid_points`)."""
-    by_section: dict[str, dict] = {}
-    for dotted, value in values.items():
-        section, name = dotted.split(".")
-        by_section.setdefault(section, {})[name] = value
-    sections = {s: dataclasses.replace(getattr(case, s), **kv) for s, kv in by_section.items()}
-    study = dataclasses.replace(sections.get("study", case.study), grid=())
-    return case.replace(**{**sections, "study": study})
-
-
-def grid_points(case: Case, *, path=None) -> list[tuple[dict, Case]]:
-    """Every combination of the study grid's values (the first key varying slowest) with its
-    case, each checked like a case file (CaseError naming the combination)."""
-    grid = case.grid
-    if not grid:
-        return []
-    count = math.prod(len(v) for v in grid.values())
-    where = path if path is not None else case.path
-    if count > MAX_GRID_POINTS:
-        raise CaseError(where, "study.grid", f"{count} combinations of values (bound "
-                        f"{MAX_GRID_POINTS})")
-    points = []
-    for combo in itertools.product(*grid.values()):
-        values = dict(zip(grid, combo, strict=True))
-        point = override(case, values)
-        try:
-            _check_consistency(where, point)
-        except CaseError as err:
-            at = ", ".join(f"{k} = {format_value(v)}" for k, v in values.items())
-            raise CaseError(where, "study.grid", f"at {at}: {err.key}: {err.message}") from None
-        points.append((values, point))
-    return points
-
-
-def with_grid(case: Case, grid: dict, *, source: str = "--set") -> Case:
-    """The case with grid keys added or replaced ({dotted key: [values]}, e.g. from the
-    command line), checked as case.toml would be; errors name ``source`` and the key."""
-    checked = {k: check_grid_values(source, k, v, label=k) for k, v in grid.items()}
-    merged = {**case.grid, **checked}
-    new = case.replace(study=dataclasses.replace(case.study, grid=tuple(merged.items())))
-    grid_points(new, path=source)
-    return new
-
-
-def _check_consistency(path, case: Case) -> None:
-    d, m = case.disk, case.model
-    if d.blade_length >= d.tip_radius:
-        raise CaseError(path, "disk.blade_length", f"expected less than disk.tip_radius "
-                        f"({d.tip_radius}), got {d.blade_length}")
-    if d.hub_radius >= d.tip_radius - d.blade_length:
-        raise CaseError(path, "disk.hub_radius", "expected less than the blade root radius "
-                        f"(tip_radius - blade_length = {d.tip_radius - d.blade_length:g}), "
-                        f"got {d.hub_radius}")
-    if not 2 * m.nodal_diameter < d.n_blades:
-        raise CaseError(path, "model.nodal_diameter", "expected an integer in "
-                        f"[2, {(d.n_blades - 1) // 2}] (below N/2 for N = {d.n_blades}), "
-                        f"got {m.nodal_diameter}")
-    _check_geometry(path, case)
-    _check_materials(path, case)
-    if m.casing_max_k < m.nodal_diameter:
-        raise CaseError(path, "model.casing_max_k", "expected at least model.nodal_diameter "
-                        f"({m.nodal_diameter}), got {m.casing_max_k}")
-    s = case.study
-    if not s.speeds and s.speed_count > 1 and s.speed_stop <= s.speed_start:
-        raise CaseError(path, "study.speed_stop", f"expected more than study.speed_start "
-                        f"({s.speed_start}), got {s.speed_stop}")
-    if s.grid and s.adaptive:
-        coarse = sorted(set(case.speed_values()))
-        widest = max((b - a for a, b in zip(coarse, coarse[1:], strict=False)), default=0.0)
-        if not s.refine_tolerance < widest:
-            raise CaseError(path, "study.refine_tolerance", "expected less than the widest "
-                            f"interval of the coarse speeds ({widest:g} {s.speed_unit}) for "
-                            f"an adaptive map to refine, got {s.refine_tolerance:g}")
-    if s.speed_unit == "critical":
-        top = max(case.speed_values())
-        if top > MAX_CRITICAL_FRACTION:
-            raise CaseError(path, _top_speed_key(case),
-                            f"expected fractions of the critical speed of at most "
-                            f"{MAX_CRITICAL_FRACTION:g} (study.speed_unit = 'critical'), "
-                            f"got {top:g}")
-        return  # the speeds, hence the run size, are known once the modes are
-    check_rim_speed(path, case, case.speeds())
-    check_run_size(path, case)
-
-
-def _top_speed_key(case: Case) -> str:
-    """The key that sets the sweep's highest speed."""
-    s = case.study
-    if s.speeds:
-        return "study.speeds"
-    return "study.speed_stop" if s.speed_count > 1 else "study.speed_start"
-
-
-def check_rim_speed(path, case: Case, speeds) -> None:
-    """Refuse speeds (rad/s) whose rim speed Omega R_b exceeds MAX_TIP_SPEED (at load, or once
-    the speeds are known when they are fractions of Omega_ct)."""
-    top = max(speeds)
-    rim = top * case.disk.tip_radius
-    if rim > MAX_TIP_SPEED:
-        given = (f"{max(case.speed_values()):g} Omega_ct = "
-                 if case.study.speed_unit == "critical" else "")
-        raise CaseError(path, _top_speed_key(case), "expected a rim speed Omega "
-                        f"disk.tip_radius of at most {MAX_TIP_SPEED:g} m/s (no blade survives "
-                        f"more), got {given}{top:g} rad/s ({rim:.3g} m/s)")
-
-
-# the linked disk's keys (2D model only): all zero, or all positive
-LINKED_KEYS = ("shank_thickness", "shank_spacing", "platform_thickness", "platform_width",
-               "link_thickness", "link_radius")
-
-
-def _check_geometry(path, case: Case) -> None:
-    """The blade tips inside the casing's inner face, with a gap at rest they can hold."""
-    d, c = case.disk, case.casing
-    inner = c.radius - c.thickness / 2
-    if c.thickness >= c.radius:
-        raise CaseError(path, "casing.thickness", f"expected less than casing.radius "
-                        f"({c.radius}), got {c.thickness}")
-    if d.tip_radius >= inner:
-        raise CaseError(path, "disk.tip_radius", "expected less than the casing's inner "
-                        f"radius (casing.radius - casing.thickness / 2 = {inner:g} m), got "
-                        f"{d.tip_radius}")
-    root = d.tip_radius - d.blade_length
-    linked = {name: getattr(d, name) for name in LINKED_KEYS}
-    if any(linked.values()):
-        for name, value in linked.items():
-            if value <= 0:
-                raise CaseError(path, f"disk.{name}", "expected a value > 0 (the linked disk "
-                                f"needs all of {', '.join(LINKED_KEYS)}, the solid annulus "
-                                f"none of them), got {value}")
-        lo, hi = d.link_radius - d.link_thickness / 2, d.link_radius + d.link_thickness / 2
-        top = root - d.platform_thickness
-        if not d.hub_radius < lo < hi < top:
-            raise CaseError(path, "disk.link_radius", "expected the links (link_radius +- "
-                            f"link_thickness / 2 = {lo:g} .. {hi:g} m) between "
-                            f"disk.hub_radius ({d.hub_radius:g} m) and the platforms' "
-                            f"underside (root radius - platform_thickness = {top:g} m)")
-    if case.contact.clearance >= c.radius - root:
-        raise CaseError(path, "contact.clearance", "expected less than casing.radius - "
-                        f"(disk.tip_radius - disk.blade_length) = {c.radius - root:g} m (the "
-                        "tips at rest, at casing.radius - clearance, lie beyond the blade "
-                        f"roots), got {case.contact.clearance}")
-
-
-def _check_materials(path, case: Case) -> None:
-    """Wave speeds of a solid (in-range moduli and densities whose ratio is not)."""
-    for name in ("disk", "casing"):
-        sec = getattr(case, name)
-        speed = math.sqrt(sec.young / sec.density)
-        lo, hi = WAVE_SPEED_RANGE
-        if not lo <= speed <= hi:
-            raise CaseError(path, f"{name}.young", f"expected a wave speed sqrt(young / "
-                            f"density) in [{lo:g}, {hi:g}] m/s (a solid's), got "
-                            f"{speed:.3g} m/s from {name}.young = {sec.young:g} and "
-                            f"{name}.density = {sec.density:g}")
-
-
-def _duration(case: Case, speed: float) -> float:
-    t = case.time
-    return t.duration if t.duration > 0 else t.revolutions * 2 * math.pi / speed
-
-
-def check_run_size(path, case: Case, steps: list[float] | None = None,
-                   speeds: list[float] | None = None) -> dict:
-    """Refuse a sweep whose outputs, time steps or files are absurd, with the estimate.
-
-    ``steps`` are the time steps (s) of the speeds; without them (the case file alone: the
-    step derives from the modes) they hold for the longest step a run can take,
-    h <= 2 pi / (N Omega steps_per_passage), so that a refusal is certain. ``speeds`` (rad/s)
-    default to the case's (required when they are fractions of Omega_ct). Returns the
-    estimate (``steps``, ``output_bytes`` per speed in memory, ``disk_bytes`` of the sweep).
-    """
-    t, n = case.time, case.disk.n_blades
-    speeds = case.speeds() if speeds is None else speeds
-    per_step, total_steps, disk, worst = [], 0.0, 0.0, (0.0, None, 0.0)
-    for i, w in enumerate(speeds):
-        duration = _duration(case, w)
-        if steps is not None:
-            h = steps[i]
-        elif t.step > 0:
-            h = t.step
-        else:  # a lower bound on the number of steps: the passage bound of derive_step
-            h = 2 * math.pi / (n * w * t.steps_per_passage)
-        count = duration / h
-        samples = min(duration * t.output_rate, count) + 2
-        memory = samples * (2 * n + 7) * 8  # time, q, amplitude, gap, force (float64)
-        disk += samples * (2 * n * 4 + 7 * 8)  # gap and force stored as float32
-        total_steps += count
-        per_step.append(count)
-        if memory > worst[0]:
-            worst = (memory, w, duration)
-    which = "time.duration" if t.duration > 0 else "time.revolutions"
-    if worst[0] > MAX_OUTPUT_BYTES:
-        raise CaseError(path, which, f"the run at {worst[1]:g} rad/s lasts {worst[2]:.3g} s "
-                        f"and would keep {_bytes(worst[0])} of outputs (bound "
-                        f"{_bytes(MAX_OUTPUT_BYTES)} per speed); lower {which} or "
-                        "time.output_rate")
-    if total_steps > MAX_STEPS:
-        single = max(per_step) > MAX_STEPS / 10
-        key_ = ("time.step" if t.step > 0 else which) if single else \
-            ("study.speeds" if case.study.speeds else "study.speed_count")
-        raise CaseError(path, key_, f"the sweep would take {total_steps:.3g} time steps "
-                        f"({len(speeds)} speeds, about {_hours(total_steps)} at "
-                        f"{STEPS_PER_SECOND:.2g} steps/s; bound {MAX_STEPS:.0e}); change "
-                        f"{key_}" + ("" if t.step == 0 or key_ == "time.step" else
-                                     " or raise time.step"))
-    if disk > MAX_SWEEP_BYTES:
-        raise CaseError(path, "study.speed_count" if not case.study.speeds else "study.speeds",
-                        f"the sweep would write {_bytes(disk)} of results (bound "
-                        f"{_bytes(MAX_SWEEP_BYTES)}); fewer speeds, or lower {which} or "
-                        "time.output_rate")
-    return {"steps": per_step, "output_bytes": worst[0], "disk_bytes": disk}
-
-
-def _bytes(n: float) -> str:
-    if not math.isfinite(n):
-        return "more than 1e308 B"
-    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
-        if n < 1024 or unit == "PiB":
-            return f"{n:.3g} {unit}"
-        n /= 1024
-
-
-def _hours(steps: float) -> str:
-    hours = steps / STEPS_PER_SECOND / 3600
-    return f"{hours:.3g} h" if hours < 24 * 365 else f"{hours / 24 / 365:.3g} years"
-
-
-def parse_case(text: str, path: str | Path = "case.toml") -> Case:
-    """Validate the TOML text of a case file. Raises :class:`CaseError`."""
-    path = Path(path)
-    try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise CaseError(path, "", f"not valid TOML: {err}") from None
-    for name in raw:
-        if name not in SECTIONS:
-            raise CaseError(path, name, "unknown section" + _did_you_mean(name, SECTIONS))
-    sections = {name: _build_section(path, name, cls, raw.get(name, {}))
-                for name, cls in SECTIONS.items()}
-    case = Case(path=path.resolve(), **sections)
-    _check_consistency(path, case)
-    grid_points(case, path=path)
-    return case
-
-
-MAX_CASE_FILE = 1 << 20  # bytes; a case file is a page of TOML
-
-
-def load_case(path: str | Path) -> Case:
-    """Read and validate a case: a case.toml file or a directory holding one.
-
-    The file must be a regular file named case.toml (its directory is the case, and out/
-    beside it is the case's), at most a MiB; a device or a FIFO is refused before it is
-    opened.
-    """
-    path = Path(path)
-    if path.is_dir():
-        path = path / "case.toml"
-    try:
-        info = path.stat()
-    except FileNotFoundError:
-        raise CaseError(path, "", "no such case file") from None
-    except OSError as err:
-        raise CaseError(path, "", f"cannot read: {err.strerror}") from None
-    if not stat.S_ISREG(info.st_mode):
-        raise CaseError(path, "", "not a regular file (a case is a directory holding "
-                        "case.toml)")
-    if path.name != "case.toml":
-        raise CaseError(path, "", "expected a file named case.toml (a case is a directory "
-                        "holding case.toml; its results go to out/ beside it)")
-    if info.st_size > MAX_CASE_FILE:
-        raise CaseError(path, "", f"{info.st_size} bytes: too large for a case file (at most "
-                        f"{MAX_CASE_FILE})")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise CaseError(path, "", "no such case file") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise CaseError(path, "", f"cannot read: {err}") from None
-    return parse_case(text, path)
 
 
 def format_value(value) -> str:
@@ -852,7 +443,7 @@ def reference_markdown() -> str:
         for f in fields(cls):
             meta, typ = f.metadata, hints[f.name]
             default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
-            allowed = _expected(meta, typ)
+            allowed = expected(meta, typ)
             kind = "table" if typ is dict else typ.__name__
             shown = "{}" if typ is dict and not default else format_value(default)
             lines.append(f"| `{f.name}` | {kind} | {meta['unit']} | "

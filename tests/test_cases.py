@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from modalrub import driver
-from modalrub.schema import load_case
+from modalrub.loading import load_case
 from tests.casefiles import toml_text as _toml
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT))
 
 from contact.sweep import run_speed  # noqa: E402
 from modalrub import driver  # noqa: E402
-from modalrub.schema import load_case  # noqa: E402
+from modalrub.loading import load_case  # noqa: E402
 from modalrub.stages import modes  # noqa: E402
 from modalrub.stages.simulate import settings as case_settings  # noqa: E402
 from rom import build_interface, full_interface, read_modes  # noqa: E402

@@ -19,7 +19,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from modalrub.schema import load_case  # noqa: E402
+from modalrub.loading import load_case  # noqa: E402
 from modalrub.stages._modes_beam import compute  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -34,7 +34,7 @@ sys.path.insert(0, str(ROOT))
 
 from fem import Material, cyclic_modes  # noqa: E402
 from meshing.mesh import disk_sector_mesh, full_mesh  # noqa: E402
-from modalrub.schema import load_case  # noqa: E402
+from modalrub.loading import load_case  # noqa: E402
 from modalrub.stages import _modes_beam, geometry  # noqa: E402
 
 KS = np.arange(2, 11)

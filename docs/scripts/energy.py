@@ -28,7 +28,7 @@ from contact.integrator import simulate  # noqa: E402
 from contact.kernel import ENERGY_NAMES  # noqa: E402
 from contact.sweep import derive_pulse, derive_step  # noqa: E402
 from modalrub import driver  # noqa: E402
-from modalrub.schema import load_case  # noqa: E402
+from modalrub.loading import load_case  # noqa: E402
 from modalrub.stages import modes  # noqa: E402
 from modalrub.stages.simulate import settings as case_settings  # noqa: E402
 from rom import full_interface, read_modes  # noqa: E402

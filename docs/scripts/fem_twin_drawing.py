@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from meshing.mesh import rotation  # noqa: E402
-from modalrub.schema import load_case  # noqa: E402
+from modalrub.loading import load_case  # noqa: E402
 from modalrub.stages import geometry  # noqa: E402
 from modalrub.stages import mesh as mesh_stage  # noqa: E402
 

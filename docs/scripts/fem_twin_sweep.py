@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from modalrub import driver  # noqa: E402
-from modalrub.schema import load_case  # noqa: E402
+from modalrub.loading import load_case  # noqa: E402
 
 BEAM, TWIN = "paper-n22-k4", "paper-n22-k4-fem"
 MESH_SCALES = (1.5, 1.0, 0.7)

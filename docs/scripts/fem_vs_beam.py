@@ -43,7 +43,8 @@ sys.path.insert(0, str(ROOT))
 
 from fem import Material, cyclic_modes  # noqa: E402
 from meshing.mesh import disk_sector_mesh  # noqa: E402
-from modalrub.schema import LINKED_KEYS, load_case  # noqa: E402
+from modalrub.loading import load_case  # noqa: E402
+from modalrub.schema import LINKED_KEYS  # noqa: E402
 from modalrub.stages import _modes_beam, _modes_fem, geometry  # noqa: E402
 from modalrub.stages import mesh as mesh_stage  # noqa: E402
 from rom.build import orient_pair  # noqa: E402

@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from modalrub import driver  # noqa: E402
-from modalrub.schema import load_case  # noqa: E402
+from modalrub.loading import load_case  # noqa: E402
 
 CASES = ("paper-n22-k2", "paper-n22-k3", "paper-n22-k4", "paper-n22-k5", "paper-n24-k3")
 COLOURS = {"damped": "tab:green", "sustained": "tab:orange", "divergent": "tab:red",

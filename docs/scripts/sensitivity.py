@@ -55,7 +55,7 @@ def write_case(directory: Path, length: float, lean: float, springs, grid: dict)
 
 def run_map(directory: Path, jobs: int) -> list[dict]:
     from modalrub import driver
-    from modalrub.schema import load_case
+    from modalrub.loading import load_case
 
     case = load_case(directory)
     if driver.run_case(case, until="study", jobs=jobs, progress=False) != 0:
@@ -67,7 +67,8 @@ def full_order(task) -> dict:
     """The full-order verdict of one map run (its case, keys and speed)."""
     directory, row, keys = task
     from contact.sweep import run_speed
-    from modalrub.schema import load_case, override
+    from modalrub.grids import override
+    from modalrub.loading import load_case
     from modalrub.stages._modes_beam import compute
     from modalrub.stages.simulate import settings
     from rom import full_interface

@@ -33,7 +33,7 @@ DOCS = ROOT / "docs"
 def load(name: str) -> tuple[object, dict]:
     """(case, summary) of a study case whose study stage is up to date."""
     from modalrub import driver
-    from modalrub.schema import load_case
+    from modalrub.loading import load_case
 
     case = load_case(ROOT / "cases" / name)
     path = driver.summary_path(case)
@@ -138,7 +138,8 @@ def full_order(point: dict) -> dict:
     """The full-order verdict of one map point (the case with the point's keys and
     model.type = "beam-full", at the point's speed)."""
     from contact.sweep import run_speed
-    from modalrub.schema import load_case, override
+    from modalrub.grids import override
+    from modalrub.loading import load_case
     from modalrub.stages._modes_beam import compute
     from modalrub.stages.simulate import settings
     from rom import full_interface

@@ -13,7 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 from beam import BeamModes, BeamStructure, bladed_disk, nodal_diameter_modes, ring
-from modalrub.schema import Case, CaseError
+from modalrub.errors import CaseError
+from modalrub.schema import Case
 from modalrub.stages import geometry
 from rom import StructureModes
 

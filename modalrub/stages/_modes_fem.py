@@ -21,7 +21,8 @@ import scipy.sparse as sp
 from fem import Material, cyclic_modes, full_annulus_modes
 from fem.bases import craig_bampton, diameter_frequencies, diameter_modes
 from meshing.mesh import full_mesh, read_msh
-from modalrub.schema import Case, CaseError
+from modalrub.errors import CaseError
+from modalrub.schema import Case
 from modalrub.stages import mesh as mesh_stage
 from rom import ModeSet, StructureModes
 

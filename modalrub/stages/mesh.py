@@ -7,7 +7,8 @@ sector of each structure and its full 360 deg mesh (the sector turned N times), 
 
 from __future__ import annotations
 
-from modalrub.schema import Case, CaseError
+from modalrub.errors import CaseError
+from modalrub.schema import Case
 from modalrub.stages import Stage, geometry
 from rom import atomic_path
 

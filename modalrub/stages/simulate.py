@@ -13,7 +13,9 @@ import sys
 
 from contact import guard, simulation_filename
 from contact.sweep import RunSettings, derive_pulse, derive_step, run_sweep
-from modalrub.schema import Case, CaseError, check_rim_speed, check_run_size
+from modalrub.checks import check_rim_speed, check_run_size
+from modalrub.errors import CaseError
+from modalrub.schema import Case
 from modalrub.stages import Stage, rom
 from rom import read_interface
 

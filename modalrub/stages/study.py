@@ -1,7 +1,7 @@
 """The ``study`` stage: the speed sweep at every combination of a grid of other case keys.
 
 A case with a ``[study.grid]`` (or ``modalrub run --set KEY=V1,V2,...``) is a map: each
-combination of the grid's values is the case with those keys set (``schema.grid_points``,
+combination of the grid's values is the case with those keys set (``grids.grid_points``,
 checked like a case file), and its speeds are swept as the simulate stage would. Each run is
 an ordinary run whose result is cached by content under ``out/points/``:
 
@@ -52,7 +52,9 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
-from modalrub.schema import SECTIONS, Case, CaseError, format_value, grid_points
+from modalrub.errors import CaseError
+from modalrub.grids import grid_points
+from modalrub.schema import SECTIONS, Case, format_value
 from modalrub.stages import Stage, mesh, modes, rom, simulate
 from rom import atomic_path
 

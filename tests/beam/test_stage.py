@@ -6,7 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from modalrub.schema import CaseError, load_case, parse_case
+from modalrub.errors import CaseError
+from modalrub.loading import load_case, parse_case
 from modalrub.stages import modes
 from modalrub.stages._modes_beam import compute
 from rom import read_modes

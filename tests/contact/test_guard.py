@@ -63,7 +63,7 @@ def face():
 @pytest.fixture(scope="module")
 def paper_face():
     """The paper's beam model in the default basis (201 modes)."""
-    from modalrub.schema import parse_case
+    from modalrub.loading import parse_case
     from modalrub.stages._modes_beam import compute
     from rom import build_interface
 

@@ -260,7 +260,7 @@ def test_energy_audit_closes(method, basis):
     # so E - E0 = pulse + normal + friction - damping to round-off, on the paper's beam model
     # rubbing near its critical speed (five revolutions at 335 rad/s)
     from contact.sweep import RunSettings, derive_pulse
-    from modalrub.schema import parse_case
+    from modalrub.loading import parse_case
     from modalrub.stages._modes_beam import compute
     from rom import build_interface
     disk, casing = compute(parse_case("", "case.toml"))

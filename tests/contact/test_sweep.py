@@ -10,7 +10,7 @@ import pytest
 
 from contact import read_simulation, read_sweep
 from contact.sweep import RunSettings, derive_pulse, derive_step, run_sweep
-from modalrub.schema import load_case
+from modalrub.loading import load_case
 from rom import reduced_interface
 from tests.rom.synthetic import casing_modes, disk_modes
 

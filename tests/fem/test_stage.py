@@ -9,7 +9,7 @@ import pytest
 
 pytest.importorskip("dolfinx")
 
-from modalrub.schema import load_case  # noqa: E402
+from modalrub.loading import load_case  # noqa: E402
 from modalrub.stages import mesh as mesh_stage  # noqa: E402
 from modalrub.stages import modes as modes_stage  # noqa: E402
 from modalrub.stages._modes_fem import face_interpolation  # noqa: E402
@@ -108,7 +108,7 @@ def test_full_annulus_route_gives_the_same_modes(coarse_case, summary):
 
 
 def test_casing_sectors_bound_the_nodal_diameters(coarse_case):
-    from modalrub.schema import CaseError
+    from modalrub.errors import CaseError
 
     bad = coarse_case.replace(fem=dataclasses.replace(coarse_case.fem, casing_sectors=16))
     with pytest.raises(CaseError, match="model.casing_max_k"):
@@ -170,7 +170,7 @@ def test_richer_bases_through_the_stages(basis, tmp_path):
     ({"hub_radius": 0.09, "link_radius": 0.1018, "shank_spacing": 0.0446},
      "disk.shank_spacing")])
 def test_linked_parts_that_do_not_fit_name_their_key(disk, key, tmp_path):
-    from modalrub.schema import CaseError
+    from modalrub.errors import CaseError
 
     case = load_case(CASE)
     case = case.replace(path=tmp_path / "case.toml",

@@ -15,7 +15,8 @@ pytest.importorskip("dolfinx")
 from fem import Material, cyclic_modes  # noqa: E402
 from meshing.geometry import blade_line  # noqa: E402
 from meshing.mesh import casing_sector_mesh, disk_sector_mesh, full_mesh, rotation  # noqa: E402
-from modalrub.schema import LINKED_KEYS, load_case  # noqa: E402
+from modalrub.loading import load_case  # noqa: E402
+from modalrub.schema import LINKED_KEYS  # noqa: E402
 from modalrub.stages import _modes_beam, geometry  # noqa: E402
 from modalrub.stages._modes_fem import interface_operators  # noqa: E402
 from tests.fem.checks import assert_sector_matches_full_annulus  # noqa: E402

@@ -3,7 +3,7 @@
 import pytest
 
 from modalrub import driver
-from modalrub.schema import load_case
+from modalrub.loading import load_case
 
 from . import fake_stages
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from modalrub import driver
-from modalrub.schema import load_case
+from modalrub.loading import load_case
 
 from . import fake_stages
 
@@ -104,7 +104,7 @@ def test_killed_run_leaves_nothing_that_looks_finished(case, tmp_path):
     marker = tmp_path / "started"
     script = ("import sys; sys.path.insert(0, sys.argv[1]); import fake_stages; "
               "fake_stages.install(); from modalrub import driver; "
-              "from modalrub.schema import load_case; "
+              "from modalrub.loading import load_case; "
               "sys.exit(driver.run_case(load_case(sys.argv[2]), progress=False))")
     env = dict(os.environ, MODALRUB_TEST_HANG=str(marker))
     proc = subprocess.Popen([sys.executable, "-c", script, str(HERE), str(case.directory)],

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from modalrub import driver
-from modalrub.schema import load_case
+from modalrub.loading import load_case
 from tests.casefiles import toml_text
 
 from . import fake_stages

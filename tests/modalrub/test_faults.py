@@ -16,7 +16,8 @@ from pathlib import Path
 import pytest
 
 from modalrub import driver
-from modalrub.schema import CaseError, load_case
+from modalrub.errors import CaseError
+from modalrub.loading import load_case
 
 from . import fake_stages
 
@@ -160,7 +161,7 @@ def test_simulation_file_keeps_values_beyond_float32(tmp_path):
 
 def test_a_step_longer_than_the_pulse_keeps_the_pulse():
     from contact.sweep import derive_step, run_speed
-    from modalrub.schema import parse_case
+    from modalrub.loading import parse_case
     from modalrub.stages import _modes_beam, simulate
     from rom import build_interface
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from modalrub import driver
-from modalrub.schema import load_case
+from modalrub.loading import load_case
 from tests.casefiles import toml_text as _toml
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -31,7 +31,8 @@ def test_relative_sweep_is_scaled_by_the_modes_critical_speed(tmp_path):
 
 @pytest.mark.slow
 def test_relative_sweep_beyond_the_rim_speed_is_refused_once_the_modes_are_known(tmp_path):
-    from modalrub.schema import MAX_TIP_SPEED, CaseError
+    from modalrub.checks import MAX_TIP_SPEED
+    from modalrub.errors import CaseError
     from modalrub.stages import rom, simulate
     from rom import read_interface
 

@@ -4,14 +4,10 @@ from pathlib import Path
 
 import pytest
 
-from modalrub.schema import (
-    SECTIONS,
-    CaseError,
-    check_run_size,
-    load_case,
-    parse_case,
-    reference_markdown,
-)
+from modalrub.checks import check_run_size
+from modalrub.errors import CaseError
+from modalrub.loading import load_case, parse_case
+from modalrub.schema import SECTIONS, reference_markdown
 
 ROOT = Path(__file__).resolve().parents[2]
 

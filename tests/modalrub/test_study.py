@@ -26,7 +26,9 @@ import pytest
 from contact import read_simulation
 from contact.engine import LocalEngine
 from modalrub.cli import main, parse_set
-from modalrub.schema import CaseError, load_case, parse_case, with_grid
+from modalrub.errors import CaseError
+from modalrub.grids import with_grid
+from modalrub.loading import load_case, parse_case
 from modalrub.stages import study
 from tests.casefiles import CHEAP
 
@@ -69,7 +71,7 @@ def _run(case):
      'study.grid."outputs.histories": cannot be varied in a study: the outputs change no '
      "result"),
     # a combination is checked as a case file: the clearance must stay below the blade roots
-    # (schema._check_geometry: casing.radius - root radius = 0.4895 - 0.2795 = 0.21 m)
+    # (checks._check_geometry: casing.radius - root radius = 0.4895 - 0.2795 = 0.21 m)
     ('"contact.clearance" = [0.01, 0.3]',
      "study.grid: at contact.clearance = 0.3: contact.clearance: expected less than "
      "casing.radius - (disk.tip_radius - disk.blade_length) = 0.21 m"),
@@ -202,7 +204,7 @@ def test_a_point_is_finished_or_absent(tmp_path, monkeypatch):
 def test_killed_study_leaves_finished_points_and_resumes(tmp_path):
     # longer runs, so that the kill lands while they are in progress
     case = _case(tmp_path, grid='"contact.friction" = [0.1, 0.3, 0.5, 0.7]\n', text=RUBBING)
-    script = ("import sys; from modalrub.schema import load_case; "
+    script = ("import sys; from modalrub.loading import load_case; "
               "from modalrub.stages import study; from contact.engine import LocalEngine; "
               "study.run_study(load_case(sys.argv[1]), engine=LocalEngine(1))")
     proc = subprocess.Popen([sys.executable, "-c", script, str(case.path)],
@@ -408,7 +410,8 @@ def test_bisection_of_non_dyadic_widths_stays_on_the_equivalent_grid():
 
 
 def test_grid_keys_given_twice_and_an_adaptive_map_that_cannot_refine_are_refused(tmp_path):
-    from modalrub.schema import CaseError, parse_case
+    from modalrub.errors import CaseError
+    from modalrub.loading import parse_case
 
     with pytest.raises(CaseError, match='study.grid."contact.friction": given twice'):
         parse_case('[study.grid]\n"contact.friction" = [0.1]\ncontact.friction = [0.2]\n',
@@ -426,7 +429,8 @@ def test_the_map_warns_where_the_atlas_marks_its_combinations_failing(tmp_path):
     # above mu = 0.5 and the pair at low friction; the default basis at mu = 0.1 none
     from types import SimpleNamespace
 
-    from modalrub.schema import override, parse_case
+    from modalrub.grids import override
+    from modalrub.loading import parse_case
 
     base = parse_case('[rom]\nbasis = "pair"\n', tmp_path / "case.toml")
     combos = [SimpleNamespace(values={"contact.friction": mu},

@@ -166,7 +166,7 @@ def _marker_xy(ax, label_start):
 
 
 def test_campbell_crossing_is_the_summarys_critical_speed(tmp_path, casing, disk):
-    from modalrub.schema import load_case
+    from modalrub.loading import load_case
     from modalrub.stages.report import _frequency_results
     from tests.post.synthetic import write_case
 

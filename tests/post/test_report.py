@@ -16,7 +16,7 @@ import pytest
 
 import post
 from contact import read_sweep
-from modalrub.schema import load_case
+from modalrub.loading import load_case
 from modalrub.stages import report
 from rom import read_modes, write_modes
 from tests.post.screenshot import CHROMEDRIVER, CHROMIUM, chromium

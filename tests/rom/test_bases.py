@@ -7,7 +7,7 @@ import pytest
 import scipy.linalg as sla
 
 from contact.integrator import _gap_gradients
-from modalrub.schema import parse_case
+from modalrub.loading import parse_case
 from modalrub.stages._modes_beam import compute
 from rom import build_interface, interface_rows, structure_basis
 from rom.bases import family_diameters, fold

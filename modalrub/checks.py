@@ -1,0 +1,253 @@
+"""What a case may ask for: each value against its key, the keys against each other, and the
+bounds of a run (its rim speed, steps, memory and files), each refusal a
+``modalrub.errors.CaseError`` naming the key.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from typing import Any
+
+from modalrub.errors import CaseError
+from modalrub.schema import LINKED_KEYS, Case, expected, format_value
+
+__all__ = ["MAX_CRITICAL_FRACTION", "MAX_OUTPUT_BYTES", "MAX_STEPS", "MAX_SWEEP_BYTES",
+           "MAX_TIP_SPEED", "STEPS_PER_SECOND", "WAVE_SPEED_RANGE", "check_consistency",
+           "check_rim_speed", "check_run_size", "check_value", "did_you_mean"]
+
+# Bounds of what a case may ask for (refused up front, with the estimate)
+MAX_TIP_SPEED = 2000.0  # m/s rim speed; fan tips run at about 500 m/s
+MAX_CRITICAL_FRACTION = 100.0  # study.speed_unit = "critical": speeds up to 100 Omega_ct
+WAVE_SPEED_RANGE = (10.0, 1e5)  # m/s, sqrt(E / rho): rubber ~30, steel ~5200, diamond ~18000
+MAX_OUTPUT_BYTES = 2 * 1024**3  # outputs one speed keeps in memory
+MAX_SWEEP_BYTES = 16 * 1024**3  # result files of a whole sweep
+MAX_STEPS = 1e10  # time steps of a whole sweep
+STEPS_PER_SECOND = 1.5e5  # the default basis's rate on one core, for the time estimate
+
+
+def check_value(path, dotted: str, value: Any, typ, meta: dict):
+    """One value of the key ``dotted`` (type ``typ``, schema entry ``meta``), checked and
+    normalised (floats, tuples); CaseError naming the key and what was expected."""
+    if typ is bool:
+        ok = isinstance(value, bool)
+    elif typ is int:
+        ok = isinstance(value, int) and not isinstance(value, bool)
+    elif typ is float:
+        ok = isinstance(value, int | float) and not isinstance(value, bool)
+        if ok:
+            value = float(value)
+            ok = math.isfinite(value)
+    elif typ is str:
+        ok = isinstance(value, str)
+    elif typ is list:
+        ok = isinstance(value, list) and all(
+            isinstance(v, int | float) and not isinstance(v, bool) for v in value)
+        if ok:
+            bad = [v for v in value if not (math.isfinite(v) and v > 0)]
+            if bad:
+                raise CaseError(path, dotted, f"expected {expected(meta, typ)}, got {value!r} "
+                                f"({format_value(float(bad[0]))} is not a finite number > 0)")
+            value = tuple(float(v) for v in value)
+    else:  # pragma: no cover - schema error
+        raise TypeError(typ)
+    if ok and meta["choices"] is not None:
+        ok = value in meta["choices"]
+    if ok and typ in (int, float):
+        lo, hi = meta["low"], meta["high"]
+        if lo is not None and (value < lo or (meta["low_open"] and value == lo)):
+            ok = False
+        if hi is not None and value > hi:
+            ok = False
+    if not ok:
+        raise CaseError(path, dotted, f"expected {expected(meta, typ)}, got {value!r}")
+    return value
+
+
+def did_you_mean(word: str, options) -> str:
+    """`` (did you mean 'X'?)`` for the option closest to ``word``, or nothing."""
+    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def check_consistency(path, case: Case) -> None:
+    """The keys of a case against each other and the bounds of its run (CaseError naming
+    the key); the run size waits for the modes when the speeds are fractions of Omega_ct."""
+    d, m = case.disk, case.model
+    if d.blade_length >= d.tip_radius:
+        raise CaseError(path, "disk.blade_length", f"expected less than disk.tip_radius "
+                        f"({d.tip_radius}), got {d.blade_length}")
+    if d.hub_radius >= d.tip_radius - d.blade_length:
+        raise CaseError(path, "disk.hub_radius", "expected less than the blade root radius "
+                        f"(tip_radius - blade_length = {d.tip_radius - d.blade_length:g}), "
+                        f"got {d.hub_radius}")
+    if not 2 * m.nodal_diameter < d.n_blades:
+        raise CaseError(path, "model.nodal_diameter", "expected an integer in "
+                        f"[2, {(d.n_blades - 1) // 2}] (below N/2 for N = {d.n_blades}), "
+                        f"got {m.nodal_diameter}")
+    _check_geometry(path, case)
+    _check_materials(path, case)
+    if m.casing_max_k < m.nodal_diameter:
+        raise CaseError(path, "model.casing_max_k", "expected at least model.nodal_diameter "
+                        f"({m.nodal_diameter}), got {m.casing_max_k}")
+    s = case.study
+    if not s.speeds and s.speed_count > 1 and s.speed_stop <= s.speed_start:
+        raise CaseError(path, "study.speed_stop", f"expected more than study.speed_start "
+                        f"({s.speed_start}), got {s.speed_stop}")
+    if s.grid and s.adaptive:
+        coarse = sorted(set(case.speed_values()))
+        widest = max((b - a for a, b in zip(coarse, coarse[1:], strict=False)), default=0.0)
+        if not s.refine_tolerance < widest:
+            raise CaseError(path, "study.refine_tolerance", "expected less than the widest "
+                            f"interval of the coarse speeds ({widest:g} {s.speed_unit}) for "
+                            f"an adaptive map to refine, got {s.refine_tolerance:g}")
+    if s.speed_unit == "critical":
+        top = max(case.speed_values())
+        if top > MAX_CRITICAL_FRACTION:
+            raise CaseError(path, _top_speed_key(case),
+                            f"expected fractions of the critical speed of at most "
+                            f"{MAX_CRITICAL_FRACTION:g} (study.speed_unit = 'critical'), "
+                            f"got {top:g}")
+        return  # the speeds, hence the run size, are known once the modes are
+    check_rim_speed(path, case, case.speeds())
+    check_run_size(path, case)
+
+
+def _top_speed_key(case: Case) -> str:
+    """The key that sets the sweep's highest speed."""
+    s = case.study
+    if s.speeds:
+        return "study.speeds"
+    return "study.speed_stop" if s.speed_count > 1 else "study.speed_start"
+
+
+def check_rim_speed(path, case: Case, speeds) -> None:
+    """Refuse speeds (rad/s) whose rim speed Omega R_b exceeds MAX_TIP_SPEED (at load, or once
+    the speeds are known when they are fractions of Omega_ct)."""
+    top = max(speeds)
+    rim = top * case.disk.tip_radius
+    if rim > MAX_TIP_SPEED:
+        given = (f"{max(case.speed_values()):g} Omega_ct = "
+                 if case.study.speed_unit == "critical" else "")
+        raise CaseError(path, _top_speed_key(case), "expected a rim speed Omega "
+                        f"disk.tip_radius of at most {MAX_TIP_SPEED:g} m/s (no blade survives "
+                        f"more), got {given}{top:g} rad/s ({rim:.3g} m/s)")
+
+
+def _check_geometry(path, case: Case) -> None:
+    """The blade tips inside the casing's inner face, with a gap at rest they can hold."""
+    d, c = case.disk, case.casing
+    inner = c.radius - c.thickness / 2
+    if c.thickness >= c.radius:
+        raise CaseError(path, "casing.thickness", f"expected less than casing.radius "
+                        f"({c.radius}), got {c.thickness}")
+    if d.tip_radius >= inner:
+        raise CaseError(path, "disk.tip_radius", "expected less than the casing's inner "
+                        f"radius (casing.radius - casing.thickness / 2 = {inner:g} m), got "
+                        f"{d.tip_radius}")
+    root = d.tip_radius - d.blade_length
+    linked = {name: getattr(d, name) for name in LINKED_KEYS}
+    if any(linked.values()):
+        for name, value in linked.items():
+            if value <= 0:
+                raise CaseError(path, f"disk.{name}", "expected a value > 0 (the linked disk "
+                                f"needs all of {', '.join(LINKED_KEYS)}, the solid annulus "
+                                f"none of them), got {value}")
+        lo, hi = d.link_radius - d.link_thickness / 2, d.link_radius + d.link_thickness / 2
+        top = root - d.platform_thickness
+        if not d.hub_radius < lo < hi < top:
+            raise CaseError(path, "disk.link_radius", "expected the links (link_radius +- "
+                            f"link_thickness / 2 = {lo:g} .. {hi:g} m) between "
+                            f"disk.hub_radius ({d.hub_radius:g} m) and the platforms' "
+                            f"underside (root radius - platform_thickness = {top:g} m)")
+    if case.contact.clearance >= c.radius - root:
+        raise CaseError(path, "contact.clearance", "expected less than casing.radius - "
+                        f"(disk.tip_radius - disk.blade_length) = {c.radius - root:g} m (the "
+                        "tips at rest, at casing.radius - clearance, lie beyond the blade "
+                        f"roots), got {case.contact.clearance}")
+
+
+def _check_materials(path, case: Case) -> None:
+    """Wave speeds of a solid (in-range moduli and densities whose ratio is not)."""
+    for name in ("disk", "casing"):
+        sec = getattr(case, name)
+        speed = math.sqrt(sec.young / sec.density)
+        lo, hi = WAVE_SPEED_RANGE
+        if not lo <= speed <= hi:
+            raise CaseError(path, f"{name}.young", f"expected a wave speed sqrt(young / "
+                            f"density) in [{lo:g}, {hi:g}] m/s (a solid's), got "
+                            f"{speed:.3g} m/s from {name}.young = {sec.young:g} and "
+                            f"{name}.density = {sec.density:g}")
+
+
+def _duration(case: Case, speed: float) -> float:
+    t = case.time
+    return t.duration if t.duration > 0 else t.revolutions * 2 * math.pi / speed
+
+
+def check_run_size(path, case: Case, steps: list[float] | None = None,
+                   speeds: list[float] | None = None) -> dict:
+    """Refuse a sweep whose outputs, time steps or files are absurd, with the estimate.
+
+    ``steps`` are the time steps (s) of the speeds; without them (the case file alone: the
+    step derives from the modes) they hold for the longest step a run can take,
+    h <= 2 pi / (N Omega steps_per_passage), so that a refusal is certain. ``speeds`` (rad/s)
+    default to the case's (required when they are fractions of Omega_ct). Returns the
+    estimate (``steps``, ``output_bytes`` per speed in memory, ``disk_bytes`` of the sweep).
+    """
+    t, n = case.time, case.disk.n_blades
+    speeds = case.speeds() if speeds is None else speeds
+    per_step, total_steps, disk, worst = [], 0.0, 0.0, (0.0, None, 0.0)
+    for i, w in enumerate(speeds):
+        duration = _duration(case, w)
+        if steps is not None:
+            h = steps[i]
+        elif t.step > 0:
+            h = t.step
+        else:  # a lower bound on the number of steps: the passage bound of derive_step
+            h = 2 * math.pi / (n * w * t.steps_per_passage)
+        count = duration / h
+        samples = min(duration * t.output_rate, count) + 2
+        memory = samples * (2 * n + 7) * 8  # time, q, amplitude, gap, force (float64)
+        disk += samples * (2 * n * 4 + 7 * 8)  # gap and force stored as float32
+        total_steps += count
+        per_step.append(count)
+        if memory > worst[0]:
+            worst = (memory, w, duration)
+    which = "time.duration" if t.duration > 0 else "time.revolutions"
+    if worst[0] > MAX_OUTPUT_BYTES:
+        raise CaseError(path, which, f"the run at {worst[1]:g} rad/s lasts {worst[2]:.3g} s "
+                        f"and would keep {_bytes(worst[0])} of outputs (bound "
+                        f"{_bytes(MAX_OUTPUT_BYTES)} per speed); lower {which} or "
+                        "time.output_rate")
+    if total_steps > MAX_STEPS:
+        single = max(per_step) > MAX_STEPS / 10
+        key_ = ("time.step" if t.step > 0 else which) if single else \
+            ("study.speeds" if case.study.speeds else "study.speed_count")
+        raise CaseError(path, key_, f"the sweep would take {total_steps:.3g} time steps "
+                        f"({len(speeds)} speeds, about {_hours(total_steps)} at "
+                        f"{STEPS_PER_SECOND:.2g} steps/s; bound {MAX_STEPS:.0e}); change "
+                        f"{key_}" + ("" if t.step == 0 or key_ == "time.step" else
+                                     " or raise time.step"))
+    if disk > MAX_SWEEP_BYTES:
+        raise CaseError(path, "study.speed_count" if not case.study.speeds else "study.speeds",
+                        f"the sweep would write {_bytes(disk)} of results (bound "
+                        f"{_bytes(MAX_SWEEP_BYTES)}); fewer speeds, or lower {which} or "
+                        "time.output_rate")
+    return {"steps": per_step, "output_bytes": worst[0], "disk_bytes": disk}
+
+
+def _bytes(n: float) -> str:
+    if not math.isfinite(n):
+        return "more than 1e308 B"
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if n < 1024 or unit == "PiB":
+            return f"{n:.3g} {unit}"
+        n /= 1024
+
+
+def _hours(steps: float) -> str:
+    hours = steps / STEPS_PER_SECOND / 3600
+    return f"{hours:.3g} h" if hours < 24 * 365 else f"{hours / 24 / 365:.3g} years"
+
+

@@ -16,13 +16,11 @@ missing or differs from the one recorded is stale.
 ``out/summary.json`` gathers the summary fragments of the stages that are up to date; it is
 rewritten after every run.
 
-What a run prints, on stdout: the case's name, then a line as each stage starts
-(``  run  simulate``) and one as it ends, with its wall time (``  done simulate (52.3 s)``, or
-``  fail ...``; the failure's message goes to stderr), or ``  ok   simulate (up to date)``.
-When several cases run (``run_cases``), every line of a case, its stages' included, starts
-with the case's name instead (``paper-n22-k4:   run  simulate``), so that the lines of cases run
-side by side can be told apart; progress bars are then off, as they are when stderr is not a
-terminal.
+What a run prints, on stdout: the case's name, then a line as each stage starts and one as it
+ends (``modalrub.console``); a failure's message goes to stderr. When several cases run
+(``run_cases``), every line of a case, its stages' included, starts with the case's name
+instead (``paper-n22-k4:   run  simulate``), so that the lines of cases run side by side can be
+told apart; progress bars are then off, as they are when stderr is not a terminal.
 """
 
 from __future__ import annotations
@@ -30,11 +28,9 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import hashlib
-import io
 import json
 import multiprocessing
 import os
-import re
 import sqlite3
 import sys
 import time
@@ -48,10 +44,10 @@ from doit.cmd_base import TaskLoader2
 from doit.dependency import Dependency, MD5Checker, SqliteDB
 from doit.doit_cmd import DoitMain
 from doit.exceptions import TaskFailed
-from doit.reporter import ConsoleReporter
 from doit.task import Task
 
 from modalrub import provenance
+from modalrub.console import Reporter, prefixed_output, prefixes, stage_line
 from modalrub.errors import CaseError
 from modalrub.schema import Case
 from modalrub.stages import ORDER, Stage, StageNotImplemented, stages_for
@@ -250,49 +246,6 @@ def _tasks(case: Case, *, jobs: int = 1, progress: bool = False,
     return tasks
 
 
-def _seconds(seconds: float) -> str:
-    return f"{seconds:.1f} s" if seconds < 100 else f"{seconds:.0f} s"
-
-
-class _Reporter(ConsoleReporter):
-    """A line as each stage starts and one as it ends, with its wall time; a failing stage's
-    message alone (stderr), without a traceback."""
-
-    def __init__(self, outstream, options):
-        super().__init__(outstream, options)
-        self._started = {}
-
-    def write(self, text):
-        sys.stdout.write(text)  # the current stdout (doit binds the one of its import time)
-        sys.stdout.flush()  # a line as it happens, also into a pipe or a CI log
-
-    def _took(self, task) -> str:
-        start = self._started.pop(task.name, None)
-        return "" if start is None else f" ({_seconds(time.perf_counter() - start)})"
-
-    def execute_task(self, task):
-        self._started[task.name] = time.perf_counter()
-        self.write(f"  run  {task.name}\n")
-
-    def add_success(self, task):
-        self.write(f"  done {task.name}{self._took(task)}\n")
-
-    def skip_uptodate(self, task):
-        self.write(f"  ok   {task.name} (up to date)\n")
-
-    def add_failure(self, task, fail):
-        self.failures.append({"task": task, "exception": fail})
-        if task.name in self._started:
-            self.write(f"  fail {task.name}{self._took(task)}\n")
-        message = fail.message if isinstance(fail, TaskFailed) else fail.get_msg()
-        sys.stderr.write(f"modalrub: {message.strip()}\n")
-        sys.stderr.flush()
-
-    def complete_run(self):
-        for msg in self.runtime_errors:
-            sys.stderr.write(f"modalrub: {msg}\n")
-
-
 class _RelativeDB(SqliteDB):
     """doit's SQLite task database with the files keyed relative to the case directory (the
     database's grandparent), so that a copied or moved case keeps its records."""
@@ -388,7 +341,7 @@ class _Loader(TaskLoader2):
 
     def load_doit_config(self):
         return {"dep_file": str(self.case.out / _DB), "backend": "modalrub",
-                "reporter": _Reporter, "check_file_uptodate": "md5"}
+                "reporter": Reporter, "check_file_uptodate": "md5"}
 
     def load_tasks(self, cmd, pos_args):
         return self.tasks
@@ -420,77 +373,6 @@ def _selected(case: Case, until: str | None) -> list[str]:
     return names[: names.index(until) + 1]
 
 
-class _Prefixed(io.TextIOBase):
-    """A text stream writing to ``stream`` with ``prefix`` at the start of every line.
-
-    Whole lines are written at once (and flushed), so that the lines of processes sharing a
-    terminal or a log do not mix within a line; a partial line waits for its end or a flush.
-    """
-
-    _LINES = re.compile(r"(?<=\n)|(?<=\r)(?!\n)")
-
-    def __init__(self, stream, prefix: str):
-        super().__init__()
-        self._stream, self._prefix = stream, prefix
-        self._start, self._pending = True, ""
-
-    def writable(self) -> bool:
-        return True
-
-    def write(self, text: str) -> int:
-        for piece in self._LINES.split(text):
-            if piece:
-                self._pending += (self._prefix if self._start else "") + piece
-                self._start = piece[-1] in "\n\r"
-        cut = self._pending.rfind("\n") + 1
-        if cut:
-            self._stream.write(self._pending[:cut])
-            self._stream.flush()
-            self._pending = self._pending[cut:]
-        return len(text)
-
-    def flush(self) -> None:
-        if getattr(self._stream, "closed", False):
-            return  # the target was closed first (io's finaliser flushes the wrapper late)
-        if self._pending:
-            self._stream.write(self._pending)
-            self._pending = ""
-        self._stream.flush()
-
-    def finish(self) -> None:
-        """End a last partial line (the stream stays usable: a handler may hold it)."""
-        if not self._start:
-            self._pending += "\n"
-            self._start = True
-        self.flush()
-
-    def isatty(self) -> bool:
-        return self._stream.isatty()
-
-    def fileno(self) -> int:
-        return self._stream.fileno()
-
-    @property
-    def encoding(self):
-        return getattr(self._stream, "encoding", "utf-8")
-
-
-@contextlib.contextmanager
-def _prefixed_output(prefix: str) -> Iterator[None]:
-    """sys.stdout and sys.stderr with ``prefix`` on every line for the block."""
-    out, err = _Prefixed(sys.stdout, prefix), _Prefixed(sys.stderr, prefix)
-    saved = sys.stdout, sys.stderr
-    sys.stdout.flush()
-    sys.stderr.flush()
-    sys.stdout, sys.stderr = out, err
-    try:
-        yield
-    finally:
-        sys.stdout, sys.stderr = saved
-        out.finish()
-        err.finish()
-
-
 def run_case(case: Case, *, until: str | None = None, jobs: int = 1, force: bool = False,
              progress: bool | None = None, prefix: str | None = None,
              scheduler: str | None = None) -> int:
@@ -504,7 +386,7 @@ def run_case(case: Case, *, until: str | None = None, jobs: int = 1, force: bool
     if prefix is None:
         return _run_case(case, until=until, jobs=jobs, force=force, progress=progress,
                          scheduler=scheduler)
-    with _prefixed_output(prefix):
+    with prefixed_output(prefix):
         return _run_case(case, until=until, jobs=jobs, force=force, progress=progress,
                          named=False, scheduler=scheduler)
 
@@ -525,7 +407,7 @@ def _run_case(case: Case, *, until: str | None, jobs: int, force: bool,
                 "--force reruns every stage" if force else
                 f"the {todo[0].name} stage needs to run ({todo[0].state})"))
         for name in selected:
-            print(f"  ok   {name} (up to date)")
+            print(stage_line("ok", name, " (up to date)"), end="")
         return 0
     _BAD_INPUT.discard(str(case.path))
     with _case_lock(case):
@@ -556,12 +438,6 @@ def _run_case_quiet(case, until, jobs, force, prefix, scheduler=None):
                     scheduler=scheduler)
 
 
-def _prefixes(cases: list[Case]) -> list[str]:
-    """``name: `` of each case, padded to the longest name (the columns line up)."""
-    width = max(len(c.name) for c in cases)
-    return [f"{c.name}:".ljust(width + 2) for c in cases]
-
-
 def run_cases(cases: list[Case], *, until: str | None = None, jobs: int = 1,
               force: bool = False, scheduler: str | None = None) -> int:
     """Run several cases; with ``jobs`` > 1 and several cases, cases run side by side.
@@ -577,7 +453,7 @@ def run_cases(cases: list[Case], *, until: str | None = None, jobs: int = 1,
     elif jobs == 1:
         codes = [run_case(c, until=until, jobs=jobs, force=force, progress=False, prefix=p,
                           scheduler=scheduler)
-                 for c, p in zip(cases, _prefixes(cases), strict=True)]
+                 for c, p in zip(cases, prefixes([c.name for c in cases]), strict=True)]
     else:
         workers = min(jobs, len(cases))
         per_case = max(1, jobs // workers)
@@ -586,7 +462,7 @@ def run_cases(cases: list[Case], *, until: str | None = None, jobs: int = 1,
                                  mp_context=multiprocessing.get_context("forkserver")) as pool:
             codes = list(pool.map(_run_case_quiet, cases, [until] * len(cases),
                                   [per_case] * len(cases), [force] * len(cases),
-                                  _prefixes(cases), [scheduler] * len(cases)))
+                                  prefixes([c.name for c in cases]), [scheduler] * len(cases)))
     return max(codes, default=0)
 
 

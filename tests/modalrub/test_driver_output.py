@@ -7,7 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from modalrub import driver
+from modalrub import console, driver
 from modalrub.loading import load_case
 from tests.casefiles import toml_text
 
@@ -76,7 +76,7 @@ def test_several_cases_in_turn_prefix_every_line(tmp_path, monkeypatch, capsys):
 
 def test_prefixed_stream_writes_whole_lines():
     sink = io.StringIO()
-    s = driver._Prefixed(sink, "c: ")
+    s = console.Prefixed(sink, "c: ")
     s.write("ab")
     assert sink.getvalue() == ""  # a partial line waits
     s.write("c\nde\n\nf")
@@ -122,10 +122,10 @@ def test_two_cases_side_by_side_carry_their_names(tmp_path):
 def test_prefixed_stream_outliving_its_target_does_not_raise():
     # io's finaliser flushes the wrapper after the captured stream it wraps was closed
     # (seen under pytest on Python 3.13 as an unraisable ValueError)
-    from modalrub.driver import _Prefixed
+    from modalrub.console import Prefixed
 
     target = io.StringIO()
-    wrapper = _Prefixed(target, "case: ")
+    wrapper = Prefixed(target, "case: ")
     wrapper.write("a whole line\npartial")
     assert target.getvalue() == "case: a whole line\n"
     target.close()

@@ -23,8 +23,8 @@ from pathlib import Path
 
 from modalrub.errors import CaseError
 from modalrub.loading import load_case
+from modalrub.pipeline import ORDER
 from modalrub.schema import Case, reference_markdown
-from modalrub.stages import ORDER
 
 __all__ = ["main"]
 

@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
-import hashlib
 import json
 import multiprocessing
 import os
@@ -49,9 +48,10 @@ from doit.task import Task
 from modalrub import provenance
 from modalrub.console import Reporter, prefixed_output, prefixes, stage_line
 from modalrub.errors import CaseError
+from modalrub.pipeline import ORDER, stages_for
 from modalrub.schema import Case
-from modalrub.stages import ORDER, Stage, StageNotImplemented, stages_for
-from rom import atomic_path
+from modalrub.stages import Stage, StageNotImplemented
+from rom.files import atomic_path, file_digest
 
 __all__ = ["StageStatus", "CaseBusy", "run_cases", "status", "clean", "summary_path"]
 
@@ -79,31 +79,10 @@ def _fragment_path(case: Case, stage: Stage) -> Path:
     return case.out / _FRAGMENTS / f"{stage.name}.json"
 
 
-def _file_digest(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
-
-
-def _code_digest(stage: Stage) -> str:
-    """Hash of the source the stage runs: its packages, the stage module and the schema."""
-    files = [_ROOT / "modalrub" / "schema.py", _ROOT / "modalrub" / "stages" / "__init__.py"]
-    files += sorted((_ROOT / "modalrub" / "stages").glob(f"*{stage.name}*.py"))
-    for pkg in stage.packages:
-        files += sorted((_ROOT / pkg).rglob("*.py"))
-    h = hashlib.sha256()
-    for f in files:
-        h.update(str(f.relative_to(_ROOT)).encode())
-        h.update(f.read_bytes())
-    return h.hexdigest()[:16]
-
-
 def _fingerprint(case: Case, stage: Stage) -> dict:
     """What the stage's result depends on besides its input files."""
     return {"sections": {name: case.section_digest(name) for name in stage.sections},
-            "code": _code_digest(stage)}
+            "code": stage.code_digest()}
 
 
 def _read_fragment(path: Path) -> dict:
@@ -141,14 +120,14 @@ def _changes(case: Case, stage: Stage, values: dict, fingerprint: dict) -> list[
             why.append(f"recorded for another directory: {path.name}")
         elif not path.is_file():
             why.append(f"output missing: {path.name}")
-        elif _file_digest(path) != digest:
+        elif file_digest(path) != digest:
             why.append(f"output modified: {path.name}")
     frag = _fragment_path(case, stage)
     where = frag.relative_to(case.out)
     if not frag.is_file():
         why.append(f"bookkeeping missing: {where}")
     elif "fragment" in values:
-        if _file_digest(frag) != values["fragment"]:
+        if file_digest(frag) != values["fragment"]:
             why.append(f"bookkeeping modified: {where}")
     else:  # a record of an older version: the fragment must at least be readable
         try:
@@ -214,8 +193,8 @@ def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: di
     try:
         with atomic_path(frag) as tmp:
             tmp.write_text(json.dumps(fragment, indent=1))
-        return {"fingerprint": fingerprint, "fragment": _file_digest(frag),
-                "outputs": {str(p.relative_to(case.out)): _file_digest(p)
+        return {"fingerprint": fingerprint, "fragment": file_digest(frag),
+                "outputs": {str(p.relative_to(case.out)): file_digest(p)
                             for p in stage.outputs(case)}}
     except OSError as err:
         return TaskFailed(f"{who}: {err}")

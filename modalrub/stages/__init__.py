@@ -4,7 +4,8 @@ A stage is a module with a :class:`Stage` description and a ``run(case, *, jobs,
 function that reads the previous stage's files under ``case.out``, writes its own outputs
 atomically (``rom.atomic_path``) and returns its fragment of ``out/summary.json``.
 The driver (``modalrub.driver``) decides when a stage is up to date from the case sections it
-reads, the files it reads and the source of the packages it uses.
+reads, the files it reads and the source of the packages it uses (:meth:`Stage.code_digest`);
+``modalrub.pipeline`` chains the stages of a case.
 """
 
 from __future__ import annotations
@@ -15,8 +16,11 @@ from pathlib import Path
 
 from meshing.geometry import BladedDisk, Casing
 from modalrub.schema import LINKED_KEYS, Case
+from rom.files import content_digest
 
-__all__ = ["Stage", "StageNotImplemented", "geometry", "stages_for"]
+__all__ = ["Stage", "StageNotImplemented", "geometry"]
+
+_ROOT = Path(__file__).resolve().parents[2]
 
 
 class StageNotImplemented(RuntimeError):
@@ -45,6 +49,17 @@ class Stage:
     run: Callable[..., dict]
     distributed: bool = False
 
+    def code_digest(self) -> str:
+        """Digest of the source the stage runs: the schema, this module, the stage's own
+        modules (``modalrub/stages/*NAME*.py``) and its packages, each file with its path."""
+        stages = _ROOT / "modalrub" / "stages"
+        files = [_ROOT / "modalrub" / "schema.py", stages / "__init__.py"]
+        files += sorted(stages.glob(f"*{self.name}*.py"))
+        for pkg in self.packages:
+            files += sorted((_ROOT / pkg).rglob("*.py"))
+        return content_digest(*(chunk for f in files
+                                for chunk in (str(f.relative_to(_ROOT)).encode(), f.read_bytes())))
+
 
 def geometry(case: Case) -> tuple[BladedDisk, Casing]:
     """The case's (disk, casing) geometry, shared by the beam model and the meshes."""
@@ -55,19 +70,3 @@ def geometry(case: Case) -> tuple[BladedDisk, Casing]:
                       hub_radius=d.hub_radius,
                       **{name: getattr(d, name) for name in LINKED_KEYS})
     return disk, Casing(radius=c.radius, thickness=c.thickness, width=c.width)
-
-
-ORDER = ("mesh", "modes", "rom", "simulate", "study", "report")
-
-
-def stages_for(case: Case) -> list[Stage]:
-    """The stages of a case's pipeline, in order (``mesh`` only for the 2D model, ``study``
-    only for a case with a study grid)."""
-    from modalrub.stages import mesh, modes, report, rom, simulate, study
-
-    chain = [modes.STAGE, rom.STAGE, simulate.STAGE, report.STAGE]
-    if case.model.type == "fem":
-        chain.insert(0, mesh.STAGE)
-    if case.study.grid:
-        chain.insert(-1, study.STAGE)
-    return chain

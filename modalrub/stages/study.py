@@ -39,7 +39,6 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import hashlib
 import inspect
 import io
 import json
@@ -57,6 +56,7 @@ from modalrub.grids import grid_points
 from modalrub.schema import SECTIONS, Case, format_value
 from modalrub.stages import Stage, mesh, modes, rom, simulate
 from rom import atomic_path
+from rom.files import content_digest
 
 __all__ = ["bisect", "equivalent_count", "map_csv", "next_speeds", "study_warnings",
            "run_study", "run_key", "structure_key"]
@@ -108,7 +108,7 @@ def bisect(coarse: Sequence[float], tolerance: float,
 
 
 def _digest(data) -> str:
-    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:20]
+    return content_digest(json.dumps(data, sort_keys=True).encode())
 
 
 def _chain(case: Case) -> list[Stage]:
@@ -118,12 +118,10 @@ def _chain(case: Case) -> list[Stage]:
 
 def _code(stage: Stage, memo: dict | None) -> str:
     """The source digest the driver uses for a stage's staleness (read once per study)."""
-    from modalrub.driver import _code_digest
-
     if memo is None:
-        return _code_digest(stage)
+        return stage.code_digest()
     if stage.name not in memo:
-        memo[stage.name] = _code_digest(stage)
+        memo[stage.name] = stage.code_digest()
     return memo[stage.name]
 
 
@@ -133,7 +131,7 @@ def _task_code(memo: dict | None) -> str:
     if memo is not None and "tasks" in memo:
         return memo["tasks"]
     text = inspect.getsource(_structure_task) + inspect.getsource(_run_task)
-    digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+    digest = content_digest(text.encode())
     if memo is not None:
         memo["tasks"] = digest
     return digest

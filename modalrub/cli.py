@@ -7,8 +7,10 @@
     modalrub show CASE...
     modalrub schema [--output FILE]
 
-Exit status: 0 success, 1 a stage failed or a fault of the environment (a full disk, no
-permission, a damaged results file), 2 a bad case file or bad arguments.
+Exit status: 0 success; 2 a bad case file or bad arguments (``modalrub.errors.InputError``),
+or a case another process is running; 1 a fault of the environment (a full disk, no
+permission, an unreachable scheduler), a damaged results file, or an internal error (a bug,
+reported in one line with where it was raised).
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ import math
 import sys
 from pathlib import Path
 
-from modalrub.errors import CaseError
+from modalrub.errors import CaseError, InputError, internal_error, wants_traceback
 from modalrub.loading import load_case
 from modalrub.pipeline import ORDER
 from modalrub.schema import Case, reference_markdown
@@ -63,15 +65,18 @@ def _cmd_run(args) -> int:
     from modalrub.grids import with_grid
 
     if args.jobs < 1:
-        raise CaseError("--jobs", "", f"expected a positive integer, got {args.jobs}")
+        raise InputError(f"--jobs: expected a positive integer, got {args.jobs}")
     cases = _load_all(args.case)
     if args.set:
         grid = parse_set(args.set)
         cases = [with_grid(c, grid) for c in cases]
     if args.scheduler is not None:  # an unreachable scheduler fails before anything runs
-        from contact.engine import DaskEngine
+        from contact.engine import DaskEngine, EngineError
 
-        DaskEngine(args.scheduler).close()
+        try:
+            DaskEngine(args.scheduler).close()
+        except EngineError as err:  # the argument names no scheduler that can run
+            raise InputError(str(err)) from None
     return driver.run_cases(cases, until=args.until, jobs=args.jobs, force=args.force,
                             scheduler=args.scheduler)
 
@@ -100,10 +105,6 @@ def _fmt(value, spec=".2f", missing="-"):
     return missing if value is None else format(value, spec)
 
 
-class _Damaged(RuntimeError):
-    """A results file that cannot be read (exit status 1)."""
-
-
 _RPM = 60.0 / (2.0 * math.pi)  # rpm per rad/s
 _HZ = 1.0 / (2.0 * math.pi)  # Hz per rad/s
 _CSV_COLUMNS = ("omega", "motion", "tail_amplitude", "contact_fraction",
@@ -126,6 +127,7 @@ def _sweep_csv(case_name: str, summary: dict) -> str:
 def _cmd_show(args) -> int:
     from contact import guard
     from modalrub import driver
+    from rom.files import DamagedFileError
 
     header = True
     for case in _load_all(args.case):
@@ -140,8 +142,8 @@ def _cmd_show(args) -> int:
             if not isinstance(s, dict):
                 raise ValueError("not a JSON object")
         except (UnicodeDecodeError, ValueError) as err:
-            raise _Damaged(f"{path}: not a readable summary ({err}); modalrub run "
-                           f"{case.directory} rewrites it") from None
+            raise DamagedFileError(f"{path}: not a readable summary ({err}); modalrub run "
+                                   f"{case.directory} rewrites it") from None
         if args.json:  # one JSON object per case and line
             print(json.dumps(s))
             continue
@@ -270,10 +272,12 @@ def _cmd_export(args) -> int:
     from post.paraview import write_pair, write_tip_series
     from rom import read_modes
 
+    if args.frames < 1:
+        raise InputError(f"--frames: expected a positive integer, got {args.frames}")
     for case in _load_all(args.case):
         paths = modes_stage.outputs(case)
         if not all(p.is_file() for p in paths):
-            raise ValueError(f"{case.out}: no modes yet (run: modalrub run {case.directory} "
+            raise InputError(f"{case.out}: no modes yet (run: modalrub run {case.directory} "
                              "--until modes)")
         sweep = read_sweep(case.out) if (case.out / "sim" / "sweep.npz").is_file() else None
         target = case.out / "paraview"
@@ -384,19 +388,22 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         return args.func(args)
-    except CaseError as err:
+    except InputError as err:  # a case file, an argument, a request the driver refuses
         print(f"modalrub: {err}", file=sys.stderr)
         return 2
-    except Exception as err:  # driver-level refusals (busy case, bad --until)
-        from modalrub.driver import CaseBusy
+    except Exception as err:
+        from modalrub.driver import FAULTS, CaseBusy
 
-        if isinstance(err, CaseBusy | ValueError):
+        if isinstance(err, CaseBusy):
             print(f"modalrub: {err}", file=sys.stderr)
             return 2
-        if isinstance(err, OSError | _Damaged):  # the environment: disk, permissions
+        if isinstance(err, FAULTS):  # the environment (disk, permissions), a damaged file
             print(f"modalrub: {err}", file=sys.stderr)
             return 1
-        raise
+        if wants_traceback():
+            raise
+        print(f"modalrub: {internal_error(err)}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

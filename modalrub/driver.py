@@ -21,6 +21,11 @@ ends (``modalrub.console``); a failure's message goes to stderr. When several ca
 (``run_cases``), every line of a case, its stages' included, starts with the case's name
 instead (``paper-n22-k4:   run  simulate``), so that the lines of cases run side by side can be
 told apart; progress bars are then off, as they are when stderr is not a terminal.
+
+A failing stage is one line on stderr, and its class gives the run's exit status: an
+``InputError`` (the stage refused its input) 2; a fault of the environment or of a stored file
+(:data:`FAULTS`) 1; anything else is a bug, an internal error naming where it was raised
+(``modalrub.errors``), 1.
 """
 
 from __future__ import annotations
@@ -33,7 +38,6 @@ import os
 import sqlite3
 import sys
 import time
-import traceback
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -45,17 +49,18 @@ from doit.doit_cmd import DoitMain
 from doit.exceptions import TaskFailed
 from doit.task import Task
 
+from contact.engine import EngineError
 from modalrub import provenance
 from modalrub.console import Reporter, prefixed_output, prefixes, stage_line
-from modalrub.errors import CaseError
+from modalrub.errors import InputError, internal_error, wants_traceback
 from modalrub.pipeline import ORDER, stages_for
 from modalrub.schema import Case
 from modalrub.stages import Stage, StageNotImplemented
-from rom.files import atomic_path, file_digest
+from rom.files import DamagedFileError, atomic_path, file_digest
 
-__all__ = ["StageStatus", "CaseBusy", "run_cases", "status", "clean", "summary_path"]
+__all__ = ["FAULTS", "CaseBusy", "InputFailed", "RequestRefused", "StageStatus", "clean",
+           "run_case", "run_cases", "status", "summary_path"]
 
-_ROOT = Path(__file__).resolve().parent.parent
 _DB = ".doit.sqlite"
 _FRAGMENTS = ".stages"
 
@@ -64,11 +69,18 @@ class CaseBusy(RuntimeError):
     """Another process is running this case."""
 
 
-# Errors a stage raises for bad input, an impossible request or a fault of the environment
-# (a full disk, no permission): reported in one line.
-_EXPECTED_ERRORS = (StageNotImplemented, ValueError, OSError)
-# the cases whose last run had a stage refuse its input (CaseError): run exits with 2
-_BAD_INPUT: set[str] = set()
+class RequestRefused(InputError):
+    """A request the driver refuses: a stage the case does not have, an ``out/`` it did not
+    make."""
+
+
+# Faults of the environment (a full disk, no permission, an unreachable scheduler) or of a
+# stored file, and a stage that cannot run for the case: one line, exit status 1
+FAULTS = (OSError, DamagedFileError, EngineError, StageNotImplemented)
+
+
+class InputFailed(TaskFailed):
+    """A stage that refused its input (an InputError): the run's exit status is 2."""
 
 
 def summary_path(case: Case) -> Path:
@@ -86,13 +98,15 @@ def _fingerprint(case: Case, stage: Stage) -> dict:
 
 
 def _read_fragment(path: Path) -> dict:
-    """A stage's summary fragment; ValueError naming the file if it is not a JSON object."""
+    """A stage's summary fragment; DamagedFileError naming the file if it is not a JSON
+    object."""
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
-        raise ValueError(f"{path}: not a readable summary fragment ({err})") from None
+        raise DamagedFileError(f"{path}: not a readable summary fragment ({err})") from None
     if not isinstance(data, dict):
-        raise ValueError(f"{path}: not a readable summary fragment (not a JSON object)")
+        raise DamagedFileError(f"{path}: not a readable summary fragment (not a JSON "
+                               "object)")
     return data
 
 
@@ -132,7 +146,7 @@ def _changes(case: Case, stage: Stage, values: dict, fingerprint: dict) -> list[
     else:  # a record of an older version: the fragment must at least be readable
         try:
             _read_fragment(frag)
-        except ValueError:
+        except DamagedFileError:
             why.append(f"bookkeeping damaged: {where}")
     return why
 
@@ -143,15 +157,6 @@ def _uptodate(case: Case, stage: Stage, fingerprint: dict):
     def check(task, values):
         return bool(values) and not _changes(case, stage, values, fingerprint)
     return check
-
-
-def _where(err: BaseException) -> str:
-    """file:line of the innermost frame of a traceback, relative to the source tree."""
-    frame = traceback.extract_tb(err.__traceback__)[-1]
-    path = Path(frame.filename)
-    with contextlib.suppress(ValueError):
-        path = path.relative_to(_ROOT)
-    return f"{path}:{frame.lineno}"
 
 
 def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: dict,
@@ -169,18 +174,15 @@ def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: di
         # the failure's one line is the message: objects the error leaves half-closed (a
         # zip file on a full disk) must not print "Exception ignored" when they are freed
         sys.unraisablehook = lambda unraisable: None
-        if isinstance(err, CaseError):
-            _BAD_INPUT.add(str(case.path))
+        if isinstance(err, InputError):
+            return InputFailed(f"{who}: {err}")
         if isinstance(err, OSError) and not err.filename:  # name where it was writing
             return TaskFailed(f"{who}: {case.out}: {err.strerror or err}")
-        if isinstance(err, _EXPECTED_ERRORS):
+        if isinstance(err, FAULTS):
             return TaskFailed(f"{who}: {err}")
-        if os.environ.get("MODALRUB_TRACEBACK"):
+        if wants_traceback():
             raise
-        # a bug: one line, the traceback on demand
-        return TaskFailed(f"{who}: internal error: "
-                          f"{type(err).__name__}: {err} (at {_where(err)}; set "
-                          "MODALRUB_TRACEBACK=1 for the traceback)")
+        return TaskFailed(f"{who}: {internal_error(err)}")  # a bug
     finally:
         sys.unraisablehook = hook
     missing = [str(p) for p in stage.outputs(case) if not p.is_file()]
@@ -311,16 +313,16 @@ def _damaged_db(path: Path) -> str | None:
 
 
 class _Loader(TaskLoader2):
-    def __init__(self, case: Case, tasks: list[Task]):
+    def __init__(self, case: Case, tasks: list[Task], reporter: Reporter):
         super().__init__()
-        self.case, self.tasks = case, tasks
+        self.case, self.tasks, self.reporter = case, tasks, reporter
 
     def setup(self, opt_values):
         pass
 
     def load_doit_config(self):
         return {"dep_file": str(self.case.out / _DB), "backend": "modalrub",
-                "reporter": Reporter, "check_file_uptodate": "md5"}
+                "reporter": self.reporter, "check_file_uptodate": "md5"}
 
     def load_tasks(self, cmd, pos_args):
         return self.tasks
@@ -343,19 +345,20 @@ def _selected(case: Case, until: str | None) -> list[str]:
     if until is None:
         return names
     if until not in ORDER:
-        raise ValueError(f"unknown stage '{until}' (stages: {', '.join(ORDER)})")
+        raise RequestRefused(f"unknown stage '{until}' (stages: {', '.join(ORDER)})")
     if until not in names:
         why = "a case without a study grid ([study.grid] or --set)" if until == "study" \
             else f"model = '{case.model.type}'"
-        raise ValueError(f"{case.name}: the {until} stage is not part of {why} (stages: "
-                         f"{', '.join(names)})")
+        raise RequestRefused(f"{case.name}: the {until} stage is not part of {why} "
+                             f"(stages: {', '.join(names)})")
     return names[: names.index(until) + 1]
 
 
 def run_case(case: Case, *, until: str | None = None, jobs: int = 1, force: bool = False,
              progress: bool | None = None, prefix: str | None = None,
              scheduler: str | None = None) -> int:
-    """Bring one case up to date (to ``until``); returns 0 on success, 1 on failure.
+    """Bring one case up to date (to ``until``); returns 0 on success, 2 when a stage refused
+    its input (an InputError), 1 on any other failure.
 
     ``progress`` shows progress bars for long stages; by default when stderr is a terminal.
     ``prefix`` starts every line the case's run prints, its stages' included, in place of
@@ -388,7 +391,7 @@ def _run_case(case: Case, *, until: str | None, jobs: int, force: bool,
         for name in selected:
             print(stage_line("ok", name, " (up to date)"), end="")
         return 0
-    _BAD_INPUT.discard(str(case.path))
+    reporter = Reporter(sys.stdout, {"failure_verbosity": 0})
     with _case_lock(case):
         # temporaries of an interrupted run: no process owns them while we hold the lock
         for tmp in case.out.rglob(".*.tmp"):
@@ -403,13 +406,14 @@ def _run_case(case: Case, *, until: str | None, jobs: int, force: bool,
                 extra.unlink(missing_ok=True)
         tasks = _tasks(case, jobs=jobs, progress=progress, named=named, scheduler=scheduler)
         args = ["run", *(["--always-execute"] if force else []), *selected]
-        main = DoitMain(_Loader(case, tasks), config_filenames=(),
+        main = DoitMain(_Loader(case, tasks, reporter), config_filenames=(),
                         extra_config={"BACKEND": {"modalrub": "modalrub.driver:TaskDB"}})
         code = main.run(args)
         write_summary(case)
     if code == 0:
         return 0
-    return 2 if str(case.path) in _BAD_INPUT else 1
+    refused = any(isinstance(f["exception"], InputFailed) for f in reporter.failures)
+    return 2 if refused else 1
 
 
 def _run_case_quiet(case, until, jobs, force, prefix, scheduler=None):
@@ -532,7 +536,7 @@ def clean(case: Case) -> list[Path]:
     """Remove everything the driver made for a case (its ``out/``).
 
     An ``out/`` without the driver's bookkeeping (``.doit.sqlite``, ``.stages/`` or
-    ``.lock``) is not the driver's and is refused (ValueError).
+    ``.lock``) is not the driver's and is refused (:class:`RequestRefused`).
     """
     import shutil
 
@@ -540,8 +544,8 @@ def clean(case: Case) -> list[Path]:
     if case.out.exists():
         if not case.out.is_dir() or not any((case.out / n).exists()
                                             for n in (_DB, _FRAGMENTS, ".lock")):
-            raise ValueError(f"{case.out}: not made by modalrub (no {_DB}, {_FRAGMENTS}/ or "
-                             ".lock), not removed")
+            raise RequestRefused(f"{case.out}: not made by modalrub (no {_DB}, "
+                                 f"{_FRAGMENTS}/ or .lock), not removed")
         with _case_lock(case):
             for p in sorted(case.out.iterdir()):
                 if p.name == ".lock":

@@ -40,7 +40,10 @@ def _two_cases(tmp_path, names=("alpha", "beta-two")):
 
 
 def _printing_stages(fail: str | None = None):
-    """The fake stages, each printing two lines and one on stderr (``fail`` then raising)."""
+    """The fake stages, each printing two lines and one on stderr (``fail`` then refusing to
+    run: an expected failure, reported as its message alone)."""
+    from modalrub.stages import StageNotImplemented
+
     stages = []
     for st in fake_stages.STAGES:
         def run(case, *, jobs=1, progress=False, _run=st.run, _name=st.name):
@@ -49,7 +52,7 @@ def _printing_stages(fail: str | None = None):
             sys.stdout.write("pieces\n")
             print(f"{_name} warns", file=sys.stderr)
             if _name == fail:
-                raise ValueError(f"{_name} refuses")
+                raise StageNotImplemented(f"{_name} refuses")
             return _run(case, jobs=jobs, progress=progress)
         stages.append(st.__class__(**{**st.__dict__, "run": run}))
     return stages

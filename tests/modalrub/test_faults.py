@@ -15,9 +15,11 @@ from pathlib import Path
 
 import pytest
 
+from contact.engine import EngineError
 from modalrub import driver
 from modalrub.errors import CaseError
 from modalrub.loading import load_case
+from rom.files import DamagedFileError
 
 from . import fake_stages
 
@@ -128,6 +130,13 @@ def _failing(error):
     (IndexError("index 0 is out of bounds"), 1,
      "demo: simulate: internal error: IndexError: index 0 is out of bounds (at "
      "tests/modalrub/test_faults.py:"),
+    (ValueError("operands could not be broadcast together"), 1,
+     "demo: simulate: internal error: ValueError: operands could not be broadcast together (at "
+     "tests/modalrub/test_faults.py:"),
+    (DamagedFileError("out/rom.npz: not a readable modal interface file"), 1,
+     "demo: simulate: out/rom.npz: not a readable modal interface file"),
+    (EngineError("--scheduler tcp://h:1: no Dask scheduler answers there"), 1,
+     "demo: simulate: --scheduler tcp://h:1: no Dask scheduler answers there"),
 ])
 def test_a_failing_stage_is_one_line_and_leaves_nothing_finished(case, monkeypatch, capsys,
                                                                  error, code, line):

@@ -25,6 +25,7 @@ from modalrub.errors import CaseError
 from modalrub.schema import Case
 from modalrub.stages import mesh as mesh_stage
 from rom import ModeSet, StructureModes
+from rom.files import DamagedFileError
 
 __all__ = ["compute", "face_interpolation", "interface_operators"]
 
@@ -99,7 +100,8 @@ def _read(case: Case):
         expect = full_mesh(sector)
         if (expect.points.shape != full.points.shape
                 or np.abs(expect.points - full.points).max() > 1e-12):
-            raise ValueError(f"{path}: not the full mesh of its sector (rerun the mesh stage)")
+            raise DamagedFileError(f"{path}: not the full mesh of its sector (rerun the mesh "
+                                   "stage)")
     return meshes
 
 

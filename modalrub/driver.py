@@ -16,29 +16,28 @@ missing or differs from the one recorded is stale.
 ``out/summary.json`` gathers the summary fragments of the stages that are up to date; it is
 rewritten after every run.
 
-What a run prints, on stdout: the case's name, then a line as each stage starts
-(``  run  simulate``) and one as it ends, with its wall time (``  done simulate (52.3 s)``, or
-``  fail ...``; the failure's message goes to stderr), or ``  ok   simulate (up to date)``.
-When several cases run (``run_cases``), every line of a case, its stages' included, starts
-with the case's name instead (``paper-n22-k4:   run  simulate``), so that the lines of cases run
-side by side can be told apart; progress bars are then off, as they are when stderr is not a
-terminal.
+What a run prints, on stdout: the case's name, then a line as each stage starts and one as it
+ends (``modalrub.console``); a failure's message goes to stderr. When several cases run
+(``run_cases``), every line of a case, its stages' included, starts with the case's name
+instead (``paper-n22-k4:   run  simulate``), so that the lines of cases run side by side can be
+told apart; progress bars are then off, as they are when stderr is not a terminal.
+
+A failing stage is one line on stderr, and its class gives the run's exit status: an
+``InputError`` (the stage refused its input) 2; a fault of the environment or of a stored file
+(:data:`FAULTS`) 1; anything else is a bug, an internal error naming where it was raised
+(``modalrub.errors``), 1.
 """
 
 from __future__ import annotations
 
 import contextlib
 import fcntl
-import hashlib
-import io
 import json
 import multiprocessing
 import os
-import re
 import sqlite3
 import sys
 import time
-import traceback
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -48,17 +47,20 @@ from doit.cmd_base import TaskLoader2
 from doit.dependency import Dependency, MD5Checker, SqliteDB
 from doit.doit_cmd import DoitMain
 from doit.exceptions import TaskFailed
-from doit.reporter import ConsoleReporter
 from doit.task import Task
 
+from contact.engine import EngineError
 from modalrub import provenance
-from modalrub.schema import Case, CaseError
-from modalrub.stages import ORDER, Stage, StageNotImplemented, stages_for
-from rom import atomic_path
+from modalrub.console import Reporter, prefixed_output, prefixes, stage_line
+from modalrub.errors import InputError, internal_error, wants_traceback
+from modalrub.pipeline import ORDER, stages_for
+from modalrub.schema import Case
+from modalrub.stages import Stage, StageNotImplemented
+from rom.files import DamagedFileError, atomic_path, file_digest
 
-__all__ = ["StageStatus", "CaseBusy", "run_cases", "status", "clean", "summary_path"]
+__all__ = ["FAULTS", "CaseBusy", "InputFailed", "RequestRefused", "StageStatus", "clean",
+           "run_case", "run_cases", "status", "summary_path"]
 
-_ROOT = Path(__file__).resolve().parent.parent
 _DB = ".doit.sqlite"
 _FRAGMENTS = ".stages"
 
@@ -67,11 +69,18 @@ class CaseBusy(RuntimeError):
     """Another process is running this case."""
 
 
-# Errors a stage raises for bad input, an impossible request or a fault of the environment
-# (a full disk, no permission): reported in one line.
-_EXPECTED_ERRORS = (StageNotImplemented, ValueError, OSError)
-# the cases whose last run had a stage refuse its input (CaseError): run exits with 2
-_BAD_INPUT: set[str] = set()
+class RequestRefused(InputError):
+    """A request the driver refuses: a stage the case does not have, an ``out/`` it did not
+    make."""
+
+
+# Faults of the environment (a full disk, no permission, an unreachable scheduler) or of a
+# stored file, and a stage that cannot run for the case: one line, exit status 1
+FAULTS = (OSError, DamagedFileError, EngineError, StageNotImplemented)
+
+
+class InputFailed(TaskFailed):
+    """A stage that refused its input (an InputError): the run's exit status is 2."""
 
 
 def summary_path(case: Case) -> Path:
@@ -82,41 +91,22 @@ def _fragment_path(case: Case, stage: Stage) -> Path:
     return case.out / _FRAGMENTS / f"{stage.name}.json"
 
 
-def _file_digest(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
-
-
-def _code_digest(stage: Stage) -> str:
-    """Hash of the source the stage runs: its packages, the stage module and the schema."""
-    files = [_ROOT / "modalrub" / "schema.py", _ROOT / "modalrub" / "stages" / "__init__.py"]
-    files += sorted((_ROOT / "modalrub" / "stages").glob(f"*{stage.name}*.py"))
-    for pkg in stage.packages:
-        files += sorted((_ROOT / pkg).rglob("*.py"))
-    h = hashlib.sha256()
-    for f in files:
-        h.update(str(f.relative_to(_ROOT)).encode())
-        h.update(f.read_bytes())
-    return h.hexdigest()[:16]
-
-
 def _fingerprint(case: Case, stage: Stage) -> dict:
     """What the stage's result depends on besides its input files."""
     return {"sections": {name: case.section_digest(name) for name in stage.sections},
-            "code": _code_digest(stage)}
+            "code": stage.code_digest()}
 
 
 def _read_fragment(path: Path) -> dict:
-    """A stage's summary fragment; ValueError naming the file if it is not a JSON object."""
+    """A stage's summary fragment; DamagedFileError naming the file if it is not a JSON
+    object."""
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
-        raise ValueError(f"{path}: not a readable summary fragment ({err})") from None
+        raise DamagedFileError(f"{path}: not a readable summary fragment ({err})") from None
     if not isinstance(data, dict):
-        raise ValueError(f"{path}: not a readable summary fragment (not a JSON object)")
+        raise DamagedFileError(f"{path}: not a readable summary fragment (not a JSON "
+                               "object)")
     return data
 
 
@@ -144,19 +134,19 @@ def _changes(case: Case, stage: Stage, values: dict, fingerprint: dict) -> list[
             why.append(f"recorded for another directory: {path.name}")
         elif not path.is_file():
             why.append(f"output missing: {path.name}")
-        elif _file_digest(path) != digest:
+        elif file_digest(path) != digest:
             why.append(f"output modified: {path.name}")
     frag = _fragment_path(case, stage)
     where = frag.relative_to(case.out)
     if not frag.is_file():
         why.append(f"bookkeeping missing: {where}")
     elif "fragment" in values:
-        if _file_digest(frag) != values["fragment"]:
+        if file_digest(frag) != values["fragment"]:
             why.append(f"bookkeeping modified: {where}")
     else:  # a record of an older version: the fragment must at least be readable
         try:
             _read_fragment(frag)
-        except ValueError:
+        except DamagedFileError:
             why.append(f"bookkeeping damaged: {where}")
     return why
 
@@ -167,15 +157,6 @@ def _uptodate(case: Case, stage: Stage, fingerprint: dict):
     def check(task, values):
         return bool(values) and not _changes(case, stage, values, fingerprint)
     return check
-
-
-def _where(err: BaseException) -> str:
-    """file:line of the innermost frame of a traceback, relative to the source tree."""
-    frame = traceback.extract_tb(err.__traceback__)[-1]
-    path = Path(frame.filename)
-    with contextlib.suppress(ValueError):
-        path = path.relative_to(_ROOT)
-    return f"{path}:{frame.lineno}"
 
 
 def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: dict,
@@ -193,18 +174,15 @@ def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: di
         # the failure's one line is the message: objects the error leaves half-closed (a
         # zip file on a full disk) must not print "Exception ignored" when they are freed
         sys.unraisablehook = lambda unraisable: None
-        if isinstance(err, CaseError):
-            _BAD_INPUT.add(str(case.path))
+        if isinstance(err, InputError):
+            return InputFailed(f"{who}: {err}")
         if isinstance(err, OSError) and not err.filename:  # name where it was writing
             return TaskFailed(f"{who}: {case.out}: {err.strerror or err}")
-        if isinstance(err, _EXPECTED_ERRORS):
+        if isinstance(err, FAULTS):
             return TaskFailed(f"{who}: {err}")
-        if os.environ.get("MODALRUB_TRACEBACK"):
+        if wants_traceback():
             raise
-        # a bug: one line, the traceback on demand
-        return TaskFailed(f"{who}: internal error: "
-                          f"{type(err).__name__}: {err} (at {_where(err)}; set "
-                          "MODALRUB_TRACEBACK=1 for the traceback)")
+        return TaskFailed(f"{who}: {internal_error(err)}")  # a bug
     finally:
         sys.unraisablehook = hook
     missing = [str(p) for p in stage.outputs(case) if not p.is_file()]
@@ -217,8 +195,8 @@ def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: di
     try:
         with atomic_path(frag) as tmp:
             tmp.write_text(json.dumps(fragment, indent=1))
-        return {"fingerprint": fingerprint, "fragment": _file_digest(frag),
-                "outputs": {str(p.relative_to(case.out)): _file_digest(p)
+        return {"fingerprint": fingerprint, "fragment": file_digest(frag),
+                "outputs": {str(p.relative_to(case.out)): file_digest(p)
                             for p in stage.outputs(case)}}
     except OSError as err:
         return TaskFailed(f"{who}: {err}")
@@ -247,49 +225,6 @@ def _tasks(case: Case, *, jobs: int = 1, progress: bool = False,
         ))
         previous = stage.name
     return tasks
-
-
-def _seconds(seconds: float) -> str:
-    return f"{seconds:.1f} s" if seconds < 100 else f"{seconds:.0f} s"
-
-
-class _Reporter(ConsoleReporter):
-    """A line as each stage starts and one as it ends, with its wall time; a failing stage's
-    message alone (stderr), without a traceback."""
-
-    def __init__(self, outstream, options):
-        super().__init__(outstream, options)
-        self._started = {}
-
-    def write(self, text):
-        sys.stdout.write(text)  # the current stdout (doit binds the one of its import time)
-        sys.stdout.flush()  # a line as it happens, also into a pipe or a CI log
-
-    def _took(self, task) -> str:
-        start = self._started.pop(task.name, None)
-        return "" if start is None else f" ({_seconds(time.perf_counter() - start)})"
-
-    def execute_task(self, task):
-        self._started[task.name] = time.perf_counter()
-        self.write(f"  run  {task.name}\n")
-
-    def add_success(self, task):
-        self.write(f"  done {task.name}{self._took(task)}\n")
-
-    def skip_uptodate(self, task):
-        self.write(f"  ok   {task.name} (up to date)\n")
-
-    def add_failure(self, task, fail):
-        self.failures.append({"task": task, "exception": fail})
-        if task.name in self._started:
-            self.write(f"  fail {task.name}{self._took(task)}\n")
-        message = fail.message if isinstance(fail, TaskFailed) else fail.get_msg()
-        sys.stderr.write(f"modalrub: {message.strip()}\n")
-        sys.stderr.flush()
-
-    def complete_run(self):
-        for msg in self.runtime_errors:
-            sys.stderr.write(f"modalrub: {msg}\n")
 
 
 class _RelativeDB(SqliteDB):
@@ -378,16 +313,16 @@ def _damaged_db(path: Path) -> str | None:
 
 
 class _Loader(TaskLoader2):
-    def __init__(self, case: Case, tasks: list[Task]):
+    def __init__(self, case: Case, tasks: list[Task], reporter: Reporter):
         super().__init__()
-        self.case, self.tasks = case, tasks
+        self.case, self.tasks, self.reporter = case, tasks, reporter
 
     def setup(self, opt_values):
         pass
 
     def load_doit_config(self):
         return {"dep_file": str(self.case.out / _DB), "backend": "modalrub",
-                "reporter": _Reporter, "check_file_uptodate": "md5"}
+                "reporter": self.reporter, "check_file_uptodate": "md5"}
 
     def load_tasks(self, cmd, pos_args):
         return self.tasks
@@ -410,90 +345,20 @@ def _selected(case: Case, until: str | None) -> list[str]:
     if until is None:
         return names
     if until not in ORDER:
-        raise ValueError(f"unknown stage '{until}' (stages: {', '.join(ORDER)})")
+        raise RequestRefused(f"unknown stage '{until}' (stages: {', '.join(ORDER)})")
     if until not in names:
         why = "a case without a study grid ([study.grid] or --set)" if until == "study" \
             else f"model = '{case.model.type}'"
-        raise ValueError(f"{case.name}: the {until} stage is not part of {why} (stages: "
-                         f"{', '.join(names)})")
+        raise RequestRefused(f"{case.name}: the {until} stage is not part of {why} "
+                             f"(stages: {', '.join(names)})")
     return names[: names.index(until) + 1]
-
-
-class _Prefixed(io.TextIOBase):
-    """A text stream writing to ``stream`` with ``prefix`` at the start of every line.
-
-    Whole lines are written at once (and flushed), so that the lines of processes sharing a
-    terminal or a log do not mix within a line; a partial line waits for its end or a flush.
-    """
-
-    _LINES = re.compile(r"(?<=\n)|(?<=\r)(?!\n)")
-
-    def __init__(self, stream, prefix: str):
-        super().__init__()
-        self._stream, self._prefix = stream, prefix
-        self._start, self._pending = True, ""
-
-    def writable(self) -> bool:
-        return True
-
-    def write(self, text: str) -> int:
-        for piece in self._LINES.split(text):
-            if piece:
-                self._pending += (self._prefix if self._start else "") + piece
-                self._start = piece[-1] in "\n\r"
-        cut = self._pending.rfind("\n") + 1
-        if cut:
-            self._stream.write(self._pending[:cut])
-            self._stream.flush()
-            self._pending = self._pending[cut:]
-        return len(text)
-
-    def flush(self) -> None:
-        if getattr(self._stream, "closed", False):
-            return  # the target was closed first (io's finaliser flushes the wrapper late)
-        if self._pending:
-            self._stream.write(self._pending)
-            self._pending = ""
-        self._stream.flush()
-
-    def finish(self) -> None:
-        """End a last partial line (the stream stays usable: a handler may hold it)."""
-        if not self._start:
-            self._pending += "\n"
-            self._start = True
-        self.flush()
-
-    def isatty(self) -> bool:
-        return self._stream.isatty()
-
-    def fileno(self) -> int:
-        return self._stream.fileno()
-
-    @property
-    def encoding(self):
-        return getattr(self._stream, "encoding", "utf-8")
-
-
-@contextlib.contextmanager
-def _prefixed_output(prefix: str) -> Iterator[None]:
-    """sys.stdout and sys.stderr with ``prefix`` on every line for the block."""
-    out, err = _Prefixed(sys.stdout, prefix), _Prefixed(sys.stderr, prefix)
-    saved = sys.stdout, sys.stderr
-    sys.stdout.flush()
-    sys.stderr.flush()
-    sys.stdout, sys.stderr = out, err
-    try:
-        yield
-    finally:
-        sys.stdout, sys.stderr = saved
-        out.finish()
-        err.finish()
 
 
 def run_case(case: Case, *, until: str | None = None, jobs: int = 1, force: bool = False,
              progress: bool | None = None, prefix: str | None = None,
              scheduler: str | None = None) -> int:
-    """Bring one case up to date (to ``until``); returns 0 on success, 1 on failure.
+    """Bring one case up to date (to ``until``); returns 0 on success, 2 when a stage refused
+    its input (an InputError), 1 on any other failure.
 
     ``progress`` shows progress bars for long stages; by default when stderr is a terminal.
     ``prefix`` starts every line the case's run prints, its stages' included, in place of
@@ -503,7 +368,7 @@ def run_case(case: Case, *, until: str | None = None, jobs: int = 1, force: bool
     if prefix is None:
         return _run_case(case, until=until, jobs=jobs, force=force, progress=progress,
                          scheduler=scheduler)
-    with _prefixed_output(prefix):
+    with prefixed_output(prefix):
         return _run_case(case, until=until, jobs=jobs, force=force, progress=progress,
                          named=False, scheduler=scheduler)
 
@@ -524,9 +389,9 @@ def _run_case(case: Case, *, until: str | None, jobs: int, force: bool,
                 "--force reruns every stage" if force else
                 f"the {todo[0].name} stage needs to run ({todo[0].state})"))
         for name in selected:
-            print(f"  ok   {name} (up to date)")
+            print(stage_line("ok", name, " (up to date)"), end="")
         return 0
-    _BAD_INPUT.discard(str(case.path))
+    reporter = Reporter(sys.stdout, {"failure_verbosity": 0})
     with _case_lock(case):
         # temporaries of an interrupted run: no process owns them while we hold the lock
         for tmp in case.out.rglob(".*.tmp"):
@@ -541,24 +406,19 @@ def _run_case(case: Case, *, until: str | None, jobs: int, force: bool,
                 extra.unlink(missing_ok=True)
         tasks = _tasks(case, jobs=jobs, progress=progress, named=named, scheduler=scheduler)
         args = ["run", *(["--always-execute"] if force else []), *selected]
-        main = DoitMain(_Loader(case, tasks), config_filenames=(),
+        main = DoitMain(_Loader(case, tasks, reporter), config_filenames=(),
                         extra_config={"BACKEND": {"modalrub": "modalrub.driver:TaskDB"}})
         code = main.run(args)
         write_summary(case)
     if code == 0:
         return 0
-    return 2 if str(case.path) in _BAD_INPUT else 1
+    refused = any(isinstance(f["exception"], InputFailed) for f in reporter.failures)
+    return 2 if refused else 1
 
 
 def _run_case_quiet(case, until, jobs, force, prefix, scheduler=None):
     return run_case(case, until=until, jobs=jobs, force=force, progress=False, prefix=prefix,
                     scheduler=scheduler)
-
-
-def _prefixes(cases: list[Case]) -> list[str]:
-    """``name: `` of each case, padded to the longest name (the columns line up)."""
-    width = max(len(c.name) for c in cases)
-    return [f"{c.name}:".ljust(width + 2) for c in cases]
 
 
 def run_cases(cases: list[Case], *, until: str | None = None, jobs: int = 1,
@@ -576,7 +436,7 @@ def run_cases(cases: list[Case], *, until: str | None = None, jobs: int = 1,
     elif jobs == 1:
         codes = [run_case(c, until=until, jobs=jobs, force=force, progress=False, prefix=p,
                           scheduler=scheduler)
-                 for c, p in zip(cases, _prefixes(cases), strict=True)]
+                 for c, p in zip(cases, prefixes([c.name for c in cases]), strict=True)]
     else:
         workers = min(jobs, len(cases))
         per_case = max(1, jobs // workers)
@@ -585,7 +445,7 @@ def run_cases(cases: list[Case], *, until: str | None = None, jobs: int = 1,
                                  mp_context=multiprocessing.get_context("forkserver")) as pool:
             codes = list(pool.map(_run_case_quiet, cases, [until] * len(cases),
                                   [per_case] * len(cases), [force] * len(cases),
-                                  _prefixes(cases), [scheduler] * len(cases)))
+                                  prefixes([c.name for c in cases]), [scheduler] * len(cases)))
     return max(codes, default=0)
 
 
@@ -676,7 +536,7 @@ def clean(case: Case) -> list[Path]:
     """Remove everything the driver made for a case (its ``out/``).
 
     An ``out/`` without the driver's bookkeeping (``.doit.sqlite``, ``.stages/`` or
-    ``.lock``) is not the driver's and is refused (ValueError).
+    ``.lock``) is not the driver's and is refused (:class:`RequestRefused`).
     """
     import shutil
 
@@ -684,8 +544,8 @@ def clean(case: Case) -> list[Path]:
     if case.out.exists():
         if not case.out.is_dir() or not any((case.out / n).exists()
                                             for n in (_DB, _FRAGMENTS, ".lock")):
-            raise ValueError(f"{case.out}: not made by modalrub (no {_DB}, {_FRAGMENTS}/ or "
-                             ".lock), not removed")
+            raise RequestRefused(f"{case.out}: not made by modalrub (no {_DB}, "
+                                 f"{_FRAGMENTS}/ or .lock), not removed")
         with _case_lock(case):
             for p in sorted(case.out.iterdir()):
                 if p.name == ".lock":

@@ -44,7 +44,7 @@ def run_settings(**changes):
     ``changes`` (contact.plan.RunSettings fields)."""
     import dataclasses
 
-    from modalrub.schema import parse_case
+    from modalrub.loading import parse_case
     from modalrub.stages.simulate import settings
 
     return dataclasses.replace(settings(parse_case("", "case.toml")), **changes)

@@ -21,9 +21,11 @@ import scipy.sparse as sp
 from fem import Material, cyclic_modes, full_annulus_modes
 from fem.bases import craig_bampton, diameter_frequencies, diameter_modes
 from meshing.mesh import full_mesh, read_msh
-from modalrub.schema import Case, CaseError
+from modalrub.errors import CaseError
+from modalrub.schema import Case
 from modalrub.stages import mesh as mesh_stage
 from rom import ModeSet, StructureModes
+from rom.files import DamagedFileError
 
 __all__ = ["compute", "face_interpolation", "interface_operators"]
 
@@ -98,7 +100,8 @@ def _read(case: Case):
         expect = full_mesh(sector)
         if (expect.points.shape != full.points.shape
                 or np.abs(expect.points - full.points).max() > 1e-12):
-            raise ValueError(f"{path}: not the full mesh of its sector (rerun the mesh stage)")
+            raise DamagedFileError(f"{path}: not the full mesh of its sector (rerun the mesh "
+                                   "stage)")
     return meshes
 
 

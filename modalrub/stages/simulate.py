@@ -14,7 +14,9 @@ import sys
 from contact import guard, simulation_filename
 from contact.plan import RunSettings, StepTooLarge, plan_run
 from contact.sweep import run_sweep
-from modalrub.schema import Case, CaseError, check_rim_speed, check_run_size
+from modalrub.checks import check_rim_speed, check_run_size
+from modalrub.errors import CaseError
+from modalrub.schema import Case
 from modalrub.stages import Stage, rom
 from rom import read_interface
 

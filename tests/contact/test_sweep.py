@@ -11,7 +11,7 @@ import pytest
 from contact import read_simulation, read_sweep
 from contact.plan import pulse_amplitude, time_step
 from contact.sweep import run_sweep
-from modalrub.schema import load_case
+from modalrub.loading import load_case
 from rom import reduced_interface
 from tests.casefiles import run_settings
 from tests.rom.synthetic import casing_modes, disk_modes

@@ -7,8 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-from modalrub import driver
-from modalrub.schema import load_case
+from modalrub import console, driver
+from modalrub.loading import load_case
 from tests.casefiles import toml_text
 
 from . import fake_stages
@@ -40,7 +40,10 @@ def _two_cases(tmp_path, names=("alpha", "beta-two")):
 
 
 def _printing_stages(fail: str | None = None):
-    """The fake stages, each printing two lines and one on stderr (``fail`` then raising)."""
+    """The fake stages, each printing two lines and one on stderr (``fail`` then refusing to
+    run: an expected failure, reported as its message alone)."""
+    from modalrub.stages import StageNotImplemented
+
     stages = []
     for st in fake_stages.STAGES:
         def run(case, *, jobs=1, progress=False, _run=st.run, _name=st.name):
@@ -49,7 +52,7 @@ def _printing_stages(fail: str | None = None):
             sys.stdout.write("pieces\n")
             print(f"{_name} warns", file=sys.stderr)
             if _name == fail:
-                raise ValueError(f"{_name} refuses")
+                raise StageNotImplemented(f"{_name} refuses")
             return _run(case, jobs=jobs, progress=progress)
         stages.append(st.__class__(**{**st.__dict__, "run": run}))
     return stages
@@ -76,7 +79,7 @@ def test_several_cases_in_turn_prefix_every_line(tmp_path, monkeypatch, capsys):
 
 def test_prefixed_stream_writes_whole_lines():
     sink = io.StringIO()
-    s = driver._Prefixed(sink, "c: ")
+    s = console.Prefixed(sink, "c: ")
     s.write("ab")
     assert sink.getvalue() == ""  # a partial line waits
     s.write("c\nde\n\nf")
@@ -122,10 +125,10 @@ def test_two_cases_side_by_side_carry_their_names(tmp_path):
 def test_prefixed_stream_outliving_its_target_does_not_raise():
     # io's finaliser flushes the wrapper after the captured stream it wraps was closed
     # (seen under pytest on Python 3.13 as an unraisable ValueError)
-    from modalrub.driver import _Prefixed
+    from modalrub.console import Prefixed
 
     target = io.StringIO()
-    wrapper = _Prefixed(target, "case: ")
+    wrapper = Prefixed(target, "case: ")
     wrapper.write("a whole line\npartial")
     assert target.getvalue() == "case: a whole line\n"
     target.close()

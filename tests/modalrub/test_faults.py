@@ -15,8 +15,11 @@ from pathlib import Path
 
 import pytest
 
+from contact.engine import EngineError
 from modalrub import driver
-from modalrub.schema import CaseError, load_case
+from modalrub.errors import CaseError
+from modalrub.loading import load_case
+from rom.files import DamagedFileError
 
 from . import fake_stages
 
@@ -127,6 +130,13 @@ def _failing(error):
     (IndexError("index 0 is out of bounds"), 1,
      "demo: simulate: internal error: IndexError: index 0 is out of bounds (at "
      "tests/modalrub/test_faults.py:"),
+    (ValueError("operands could not be broadcast together"), 1,
+     "demo: simulate: internal error: ValueError: operands could not be broadcast together (at "
+     "tests/modalrub/test_faults.py:"),
+    (DamagedFileError("out/rom.npz: not a readable modal interface file"), 1,
+     "demo: simulate: out/rom.npz: not a readable modal interface file"),
+    (EngineError("--scheduler tcp://h:1: no Dask scheduler answers there"), 1,
+     "demo: simulate: --scheduler tcp://h:1: no Dask scheduler answers there"),
 ])
 def test_a_failing_stage_is_one_line_and_leaves_nothing_finished(case, monkeypatch, capsys,
                                                                  error, code, line):
@@ -161,7 +171,7 @@ def test_simulation_file_keeps_values_beyond_float32(tmp_path):
 def test_a_step_longer_than_the_pulse_keeps_the_pulse():
     from contact.plan import time_step
     from contact.sweep import run_speed
-    from modalrub.schema import parse_case
+    from modalrub.loading import parse_case
     from modalrub.stages import _modes_beam, simulate
     from rom import build_interface
 

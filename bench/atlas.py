@@ -51,10 +51,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from contact.plan import METHODS  # noqa: E402
+
 CASE = ROOT / "cases" / "paper-n22-k4"
 SPEEDS = {"damped": 310.0, "interacting": 335.0}  # rad/s; the full order's verdicts there
 REVOLUTIONS = 50.0
-METHODS = ("lagrange", "lcp", "penalty")
 BASES = ("pair", "default", "full")
 FRICTIONS = (0.0, 0.1, 0.5, 1.0, 2.0)
 # h / h_crit; "derived" is the step the case derives for the basis (for the pair far below

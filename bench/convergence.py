@@ -62,13 +62,12 @@ sys.path.insert(0, str(ROOT))
 
 from contact.integrator import simulate  # noqa: E402
 from contact.kernel import ENERGY_NAMES  # noqa: E402
-from contact.plan import RunSettings, make_plan, pulse_amplitude, time_step  # noqa: E402
+from contact.plan import METHODS, RunSettings, make_plan, pulse_amplitude, time_step  # noqa: E402
 from modalrub.loading import load_case  # noqa: E402
 from rom import build_interface, full_interface, read_interface, read_modes  # noqa: E402
 
 CASE = ROOT / "cases" / "paper-n22-k4"
 SPEED = 335.0  # rad/s: the full-order reference's sustained rub (docs/contact.md 2.3)
-METHODS = ("lagrange", "lcp", "penalty")
 BASES = ("pair", "craig-bampton", "full")  # the paper's, the case's default, the full order
 HORIZONS = (2.0, 1.0, 0.5, 0.25, 0.1, 0.05)  # revolutions (fractions of --revolutions)
 RESOLVED = 0.1  # a horizon's finest-step error must be below this to fit an order over it

@@ -27,10 +27,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from contact.integrator import simulate  # noqa: E402
-from contact.plan import RunSettings, make_plan, pulse_amplitude, time_step  # noqa: E402
+from contact.plan import METHODS, RunSettings, make_plan, pulse_amplitude, time_step  # noqa: E402
 from contact.sweep import run_sweep  # noqa: E402
 from modalrub.loading import load_case  # noqa: E402
-from rom import build_interface, full_interface, read_interface, read_modes  # noqa: E402
+from rom import BASIS_KINDS, build_interface, full_interface, read_interface, read_modes  # noqa: E402
 
 CASE = ROOT / "cases" / "paper-n22-k4"
 SPEED = 343.0  # rad/s, near the analytical critical speed of the case (docs/model.md 2)
@@ -93,7 +93,7 @@ def main(argv=None) -> int:
                    help="output rate (Hz) of the timed runs; 0: the case's")
     p.add_argument("--model", choices=("case", "beam-full"), default="case",
                    help="the case's modal interface, or the full-order reference")
-    p.add_argument("--basis", choices=("pair", "cutoff", "family", "craig-bampton"),
+    p.add_argument("--basis", choices=BASIS_KINDS,
                    default=None, help="another basis than the case's")
     p.add_argument("--max-frequency", type=float, default=1e4,
                    help="rad/s, size of --basis (rom.max_frequency)")
@@ -108,7 +108,7 @@ def main(argv=None) -> int:
     base = case_settings(case)
     if args.output_rate > 0:
         base = dataclasses.replace(base, output_rate=args.output_rate)
-    methods = [base.method] + ([m for m in ("lagrange", "lcp", "penalty") if m != base.method]
+    methods = [base.method] + ([m for m in METHODS if m != base.method]
                                if args.all_methods else [])
     lines = []
     for method in methods:

@@ -52,7 +52,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rom.files import atomic_path, read_npz
+from rom.files import DamagedFileError, atomic_path, read_npz
 
 __all__ = ["MOTIONS", "READABLE_VERSIONS", "RESULT_FORMAT_VERSION", "Row", "STATUSES",
            "SimulationResult", "SweepResult", "read_simulation", "read_sweep",
@@ -193,17 +193,17 @@ def _write_zip(path: str | Path, arrays: dict, *, version: int) -> None:
 
 
 def _version(path: Path, what: str) -> int:
-    """The format version of a results file, refused unless readable (ValueError naming the
-    file and the version); a file that cannot be opened is left to ``read_npz``."""
+    """The format version of a results file, refused unless readable (DamagedFileError naming
+    the file and the version); a file that cannot be opened is left to ``read_npz``."""
     try:
         with np.load(path, allow_pickle=False) as z:
             found = int(z["format_version"])
     except Exception:  # read_npz names the problem
         return RESULT_FORMAT_VERSION
     if found not in READABLE_VERSIONS:
-        raise ValueError(f"{path}: {what} file of format_version {found}; this modalrub reads "
-                         f"versions {' and '.join(map(str, READABLE_VERSIONS))} (rerun the "
-                         "simulate stage to rewrite it)")
+        raise DamagedFileError(f"{path}: {what} file of format_version {found}; this modalrub "
+                               f"reads versions {' and '.join(map(str, READABLE_VERSIONS))} "
+                               "(rerun the simulate stage to rewrite it)")
     return found
 
 
@@ -223,7 +223,8 @@ def write_simulation(path: str | Path, r: SimulationResult) -> None:
 
 
 def read_simulation(path: str | Path) -> SimulationResult:
-    """Read one run (format version 3, or 2); a wrong or damaged file raises ValueError."""
+    """Read one run (format version 3, or 2); a wrong or damaged file raises
+    rom.files.DamagedFileError naming it."""
     version = _version(Path(path), "simulation")
     with read_npz(path, version=version, what="simulation") as (z, _):
         if version == 2:

@@ -9,6 +9,7 @@ import difflib
 import math
 from typing import Any
 
+from contact.plan import passage_step, run_duration
 from modalrub.errors import CaseError
 from modalrub.schema import LINKED_KEYS, Case, expected, format_value
 
@@ -180,18 +181,14 @@ def _check_materials(path, case: Case) -> None:
                             f"{name}.density = {sec.density:g}")
 
 
-def _duration(case: Case, speed: float) -> float:
-    t = case.time
-    return t.duration if t.duration > 0 else t.revolutions * 2 * math.pi / speed
-
-
 def check_run_size(path, case: Case, steps: list[float] | None = None,
                    speeds: list[float] | None = None) -> dict:
     """Refuse a sweep whose outputs, time steps or files are absurd, with the estimate.
 
-    ``steps`` are the time steps (s) of the speeds; without them (the case file alone: the
-    step derives from the modes) they hold for the longest step a run can take,
-    h <= 2 pi / (N Omega steps_per_passage), so that a refusal is certain. ``speeds`` (rad/s)
+    ``steps`` are the time steps (s) of the speeds (the simulate stage's run plans,
+    contact.plan.plan_run); without them (the case file alone: the step derives from the
+    modes) they hold for the longest step a run can take, the passage bound
+    (contact.plan.passage_step), so that a refusal is certain. ``speeds`` (rad/s)
     default to the case's (required when they are fractions of Omega_ct). Returns the
     estimate (``steps``, ``output_bytes`` per speed in memory, ``disk_bytes`` of the sweep).
     """
@@ -199,13 +196,13 @@ def check_run_size(path, case: Case, steps: list[float] | None = None,
     speeds = case.speeds() if speeds is None else speeds
     per_step, total_steps, disk, worst = [], 0.0, 0.0, (0.0, None, 0.0)
     for i, w in enumerate(speeds):
-        duration = _duration(case, w)
+        duration = run_duration(t.revolutions, t.duration, w)
         if steps is not None:
             h = steps[i]
         elif t.step > 0:
             h = t.step
-        else:  # a lower bound on the number of steps: the passage bound of contact.plan.time_step
-            h = 2 * math.pi / (n * w * t.steps_per_passage)
+        else:  # a lower bound on the number of steps
+            h = passage_step(n, w, t.steps_per_passage)
         count = duration / h
         samples = min(duration * t.output_rate, count) + 2
         memory = samples * (2 * n + 7) * 8  # time, q, amplitude, gap, force (float64)

@@ -18,6 +18,8 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import get_type_hints
 
+from contact.plan import METHODS
+from rom.bases import BASIS_KINDS
 from rom.files import content_digest
 
 __all__ = ["LINKED_KEYS", "MAP_KEYS", "SECTIONS", "Case", "dotted_keys", "expected",
@@ -183,7 +185,7 @@ class Rom:
                      "model computes them one nodal diameter at a time on its sector "
                      "(docs/fem.md); model.type = 'beam-full' integrates every mode "
                      "whatever the basis",
-                     choices=("craig-bampton", "pair", "cutoff", "family"))
+                     choices=BASIS_KINDS)
     max_frequency: float = key(1e4, "rad/s", "highest mode kept by 'cutoff' and 'family'",
                                low=0, low_open=True)
     fixed_interface_frequency: float = key(0.0, "rad/s", "highest fixed-interface mode of "
@@ -213,7 +215,7 @@ class Contact:
                       "complementarity problem in the reduced space by projected "
                       "Gauss-Seidel ('lcp', the most accurate with the pair basis), or a "
                       "penalty law ('penalty'); docs/contact.md",
-                      choices=("lagrange", "lcp", "penalty"))
+                      choices=METHODS)
     penalty_stiffness: float = key(1e8, "N/m", "contact stiffness of the penalty law",
                                    low=0, low_open=True)
     lcp_iterations: int = key(200, "-", "iteration cap of the 'lcp' Gauss-Seidel sweeps per "

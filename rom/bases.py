@@ -261,7 +261,8 @@ def structure_basis(modes: StructureModes, kind: str, *, max_frequency: float = 
                        max_frequency=max_frequency, max_harmonic=max_harmonic)
     if kind == "craig-bampton":
         return _craig_bampton(modes, fixed_interface_frequency)
-    raise ValueError(f"basis must be one of {BASIS_KINDS[1:]} here, got {kind!r}")
+    raise ValueError(f"basis must be one of {tuple(b for b in BASIS_KINDS if b != 'pair')} "
+                     f"here, got {kind!r}")
 
 
 def _from_sets(modes: StructureModes, kind: str, *, max_frequency: float,

@@ -16,6 +16,7 @@ import numpy as np
 from modalrub.schema import SECTIONS, Case, format_value
 from modalrub.stages import Stage, modes, simulate
 from rom import StructureModes, atomic_path, critical_speed, read_modes
+from rom.files import DamagedFileError
 
 
 def outputs(case: Case):
@@ -73,7 +74,7 @@ def _load_simulation(case: Case, critical_speed_analytic: float):
         return None, [], [f"{where} is missing: the simulate stage has not run for this case."]
     try:
         sweep = read_sweep(case.out)
-    except ValueError as err:
+    except DamagedFileError as err:
         return None, [], [f"{where} could not be read ({err})."]
     if not len(sweep):
         return None, [], [f"{where} holds no speeds."]
@@ -82,7 +83,7 @@ def _load_simulation(case: Case, critical_speed_analytic: float):
                                       critical_speed=critical_speed_analytic):
         try:
             runs.append((sweep.simulation(i), tag, why))
-        except ValueError as err:
+        except DamagedFileError as err:
             notes.append(f"time history at {sweep.omega[i]:.2f} rad/s not shown: {err}")
     return sweep, runs, notes
 

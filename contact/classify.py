@@ -49,6 +49,7 @@ class Classification:
     tail_amplitude: float = 0.0
     confidence: str = "high"
     reason: str = ""
+    near_threshold: bool = False  # the tail's growth or its contact near a rule's threshold
 
 
 def envelope(time: np.ndarray, amplitude: np.ndarray, window: float):
@@ -109,13 +110,16 @@ def classify(*, time: np.ndarray, q: np.ndarray, amplitude: np.ndarray,
     else:
         motion = "sustained"
     reasons = []
+    near = False
     if status == "completed" and tail_touch > 0:
         factor = float(np.exp(np.clip(rate * span, -700, 700)))
         if growth_factor / 1.5 < factor < growth_factor * 1.5:
             reasons.append(f"tail growth factor {factor:.2f} near the divergence rule's "
                            f"{growth_factor:g}")
+            near = True
         if tail_touch < few_contacts:
             reasons.append(f"contact in only {100 * tail_touch:.2g}% of the tail")
+            near = True
     if status == "completed" and span < 10 * window:
         reasons.append(f"tail of {span:.3g} s shorter than ten envelope windows "
                        f"({10 * window:.3g} s): a run too short to decide")
@@ -124,4 +128,4 @@ def classify(*, time: np.ndarray, q: np.ndarray, amplitude: np.ndarray,
                           contact_fraction=contact_fraction, static_disk=static,
                           blade_duty_min_max=(float(duty.min()), float(duty.max())),
                           tail_amplitude=tail_amp, confidence="low" if reasons else "high",
-                          reason="; ".join(reasons))
+                          reason="; ".join(reasons), near_threshold=near)

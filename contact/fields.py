@@ -62,14 +62,18 @@ def fourier_synthesis(n: int) -> np.ndarray:
 
 
 def _csr(matrix: np.ndarray):
+    """(indptr, indices, data, ranged) of a matrix; ``ranged``: every row's columns are
+    consecutive (the modes ordered by harmonic), so a row's product reads x contiguously."""
     c = sp.csr_matrix(matrix)
-    return (c.indptr.astype(np.int64), c.indices.astype(np.int64),
-            np.ascontiguousarray(c.data, dtype=float))
+    c.sort_indices()
+    ip, ix = c.indptr.astype(np.int64), c.indices.astype(np.int64)
+    ranged = all(np.all(np.diff(ix[ip[r]:ip[r + 1]]) == 1) for r in range(ip.size - 1))
+    return ip, ix, np.ascontiguousarray(c.data, dtype=float), bool(ranged)
 
 
 def gap_fields(values: list[np.ndarray]):
-    """(synthesis, spectral, CSR...) of fields sampled at n equally spaced points, for the
-    gap pass (:func:`_field`).
+    """(F^T, spectral, CSR...) of fields sampled at n equally spaced points, for the gap pass
+    (:func:`_field`; F the real Fourier basis, :func:`fourier_synthesis`).
 
     The fields of a cyclic structure's modes are pure harmonics of the points: in the real
     Fourier basis F each mode is two coefficients, so C = F^T values is sparse (entries
@@ -87,7 +91,8 @@ def gap_fields(values: list[np.ndarray]):
     spectral = sum(np.count_nonzero(c) for c in coefs) + len(values) * n * n < \
         sum(v.size for v in values)
     mats = coefs if spectral else values
-    return (synth if spectral else np.zeros((1, 1)), spectral) + tuple(_csr(m) for m in mats)
+    basis = np.ascontiguousarray(synth.T) if spectral else np.zeros((1, 1))
+    return (basis, spectral) + tuple(_csr(m) for m in mats)
 
 
 def casing_group(face) -> Casing:
@@ -130,34 +135,42 @@ def _element(beta, ang0, n):
 
 
 @njit(cache=True, fastmath=True)
-def _dot(a, x, offset):
-    """sum_l a[l] x[offset + l] (a contiguous row; vectorised)."""
-    s = 0.0
-    for l in range(a.shape[0]):
-        s += a[l] * x[offset + l]
-    return s
-
-
-@njit(cache=True, fastmath=True)
-def _field(field, synth, spectral, x, offset, y, out):
+def _field(field, basis, spectral, x, offset, y, out):
     """out (n,) = a field's values at the n interface points for the modal state x.
 
-    ``field`` = (indptr, indices, data): a CSR (n, m_s) matrix of the field's coefficients per
-    mode (over x[offset:offset + m_s]). With ``spectral`` the rows are the real Fourier
-    harmonics of the points and out = synth @ (C x) (a mode of a cyclic structure is two
-    numbers there); otherwise the rows are the points and out = C x.
+    ``field`` = (indptr, indices, data, ranged): a CSR (n, m_s) matrix of the field's
+    coefficients per mode (over x[offset:offset + m_s]), ``ranged`` when each row's columns are
+    consecutive (read as a contiguous slice of x). With ``spectral`` the rows are the real
+    Fourier harmonics of the points and out = F (C x), F the real Fourier basis whose columns
+    are the rows of ``basis`` (F^T: a mode of a cyclic structure is two numbers there);
+    otherwise the rows are the points and out = C x.
     """
-    ip, ix, dat = field
+    ip, ix, dat, ranged = field
     n = out.shape[0]
     dst = y if spectral else out
+    # the indices as unsigned integers: numba's wrap-around of negative indices would keep
+    # these loops from vectorising (a signed x[offset + ix[p]] costs about ten times as much)
+    uoff = np.uint64(offset)
     for r in range(n):
         acc = 0.0
-        for p in range(ip[r], ip[r + 1]):
-            acc += dat[p] * x[offset + ix[p]]
+        p0, p1 = np.uint64(ip[r]), np.uint64(ip[r + 1])
+        if ranged:
+            if p1 > p0:
+                base = uoff + np.uint64(ix[p0]) - p0
+                for p in range(p0, p1):
+                    acc += dat[p] * x[base + p]
+        else:
+            for p in range(p0, p1):
+                acc += dat[p] * x[uoff + np.uint64(ix[p])]
         dst[r] = acc
-    if spectral:
+    if spectral:  # out = F y as a sum of F's columns (contiguous: the rows of F^T)
         for i in range(n):
-            out[i] = _dot(synth[i], y, 0)
+            out[i] = 0.0
+        for k in range(n):
+            yk = y[k]
+            if yk != 0.0:
+                for i in range(n):
+                    out[i] += yk * basis[k, i]
 
 
 @njit(cache=True)
@@ -165,12 +178,12 @@ def fields_at(x, mc, disk_fields, casing_fields, probe):
     """Radial and tangential tip displacements (probe.ub, probe.vt, (N,)) and the casing's
     radial values and slopes at its points (probe.vn, probe.dvn, (n,)) for the modal state x
     (``disk_fields``, ``casing_fields``: the groups' ``fields``)."""
-    dsynth, dspec, rad, tan = disk_fields
-    csynth, cspec, val, slope = casing_fields
-    _field(rad, dsynth, dspec, x, mc, probe.ydisk, probe.ub)
-    _field(tan, dsynth, dspec, x, mc, probe.ydisk, probe.vt)
-    _field(val, csynth, cspec, x, 0, probe.ycas, probe.vn)
-    _field(slope, csynth, cspec, x, 0, probe.ycas, probe.dvn)
+    dbasis, dspec, rad, tan = disk_fields
+    cbasis, cspec, val, slope = casing_fields
+    _field(rad, dbasis, dspec, x, mc, probe.ydisk, probe.ub)
+    _field(tan, dbasis, dspec, x, mc, probe.ydisk, probe.vt)
+    _field(val, cbasis, cspec, x, 0, probe.ycas, probe.vn)
+    _field(slope, cbasis, cspec, x, 0, probe.ycas, probe.dvn)
 
 
 @njit(cache=True)
@@ -217,26 +230,33 @@ def casing_row(j, mc, eidx, hw, a, da, out):
     e = eidx[j]
     e1 = e + 1 if e + 1 < n else 0
     h0, h1, h2, h3 = hw[j, 0], hw[j, 1], hw[j, 2], hw[j, 3]
+    a0, d0, a1, d1 = a[e], da[e], a[e1], da[e1]  # rows: a contiguous, vectorised loop
     for l in range(mc):
-        out[l] = h0 * a[e, l] + h1 * da[e, l] + h2 * a[e1, l] + h3 * da[e1, l]
+        out[l] = h0 * a0[l] + h1 * d0[l] + h2 * a1[l] + h3 * d1[l]
 
 
-@njit(cache=True)
-def _gradient_row(j, mc, eidx, hw, a, da, b, out):
-    """out (m,): :func:`casing_row`, then minus the blade's row b[j]."""
-    casing_row(j, mc, eidx, hw, a, da, out)
-    for l in range(b.shape[1]):
-        out[mc + l] = -b[j, l]
-
-
-@njit(cache=True)
-def directions(j, mc, eidx, hw, casing_dirs, blade_dirs, gn, gt):
-    """G_N,j and G_T,j (m,) from the stored element and weights of blade j (the groups'
-    ``dirs``)."""
+@njit(cache=True, fastmath=True)
+def add_directions(j, mc, eidx, hw, casing_dirs, blade_dirs, wn, wt, out):
+    """out (m,) += wn G_N,j + wt G_T,j from the stored element and weights of blade j (the
+    groups' ``dirs``): the casing part interpolates the radial and tangential fields there,
+    the disk part is minus the blade's radial and tangential rows."""
     vc, dvc, uc, duc = casing_dirs
     rb, tb = blade_dirs
-    _gradient_row(j, mc, eidx, hw, vc, dvc, rb, gn)
-    _gradient_row(j, mc, eidx, hw, uc, duc, tb, gt)
+    n = vc.shape[0]
+    e = eidx[j]
+    e1 = e + 1 if e + 1 < n else 0
+    # the weights of the four rows (e, e + 1; value, slope) of each field, and the rows as
+    # views: contiguous, vectorised loops
+    n0, n1, n2, n3 = wn * hw[j, 0], wn * hw[j, 1], wn * hw[j, 2], wn * hw[j, 3]
+    t0, t1, t2, t3 = wt * hw[j, 0], wt * hw[j, 1], wt * hw[j, 2], wt * hw[j, 3]
+    v0, dv0, v1, dv1 = vc[e], dvc[e], vc[e1], dvc[e1]
+    u0, du0, u1, du1 = uc[e], duc[e], uc[e1], duc[e1]
+    for l in range(mc):
+        out[l] += (n0 * v0[l] + n1 * dv0[l] + n2 * v1[l] + n3 * dv1[l]
+                   + t0 * u0[l] + t1 * du0[l] + t2 * u1[l] + t3 * du1[l])
+    disk, rj, tj = out[mc:], rb[j], tb[j]
+    for l in range(rj.shape[0]):
+        disk[l] -= wn * rj[l] + wt * tj[l]
 
 
 @njit(cache=True)

@@ -1,40 +1,55 @@
 """One run at one rotation speed on a modal interface (orchestration of :mod:`contact.kernel`).
 
-:func:`simulate` turns a :class:`rom.ModalInterface` and a :class:`contact.plan.RunPlan` into
-the compiled loop's named groups (the modes and the scheme's coefficients, the blade tips and
-the casing surface, the law, the schedule, the outputs, one workspace), runs the loop and
-returns a :class:`Run`. The plan has checked the step against the explicit stability limit
-(contact.plan.make_plan).
+An :class:`Integration` turns a :class:`rom.ModalInterface` and a
+:class:`contact.plan.RunPlan` into the compiled loop's named groups (the modes and the
+scheme's coefficients, the blade tips and the casing surface, the law, the schedule, the
+outputs, one workspace) and integrates the run in one or several stretches
+(:meth:`Integration.advance`: a caller that decides the run's length as it goes, such as the
+adaptive run length of contact.sweep, continues it where it stopped); :meth:`Integration.run`
+gives the :class:`Run` so far. :func:`simulate` integrates a whole plan at once. The plan has
+checked the step against the stability limit (contact.plan.make_plan).
+
+Inside, each structure's modes are ordered by the harmonic of the interface points they move
+(a cyclic structure's mode is one harmonic there), so that the gap pass reads each harmonic's
+modes as one contiguous slice (contact.fields); the outputs do not depend on that order (the
+modal energies come back in the interface's).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from contact import kernel
-from contact.fields import blade_group, casing_group
+from contact.fields import blade_group, casing_group, fourier_synthesis
 from contact.laws import LAW_CODES, Law
-from contact.plan import RunPlan, contact_bounds
-from rom.interface import ModalInterface
+from contact.plan import RunPlan, contact_bounds, scheme_coefficients, start_state
+from rom.interface import ModalInterface, StructureInterface
 
-__all__ = ["Run", "lagrange_flexibility", "simulate"]
+__all__ = ["STAT_NAMES", "Integration", "Run", "harmonic_order", "lagrange_flexibility",
+           "simulate"]
 
 _STATUS = {kernel.STATUS_COMPLETED: "completed", kernel.STATUS_DIVERGED: "diverged",
            kernel.STATUS_NONFINITE: "nonfinite"}
+# what a run returns in Run.stats (with step, stability_limit, steps_requested, output_every):
+# steps done, status, outputs kept, then the kernel's tallies (contact.kernel.COUNT_NAMES,
+# PEAK_NAMES)
+STAT_NAMES = ("steps", "status", "outputs", "contact_steps", "blade_contact_steps",
+              "max_penetration", "max_amplitude_casing", "max_amplitude_disk",
+              "max_multiplier", "solver_failures", "first_solver_failure")
 
 
 @dataclass(frozen=True)
 class Run:
-    """What one call of :func:`simulate` returns.
+    """What a run returns.
 
     time : (n,) s; q : (n, 4) pair coordinates; amplitude : (n, 2) m, the largest radial
     displacement of the casing's interface points and of the blade tips; gap, normal_force :
-    (n, N) m, N; status : "completed", "diverged" or "nonfinite"; stats : kernel statistics
-    (``kernel.RunStats`` as floats) plus ``step`` and ``stability_limit`` (s);
-    energy : (n, 6) J, the energy audit (columns ``kernel.ENERGY_NAMES``) when asked for;
-    mode_energy : (n, m) J, each mode's energy when asked for.
+    (n, N) m, N; status : "completed", "diverged" or "nonfinite"; stats : :data:`STAT_NAMES`
+    as floats plus ``step`` and ``stability_limit`` (s); energy : (n, 6) J, the energy audit
+    (columns ``kernel.ENERGY_NAMES``) when asked for; mode_energy : (n, m) J, each mode's
+    energy when asked for.
     """
 
     time: np.ndarray
@@ -54,20 +69,43 @@ class Run:
             raise ValueError("Run: inconsistent output shapes")
 
 
+def harmonic_order(values: list[np.ndarray]) -> np.ndarray:
+    """(m,) a stable order of a structure's modes by the harmonic of the n equally spaced
+    interface points that carries most of their fields ``values`` ((n, m) each)."""
+    n = values[0].shape[0]
+    synth = fourier_synthesis(n)
+    weight = sum((synth.T @ v) ** 2 for v in values)  # (n harmonics' rows, m)
+    harmonic = (np.argmax(weight, axis=0) + 1) // 2  # rows 2p - 1, 2p: cos p, sin p
+    return np.argsort(harmonic, kind="stable")
+
+
+def _taken(s: StructureInterface, order: np.ndarray) -> StructureInterface:
+    """The structure with its modes in ``order``."""
+    cols = {name: getattr(s, name)[:, order] for name in
+            ("radial", "tangential", "radial_slope", "tangential_slope")
+            if getattr(s, name) is not None}
+    return replace(s, omega=s.omega[order], damping=s.damping[order],
+                   gram=None if s.gram is None else s.gram[np.ix_(order, order)],
+                   labels=tuple(s.labels[i] for i in order) if s.labels else s.labels, **cols)
+
+
 def _modal_factor(s, h: float) -> np.ndarray:
-    """(m,) a = 1 / (1/h^2 + xi omega / h): the scheme's response of each mode to a force."""
+    """(m,) a = 1 / (1/h^2 + xi omega / h): central differences' response of each mode to a
+    force."""
     return 1.0 / (1.0 / h**2 + s.damping * s.omega / h)
 
 
-def lagrange_flexibility(face: ModalInterface, step: float, correction: str):
+def lagrange_flexibility(face: ModalInterface, step: float, correction: str,
+                         response: np.ndarray | None = None):
     """(F_c, F_b, response, exact) of the "lagrange" law at step h (contact.laws).
 
     ``correction`` "physical" (the interface blocks of M^-1 in the file: the pair basis of a
     model with a mass matrix): F = h^2 S M^-1 S^T and response h^2, the paper's physical
     correction projected on the modes. "modal": F = S diag(a) S^T and response a, the exact
-    multipliers of the integrated model (the explicit scheme's response is diag(a) per mode,
-    so the corrected gaps close exactly; docs/model.md 4.2 with [M/h^2 + D/2h]^-1). ``exact``:
-    True for the modal one.
+    multipliers of the integrated model (the scheme's response is diag(a) per mode, so the
+    corrected gaps close exactly; docs/model.md 4.2 with [M/h^2 + D/2h]^-1); ``response`` is
+    the scheme's a (casing modes first; default central differences'). ``exact``: True for the
+    modal one.
     """
     c, d = face.casing, face.disk
     if correction == "physical":
@@ -76,67 +114,136 @@ def lagrange_flexibility(face: ModalInterface, step: float, correction: str):
                              "M^-1 (the pair basis of a model with a mass matrix)")
         h2 = step * step
         return h2 * c.flexibility, h2 * d.flexibility, np.full(face.n_modes, h2), False
-    ac, ad = _modal_factor(c, step), _modal_factor(d, step)
+    if response is None:
+        response = np.concatenate([_modal_factor(c, step), _modal_factor(d, step)])
+    ac, ad = response[:c.n_modes], response[c.n_modes:]
     sc, sd = c.sampling(), d.sampling()
-    return (sc * ac) @ sc.T, (sd * ad) @ sd.T, np.concatenate([ac, ad]), True
+    return (sc * ac) @ sc.T, (sd * ad) @ sd.T, response, True
 
 
-def _modes(face: ModalInterface, h: float) -> kernel.Modes:
-    """The modes and the central-difference coefficients of each (kernel.Modes)."""
-    omega = np.concatenate([face.casing.omega, face.disk.omega])
-    xi = np.concatenate([face.casing.damping, face.disk.damping])
-    h2 = h * h
-    return kernel.Modes(omega=omega, xi=xi, n_casing=face.casing.n_modes,
-                        amod=1.0 / (1.0 / h2 + xi * omega / h), c1=2.0 / h2 - omega * omega,
-                        c2=xi * omega / h - 1.0 / h2)
+class Integration:
+    """A run of ``plan`` on ``face`` in progress (module docstring)."""
 
+    def __init__(self, face: ModalInterface, plan: RunPlan):
+        mc = face.casing.n_modes
+        order_c = harmonic_order([face.casing.radial, face.casing.radial_slope])
+        order_d = harmonic_order([face.disk.radial, face.disk.tangential])
+        self.order = np.concatenate([order_c, mc + order_d])
+        face = replace(face, casing=_taken(face.casing, order_c),
+                       disk=_taken(face.disk, order_d), to_pair=face.to_pair[:, self.order],
+                       pulse=np.asarray(face.pulse, dtype=float)[self.order])
+        self.face, self.plan = face, plan
+        m, h = face.n_modes, plan.step
+        omega = np.concatenate([face.casing.omega, face.disk.omega])
+        xi = np.concatenate([face.casing.damping, face.disk.damping])
+        a, c1, c2, kx, ky = scheme_coefficients(omega, xi, h, plan.scheme)
+        self.modes = kernel.Modes(omega=omega, n_casing=mc, amod=a, c1=c1, c2=c2, kx=kx, ky=ky)
+        pulse = face.pulse * plan.pulse_amplitude * plan.pulse_scale
+        q0 = np.zeros(m) if plan.initial_displacement is None else \
+            np.array(plan.initial_displacement, float)[self.order]
+        v0 = np.zeros(m) if plan.initial_velocity is None else \
+            np.array(plan.initial_velocity, float)[self.order]
+        qm1 = start_state(omega, xi, h, plan.scheme, q0, v0, pulse)
+        self.blades, self.casing = blade_group(face), casing_group(face)
+        self.law = self._law(a)
+        self.schedule = kernel.Schedule(
+            speed=plan.speed, step=h, first=0, last=0, n_steps=plan.n_steps, pulse=pulse,
+            pulse_steps=plan.pulse_steps, bound=contact_bounds(face),
+            divergence_amplitude=plan.divergence_amplitude)
+        self.work = kernel.workspace(q0, qm1, mc, self.blades, face.casing.n_points)
+        self.step = 0  # the step the state is at
+        self.end = plan.n_steps  # the run's last step (close() may bring it forward)
+        self.status = kernel.STATUS_COMPLETED
+        self._outputs: list[tuple] = []
 
-def _law(face: ModalInterface, plan: RunPlan) -> Law:
-    if plan.method == "lagrange":
-        fc, fb, response, exact = lagrange_flexibility(face, plan.step, plan.correction)
-    else:
-        fc, fb, response, exact = np.zeros((1, 1)), np.zeros((1, 1)), \
-            np.zeros(face.n_modes), False
-    return Law(code=LAW_CODES[plan.method], friction=plan.friction, clearance=plan.clearance,
-               penalty_stiffness=plan.penalty_stiffness, flex_casing=np.ascontiguousarray(fc),
-               flex_disk=np.ascontiguousarray(fb), response=response, exact=exact,
-               lcp_iterations=plan.lcp_iterations, lcp_tolerance=plan.lcp_tolerance)
+    def _law(self, a: np.ndarray) -> Law:
+        face, plan = self.face, self.plan
+        if plan.method == "lagrange":
+            fc, fb, response, exact = lagrange_flexibility(face, plan.step, plan.correction,
+                                                           a)
+        else:
+            fc, fb, response, exact = np.zeros((1, 1)), np.zeros((1, 1)), \
+                np.zeros(face.n_modes), False
+        return Law(code=LAW_CODES[plan.method], friction=plan.friction,
+                   clearance=plan.clearance, penalty_stiffness=plan.penalty_stiffness,
+                   flex_casing=np.ascontiguousarray(fc), flex_disk=np.ascontiguousarray(fb),
+                   response=response, exact=exact, lcp_iterations=plan.lcp_iterations,
+                   lcp_tolerance=plan.lcp_tolerance)
+
+    @property
+    def finished(self) -> bool:
+        """The run reached its last step, or stopped (diverged, non-finite, closed)."""
+        return self.step >= self.end or self.status != kernel.STATUS_COMPLETED
+
+    def advance(self, last: int) -> None:
+        """Integrate up to step ``last`` (at most the plan's n_steps), unless finished. The
+        output of step ``last`` itself, if one is due, is the next stretch's first."""
+        self._stretch(min(int(last), self.end))
+
+    def close(self) -> None:
+        """End the run at the current step, keeping its output (a run judged long enough)."""
+        if not self.finished:
+            self.end = self.step
+            self._stretch(self.step)
+
+    def _stretch(self, last: int) -> None:
+        plan = self.plan
+        if self.status != kernel.STATUS_COMPLETED or last < self.step or \
+                (last == self.step and last != self.end):
+            return
+        every = plan.output_every
+        final = 1 if last == self.end else 0
+        k = (last - 1) // every - (self.step - 1) // every + final + 1  # output steps, at most
+        m, nb = self.face.n_modes, self.face.n_blades
+        keep = plan.energy or plan.mode_energy
+        output = kernel.Output(
+            every=every, to_pair=np.ascontiguousarray(self.face.to_pair, dtype=float),
+            time=np.zeros(k), q=np.zeros((k, 4)), amplitude=np.zeros((k, 2)),
+            gap=np.zeros((k, nb)), force=np.zeros((k, nb)),
+            energy=np.zeros((k if keep else 0, len(kernel.ENERGY_NAMES))),
+            mode_energy=np.zeros((k if plan.mode_energy else 0, m)))
+        schedule = self.schedule._replace(first=self.step, last=last, n_steps=self.end)
+        status, n_out, reached = kernel.integrate(self.modes, self.blades, self.casing,
+                                                  self.law, schedule, output, self.work)
+        self.status, self.step = int(status), int(reached)
+        self._outputs.append(tuple(a[:n_out] for a in output[2:]))
+
+    def run(self) -> Run:
+        """The run so far."""
+        plan = self.plan
+        cols = [np.concatenate(parts) for parts in zip(*self._outputs, strict=True)] if \
+            self._outputs else [np.zeros((0,) + a.shape[1:]) for a in self._empty()]
+        time, q, amplitude, gap, force, energy, mode_energy = cols
+        st = self.work.state
+        info = {"steps": float(self.step), "status": float(self.status),
+                "outputs": float(time.shape[0])}
+        info.update({name: float(v) for name, v in zip(kernel.COUNT_NAMES, st.counts,
+                                                       strict=True)
+                     if name in STAT_NAMES})
+        info.update({name: float(v) for name, v in zip(kernel.PEAK_NAMES, st.peaks,
+                                                       strict=True)})
+        info = {name: info[name] for name in STAT_NAMES}
+        info.update(step=float(plan.step), stability_limit=plan.stability_limit,
+                    steps_requested=plan.n_steps, output_every=plan.output_every)
+        keep = plan.energy or plan.mode_energy
+        if plan.mode_energy:  # back to the interface's order of modes
+            back = np.empty_like(mode_energy)
+            back[:, self.order] = mode_energy
+            mode_energy = back
+        return Run(time=time, q=q, amplitude=amplitude, gap=gap, normal_force=force,
+                   status=_STATUS[self.status], stats=info,
+                   energy=energy if keep else None,
+                   mode_energy=mode_energy if plan.mode_energy else None)
+
+    def _empty(self):
+        m, nb = self.face.n_modes, self.face.n_blades
+        return (np.zeros(0), np.zeros((0, 4)), np.zeros((0, 2)), np.zeros((0, nb)),
+                np.zeros((0, nb)), np.zeros((0, len(kernel.ENERGY_NAMES))), np.zeros((0, m)))
 
 
 def simulate(face: ModalInterface, plan: RunPlan) -> Run:
     """Integrate the contact dynamics of ``plan`` (contact.plan) on ``face``'s m modes
-    (casing first)."""
-    m = face.n_modes
-    h = plan.step
-    modes = _modes(face, h)
-    pulse = np.asarray(face.pulse, dtype=float) * plan.pulse_amplitude * plan.pulse_scale
-    q0 = np.zeros(m) if plan.initial_displacement is None else \
-        np.array(plan.initial_displacement, float)
-    v0 = np.zeros(m) if plan.initial_velocity is None else \
-        np.array(plan.initial_velocity, float)
-    # q_{-1} from Taylor: q0 - h v0 + h^2/2 a0 (second-order start)
-    a0 = pulse - 2 * modes.xi * modes.omega * v0 - modes.omega**2 * q0
-    qm1 = q0 - h * v0 + 0.5 * h**2 * a0
-    blades, casing = blade_group(face), casing_group(face)
-    n_out, nb = plan.n_outputs, face.n_blades
-    keep = plan.energy or plan.mode_energy
-    output = kernel.Output(
-        every=plan.output_every, to_pair=np.ascontiguousarray(face.to_pair, dtype=float),
-        time=np.zeros(n_out), q=np.zeros((n_out, 4)), amplitude=np.zeros((n_out, 2)),
-        gap=np.zeros((n_out, nb)), force=np.zeros((n_out, nb)),
-        energy=np.zeros((n_out if keep else 0, len(kernel.ENERGY_NAMES))),
-        mode_energy=np.zeros((n_out if plan.mode_energy else 0, m)))
-    schedule = kernel.Schedule(speed=plan.speed, step=h, n_steps=plan.n_steps, pulse=pulse,
-                               pulse_steps=plan.pulse_steps, bound=contact_bounds(face),
-                               divergence_amplitude=plan.divergence_amplitude)
-    work = kernel.workspace(q0, qm1, face.casing.n_modes, blades, face.casing.n_points)
-    stats = kernel.integrate(modes, blades, casing, _law(face, plan), schedule, output, work)
-    info = {name: float(v) for name, v in stats._asdict().items()}
-    k = int(info["outputs"])
-    info.update(step=float(h), stability_limit=plan.stability_limit,
-                steps_requested=plan.n_steps, output_every=plan.output_every)
-    return Run(time=output.time[:k], q=output.q[:k], amplitude=output.amplitude[:k],
-               gap=output.gap[:k], normal_force=output.force[:k],
-               status=_STATUS[int(info["status"])], stats=info,
-               energy=output.energy[:k] if keep else None,
-               mode_energy=output.mode_energy[:k] if plan.mode_energy else None)
+    (casing first), in one stretch."""
+    run = Integration(face, plan)
+    run.advance(plan.n_steps)
+    return run.run()

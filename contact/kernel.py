@@ -1,30 +1,38 @@
-"""The compiled time loop: explicit central differences in modal coordinates with contact.
+"""The compiled time loop: an explicit two-step scheme in modal coordinates with contact.
 
 Equations (docs/model.md 4.2-4.3), for the m = m_c + m_b modal coordinates q (casing first):
 
     q'' + diag(2 xi omega) q' + diag(omega^2) q = f(t) + sum_j lambda_j (G_N,j + mu G_T,j)
 
-with central differences, a = 1 / (1/h^2 + xi omega / h) per mode:
+Each mode advances by a two-step recurrence written in central-difference form,
 
-    prediction   q_p = a * ((2/h^2 - omega^2) q_n + (xi omega / h - 1/h^2) q_{n-1} + f_n)
+    prediction   q_p = a * (c1 q_n + c2 q_{n-1} + f_n)
     correction   q_{n+1} = q_p + b * sum_j lambda_j (G_N,j + mu G_T,j)
 
-with b = a for the reduced-space treatments and, for "lagrange", b = ``law.response``: h^2
-for the paper's physical correction (the projection P^T M of h^2 M^-1 C lambda, docs/model.md
-4.2 with [M/h^2]^-1: the physical damping beyond the retained modes is not known), or a where
-the multipliers are the basis's own (exact for what is integrated).
+whose per-mode coefficients (:data:`Modes`) are the scheme's (contact.plan.scheme_coefficients):
+central differences, a = 1 / (1/h^2 + xi omega / h), c1 = 2/h^2 - omega^2,
+c2 = xi omega / h - 1/h^2, stable for h < 2 / omega_max; or the exact propagator of each
+damped mode, a = (1 - 2 e cos(omega_d h) + e^2) / omega^2, c1 = 2 e cos(omega_d h) / a,
+c2 = -e^2 / a (e = exp(-xi omega h)), exact for the free modes and for a constant force at any
+step. Both are central differences with a per-mode step h_e and damping rate: 1/h_e^2 = kx,
+xi omega / h_e = ky (kx + ky = 1/a), which is what the energy audit reads.
+
+b = a for the reduced-space treatments and, for "lagrange", b = ``law.response``: h^2 for the
+paper's physical correction (the projection P^T M of h^2 M^-1 C lambda, docs/model.md 4.2 with
+[M/h^2]^-1: the physical damping beyond the retained modes is not known), or a where the
+multipliers are the basis's own (exact for what is integrated).
 
 G_N,j is the gradient of blade j's gap g_j = g0 + v_c(beta_j) - u_b^j with respect to q
 (contact.fields), G_T,j the sliding-friction direction (casing part: the tangential casing
 patterns at beta_j, pushing the casing forward; disk part: minus the tangential tip
 pattern, braking the blade). The multipliers come from one of three laws (contact.laws).
 
-:func:`integrate` takes a few named groups: the modes (:data:`Modes`: frequencies, damping
-ratios, the number of casing modes and the scheme's coefficients a, 2/h^2 - omega^2 and
-xi omega / h - 1/h^2 per mode), the blade tips and the casing surface (contact.fields), the
-law (contact.laws.Law), the schedule (:data:`Schedule`), the outputs (:data:`Output`) and one
-workspace of scratch arrays made by :func:`workspace`, which also holds the state (q_n,
-q_{n-1}). No I/O, no Python per step; all outputs go into preallocated arrays.
+:func:`integrate` takes a few named groups: the modes, the blade tips and the casing surface
+(contact.fields), the law (contact.laws.Law), the schedule (:data:`Schedule`: which steps this
+call covers), the outputs (:data:`Output`) and one workspace made by :func:`workspace`, which
+also holds the state (q_n, q_{n-1}, the run's counts and peaks): a run may be integrated in
+several calls, each continuing where the last stopped. No I/O, no Python per step; all
+outputs go into preallocated arrays.
 """
 
 from __future__ import annotations
@@ -46,54 +54,58 @@ from contact.laws import (
     penalty_force,
 )
 
-__all__ = ["ENERGY_NAMES", "Modes", "Output", "RunStats", "STATUS_COMPLETED",
-           "STATUS_DIVERGED", "STATUS_NONFINITE", "STAT_NAMES", "Schedule", "State",
-           "Workspace", "integrate", "workspace"]
+__all__ = ["COUNT_NAMES", "ENERGY_NAMES", "Modes", "Output", "PEAK_NAMES", "STATUS_COMPLETED",
+           "STATUS_DIVERGED", "STATUS_NONFINITE", "Schedule", "State", "Workspace",
+           "integrate", "workspace"]
 
 STATUS_COMPLETED, STATUS_DIVERGED, STATUS_NONFINITE = 0, 1, 2
 _TINY = 1e-200
-STAT_NAMES = ("steps", "status", "outputs", "contact_steps", "blade_contact_steps",
-              "max_penetration", "max_amplitude_casing", "max_amplitude_disk",
-              "max_multiplier", "solver_failures", "first_solver_failure")
-# what a run returns: steps done, status, outputs kept, steps with contact, blade-steps with
-# contact, largest penetration after correction (m), largest radial amplitudes (m), largest
-# multiplier (N), solver failures (contact steps whose solver hit its iteration cap or met a
-# singular system: the correction applied there is not a solution) and the time of the
-# first one (s; -1 when there is none)
-RunStats = namedtuple("RunStats", STAT_NAMES)
+# a run's tallies, kept in the state so that a run integrated in several calls adds them up:
+# steps with contact, blade-steps with contact, solver failures (contact steps whose solver
+# hit its iteration cap or met a singular system: the correction applied there is not a
+# solution), steps since the last output, whether the penalty law's forces are on
+COUNT_NAMES = ("contact_steps", "blade_contact_steps", "solver_failures", "window",
+               "penalty_on")
+# largest penetration after correction (m), largest radial amplitudes (m), largest
+# multiplier (N), the time of the first solver failure (s; -1 when there is none)
+PEAK_NAMES = ("max_penetration", "max_amplitude_casing", "max_amplitude_disk",
+              "max_multiplier", "first_solver_failure")
 ENERGY_NAMES = ("energy_casing", "energy_disk", "damping_loss", "normal_work", "friction_work",
                 "pulse_work")
 
-Modes = namedtuple("Modes", ("omega", "xi", "n_casing", "amod", "c1", "c2"))
-"""omega, xi (m,): rad/s and damping ratios, casing modes first (n_casing of them); amod, c1,
-c2 (m,): the scheme's a, 2/h^2 - omega^2 and xi omega / h - 1/h^2."""
+Modes = namedtuple("Modes", ("omega", "n_casing", "amod", "c1", "c2", "kx", "ky"))
+"""omega (m,) rad/s, casing modes first (n_casing of them); amod, c1, c2, kx, ky (m,): the
+scheme's coefficients (module docstring)."""
 
-Schedule = namedtuple("Schedule", ("speed", "step", "n_steps", "pulse", "pulse_steps",
-                                   "bound", "divergence_amplitude"))
-"""speed : rad/s; step : s; n_steps : steps; pulse : (m,) force during the first
-``pulse_steps`` steps; bound : (2,) m per unit q, bounds of the casing's and the disk's radial
-interface displacement per unit norm of their coordinates (no blade can touch while
-g0 > bound[0] |q_c| + bound[1] |q_b|: the gaps are then not evaluated); divergence_amplitude :
-m, the radial amplitude at which the run stops (diverged)."""
+Schedule = namedtuple("Schedule", ("speed", "step", "first", "last", "n_steps", "pulse",
+                                   "pulse_steps", "bound", "divergence_amplitude"))
+"""speed : rad/s; step : s; this call integrates from step ``first`` (the state in the
+workspace is q_first) to step ``last`` of a run of ``n_steps``; pulse : (m,) force during the
+run's first ``pulse_steps`` steps; bound : (2,) m per unit q, bounds of the casing's and the
+disk's radial interface displacement per unit norm of their coordinates (no blade can touch
+while g0 > bound[0] |q_c| + bound[1] |q_b|: the gaps are then not evaluated);
+divergence_amplitude : m, the radial amplitude at which the run stops (diverged)."""
 
 Output = namedtuple("Output", ("every", "to_pair", "time", "q", "amplitude", "gap", "force",
                                "energy", "mode_energy"))
-"""every : steps between outputs; to_pair : (4, m) projection to the pair coordinates;
-time (k,), q (k, 4), amplitude (k, 2), gap (k, N), force (k, N): the outputs, k >=
-n_steps // every + 2 (every ``every`` steps and the last step); amplitude is the largest
-radial displacement (m) of the casing's interface points and of the blade tips; force is the
-contact force averaged over each output interval; energy : (k, 6) J, the energy audit
-(:data:`ENERGY_NAMES`), or (0, 6) not to keep it: at output step n the scheme's energy
-E_{n-1/2} = 1/2 sum (((q_n - q_{n-1})/h)^2 + omega^2 q_n q_{n-1}) of the casing's and the
-disk's modes, and the work done over steps 0 .. n-1 by damping (a loss), by the normal contact
-forces, by friction and by the pulse, each step's generalised force times
-(q_{n+1} - q_{n-1}) / 2. Central differences conserve E exactly up to that work:
+"""every : steps between outputs (at the run's steps 0, every, 2 every, ... and its last step,
+each in the call that reaches it first); to_pair : (4, m) projection to the pair coordinates;
+time (k,), q (k, 4), amplitude (k, 2), gap (k, N), force (k, N): this call's outputs, k at
+least the output steps it covers; amplitude is the largest radial displacement (m) of the
+casing's interface points and of the blade tips; force is the contact force averaged over
+each output interval; energy : (k, 6) J, the energy audit (:data:`ENERGY_NAMES`), or (0, 6)
+not to keep it: at output step n the scheme's energy E_{n-1/2} = 1/2 sum (kx (q_n -
+q_{n-1})^2 + omega^2 q_n q_{n-1}) of the casing's and the disk's modes, and the work done over
+steps 0 .. n-1 by damping (a loss, 2 ky ((q_{n+1} - q_{n-1}) / 2)^2 per step), by the normal
+contact forces, by friction and by the pulse, each step's generalised force times
+(q_{n+1} - q_{n-1}) / 2. The scheme conserves E exactly up to that work:
 E - E_0 = pulse + normal + friction - damping, to round-off. mode_energy : (k, m) J, each
 mode's E_{n-1/2} at the outputs, or (0, m)."""
 
-State = namedtuple("State", ("q", "qp", "qn", "fsum", "work"))
+State = namedtuple("State", ("q", "qp", "qn", "fsum", "work", "counts", "peaks"))
 """q, qp, qn (m,): q_n, q_{n-1} and the next state; fsum (N,) the contact forces summed over
-the current output interval; work (4,) the audit's damping, normal, friction and pulse work."""
+the current output interval; work (4,) the audit's damping, normal, friction and pulse work;
+counts (int, :data:`COUNT_NAMES`) and peaks (:data:`PEAK_NAMES`) the run's tallies."""
 
 Workspace = namedtuple("Workspace", ("state", "probe", "forces", "active", "sweeps"))
 """The loop's state (:data:`State`) and scratch: the gap pass's (contact.fields.Probe), the
@@ -101,9 +113,9 @@ forces' (contact.laws.Forces) and each law's (contact.laws.Active, contact.laws.
 
 
 def workspace(q0: np.ndarray, qm1: np.ndarray, n_casing: int, blades, n_points: int):
-    """The loop's state (q = q0, qp = q_{-1}) and scratch arrays (:data:`Workspace`) for
-    m = q0.size modes, ``n_casing`` of them the casing's, the blade tips ``blades``
-    (contact.fields.Blades) and ``n_points`` casing points."""
+    """The loop's state (q = q0, qp = q_{-1}, no tallies) and scratch arrays
+    (:data:`Workspace`) for m = q0.size modes, ``n_casing`` of them the casing's, the blade
+    tips ``blades`` (contact.fields.Blades) and ``n_points`` casing points."""
     m = q0.shape[0]
     nb = blades.angles.shape[0]
     n = n_points
@@ -111,15 +123,17 @@ def workspace(q0: np.ndarray, qm1: np.ndarray, n_casing: int, blades, n_points: 
     gtall = np.empty((nb, m))
     gnall[:, n_casing:] = -blades.dirs[0]
     gtall[:, n_casing:] = -blades.dirs[1]
+    peaks = np.zeros(len(PEAK_NAMES))
+    peaks[PEAK_NAMES.index("first_solver_failure")] = -1.0
     return Workspace(
         state=State(q=q0.copy(), qp=qm1.copy(), qn=np.empty(m), fsum=np.zeros(nb),
-                    work=np.zeros(4)),
+                    work=np.zeros(4), counts=np.zeros(len(COUNT_NAMES), dtype=np.int64),
+                    peaks=peaks),
         probe=Probe(eidx=np.zeros(nb, dtype=np.int64), hw=np.zeros((nb, 4)), g=np.empty(nb),
                     ub=np.zeros(nb), vt=np.zeros(nb), ydisk=np.zeros(nb), vn=np.zeros(n),
                     dvn=np.zeros(n), ycas=np.zeros(n)),
         forces=Forces(lam=np.zeros(nb), force=np.zeros(m), fnorm=np.zeros(m),
-                      ffric=np.zeros(m), fext=np.zeros(m), gn=np.empty(m), gt=np.empty(m),
-                      dq=np.zeros(m), dg=np.zeros(nb)),
+                      ffric=np.zeros(m), fext=np.zeros(m), dq=np.zeros(m), dg=np.zeros(nb)),
         active=Active(active=np.zeros(nb + 1, dtype=np.int64),
                       wmat=np.zeros((nb + 1, nb + 1)), rhs=np.zeros(nb + 1),
                       wcol=np.zeros((nb, nb)), have=np.zeros(nb, dtype=np.bool_),
@@ -129,12 +143,13 @@ def workspace(q0: np.ndarray, qm1: np.ndarray, n_casing: int, blades, n_points: 
 
 
 @njit(cache=True)
-def _record(k, t, h, window, omega, mc, state, probe, output):
+def _record(k, t, window, modes, state, probe, output):
     """Output sample k of the state at time t from the probe's gaps and fields (the pair
     coordinates, the largest radial displacements, the force averaged over the last
     ``window`` steps, the energy audit); returns the (casing, disk) amplitudes."""
     q, qp, fsum = state.q, state.qp, state.fsum
     g, ub, vn = probe.g, probe.ub, probe.vn
+    omega, kx, mc = modes.omega, modes.kx, modes.n_casing
     m = q.shape[0]
     output.time[k] = t
     to_pair = output.to_pair
@@ -161,8 +176,8 @@ def _record(k, t, h, window, omega, mc, state, probe, output):
         ec = 0.0
         ed = 0.0
         for l in range(m):
-            v = (q[l] - qp[l]) / h
-            e = 0.5 * (v * v + omega[l] * omega[l] * q[l] * qp[l])
+            d = q[l] - qp[l]
+            e = 0.5 * (kx[l] * d * d + omega[l] * omega[l] * q[l] * qp[l])
             if output.mode_energy.shape[0] > k:
                 output.mode_energy[k, l] = e
             if l < mc:
@@ -176,25 +191,30 @@ def _record(k, t, h, window, omega, mc, state, probe, output):
     return amp_c, amp_d
 
 
-@njit(cache=True)
+# integrate's floating-point flags: reassociation (the norms and the audit's sums vectorise),
+# contractions and reciprocals, but not the assumption that values are finite (a non-finite
+# state must be seen and stop the run)
+_FAST = {"nsz", "arcp", "contract", "reassoc"}
+
+
+@njit(cache=True, fastmath=_FAST)
 def integrate(modes, blades, casing, law, schedule, output, work):
-    """Integrate ``schedule.n_steps`` steps from the state in ``work``; fill ``output`` every
-    ``output.every`` steps and at the last step (module docstring; the groups' fields:
+    """Integrate steps ``schedule.first`` .. ``schedule.last`` from the state in ``work``;
+    fill ``output`` at the output steps they reach (module docstring; the groups' fields:
     :data:`Modes`, contact.fields.Blades and Casing, contact.laws.Law, :data:`Schedule`,
     :data:`Output`, :data:`Workspace`).
 
-    Returns a :data:`RunStats`. Each law's correction is a function of its own
-    (contact.laws), chosen by ``law.code`` once per contact step. (Compiling a loop per law,
-    with the law a numba literal, measured 20 to 37% slower on the paper case, and was left
-    out.) The groups are taken apart once, here: a compiled call's cost grows with the arrays
-    it is passed, so each call in the loop gets the parts it reads.
+    Returns (status, outputs written, the step reached); the tallies are in
+    ``work.state.counts`` and ``peaks``. Each law's correction is a function of its own
+    (contact.laws), chosen by ``law.code`` once per contact step. The groups are taken apart
+    once, here: a compiled call's cost grows with the arrays it is passed, so each call in the
+    loop gets the parts it reads.
     """
-    omega, xi, mc, amod, c1, c2 = modes.omega, modes.xi, modes.n_casing, modes.amod, \
-        modes.c1, modes.c2
+    mc, amod, c1, c2, ky = modes.n_casing, modes.amod, modes.c1, modes.c2, modes.ky
     theta, rtip, dfields, bdirs = blades.angles, blades.radius, blades.fields, blades.dirs
     ang0, cfields, cdirs = casing.angle0, casing.fields, casing.dirs
-    h, n_steps, pulse, pulse_steps = schedule.step, schedule.n_steps, schedule.pulse, \
-        schedule.pulse_steps
+    h, first, last, n_steps = schedule.step, schedule.first, schedule.last, schedule.n_steps
+    pulse, pulse_steps = schedule.pulse, schedule.pulse_steps
     speed, bound, div_amp = schedule.speed, schedule.bound, schedule.divergence_amplitude
     out_every = output.every
     g0, kpen, mu, method, response = law.clearance, law.penalty_stiffness, law.friction, \
@@ -202,31 +222,27 @@ def integrate(modes, blades, casing, law, schedule, output, work):
     exact_w = law.exact
     state, probe, forces, active, sweeps = work.state, work.probe, work.forces, work.active, \
         work.sweeps
-    q, qp, qn, fsum, acc = state.q, state.qp, state.qn, state.fsum, state.work
+    q, qp, qn, fsum, acc, counts, peaks = state.q, state.qp, state.qn, state.fsum, \
+        state.work, state.counts, state.peaks
     g = probe.g
     lam, force, fnorm, ffric, fext, dq, dg = forces.lam, forces.force, forces.fnorm, \
         forces.ffric, forces.fext, forces.dq, forces.dg
-    wcol = active.wcol
+    wcol, act = active.wcol, active.active
     m = q.shape[0]
     nb = g.shape[0]
+    qn_casing, qn_disk = qn[:mc], qn[mc:]  # views: loops from 0 (non-negative indices)
     audit = output.energy.shape[0] > 0
-    contact_steps = 0
-    blade_steps = 0
-    max_pen = 0.0
-    max_cas = 0.0
-    max_disk = 0.0
-    max_lam = 0.0
-    failures = 0
-    first_failure = -1.0
+    contact_steps, blade_steps, failures, window = counts[0], counts[1], counts[2], counts[3]
+    pen_active = counts[4] != 0  # penalty: forces of the current state are non-zero
+    max_pen, max_cas, max_disk, max_lam, first_failure = peaks[0], peaks[1], peaks[2], \
+        peaks[3], peaks[4]
     status = STATUS_COMPLETED
     n_out = 0
-    window = 0
-    pen_active = False  # penalty: forces of the current state are non-zero
-    steps_done = 0
+    step = first
 
-    for step in range(n_steps + 1):
+    while True:
         t = step * h
-        if step % out_every == 0 or step == n_steps:
+        if (step % out_every == 0 or step == n_steps) and (step < last or last == n_steps):
             finite = True
             for l in range(m):
                 if not np.isfinite(q[l]):
@@ -235,7 +251,7 @@ def integrate(modes, blades, casing, law, schedule, output, work):
                 status = STATUS_NONFINITE
                 break
             gaps(q, t, mc, g0, speed, theta, rtip, ang0, dfields, cfields, probe)
-            amp_c, amp_d = _record(n_out, t, h, window, omega, mc, state, probe, output)
+            amp_c, amp_d = _record(n_out, t, window, modes, state, probe, output)
             window = 0
             n_out += 1
             if amp_c > max_cas:
@@ -245,34 +261,39 @@ def integrate(modes, blades, casing, law, schedule, output, work):
             if amp_c > div_amp or amp_d > div_amp:
                 status = STATUS_DIVERGED
                 break
-        if step == n_steps:
+        if step == last:
             break
-        # external force of step `step`
-        for l in range(m):
-            fext[l] = pulse[l] if step < pulse_steps else 0.0
+        on = step < pulse_steps
         if audit:
             for l in range(m):
                 fnorm[l] = 0.0
                 ffric[l] = 0.0
-        if method == PENALTY and pen_active:
-            penalty_force(mc, mu, probe, cdirs, bdirs, forces)
-        # 1. prediction
-        for l in range(m):
-            v = amod[l] * (c1[l] * q[l] + c2[l] * qp[l] + fext[l])
-            # flush the decaying high modes to zero before they turn subnormal (arithmetic
-            # on subnormals is two orders of magnitude slower; 1e-200 m is no displacement)
-            qn[l] = v if abs(v) > _TINY else 0.0
+        if method == PENALTY:
+            for l in range(m):
+                fext[l] = 0.0
+            if pen_active:
+                penalty_force(mc, mu, probe, cdirs, bdirs, forces)
+        # 1. prediction; the decaying high modes flushed to zero before they turn subnormal
+        # (arithmetic on subnormals is two orders of magnitude slower; 1e-200 m is no
+        # displacement)
+        if on:
+            for l in range(m):
+                v = amod[l] * (c1[l] * q[l] + c2[l] * qp[l] + fext[l] + pulse[l])
+                qn[l] = v if abs(v) > _TINY else 0.0
+        else:
+            for l in range(m):
+                v = amod[l] * (c1[l] * q[l] + c2[l] * qp[l] + fext[l])
+                qn[l] = v if abs(v) > _TINY else 0.0
+        nc = 0.0
+        for l in range(qn_casing.shape[0]):
+            nc += qn_casing[l] * qn_casing[l]
+        nd = 0.0
+        for l in range(qn_disk.shape[0]):
+            nd += qn_disk[l] * qn_disk[l]
         t1 = t + h
         # 2. gaps, unless no blade can reach the casing
-        nc = 0.0
-        nd = 0.0
-        for l in range(mc):
-            nc += qn[l] * qn[l]
-        for l in range(mc, m):
-            nd += qn[l] * qn[l]
-        reach = bound[0] * np.sqrt(nc) + bound[1] * np.sqrt(nd)
         touching = False
-        if reach >= g0:
+        if bound[0] * np.sqrt(nc) + bound[1] * np.sqrt(nd) >= g0:
             gaps(qn, t1, mc, g0, speed, theta, rtip, ang0, dfields, cfields, probe)
             if method == PENALTY:
                 pen_active = False
@@ -317,11 +338,16 @@ def integrate(modes, blades, casing, law, schedule, output, work):
             # from the cached W columns where W is the integrated model's own response
             # (exact multipliers), else through the modal increment
             if method == LAGRANGE and exact_w:
+                na = 0
+                for i in range(nb):
+                    if lam[i] > 0.0:
+                        act[na] = i
+                        na += 1
                 for j in range(nb):
-                    dg[j] = 0.0
-                    for i in range(nb):
-                        if lam[i] > 0.0:
-                            dg[j] += wcol[j, i] * lam[i]
+                    s = 0.0
+                    for a in range(na):
+                        s += wcol[j, act[a]] * lam[act[a]]
+                    dg[j] = s
             else:
                 gap_changes(dq, mc, dfields, cfields, probe, dg)
             for j in range(nb):
@@ -340,15 +366,26 @@ def integrate(modes, blades, casing, law, schedule, output, work):
                     lam[j] = 0.0
         window += 1
         if audit:
+            loss = 0.0
+            normal = 0.0
+            friction = 0.0
+            pulsed = 0.0
             for l in range(m):
                 half = 0.5 * (qn[l] - qp[l])  # (q_{n+1} - q_{n-1}) / 2
-                acc[0] += 2.0 * xi[l] * omega[l] * (half / h) * half
-                acc[1] += fnorm[l] * half
-                acc[2] += ffric[l] * half
-                acc[3] += (pulse[l] if step < pulse_steps else 0.0) * half
+                loss += 2.0 * ky[l] * half * half
+                normal += fnorm[l] * half
+                friction += ffric[l] * half
+                pulsed += (pulse[l] if on else 0.0) * half
+            acc[0] += loss
+            acc[1] += normal
+            acc[2] += friction
+            acc[3] += pulsed
         for l in range(m):
             qp[l] = q[l]
             q[l] = qn[l]
-        steps_done = step + 1
-    return RunStats(steps_done, status, n_out, contact_steps, blade_steps, max_pen, max_cas,
-                    max_disk, max_lam, failures, first_failure)
+        step += 1
+    counts[0], counts[1], counts[2], counts[3] = contact_steps, blade_steps, failures, window
+    counts[4] = 1 if pen_active else 0
+    peaks[0], peaks[1], peaks[2], peaks[3], peaks[4] = max_pen, max_cas, max_disk, max_lam, \
+        first_failure
+    return status, n_out, step

@@ -32,7 +32,7 @@ from collections import namedtuple
 
 from numba import njit
 
-from contact.fields import casing_rows, directions, gap_changes
+from contact.fields import add_directions, casing_rows, gap_changes
 from contact.plan import METHODS
 
 __all__ = ["Active", "Forces", "LAW_CODES", "Law", "Sweeps", "correct_lagrange",
@@ -43,11 +43,10 @@ LAGRANGE, LCP, PENALTY = (LAW_CODES[name] for name in ("lagrange", "lcp", "penal
 
 Law = namedtuple("Law", ("code", "friction", "clearance", "penalty_stiffness", "flex_casing",
                          "flex_disk", "response", "exact", "lcp_iterations", "lcp_tolerance"))
-Forces = namedtuple("Forces", ("lam", "force", "fnorm", "ffric", "fext", "gn", "gt", "dq",
-                               "dg"))
-"""lam (N,) the multipliers; force, fnorm, ffric, fext (m,) the contact force, its normal and
-friction parts, the external force; gn, gt (m,) two gradient rows; dq (m,) the correction;
-dg (N,) gap changes."""
+Forces = namedtuple("Forces", ("lam", "force", "fnorm", "ffric", "fext", "dq", "dg"))
+"""lam (N,) the multipliers; force, fnorm, ffric (m,) the contact force and its normal and
+friction parts; fext (m,) the penalty law's force of the step; dq (m,) the correction; dg (N,)
+gap changes."""
 Active = namedtuple("Active", ("active", "wmat", "rhs", "wcol", "have", "xs"))
 """The "lagrange" law's scratch: the active set (N + 1,), W_AA and its right side, W's cached
 columns (N, N) and which are cached (N,), xs (2n,) a column's scratch."""
@@ -285,22 +284,20 @@ def correct_lagrange(mc, law, probe, casing_dirs, blade_dirs, forces, scratch, a
     the energy audit. Returns the solver failures (0 or 1)."""
     eidx, hw = probe.eidx, probe.hw
     n = casing_dirs[0].shape[0]
-    lam, force, gn, gt, fnorm, ffric = forces.lam, forces.force, forces.gn, forces.gt, \
-        forces.fnorm, forces.ffric
+    lam, force, fnorm, ffric = forces.lam, forces.force, forces.fnorm, forces.ffric
     mu = law.friction
     failures = _lagrange(probe.g, eidx, hw, law.flex_casing, law.flex_disk, mu, lam, scratch,
                          n, 1e-12 * law.clearance)
-    m = force.shape[0]
-    for l in range(m):
+    for l in range(force.shape[0]):
         force[l] = 0.0
     for j in range(lam.shape[0]):
         if lam[j] > 0.0:
-            directions(j, mc, eidx, hw, casing_dirs, blade_dirs, gn, gt)
-            for l in range(m):
-                force[l] += lam[j] * (gn[l] + mu * gt[l])
-                if audit:
-                    fnorm[l] += lam[j] * gn[l]
-                    ffric[l] += lam[j] * mu * gt[l]
+            add_directions(j, mc, eidx, hw, casing_dirs, blade_dirs, lam[j], lam[j] * mu,
+                           force)
+            if audit:
+                add_directions(j, mc, eidx, hw, casing_dirs, blade_dirs, lam[j], 0.0, fnorm)
+                add_directions(j, mc, eidx, hw, casing_dirs, blade_dirs, 0.0, lam[j] * mu,
+                               ffric)
     return failures
 
 
@@ -327,13 +324,10 @@ def correct_lcp(mc, amod, law, probe, disk_fields, casing_fields, casing_dirs, f
 def penalty_force(mc, mu, probe, casing_dirs, blade_dirs, forces):
     """The "penalty" law's force of the current step, lambda_j (G_N,j + mu G_T,j) from the
     multipliers of the previous gaps, added to forces.fext (and its parts to fnorm, ffric)."""
-    lam, fext, fnorm, ffric, gn, gt = forces.lam, forces.fext, forces.fnorm, forces.ffric, \
-        forces.gn, forces.gt
+    lam, fext, fnorm, ffric = forces.lam, forces.fext, forces.fnorm, forces.ffric
     eidx, hw = probe.eidx, probe.hw
     for j in range(lam.shape[0]):
         if lam[j] > 0.0:
-            directions(j, mc, eidx, hw, casing_dirs, blade_dirs, gn, gt)
-            for l in range(fext.shape[0]):
-                fext[l] += lam[j] * (gn[l] + mu * gt[l])
-                fnorm[l] += lam[j] * gn[l]
-                ffric[l] += lam[j] * mu * gt[l]
+            add_directions(j, mc, eidx, hw, casing_dirs, blade_dirs, lam[j], lam[j] * mu, fext)
+            add_directions(j, mc, eidx, hw, casing_dirs, blade_dirs, lam[j], 0.0, fnorm)
+            add_directions(j, mc, eidx, hw, casing_dirs, blade_dirs, 0.0, lam[j] * mu, ffric)

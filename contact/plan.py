@@ -6,12 +6,15 @@ derives, once per speed, what the integrator needs (:class:`RunPlan`): the step,
 the pulse, the step and output counts, the contact law and its variant. Every derived number
 has one function, with the reason beside it:
 
-- :func:`stability_limit`: the explicit scheme's limit h < 2 / omega_max of what is
-  integrated (for the penalty law omega_max includes its contact stiffness);
+- :func:`scheme_coefficients`: each mode's two-step recurrence (contact.kernel): central
+  differences, or the exact propagator of the damped mode;
+- :func:`stability_limit`: central differences' limit h < 2 / omega_max of what is integrated
+  (for the penalty law omega_max includes its contact stiffness); the exact propagator has
+  none (its step is the accuracy bound's);
 - :func:`passage_step`: the accuracy bound T_pass / steps_per_passage, T_pass = 2 pi / (N Omega)
   the blade passing period, over which a blade crosses about one casing element;
 - :func:`time_step`: the step of a run when ``step`` = 0: h = min(safety * 2 / omega_max,
-  T_pass / steps_per_passage);
+  T_pass / steps_per_passage) (the exact propagator: T_pass / steps_per_passage);
 - :func:`run_duration`: ``duration`` s, or ``revolutions`` * 2 pi / Omega;
 - :func:`pulse_amplitude`: when ``pulse_amplitude`` = 0, the constant modal force F on q_c1
   whose free (undamped) response after the pulse of length tau reaches ``pulse_reach`` times
@@ -31,14 +34,18 @@ import numpy as np
 
 from rom.interface import ModalInterface
 
-__all__ = ["CORRECTIONS", "METHODS", "RunPlan", "RunSettings", "StepTooLarge",
-           "contact_bounds", "gap_gradients", "hermite_weights", "lagrange_correction",
-           "make_plan", "passage_step", "plan_run", "pulse_amplitude", "run_duration",
-           "stability_limit", "time_step"]
+__all__ = ["CORRECTIONS", "METHODS", "RunPlan", "RunSettings", "SCHEMES", "StepTooLarge",
+           "base_steps", "contact_bounds", "gap_gradients", "hermite_weights",
+           "lagrange_correction", "make_plan", "passage_step", "plan_run", "pulse_amplitude", "run_duration",
+           "scheme_coefficients", "stability_limit", "start_state", "time_step"]
 
 METHODS = ("lagrange", "lcp", "penalty")
 """The contact treatments (contact.kernel): an active-set solve of the multipliers, the same
 complementarity in the reduced space by projected Gauss-Seidel, a penalty law."""
+
+SCHEMES = ("central", "exact")
+"""The time schemes of each mode (contact.kernel): central differences, or the exact
+propagator of the damped mode."""
 
 CORRECTIONS = ("physical", "modal")
 """The variants of the ``lagrange`` law: the paper's physical-coordinate correction projected on
@@ -70,7 +77,9 @@ class RunSettings:
     steps_per_passage : steps per blade passage at most; revolutions, duration : the run's
     length (duration > 0 overrides); output_rate : Hz; pulse_amplitude : N (0: derived from
     pulse_reach, clearances); pulse_duration : s; divergence_amplitude : m; model : the
-    structural model's name (recorded with the results).
+    structural model's name (recorded with the results); scheme : one of :data:`SCHEMES`;
+    max_extension : the multiple of its length a run may go on to until its class settles
+    (contact.sweep.run_speed; 1: a fixed length).
     """
 
     clearance: float
@@ -89,12 +98,18 @@ class RunSettings:
     pulse_duration: float
     divergence_amplitude: float
     model: str
+    scheme: str
+    max_extension: float
 
     def __post_init__(self):
         if self.method not in METHODS:
             raise ValueError(f"RunSettings: unknown method {self.method!r}")
+        if self.scheme not in SCHEMES:
+            raise ValueError(f"RunSettings: unknown scheme {self.scheme!r}")
         if self.lcp_iterations < 1:
             raise ValueError("RunSettings: lcp_iterations must be >= 1")
+        if not self.max_extension >= 1:
+            raise ValueError("RunSettings: max_extension must be >= 1")
         if self.step < 0 or self.duration < 0 or self.pulse_amplitude < 0:
             raise ValueError("RunSettings: step, duration and pulse_amplitude must be >= 0")
 
@@ -112,7 +127,8 @@ class RunPlan:
     force's factor (1, or 2 tau / h for a pulse shorter than half a step, applied at step 0
     with its impulse kept); divergence_amplitude : m; stability_limit : s;
     initial_displacement, initial_velocity : (m,) the state at t = 0 (None: rest);
-    energy, mode_energy : keep the energy audit and each mode's energy at the outputs.
+    energy, mode_energy : keep the energy audit and each mode's energy at the outputs;
+    scheme : one of :data:`SCHEMES`.
     """
 
     speed: float
@@ -137,6 +153,7 @@ class RunPlan:
     initial_velocity: np.ndarray | None = None
     energy: bool = False
     mode_energy: bool = False
+    scheme: str = "central"
 
     @property
     def n_outputs(self) -> int:
@@ -144,13 +161,64 @@ class RunPlan:
         return self.n_steps // self.output_every + 2
 
 
-def stability_limit(face: ModalInterface, *, method: str, penalty_stiffness: float) -> float:
-    """The largest stable step 2 / omega_max (s) of what is integrated.
+def scheme_coefficients(omega: np.ndarray, xi: np.ndarray, h: float, scheme: str):
+    """(a, c1, c2, kx, ky) (m,) of each mode's recurrence q_p = a (c1 q_n + c2 q_{n-1} + f)
+    at step h (contact.kernel), with kx + ky = 1/a the central-difference form's 1/h_e^2 and
+    xi omega / h_e (the energy audit's).
+
+    "central": a = 1 / (1/h^2 + xi omega / h), c1 = 2/h^2 - omega^2, c2 = xi omega/h - 1/h^2.
+    "exact": the damped mode's free recurrence q_{n+1} = A q_n + B q_{n-1} with
+    A = 2 e cos(omega_d h), B = -e^2, e = exp(-xi omega h), omega_d = omega sqrt(1 - xi^2),
+    and a = (1 - A - B) / omega^2 so that a constant force is exact too; 1 - A - B is written
+    (1 - e)^2 + 4 e sin^2(omega_d h / 2), free of cancellation at small omega h.
+    """
+    if scheme == "central":
+        h2 = h * h
+        return (1.0 / (1.0 / h2 + xi * omega / h), 2.0 / h2 - omega * omega,
+                xi * omega / h - 1.0 / h2, np.full(omega.shape, 1.0 / h2), xi * omega / h)
+    if scheme != "exact":
+        raise ValueError(f"scheme must be one of {SCHEMES}, got {scheme!r}")
+    sigma = xi * omega
+    e = np.exp(-sigma * h)
+    wd = omega * np.sqrt(1.0 - xi * xi)
+    a = (np.expm1(-sigma * h) ** 2 + 4.0 * e * np.sin(0.5 * wd * h) ** 2) / omega**2
+    big_a, big_b = 2.0 * e * np.cos(wd * h), -e * e
+    return a, big_a / a, big_b / a, (1.0 + e * e) / (2.0 * a), (1.0 - e * e) / (2.0 * a)
+
+
+def start_state(omega, xi, h, scheme, q0, v0, f0):
+    """q_{-1} (m,) for a run from (q0, v0) under the force f0 of its first step.
+
+    "central": Taylor's q0 - h v0 + h^2/2 a0 (second order). "exact": the free motion's
+    value at -h, plus the force's share that makes q_1 the exact response to a constant f0
+    from rest.
+    """
+    if scheme == "central":
+        a0 = f0 - 2 * xi * omega * v0 - omega**2 * q0
+        return q0 - h * v0 + 0.5 * h**2 * a0
+    sigma = xi * omega
+    wd = omega * np.sqrt(1.0 - xi * xi)
+    e = np.exp(-sigma * h)
+    free = (q0 * np.cos(wd * h) - (v0 + sigma * q0) / wd * np.sin(wd * h)) / e
+    a = scheme_coefficients(omega, xi, h, "exact")[0]
+    # the response at h to a constant unit force from rest: (1 - e (cos + sigma/wd sin)) / w^2
+    forced = (-np.expm1(-sigma * h) + 2.0 * e * np.sin(0.5 * wd * h) ** 2
+              - e * sigma / wd * np.sin(wd * h)) / omega**2
+    return free + (a - forced) / (e * e) * f0
+
+
+def stability_limit(face: ModalInterface, *, method: str, penalty_stiffness: float,
+                    scheme: str = "central") -> float:
+    """The largest stable step (s) of what is integrated: 2 / omega_max for central
+    differences, none (inf) for the exact propagator.
 
     For the penalty law omega_max^2 is the largest eigenvalue of diag(omega^2) + k_p G^T G
     with every blade in contact (G the (N, m) gap gradients), over 16 positions of the
-    blades within one blade spacing: an upper estimate of the law's stiffening.
+    blades within one blade spacing: an upper estimate of the law's stiffening (the penalty
+    law runs with central differences only).
     """
+    if scheme == "exact":
+        return math.inf
     omega = np.concatenate([face.casing.omega, face.disk.omega])
     top = float(omega.max()) ** 2
     if method == "penalty":
@@ -206,7 +274,8 @@ def time_step(face: ModalInterface, settings: RunSettings, speed: float) -> floa
     if settings.step > 0:
         return settings.step
     limit = stability_limit(face, method=settings.method,
-                            penalty_stiffness=settings.penalty_stiffness)
+                            penalty_stiffness=settings.penalty_stiffness,
+                            scheme=settings.scheme)
     return min(settings.safety * limit,
                passage_step(face.n_blades, speed, settings.steps_per_passage))
 
@@ -214,6 +283,13 @@ def time_step(face: ModalInterface, settings: RunSettings, speed: float) -> floa
 def run_duration(revolutions: float, duration: float, speed: float) -> float:
     """s: ``duration`` when > 0, else ``revolutions`` rotor revolutions at ``speed``."""
     return duration if duration > 0 else revolutions * 2 * math.pi / speed
+
+
+def base_steps(plan: RunPlan, settings: RunSettings) -> int:
+    """The steps of a run's requested length (revolutions or duration), at most its plan's:
+    :func:`plan_run`'s plan may go on to ``max_extension`` times that."""
+    base = run_duration(settings.revolutions, settings.duration, plan.speed)
+    return min(plan.n_steps, int(math.ceil(base / plan.step - 1e-9)))
 
 
 def pulse_amplitude(face: ModalInterface, settings: RunSettings) -> float:
@@ -241,7 +317,8 @@ def make_plan(face: ModalInterface, *, speed: float, clearance: float, friction:
               penalty_stiffness: float = 1e8, initial_displacement: np.ndarray | None = None,
               initial_velocity: np.ndarray | None = None, lcp_iterations: int = 200,
               lcp_tolerance: float | None = None, energy: bool = False,
-              mode_energy: bool = False, allow_unstable: bool = False) -> RunPlan:
+              mode_energy: bool = False, allow_unstable: bool = False,
+              scheme: str = "central") -> RunPlan:
     """A run plan from explicit values (checked; ValueError for an impossible one).
 
     The step is refused (:class:`StepTooLarge`) at or above :func:`stability_limit` unless
@@ -254,6 +331,11 @@ def make_plan(face: ModalInterface, *, speed: float, clearance: float, friction:
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if scheme not in SCHEMES:
+        raise ValueError(f"scheme must be one of {SCHEMES}, got {scheme!r}")
+    if scheme == "exact" and method == "penalty":
+        raise ValueError("the penalty law runs with central differences only (its contact "
+                         "stiffness is explicit: scheme = 'central')")
     for name, value in (("step", step), ("duration", duration), ("output_rate", output_rate),
                         ("clearance", clearance), ("divergence_amplitude",
                                                    divergence_amplitude)):
@@ -263,7 +345,8 @@ def make_plan(face: ModalInterface, *, speed: float, clearance: float, friction:
         # the friction directions assume the counter-clockwise rotation of docs/model.md
         raise ValueError(f"speed must be >= 0 and finite (counter-clockwise rotation), got "
                          f"{speed}")
-    limit = stability_limit(face, method=method, penalty_stiffness=penalty_stiffness)
+    limit = stability_limit(face, method=method, penalty_stiffness=penalty_stiffness,
+                            scheme=scheme)
     if step >= limit and not allow_unstable:
         raise StepTooLarge(f"time step {step:.4g} s is above the explicit stability limit "
                            f"2/omega_max = {limit:.4g} s of the {method} model "
@@ -284,20 +367,23 @@ def make_plan(face: ModalInterface, *, speed: float, clearance: float, friction:
         pulse_steps=pulse_steps, pulse_scale=scale,
         divergence_amplitude=float(divergence_amplitude), stability_limit=float(limit),
         initial_displacement=initial_displacement, initial_velocity=initial_velocity,
-        energy=energy, mode_energy=mode_energy)
+        energy=energy, mode_energy=mode_energy, scheme=scheme)
 
 
 def plan_run(face: ModalInterface, settings: RunSettings, speed: float, *,
              step: float | None = None, allow_unstable: bool = False) -> RunPlan:
     """The plan of one run of a sweep at ``speed`` (rad/s): the derived step (or ``step``),
-    duration and pulse (module docstring)."""
+    duration and pulse (module docstring). Its duration is the longest the run may take, its
+    length times ``settings.max_extension`` (:func:`base_steps`: where it is first judged)."""
     return make_plan(
         face, speed=speed, clearance=settings.clearance, friction=settings.friction,
         method=settings.method,
         step=step if step is not None else time_step(face, settings, speed),
-        duration=run_duration(settings.revolutions, settings.duration, speed),
+        duration=settings.max_extension * run_duration(settings.revolutions, settings.duration,
+                                                       speed),
         output_rate=settings.output_rate, pulse_amplitude=pulse_amplitude(face, settings),
         pulse_duration=settings.pulse_duration,
         divergence_amplitude=settings.divergence_amplitude,
         penalty_stiffness=settings.penalty_stiffness,
-        lcp_iterations=settings.lcp_iterations, allow_unstable=allow_unstable)
+        lcp_iterations=settings.lcp_iterations, allow_unstable=allow_unstable,
+        scheme=settings.scheme)

@@ -258,7 +258,8 @@ class Row:
     step : s, the time step; tail_amplitude : m, the largest radial amplitude over the tail;
     confidence : "high", or "low" for a verdict near a rule's threshold (contact.classify);
     reason : why it is low ("" where high); solver_failures : contact steps whose solver
-    failed (contact.kernel.STAT_NAMES).
+    failed (contact.kernel.STAT_NAMES); revolutions : rev, the run's length as integrated
+    (contact.sweep.settle: a run goes on until its class settles, or stops at divergence).
     """
 
     omega: float
@@ -272,10 +273,12 @@ class Row:
     confidence: str
     reason: str
     solver_failures: int
+    revolutions: float
 
     # the fields summary.json's "sweep" rows hold, in their order
     SUMMARY = ("omega", "motion", "max_amplitude_casing", "max_amplitude_disk",
-               "tail_amplitude", "contact_fraction", "confidence", "reason", "solver_failures")
+               "tail_amplitude", "contact_fraction", "confidence", "reason", "solver_failures",
+               "revolutions")
 
     def __post_init__(self):
         if self.motion not in MOTIONS or self.confidence not in CONFIDENCES:
@@ -292,7 +295,8 @@ class Row:
                    contact_fraction=float(s["contact_fraction"]),
                    growth_rate=float(s["growth_rate"]), step=float(result.step),
                    tail_amplitude=float(s["tail_amplitude"]), confidence=s["confidence"],
-                   reason=s["confidence_reason"], solver_failures=int(s["solver_failures"]))
+                   reason=s["confidence_reason"], solver_failures=int(s["solver_failures"]),
+                   revolutions=float(s["revolutions"]))
 
     def as_dict(self) -> dict:
         """Every field, as JSON values."""
@@ -348,6 +352,8 @@ class SweepResult:
         or singular system; contact.kernel.STAT_NAMES): a run with any is not a solution of
         its contact problem there, and its verdict's confidence is low. Zeros by default
         (files written before it was recorded).
+    revolutions : (s,) rev, each run's length as integrated (contact.sweep.settle); NaN by
+        default (files written before it was recorded).
     """
 
     directory: Path
@@ -364,13 +370,16 @@ class SweepResult:
     reason: tuple
     info: dict = field(default_factory=dict)
     solver_failures: np.ndarray | None = None
+    revolutions: np.ndarray | None = None
 
     def __post_init__(self):
         s = self.omega.shape[0]
         if self.solver_failures is None:
             object.__setattr__(self, "solver_failures", np.zeros(s, dtype=np.int64))
+        if self.revolutions is None:
+            object.__setattr__(self, "revolutions", np.full(s, np.nan))
         for name in ("max_amplitude_casing", "max_amplitude_disk", "contact_fraction",
-                     "growth_rate", "tail_amplitude", "solver_failures"):
+                     "growth_rate", "tail_amplitude", "solver_failures", "revolutions"):
             if getattr(self, name).shape != (s,):
                 raise ValueError(f"SweepResult: {name} must be ({s},)")
         if not len(self.motion) == len(self.files) == len(self.confidence) == \
@@ -402,7 +411,8 @@ class SweepResult:
                    confidence=tuple(r.confidence for r in rows),
                    reason=tuple(r.reason for r in rows),
                    solver_failures=np.array([r.solver_failures for r in rows],
-                                            dtype=np.int64))
+                                            dtype=np.int64),
+                   revolutions=col("revolutions"))
 
     def rows(self) -> list[Row]:
         """One :class:`Row` per speed; the step of each is in ``info["steps"]``."""
@@ -414,7 +424,8 @@ class SweepResult:
                     growth_rate=float(self.growth_rate[i]), step=float(steps[i]),
                     tail_amplitude=float(self.tail_amplitude[i]),
                     confidence=self.confidence[i], reason=self.reason[i],
-                    solver_failures=int(self.solver_failures[i]))
+                    solver_failures=int(self.solver_failures[i]),
+                    revolutions=float(self.revolutions[i]))
                 for i in range(len(self))]
 
 
@@ -430,6 +441,7 @@ def write_sweep(path: str | Path, sweep: SweepResult) -> None:
             "confidence": np.array(sweep.confidence, dtype=str),
             "reason": np.array(sweep.reason, dtype=str),
             "solver_failures": np.asarray(sweep.solver_failures, dtype=np.int64),
+            "revolutions": np.asarray(sweep.revolutions, dtype=float),
             "files": np.array(sweep.files, dtype=str),
             "critical_speed_numerical": np.array(np.nan if crit is None else crit),
             "info": np.array(json.dumps(sweep.info))}
@@ -454,4 +466,5 @@ def read_sweep(out_dir: str | Path) -> SweepResult:
             critical_speed_numerical=None if np.isnan(crit) else crit,
             info=json.loads(str(z["info"])),
             solver_failures=z["solver_failures"].astype(np.int64)
-            if "solver_failures" in z.files else None)
+            if "solver_failures" in z.files else None,
+            revolutions=z["revolutions"].astype(float) if "revolutions" in z.files else None)

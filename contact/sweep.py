@@ -1,6 +1,7 @@
 """Speed sweeps: one run per rotation speed, each written to its own file.
 
-:func:`run_speed` plans (contact.plan.plan_run), integrates and classifies one speed;
+:func:`run_speed` plans (contact.plan.plan_run), integrates and classifies one speed, going
+on until its class settles (:func:`settle`);
 :func:`speed_task` is that run on an engine's worker, returning its :class:`~contact.results.Row`
 and its file's bytes; :func:`run_sweep` sends every speed of a list through an engine
 (contact.engine: this process, local worker processes or Dask), writes ``speed-XXX.npz`` per
@@ -18,8 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from contact.classify import classify
-from contact.integrator import simulate
-from contact.plan import RunSettings, plan_run
+from contact.integrator import Integration
+from contact.plan import RunPlan, RunSettings, base_steps, plan_run
 from contact.results import (
     Row,
     SimulationResult,
@@ -31,21 +32,54 @@ from contact.results import (
 from rom.files import atomic_path
 from rom.interface import ModalInterface
 
-__all__ = ["run_speed", "run_sweep", "solver_failure_reason", "speed_task"]
+__all__ = ["run_speed", "run_sweep", "settle", "solver_failure_reason", "speed_task"]
+
+
+def _judged(face: ModalInterface, run, speed: float):
+    """The class of a run so far (contact.classify), its envelope window a period of the
+    slowest pair or a revolution, whichever is longer."""
+    window = max(2 * math.pi / float(face.pair_omega.min()), 2 * math.pi / speed)
+    return classify(time=run.time, q=run.q, amplitude=run.amplitude.max(axis=1),
+                    normal_force=run.normal_force, status=run.status,
+                    n_blades=face.n_blades, k=face.k, window=window)
+
+
+def settle(face: ModalInterface, plan: RunPlan, base: int):
+    """Integrate ``plan`` until its class settles: (the run, its class, the classes judged).
+
+    The run is judged at half its requested length ``base`` (steps) and at ``base``; while
+    the two last judgements differ, or the last one's tail growth or contact is near a rule's
+    threshold (``Classification.near_threshold``), it goes on by ``base / 2`` steps, up to
+    the plan's n_steps (``max_extension`` times ``base``, contact.plan.plan_run). A run that
+    stops (diverged, non-finite) is judged there. ``judged`` lists (steps, motion) at each
+    judgement.
+    """
+    work = Integration(face, plan)
+    half = max(1, base // 2)
+    work.advance(half)
+    run = work.run()
+    cls = _judged(face, run, plan.speed)
+    judged = [(work.step, cls.motion)]
+    target = base
+    while not work.finished:
+        work.advance(target)
+        run = work.run()
+        previous, cls = cls, _judged(face, run, plan.speed)
+        judged.append((work.step, cls.motion))
+        if cls.motion == previous.motion and not cls.near_threshold:
+            break
+        target = work.step + half
+    work.close()  # the output of the last step judged
+    return work.run(), cls, judged
 
 
 def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
               step: float | None = None, allow_unstable: bool = False) -> SimulationResult:
-    """Integrate and classify one speed; ``step`` overrides the derived step, and
-    ``allow_unstable`` runs one at or above the stability limit (contact.plan.make_plan, for
-    studies of where the scheme fails)."""
+    """Integrate and classify one speed (:func:`settle`); ``step`` overrides the derived
+    step, and ``allow_unstable`` runs one at or above the stability limit
+    (contact.plan.make_plan, for studies of where the scheme fails)."""
     plan = plan_run(face, settings, speed, step=step, allow_unstable=allow_unstable)
-    run = simulate(face, plan)
-    # the envelope window: a period of the slowest pair, or a revolution, whichever is longer
-    window = max(2 * math.pi / float(face.pair_omega.min()), 2 * math.pi / speed)
-    cls = classify(time=run.time, q=run.q, amplitude=run.amplitude.max(axis=1),
-                   normal_force=run.normal_force, status=run.status,
-                   n_blades=face.n_blades, k=face.k, window=window)
+    run, cls, judged = settle(face, plan, base_steps(plan, settings))
     stats = dict(run.stats)
     confidence, reason = cls.confidence, cls.reason
     failures = int(stats["solver_failures"])
@@ -54,11 +88,23 @@ def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
             failures, int(stats["contact_steps"]), stats["first_solver_failure"],
             settings.method), reason]))
         confidence = "low"
+    steps = int(stats["steps"])
+    if steps >= plan.n_steps > judged[0][0] and len(judged) > 2 and (
+            judged[-1][1] != judged[-2][1] or cls.near_threshold):
+        revs = steps * plan.step * speed / (2 * math.pi)
+        reason = "; ".join(filter(None, [reason, (
+            f"the class had not settled at the cap of {revs:.4g} revolutions "
+            f"(time.max_extension): " + ", ".join(
+                f"{m} at {n * plan.step * speed / (2 * math.pi):.4g}" for n, m in judged))]))
+        confidence = "low"
+    duration = steps * plan.step
     stats.update(contact_fraction=float(stats["contact_steps"] / max(stats["steps"], 1.0)),
                  growth_rate=cls.growth_rate, tail_contact=cls.tail_contact,
                  tail_amplitude=cls.tail_amplitude, confidence=confidence,
                  confidence_reason=reason,
-                 static_disk=float(cls.static_disk), duration=float(plan.duration),
+                 static_disk=float(cls.static_disk), duration=float(duration),
+                 revolutions=float(duration * speed / (2 * math.pi)),
+                 judgements=float(len(judged)),
                  pulse_amplitude=float(plan.pulse_amplitude), modes=face.n_modes,
                  blade_duty_min=cls.blade_duty_min_max[0],
                  blade_duty_max=cls.blade_duty_min_max[1])

@@ -88,6 +88,10 @@ def check_consistency(path, case: Case) -> None:
                         f"got {m.nodal_diameter}")
     _check_geometry(path, case)
     _check_materials(path, case)
+    if case.time.scheme == "exact" and case.contact.method == "penalty":
+        raise CaseError(path, "time.scheme", "expected 'central' with contact.method = "
+                        "'penalty' (the penalty law's contact stiffness is explicit: it has a "
+                        "stability limit of its own)")
     if m.casing_max_k < m.nodal_diameter:
         raise CaseError(path, "model.casing_max_k", "expected at least model.nodal_diameter "
                         f"({m.nodal_diameter}), got {m.casing_max_k}")
@@ -196,7 +200,7 @@ def check_run_size(path, case: Case, steps: list[float] | None = None,
     speeds = case.speeds() if speeds is None else speeds
     per_step, total_steps, disk, worst = [], 0.0, 0.0, (0.0, None, 0.0)
     for i, w in enumerate(speeds):
-        duration = run_duration(t.revolutions, t.duration, w)
+        duration = t.max_extension * run_duration(t.revolutions, t.duration, w)  # the cap
         if steps is not None:
             h = steps[i]
         elif t.step > 0:

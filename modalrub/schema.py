@@ -18,7 +18,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import get_type_hints
 
-from contact.plan import METHODS
+from contact.plan import METHODS, SCHEMES
 from rom.bases import BASIS_KINDS
 from rom.files import content_digest
 
@@ -255,6 +255,16 @@ class Time:
                           low=0.0)
     output_rate: float = key(20000.0, "Hz", "rate at which results are kept", low=0,
                              low_open=True)
+    max_extension: float = key(2.0, "-", "a run whose class has not settled (not the same "
+                               "at half its length and at its end, or its tail growth near "
+                               "the divergence rule's threshold) goes on by half-length "
+                               "stretches up to this multiple of its length; 1: a fixed "
+                               "length; docs/contact.md", low=1.0, high=100.0)
+    scheme: str = key("central", "-", "each mode's time scheme: central differences "
+                      "('central', stable below 2 / omega_max), or the exact propagator of "
+                      "the damped mode ('exact', no stability limit: the step is the "
+                      "steps_per_passage bound; not with the penalty law); docs/contact.md",
+                      choices=SCHEMES)
 
 
 @dataclass(frozen=True)

@@ -47,7 +47,8 @@ def settings(case: Case) -> RunSettings:
                        duration=t.duration, output_rate=t.output_rate,
                        pulse_amplitude=e.pulse_amplitude, pulse_reach=e.pulse_reach,
                        pulse_duration=e.pulse_duration,
-                       divergence_amplitude=s.divergence_amplitude, model=case.model.type)
+                       divergence_amplitude=s.divergence_amplitude, model=case.model.type,
+                       scheme=t.scheme, max_extension=t.max_extension)
 
 
 def check(case: Case, face, run: RunSettings) -> None:

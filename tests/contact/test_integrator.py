@@ -308,3 +308,67 @@ def test_pulse_shorter_than_a_step_keeps_its_impulse():
     run = _run(face, clearance=1.0, step=h, duration=0.01, output_rate=1 / h,
                pulse_amplitude=force, pulse_duration=tau)
     assert np.abs(run.q[:, 0]).max() == pytest.approx(peak, rel=0.02)
+
+
+def test_exact_scheme_is_the_damped_oscillator_at_any_step():
+    # the exact propagator (contact.plan.scheme_coefficients): without contact, each mode
+    # is the closed-form damped oscillator from (q0, v0) to round-off, even at a step 3 times
+    # the central scheme's stability limit 2 / omega_max
+    face = reduced_interface(disk_modes(), casing_modes())
+    omega = np.concatenate([face.casing.omega, face.disk.omega])
+    xi = np.concatenate([face.casing.damping, face.disk.damping])
+    q0 = np.array([1e-3, -2e-3, 3e-3, 1e-3])
+    v0 = np.array([0.5, 0.0, -1.0, 2.0])
+    h = 3 * 2 / omega.max()
+    run = _run(face, clearance=1.0, step=h, duration=200 * h, output_rate=1 / h,
+               initial_displacement=q0, initial_velocity=v0, scheme="exact")
+    assert run.stats["contact_steps"] == 0 and run.stats["steps"] == 200
+    t = run.time[:, None]
+    sigma, wd = xi * omega, omega * np.sqrt(1 - xi**2)
+    exact = np.exp(-sigma * t) * (q0 * np.cos(wd * t) + (v0 + sigma * q0) / wd
+                                  * np.sin(wd * t))
+    assert np.abs(run.q - exact).max() < 1e-12 * np.abs(q0).max()
+    with pytest.raises(StepTooLarge):  # the same step with the central scheme
+        _run(face, clearance=1.0, step=h, duration=200 * h)
+
+
+def test_exact_scheme_constant_force_is_exact():
+    # a constant modal force f from rest (the pulse, held for the whole run): the response
+    # is the closed form f / w^2 (1 - e^{-sigma t} (cos wd t + sigma / wd sin wd t))
+    face = reduced_interface(disk_modes(), casing_modes())
+    omega = np.concatenate([face.casing.omega, face.disk.omega])
+    xi = np.concatenate([face.casing.damping, face.disk.damping])
+    h = 2 / omega.max()
+    run = _run(face, clearance=1.0, step=h, duration=100 * h, output_rate=1 / h,
+               pulse_amplitude=1.0, pulse_duration=1.0, scheme="exact")
+    f = np.asarray(face.pulse, float)  # pulse_scale is 1 for a pulse longer than a step
+    t = run.time[:, None]
+    sigma, wd = xi * omega, omega * np.sqrt(1 - xi**2)
+    exact = f / omega**2 * (1 - np.exp(-sigma * t) * (np.cos(wd * t) + sigma / wd
+                                                       * np.sin(wd * t)))
+    scale = np.abs(exact).max()
+    assert scale > 0
+    assert np.abs(run.q - exact).max() < 1e-10 * scale
+
+
+@pytest.mark.parametrize("method", ["lagrange", "lcp"])
+def test_a_run_in_stretches_is_the_run_in_one(method):
+    # Integration.advance resumes where it stopped: a run cut into uneven stretches gives the
+    # one-stretch run bit for bit (histories, statistics)
+    from contact.integrator import Integration
+    blade = one_blade()
+    face = interface(rigid_casing(), blade)
+    plan = make_plan(face, speed=340.0, clearance=G0, friction=0.4, method=method, step=1e-5,
+                     duration=0.03, output_rate=3e4, pulse_amplitude=0.0,
+                     pulse_duration=1e-4, divergence_amplitude=0.05,
+                     initial_velocity=np.array([0.0, 0.0, 20.0, 5.0]))
+    whole = simulate(face, plan)
+    parts = Integration(face, plan)
+    for last in (1, 7, 8, 1000, 1001, 2345, plan.n_steps + 10):
+        parts.advance(last)
+    assert parts.finished
+    cut = parts.run()
+    assert whole.stats["contact_steps"] >= 3
+    for name in ("time", "q", "gap", "normal_force", "amplitude"):
+        np.testing.assert_array_equal(getattr(cut, name), getattr(whole, name), err_msg=name)
+    assert cut.stats == whole.stats

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from contact.plan import StepTooLarge, plan_run, stability_limit
+from contact.plan import StepTooLarge, base_steps, plan_run, stability_limit
 from modalrub.cli import main
 from modalrub.loading import parse_case
 from modalrub.stages import _modes_beam, simulate
@@ -24,7 +24,8 @@ def test_plan_derives_the_step_duration_and_pulse(beam_modes, basis, method):
     # the derivations written out (docs/contact.md 1): h = min(safety 2 / omega_max,
     # T_pass / steps_per_passage), T_pass = 2 pi / (N Omega); 200 revolutions; outputs every
     # round(1 / (rate h)) steps; the pulse's F from alpha_c 2 (F / w_c^2) |sin(w_c tau / 2)|
-    # = reach g0 (the free casing's response to a rectangular pulse), over round(tau / h) steps
+    # = reach g0 (the free casing's response to a rectangular pulse), over round(tau / h) steps;
+    # the plan lasts max_extension (2) times the 200 revolutions, judged first at 200
     face = build_interface(*beam_modes, basis=basis)
     case = parse_case(f'[rom]\nbasis = "{basis}"\n[contact]\nmethod = "{method}"\n')
     settings = simulate.settings(case)
@@ -35,7 +36,9 @@ def test_plan_derives_the_step_duration_and_pulse(beam_modes, basis, method):
         assert limit == pytest.approx(2 / face.omega_max, rel=1e-14)
     h = min(0.5 * limit, 2 * math.pi / (22 * speed) / 100)
     assert plan.step == pytest.approx(h, rel=1e-14)
-    assert plan.duration == pytest.approx(200 * 2 * math.pi / speed, rel=1e-14)
+    assert plan.duration == pytest.approx(2 * 200 * 2 * math.pi / speed, rel=1e-14)
+    assert base_steps(plan, settings) == math.ceil(200 * 2 * math.pi / speed / plan.step
+                                                   - 1e-9)
     assert plan.n_steps == math.ceil(plan.duration / plan.step - 1e-9)
     assert plan.output_every == max(1, round(1 / (20000.0 * plan.step)))
     assert plan.pulse_steps == round(1e-4 / plan.step) and plan.pulse_scale == 1.0

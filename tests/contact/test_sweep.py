@@ -10,7 +10,7 @@ import pytest
 
 from contact import read_simulation, read_sweep
 from contact.plan import pulse_amplitude, time_step
-from contact.sweep import run_sweep
+from contact.sweep import run_speed, run_sweep
 from modalrub.loading import load_case
 from rom import reduced_interface
 from tests.casefiles import run_settings
@@ -85,8 +85,10 @@ def test_paper_case_end_to_end(tmp_path):
     for row in out["sweep"]:
         assert set(row) == {"omega", "motion", "max_amplitude_casing", "max_amplitude_disk",
                             "contact_fraction", "tail_amplitude", "confidence", "reason",
-                            "solver_failures"}
+                            "solver_failures", "revolutions"}
         assert row["solver_failures"] == 0
+        # judged at 5 and 10 revolutions; run on (to 20 at most) only if the class changed
+        assert 10.0 - 1e-6 <= row["revolutions"] <= 20.0 + 1e-6
         # the derived pulse drives the casing past the clearance: contact happens
         assert row["max_amplitude_casing"] > case.contact.clearance
         assert 0 < row["contact_fraction"] <= 1
@@ -127,3 +129,54 @@ def test_beam_full_reference_matches_the_rom_before_contact(tmp_path):
     face = reduced_interface(*(read_modes(p) for p in modes.outputs(case)))
     r = run_speed(face, simulate.settings(case), 343.0, step=full.step)
     np.testing.assert_allclose(r.q[before], full.q[before], atol=1e-9 * np.abs(r.q).max())
+
+
+def _settings_for(revolutions, max_extension):
+    return run_settings(clearance=0.01, friction=0.1, revolutions=revolutions,
+                        max_extension=max_extension, output_rate=5000.0)
+
+
+def test_a_decaying_run_stops_at_its_length(face):
+    # clearance 1 m: nothing touches, damped at half the length and at the length (the
+    # class settled): the run is not extended, though it may go on to 3 times that
+    s = _settings_for(4.0, 3.0)  # the pulse of a 0.01 m clearance
+    s = dataclasses.replace(s, clearance=1.0, pulse_amplitude=pulse_amplitude(face, s))
+    r = run_speed(face, s, 300.0)
+    assert r.motion == "damped" and r.stats["judgements"] == 2
+    assert r.stats["revolutions"] == pytest.approx(4.0, abs=1e-3)
+    assert r.time[-1] == pytest.approx(4.0 * 2 * np.pi / 300.0, rel=1e-9)  # its last output
+
+
+def test_a_changing_class_extends_the_run_until_it_settles(face, monkeypatch):
+    # the rule of contact.sweep.settle on a class that changes as the run goes on: sustained
+    # up to 6 revolutions, divergent after (a slow growth, as measured in the full order at
+    # 335 rad/s: sustained at 50 revolutions, divergent at 100)
+    import contact.sweep as sweep_mod
+
+    speed = 300.0
+    real = sweep_mod._judged
+
+    def judged(face_, run, w):
+        revs = run.time[-1] * w / (2 * np.pi)
+        c = real(face_, run, w)
+        return dataclasses.replace(c, motion="sustained" if revs < 6 - 1e-9 else "divergent")
+
+    monkeypatch.setattr(sweep_mod, "_judged", judged)
+    # judged at 2 and 4 (sustained: settled), a fixed length changes nothing
+    r = run_speed(face, _settings_for(4.0, 3.0), speed)
+    assert r.motion == "sustained" and r.stats["revolutions"] == pytest.approx(4, abs=1e-3)
+    # length 8: judged sustained at 4, divergent at 8, then (half a length on) divergent at
+    # 12: settled
+    r = run_speed(face, _settings_for(8.0, 3.0), speed)
+    assert r.motion == "divergent" and r.stats["judgements"] == 3
+    assert r.stats["revolutions"] == pytest.approx(12, abs=1e-2)
+    assert r.stats["confidence_reason"].find("not settled") < 0
+    # a class that flips at every judgement never settles: the run stops at its cap (3 times
+    # 4 revolutions), and says so
+    flips = iter(["damped", "sustained"] * 10)
+    monkeypatch.setattr(sweep_mod, "_judged", lambda face_, run, w: dataclasses.replace(
+        real(face_, run, w), motion=next(flips)))
+    r = run_speed(face, _settings_for(4.0, 3.0), speed)
+    assert r.stats["revolutions"] == pytest.approx(12, abs=1e-2)
+    assert r.stats["judgements"] == 6  # at 2, 4, 6, 8, 10 and 12 revolutions
+    assert r.stats["confidence"] == "low" and "not settled" in r.stats["confidence_reason"]

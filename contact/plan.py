@@ -36,8 +36,8 @@ from rom.interface import ModalInterface
 
 __all__ = ["CORRECTIONS", "METHODS", "RunPlan", "RunSettings", "SCHEMES", "StepTooLarge",
            "base_steps", "contact_bounds", "gap_gradients", "hermite_weights",
-           "lagrange_correction", "make_plan", "passage_step", "plan_run", "pulse_amplitude", "run_duration",
-           "scheme_coefficients", "stability_limit", "start_state", "time_step"]
+           "lagrange_correction", "make_plan", "passage_step", "plan_run", "pulse_amplitude",
+           "run_duration", "scheme_coefficients", "stability_limit", "start_state", "time_step"]
 
 METHODS = ("lagrange", "lcp", "penalty")
 """The contact treatments (contact.kernel): an active-set solve of the multipliers, the same

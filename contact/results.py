@@ -46,6 +46,7 @@ compression alone gains little. Version 2 (uncompressed; ``q`` in float64) is st
 from __future__ import annotations
 
 import json
+import math
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -246,6 +247,11 @@ def read_simulation(path: str | Path) -> SimulationResult:
             stats=json.loads(str(z["stats"])))
 
 
+def _maybe(value) -> float | None:
+    """A float, or None for a missing or NaN one."""
+    return None if value is None or math.isnan(float(value)) else float(value)
+
+
 @dataclass(frozen=True)
 class Row:
     """One run's line of a sweep or a map: what summary.json, ``show``, the CSV and the study
@@ -259,7 +265,10 @@ class Row:
     confidence : "high", or "low" for a verdict near a rule's threshold (contact.classify);
     reason : why it is low ("" where high); solver_failures : contact steps whose solver
     failed (contact.kernel.STAT_NAMES); revolutions : rev, the run's length as integrated
-    (contact.sweep.settle: a run goes on until its class settles, or stops at divergence).
+    (contact.sweep.settle: a run goes on until its class settles, or stops at divergence);
+    kick_low, kick_high : clearances, the bracket of the speed's kick threshold
+    (contact.sweep.kick_threshold: the largest kick found damped, the smallest found
+    interacting; None where not searched or not found).
     """
 
     omega: float
@@ -274,6 +283,8 @@ class Row:
     reason: str
     solver_failures: int
     revolutions: float
+    kick_low: float | None = None
+    kick_high: float | None = None
 
     # the fields summary.json's "sweep" rows hold, in their order
     SUMMARY = ("omega", "motion", "max_amplitude_casing", "max_amplitude_disk",
@@ -296,15 +307,20 @@ class Row:
                    growth_rate=float(s["growth_rate"]), step=float(result.step),
                    tail_amplitude=float(s["tail_amplitude"]), confidence=s["confidence"],
                    reason=s["confidence_reason"], solver_failures=int(s["solver_failures"]),
-                   revolutions=float(s["revolutions"]))
+                   revolutions=float(s["revolutions"]),
+                   kick_low=_maybe(s.get("kick_low")), kick_high=_maybe(s.get("kick_high")))
 
     def as_dict(self) -> dict:
         """Every field, as JSON values."""
         return {f: getattr(self, f) for f in self.__dataclass_fields__}
 
     def summary(self) -> dict:
-        """The summary.json "sweep" row (:attr:`SUMMARY`)."""
-        return {f: getattr(self, f) for f in self.SUMMARY}
+        """The summary.json "sweep" row (:attr:`SUMMARY`, and the kick threshold's bracket
+        where it was searched)."""
+        row = {f: getattr(self, f) for f in self.SUMMARY}
+        if self.kick_low is not None or self.kick_high is not None:
+            row.update(kick_low=self.kick_low, kick_high=self.kick_high)
+        return row
 
     @classmethod
     def from_dict(cls, data, where: str = "row") -> Row:
@@ -314,10 +330,16 @@ class Row:
             raise ValueError(f"{where}: not a JSON object")
         values = {}
         for name, f in cls.__dataclass_fields__.items():
+            optional = f.type.endswith("| None")
             if name not in data:
+                if optional:
+                    continue
                 raise ValueError(f"{where}: no {name!r}")
             v = data[name]
-            kind = {"float": float, "int": int, "str": str}[f.type]
+            if optional and v is None:
+                values[name] = None
+                continue
+            kind = {"float": float, "int": int, "str": str}[f.type.split(" |")[0]]
             ok = isinstance(v, str) if kind is str else \
                 isinstance(v, int | float) and not isinstance(v, bool) and \
                 (kind is float or float(v).is_integer())
@@ -354,6 +376,8 @@ class SweepResult:
         (files written before it was recorded).
     revolutions : (s,) rev, each run's length as integrated (contact.sweep.settle); NaN by
         default (files written before it was recorded).
+    kick_low, kick_high : (s,) clearances, each speed's kick-threshold bracket (Row); NaN
+        where not searched or not found.
     """
 
     directory: Path
@@ -371,15 +395,19 @@ class SweepResult:
     info: dict = field(default_factory=dict)
     solver_failures: np.ndarray | None = None
     revolutions: np.ndarray | None = None
+    kick_low: np.ndarray | None = None
+    kick_high: np.ndarray | None = None
 
     def __post_init__(self):
         s = self.omega.shape[0]
         if self.solver_failures is None:
             object.__setattr__(self, "solver_failures", np.zeros(s, dtype=np.int64))
-        if self.revolutions is None:
-            object.__setattr__(self, "revolutions", np.full(s, np.nan))
+        for name in ("revolutions", "kick_low", "kick_high"):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, np.full(s, np.nan))
         for name in ("max_amplitude_casing", "max_amplitude_disk", "contact_fraction",
-                     "growth_rate", "tail_amplitude", "solver_failures", "revolutions"):
+                     "growth_rate", "tail_amplitude", "solver_failures", "revolutions",
+                     "kick_low", "kick_high"):
             if getattr(self, name).shape != (s,):
                 raise ValueError(f"SweepResult: {name} must be ({s},)")
         if not len(self.motion) == len(self.files) == len(self.confidence) == \
@@ -412,7 +440,11 @@ class SweepResult:
                    reason=tuple(r.reason for r in rows),
                    solver_failures=np.array([r.solver_failures for r in rows],
                                             dtype=np.int64),
-                   revolutions=col("revolutions"))
+                   revolutions=col("revolutions"),
+                   kick_low=np.array([np.nan if r.kick_low is None else r.kick_low
+                                      for r in rows]),
+                   kick_high=np.array([np.nan if r.kick_high is None else r.kick_high
+                                       for r in rows]))
 
     def rows(self) -> list[Row]:
         """One :class:`Row` per speed; the step of each is in ``info["steps"]``."""
@@ -425,7 +457,8 @@ class SweepResult:
                     tail_amplitude=float(self.tail_amplitude[i]),
                     confidence=self.confidence[i], reason=self.reason[i],
                     solver_failures=int(self.solver_failures[i]),
-                    revolutions=float(self.revolutions[i]))
+                    revolutions=float(self.revolutions[i]),
+                    kick_low=_maybe(self.kick_low[i]), kick_high=_maybe(self.kick_high[i]))
                 for i in range(len(self))]
 
 
@@ -442,6 +475,8 @@ def write_sweep(path: str | Path, sweep: SweepResult) -> None:
             "reason": np.array(sweep.reason, dtype=str),
             "solver_failures": np.asarray(sweep.solver_failures, dtype=np.int64),
             "revolutions": np.asarray(sweep.revolutions, dtype=float),
+            "kick_low": np.asarray(sweep.kick_low, dtype=float),
+            "kick_high": np.asarray(sweep.kick_high, dtype=float),
             "files": np.array(sweep.files, dtype=str),
             "critical_speed_numerical": np.array(np.nan if crit is None else crit),
             "info": np.array(json.dumps(sweep.info))}
@@ -467,4 +502,6 @@ def read_sweep(out_dir: str | Path) -> SweepResult:
             info=json.loads(str(z["info"])),
             solver_failures=z["solver_failures"].astype(np.int64)
             if "solver_failures" in z.files else None,
-            revolutions=z["revolutions"].astype(float) if "revolutions" in z.files else None)
+            revolutions=z["revolutions"].astype(float) if "revolutions" in z.files else None,
+            kick_low=z["kick_low"].astype(float) if "kick_low" in z.files else None,
+            kick_high=z["kick_high"].astype(float) if "kick_high" in z.files else None)

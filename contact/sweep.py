@@ -13,14 +13,14 @@ from __future__ import annotations
 
 import math
 import tempfile
-from dataclasses import asdict
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from contact.classify import classify
 from contact.integrator import Integration
-from contact.plan import RunPlan, RunSettings, base_steps, plan_run
+from contact.plan import RunPlan, RunSettings, base_steps, plan_run, pulse_amplitude
 from contact.results import (
     Row,
     SimulationResult,
@@ -32,7 +32,8 @@ from contact.results import (
 from rom.files import atomic_path
 from rom.interface import ModalInterface
 
-__all__ = ["run_speed", "run_sweep", "settle", "solver_failure_reason", "speed_task"]
+__all__ = ["KickSearch", "kick_threshold", "nominal_reach", "run_speed", "run_sweep", "settle",
+           "solver_failure_reason", "speed_task"]
 
 
 def _judged(face: ModalInterface, run, speed: float):
@@ -74,10 +75,13 @@ def settle(face: ModalInterface, plan: RunPlan, base: int):
 
 
 def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
-              step: float | None = None, allow_unstable: bool = False) -> SimulationResult:
+              step: float | None = None, allow_unstable: bool = False,
+              kick: KickSearch | None = None) -> SimulationResult:
     """Integrate and classify one speed (:func:`settle`); ``step`` overrides the derived
     step, and ``allow_unstable`` runs one at or above the stability limit
-    (contact.plan.make_plan, for studies of where the scheme fails)."""
+    (contact.plan.make_plan, for studies of where the scheme fails); with ``kick``, the
+    speed's kick threshold too (:func:`kick_threshold`: stats kick_low, kick_high, NaN where
+    not found, and kick_runs)."""
     plan = plan_run(face, settings, speed, step=step, allow_unstable=allow_unstable)
     run, cls, judged = settle(face, plan, base_steps(plan, settings))
     stats = dict(run.stats)
@@ -108,12 +112,83 @@ def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
                  pulse_amplitude=float(plan.pulse_amplitude), modes=face.n_modes,
                  blade_duty_min=cls.blade_duty_min_max[0],
                  blade_duty_max=cls.blade_duty_min_max[1])
+    if kick is not None:
+        low, high, runs = kick_threshold(face, settings, speed, kick, step=step,
+                                         known=(nominal_reach(face, settings), cls.motion))
+        stats.update(kick_low=math.nan if low is None else float(low),
+                     kick_high=math.nan if high is None else float(high),
+                     kick_runs=float(runs))
     return SimulationResult(omega=float(speed), time=run.time, q=run.q, gap=run.gap,
                             normal_force=run.normal_force,
                             blade_angles=np.asarray(face.disk.angles, dtype=float),
                             friction=settings.friction, step=float(plan.step),
                             method=settings.method, model=settings.model, motion=cls.motion,
                             status=run.status, stats=stats)
+
+
+@dataclass(frozen=True)
+class KickSearch:
+    """The bisection of :func:`kick_threshold`, in clearances of reach (contact.plan's
+    pulse_reach): the bracket [low, high] searched, down to ``tolerance`` wide."""
+
+    low: float
+    high: float
+    tolerance: float
+
+    def __post_init__(self):
+        if not 0 < self.low < self.high or not self.tolerance > 0:
+            raise ValueError("KickSearch: expected 0 < low < high and tolerance > 0")
+
+
+def kick_threshold(face: ModalInterface, settings: RunSettings, speed: float,
+                   search: KickSearch, *, known: tuple[float, str] | None = None,
+                   step: float | None = None) -> tuple[float | None, float | None, int]:
+    """The smallest starting kick that makes ``speed`` interact, bracketed by bisection.
+
+    A kick is the pulse's reach in clearances (the free casing's response to it over the
+    clearance, contact.plan.pulse_amplitude); a run interacts when its class
+    (:func:`settle`) is not damped. Runs at ``search.high``, then ``search.low``, then
+    bisects the bracket until it is at most ``search.tolerance`` wide; ``known`` (reach,
+    motion) is a run already made (the sweep's own) and is used where it falls in the
+    bracket. Returns (the largest kick found damped, the smallest found interacting, runs
+    made): (high, None) when even ``search.high`` is damped, (None, low) when ``search.low``
+    already interacts. The bisection assumes one threshold in the bracket; where the rub
+    starts and stops again with the kick it finds one of them.
+    """
+    runs = 0
+
+    def interacts(reach: float) -> bool:
+        nonlocal runs
+        runs += 1
+        s = replace(settings, pulse_amplitude=0.0, pulse_reach=float(reach))
+        plan = plan_run(face, s, speed, step=step)
+        return settle(face, plan, base_steps(plan, s))[1].motion != "damped"
+
+    if not interacts(search.high):
+        return search.high, None, runs
+    if interacts(search.low):
+        return None, search.low, runs
+    low, high = search.low, search.high
+    if known is not None and low < known[0] < high:
+        if known[1] == "damped":
+            low = known[0]
+        else:
+            high = known[0]
+    while high - low > search.tolerance:
+        mid = 0.5 * (low + high)
+        if interacts(mid):
+            high = mid
+        else:
+            low = mid
+    return low, high, runs
+
+
+def nominal_reach(face: ModalInterface, settings: RunSettings) -> float:
+    """The sweep's own kick in clearances (a given pulse_amplitude converted)."""
+    if settings.pulse_amplitude <= 0:
+        return settings.pulse_reach
+    unit = pulse_amplitude(face, replace(settings, pulse_amplitude=0.0, pulse_reach=1.0))
+    return settings.pulse_amplitude / unit
 
 
 def solver_failure_reason(failures: int, contact_steps: int, first: float,
@@ -141,7 +216,7 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
 
     The runs go to ``engine`` (``contact.engine``; the results come back and are written
     here), by default a :class:`~contact.engine.LocalEngine` of ``jobs`` processes.
-    ``extra`` goes to :func:`run_speed` (step).
+    ``extra`` goes to :func:`run_speed` (step, kick).
     """
     from contact.engine import LocalEngine
 

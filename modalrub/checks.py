@@ -88,6 +88,10 @@ def check_consistency(path, case: Case) -> None:
                         f"got {m.nodal_diameter}")
     _check_geometry(path, case)
     _check_materials(path, case)
+    st = case.study
+    if st.kick == "threshold" and not st.kick_min < st.kick_max:
+        raise CaseError(path, "study.kick_max", f"expected more than study.kick_min "
+                        f"({st.kick_min:g}), got {st.kick_max:g}")
     if case.time.scheme == "exact" and case.contact.method == "penalty":
         raise CaseError(path, "time.scheme", "expected 'central' with contact.method = "
                         "'penalty' (the penalty law's contact stiffness is explicit: it has a "
@@ -185,6 +189,15 @@ def _check_materials(path, case: Case) -> None:
                             f"{name}.density = {sec.density:g}")
 
 
+def kick_runs(case: Case) -> float:
+    """Runs per speed: 1, or with study.kick = "threshold" the bisection's at most."""
+    st = case.study
+    if st.kick != "threshold":
+        return 1.0
+    width = max(st.kick_max - st.kick_min, st.kick_tolerance)
+    return 1.0 + 2.0 + math.ceil(math.log2(width / st.kick_tolerance))
+
+
 def check_run_size(path, case: Case, steps: list[float] | None = None,
                    speeds: list[float] | None = None) -> dict:
     """Refuse a sweep whose outputs, time steps or files are absurd, with the estimate.
@@ -207,7 +220,7 @@ def check_run_size(path, case: Case, steps: list[float] | None = None,
             h = t.step
         else:  # a lower bound on the number of steps
             h = passage_step(n, w, t.steps_per_passage)
-        count = duration / h
+        count = duration / h * kick_runs(case)
         samples = min(duration * t.output_rate, count) + 2
         memory = samples * (2 * n + 7) * 8  # time, q, amplitude, gap, force (float64)
         disk += samples * (2 * n * 4 + 7 * 8)  # gap and force stored as float32

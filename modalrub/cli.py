@@ -108,7 +108,20 @@ def _fmt(value, spec=".2f", missing="-"):
 _RPM = 60.0 / (2.0 * math.pi)  # rpm per rad/s
 _HZ = 1.0 / (2.0 * math.pi)  # Hz per rad/s
 _CSV_COLUMNS = ("omega", "motion", "tail_amplitude", "contact_fraction",
-                "max_amplitude_casing", "max_amplitude_disk", "confidence", "reason")
+                "max_amplitude_casing", "max_amplitude_disk", "confidence", "reason",
+                "revolutions", "kick_low", "kick_high")
+
+
+def _kick_bracket(row: dict) -> str:
+    """The kick threshold's bracket of a sweep row, in clearances (contact.sweep)."""
+    low, high = row.get("kick_low"), row.get("kick_high")
+    if low is None and high is None:
+        return "-"
+    if high is None:
+        return f"none up to {low:g}"
+    if low is None:
+        return f"at most {high:g}"
+    return f"{low:g} to {high:g}"
 
 
 def _sweep_csv(case_name: str, summary: dict) -> str:
@@ -117,10 +130,11 @@ def _sweep_csv(case_name: str, summary: dict) -> str:
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(["case", "omega_rad_s", "omega_rpm", "motion", "tail_amplitude_m",
                 "contact_fraction", "max_amplitude_casing_m", "max_amplitude_disk_m",
-                "confidence", "reason"])
+                "confidence", "reason", "revolutions", "kick_low_clearances",
+                "kick_high_clearances"])
     for r in summary.get("sweep", []):
         w.writerow([case_name, r["omega"], round(r["omega"] * _RPM, 3),
-                    *(r.get(c, "") for c in _CSV_COLUMNS[1:])])
+                    *("" if r.get(c) is None else r[c] for c in _CSV_COLUMNS[1:])])
     return buf.getvalue()
 
 
@@ -193,13 +207,17 @@ def _cmd_show(args) -> int:
         if "sweep" in s:
             print(f"  speed sweep, contact method {case.contact.method}, "
                   f"friction {case.contact.friction:g}:")
+            kicks = any("kick_low" in r for r in s["sweep"])
             print("    Omega (rad/s)    (rpm)  motion             tail amplitude (mm)  "
-                  "contact (% of steps)  confidence")
+                  "contact (% of steps)   rev" + ("  kick threshold (clearances)"
+                                                  if kicks else "") + "  confidence")
             for r in s["sweep"]:
                 conf = r.get("confidence", "high")
+                kick = f"  {_kick_bracket(r):>27}" if kicks else ""
                 print(f"    {r['omega']:13.2f} {r['omega'] * _RPM:8.0f}  {r['motion']:<18} "
                       f"{1e3 * r.get('tail_amplitude', float('nan')):19.4g}  "
                       f"{100 * r['contact_fraction']:19.3f}%  "
+                      f"{r.get('revolutions', float('nan')):5.0f}{kick}  "
                       f"{conf if conf == 'high' else 'low: ' + r.get('reason', '')}")
             speeds = [r["omega"] for r in s["sweep"]]
             ct = s.get("critical_speed_analytic")

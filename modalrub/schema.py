@@ -289,6 +289,21 @@ class Study:
                      "cached by content under out/points/ (the study stage; "
                      "docs/studies.md); `modalrub run --set KEY=V1,V2` gives one from the "
                      "command line")
+    kick: str = key("single", "-", "'single': each speed's verdict is for the one starting "
+                    "kick of [excitation]; 'threshold': each speed also gets the smallest kick "
+                    "(pulse reach, in clearances) that makes it interact, bracketed by "
+                    "bisection between kick_min and kick_max (summary.json's kick_low and "
+                    "kick_high, show, the report; about 2 + log2((kick_max - kick_min) / "
+                    "kick_tolerance) more runs per speed); docs/contact.md",
+                    choices=("single", "threshold"))
+    kick_min: float = key(1.0, "-", "lower end of the kick-threshold search, in clearances "
+                          "(below 1 the pulse alone does not close the gap)", low=0,
+                          low_open=True)
+    kick_max: float = key(4.0, "-", "upper end of the kick-threshold search, in clearances",
+                          low=0, low_open=True)
+    kick_tolerance: float = key(0.125, "-", "width of the kick-threshold bracket, in "
+                                "clearances, below which the bisection stops", low=0,
+                                low_open=True)
     adaptive: bool = key(False, "-", "a map refines its speed axis only where the motion "
                          "changes: the speeds above are the coarse grid, and every interval "
                          "whose two ends differ in motion is bisected until it is at most "

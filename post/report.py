@@ -204,22 +204,43 @@ def _frequency_table(frequencies: Mapping[str, Mapping[str, float]], k) -> str:
     return f"<table>{head}{''.join(rows)}</table>"
 
 
+def _kick(low: float, high: float) -> str:
+    """A kick-threshold bracket (clearances; NaN: not searched or not found)."""
+    if np.isnan(low) and np.isnan(high):
+        return "-"
+    if np.isnan(high):
+        return f"none up to {low:g}"
+    if np.isnan(low):
+        return f"at most {high:g}"
+    return f"{low:g} to {high:g}"
+
+
 def _sweep_table(sweep: SweepResult) -> str:
+    kicks = bool(np.isfinite(sweep.kick_low).any() or np.isfinite(sweep.kick_high).any())
     head = ("<tr><th>&Omega; (rad/s)</th><th>&Omega; (rpm)</th><th class='l'>motion</th>"
             "<th>tail amplitude (mm)</th><th>max casing amplitude (mm)</th>"
             "<th>max disk amplitude (mm)</th><th>contact fraction (%)</th>"
-            "<th>growth rate (1/s)</th><th class='l'>confidence</th></tr>")
+            "<th>growth rate (1/s)</th><th>revolutions run</th>"
+            + ("<th>kick threshold (clearances)</th>" if kicks else "")
+            + "<th class='l'>confidence</th></tr>")
     order = np.argsort(sweep.omega, kind="stable")
     rows = [f"<tr><td>{w:.2f}</td><td>{w * 60 / (2 * np.pi):.0f}</td>"
             f"<td class='l'>{_motion_badge(m)}</td><td>{1e3 * ta:.4g}</td>"
             f"<td>{1e3 * ac:.4g}</td><td>{1e3 * ad:.4g}</td><td>{100 * cf:.3g}</td>"
-            f"<td>{g:.3g}</td><td class='l'>{_e(c)}</td></tr>"
-            for w, m, ta, ac, ad, cf, g, c in zip(
+            f"<td>{g:.3g}</td><td>{rv:.4g}</td>"
+            + (f"<td>{_kick(kl, kh)}</td>" if kicks else "")
+            + f"<td class='l'>{_e(c)}</td></tr>"
+            for w, m, ta, ac, ad, cf, g, rv, kl, kh, c in zip(
                 sweep.omega[order], [sweep.motion[i] for i in order],
                 sweep.tail_amplitude[order], sweep.max_amplitude_casing[order],
                 sweep.max_amplitude_disk[order], sweep.contact_fraction[order],
-                sweep.growth_rate[order], [sweep.confidence[i] for i in order], strict=True)]
-    return f"<table>{head}{''.join(rows)}</table>"
+                sweep.growth_rate[order], sweep.revolutions[order], sweep.kick_low[order],
+                sweep.kick_high[order], [sweep.confidence[i] for i in order], strict=True)]
+    note = ("<p>Kick threshold: the bracket of the smallest starting kick (pulse reach, in "
+            "clearances) that makes the speed interact, by bisection (study.kick = "
+            "\"threshold\"); the verdict above is for the case's own kick.</p>"
+            if kicks else "")
+    return f"<table>{head}{''.join(rows)}</table>{note}"
 
 
 def _parameters(parameters: Sequence[Parameter]) -> str:

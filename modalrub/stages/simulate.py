@@ -13,7 +13,7 @@ import sys
 
 from contact import guard, simulation_filename
 from contact.plan import RunSettings, StepTooLarge, plan_run
-from contact.sweep import run_sweep
+from contact.sweep import KickSearch, run_sweep
 from modalrub.checks import check_rim_speed, check_run_size
 from modalrub.errors import CaseError
 from modalrub.schema import Case
@@ -76,6 +76,14 @@ def check(case: Case, face, run: RunSettings) -> None:
                       f"{free / 2**20:.3g} MiB free")
 
 
+def kick(case: Case) -> dict:
+    """run_sweep's kick search of study.kick = "threshold" ({} for a single kick)."""
+    st = case.study
+    if st.kick != "threshold":
+        return {}
+    return {"kick": KickSearch(low=st.kick_min, high=st.kick_max, tolerance=st.kick_tolerance)}
+
+
 def run(case: Case, *, jobs: int = 1, progress: bool = False,
         scheduler: str | None = None) -> dict:
     """The sweep on ``jobs`` local processes, or on the Dask scheduler at ``scheduler``."""
@@ -88,7 +96,7 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False,
     try:
         sweep = run_sweep(face, settings(case), speeds(case, face),
                           directory=case.out / "sim", jobs=jobs, progress=progress,
-                          engine=engine)
+                          engine=engine, **kick(case))
     finally:
         if engine is not None:
             engine.close()

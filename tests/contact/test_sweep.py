@@ -180,3 +180,32 @@ def test_a_changing_class_extends_the_run_until_it_settles(face, monkeypatch):
     assert r.stats["revolutions"] == pytest.approx(12, abs=1e-2)
     assert r.stats["judgements"] == 6  # at 2, 4, 6, 8, 10 and 12 revolutions
     assert r.stats["confidence"] == "low" and "not settled" in r.stats["confidence_reason"]
+
+
+def test_the_kick_threshold_is_the_bisection_done_by_hand(face):
+    # by hand: the synthetic pair at 335 rad/s, mu = 0.5, 20 revolutions, on a ladder of
+    # kicks 1, 1.25, ..., 4 clearances: damped up to 3.5, interacting from 3.75 (one
+    # threshold in between); the bisection's bracket must hold it and be tolerance-wide
+    from contact.sweep import KickSearch, kick_threshold
+
+    speed = 330.0 + 5.0
+    s = run_settings(clearance=0.01, friction=0.5, revolutions=20.0, output_rate=5000.0)
+    ladder = np.arange(1.0, 4.01, 0.25)
+    hand = [run_speed(face, dataclasses.replace(s, pulse_reach=r), speed).motion != "damped"
+            for r in ladder]
+    first = hand.index(True)
+    assert first > 0 and all(hand[first:]) and not any(hand[:first])
+    below, above = ladder[first - 1], ladder[first]
+    search = KickSearch(low=1.0, high=4.0, tolerance=0.125)
+    low, high, runs = kick_threshold(face, s, speed, search)
+    assert high - low <= 0.125 and low < above and high > below
+    assert runs == 2 + 5  # the ends, then 3 / 2^5 < 0.125
+    # the sweep's own run (2 clearances, damped) narrows the bracket: one run fewer
+    r = run_speed(face, s, speed, kick=search)
+    assert r.motion == "damped" and r.stats["pulse_amplitude"] > 0
+    low, high = r.stats["kick_low"], r.stats["kick_high"]
+    assert high - low <= 0.125 and low < above and high > below
+    assert r.stats["kick_runs"] == 2 + 4  # the ends, then 2 / 2^4 = 0.125
+    # nothing interacts up to 3 clearances: the bracket's low end is the search's high one
+    low, high, runs = kick_threshold(face, s, speed, KickSearch(1.0, 3.0, 0.125))
+    assert (low, high, runs) == (3.0, None, 1)

@@ -95,3 +95,34 @@ def test_show_json_and_csv(tmp_path, capsys):
     assert main(["show", str(case)]) == 0
     assert "warning: the analytic critical speed 512.90 rad/s lies outside the swept range " \
         "300 to 330 rad/s" in capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_kick_threshold_in_summary_show_and_csv(tmp_path):
+    # study.kick = "threshold": each speed's row carries the kick-threshold bracket
+    # (contact.sweep.kick_threshold), which show and show --csv print
+    import csv
+    import io
+    import json
+
+    case = tmp_path / "kick"
+    case.mkdir()
+    (case / "case.toml").write_text(
+        "[study]\nspeeds = [345.0]\nkick = \"threshold\"\nkick_min = 1.0\nkick_max = 3.0\n"
+        "kick_tolerance = 0.5\n[time]\nrevolutions = 4.0\n"
+        "[outputs]\nanimations = false\nmode_shapes = false\nhistories = 0\n")
+    res = _modalrub("run", str(case))
+    assert res.returncode == 0, res.stderr
+    row = json.loads((case / "out" / "summary.json").read_text())["sweep"][0]
+    low, high = row["kick_low"], row["kick_high"]
+    # a bracket within the search (or one of its open ends), at most 0.5 wide
+    assert (low is None or 1.0 <= low) and (high is None or high <= 3.0)
+    if low is not None and high is not None:
+        assert 0 < high - low <= 0.5
+    assert 4.0 - 1e-6 <= row["revolutions"] <= 8.0 + 1e-6
+    show = _modalrub("show", str(case))
+    assert show.returncode == 0 and "kick threshold (clearances)" in show.stdout
+    export = _modalrub("show", "--csv", str(case))
+    assert export.returncode == 0, export.stderr
+    table = list(csv.DictReader(io.StringIO(export.stdout)))
+    assert table[0]["kick_high_clearances"] == ("" if high is None else str(high))

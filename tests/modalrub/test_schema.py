@@ -1,5 +1,6 @@
 """The case format: defaults, validation messages, the generated reference."""
 
+import math
 from pathlib import Path
 
 import pytest
@@ -96,9 +97,10 @@ def _assert_refused(text, key, words):
         ("[study]\nspeeds = [1e300]\n", "study.speeds", "rim speed"),
         ("[study]\nspeed_start = 10.0\nspeed_stop = 1e5\n", "study.speed_stop", "rim speed"),
         # absurd memory, time or files, refused with the estimate
-        ("[time]\nrevolutions = 1e9\n", "time.revolutions", "155 TiB of outputs"),
+        # 2e9 revolutions (the cap, time.max_extension = 2) at 300 rad/s, 20 kHz, 51 floats
+        ("[time]\nrevolutions = 1e9\n", "time.revolutions", "311 TiB of outputs"),
         ("[time]\nduration = 1e6\n", "time.duration", "of outputs"),
-        ("[time]\nstep = 1e-15\n", "time.step", "7.6e+16 time steps"),
+        ("[time]\nstep = 1e-15\n", "time.step", "1.52e+17 time steps"),  # at the cap, 2x
         ("[study]\nspeed_count = 10000\n", "study.speed_count", "GiB of results"),
     ],
 )
@@ -126,7 +128,9 @@ def test_run_size_with_the_derived_steps():
     assert info.value.key == "study.speed_count"
     assert "time steps (5000 speeds, about" in str(info.value)
     estimate = check_run_size(case.path, parse_case(""), [2.4e-6] * 21)
-    assert 1e6 < estimate["steps"][0] < 2e6 and estimate["disk_bytes"] < 1e9
+    # at most time.max_extension (2) times 200 revolutions at 300 rad/s, in steps of 2.4 us
+    assert estimate["steps"][0] == pytest.approx(2 * 200 * 2 * math.pi / 300 / 2.4e-6)
+    assert estimate["disk_bytes"] < 1e9
 
 
 def test_speeds_range_and_list():

@@ -147,7 +147,7 @@ def run_point(point: dict) -> dict:
     kp = point["penalty_stiffness"] or 1e8
     s = dataclasses.replace(case_settings(load_case(CASE)), method=point["method"],
                             friction=point["mu"], penalty_stiffness=kp,
-                            revolutions=REVOLUTIONS)
+                            revolutions=REVOLUTIONS, max_extension=1.0)  # a fixed length
     limit = stability_limit(face, method=s.method, penalty_stiffness=kp)
     h = time_step(face, s, speed) if point["h_ratio"] == "derived" else \
         point["h_ratio"] * limit

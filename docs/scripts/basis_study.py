@@ -62,7 +62,8 @@ def _one(args):
     case_dir, name, kind, cut, method, speed, over, step_scale = args
     case = load_case(case_dir)
     face = _face(case_dir, kind, cut)
-    s = dataclasses.replace(case_settings(case), method=method, **over)
+    # a fixed length (the tables of docs/contact.md 2 were computed so): max_extension 1
+    s = dataclasses.replace(case_settings(case), method=method, max_extension=1.0, **over)
     from contact.plan import time_step
     h = time_step(face, s, speed) * step_scale
     t0 = time.process_time()

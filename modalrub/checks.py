@@ -89,6 +89,9 @@ def check_consistency(path, case: Case) -> None:
     _check_geometry(path, case)
     _check_materials(path, case)
     st = case.study
+    if st.kick == "threshold" and st.grid:
+        raise CaseError(path, "study.kick", "expected 'single' with a study grid (a map's "
+                        "points are one kick each; the kick threshold is the plain sweep's)")
     if st.kick == "threshold" and not st.kick_min < st.kick_max:
         raise CaseError(path, "study.kick_max", f"expected more than study.kick_min "
                         f"({st.kick_min:g}), got {st.kick_max:g}")

@@ -102,6 +102,13 @@ def _assert_refused(text, key, words):
         ("[time]\nduration = 1e6\n", "time.duration", "of outputs"),
         ("[time]\nstep = 1e-15\n", "time.step", "1.52e+17 time steps"),  # at the cap, 2x
         ("[study]\nspeed_count = 10000\n", "study.speed_count", "GiB of results"),
+        # the kick-threshold search: a bracket, and the plain sweep's only
+        ('[study]\nkick = "threshold"\nkick_min = 3.0\nkick_max = 2.0\n', "study.kick_max",
+         "more than study.kick_min (3)"),
+        ('[study]\nkick = "threshold"\n[study.grid]\n"contact.friction" = [0.1, 0.2]\n',
+         "study.kick", "expected 'single' with a study grid"),
+        ('[time]\nscheme = "exact"\n[contact]\nmethod = "penalty"\n', "time.scheme",
+         "expected 'central' with contact.method = 'penalty'"),
     ],
 )
 def test_absurd_case_is_refused_with_the_key(text, key, words):
@@ -178,3 +185,11 @@ def test_every_key_documented():
 def test_generated_reference_is_current():
     # docs/case-format.md is `modalrub schema -o docs/case-format.md`
     assert (ROOT / "docs" / "case-format.md").read_text() == reference_markdown() + "\n"
+
+
+def test_run_size_counts_the_kick_threshold_runs():
+    # study.kick = "threshold": the sweep's own run, the two ends of [1, 4] and
+    # ceil(log2(3 / 0.125)) = 5 halvings (contact.sweep.kick_threshold): 8 runs per speed
+    single = check_run_size("x", parse_case(""), [2.4e-6] * 21)
+    kicked = check_run_size("x", parse_case('[study]\nkick = "threshold"\n'), [2.4e-6] * 21)
+    assert kicked["steps"][0] == pytest.approx(8 * single["steps"][0])

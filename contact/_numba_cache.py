@@ -76,12 +76,16 @@ def use_writable_numba_cache() -> str:
     writable, else the fallbacks of the module's docstring; the directory is
     ``<base>/modalrub-<digest>``. It is exported in NUMBA_CACHE_DIR, so processes started from
     this one (workers) use the same; an environment that already names this version's
-    directory is kept. Returns the directory chosen.
+    directory is kept, one that names another version's is replaced by its sibling. Only the
+    in-tree base is pruned of other versions (the fallbacks are shared by every installation
+    of the user). Returns the directory chosen.
     """
     name = _PREFIX + source_digest()
     given = os.environ.get("NUMBA_CACHE_DIR")
     if given and Path(given).name == name:
         return given
+    if given and Path(given).name.startswith(_PREFIX):  # a parent of other sources set it
+        given = str(Path(given).parent)
     if given:
         base, ours = Path(given), False
     else:
@@ -90,7 +94,8 @@ def use_writable_numba_cache() -> str:
         base, ours = None, True
         if _writable(_SOURCE / "__pycache__" / "numba"):
             base = _SOURCE / "__pycache__" / "numba"
-        else:
+        else:  # shared by every installation of this user: not pruned
+            ours = False
             for candidate in (Path(home) / "modalrub" / "numba",
                               Path(tempfile.gettempdir()) / f"modalrub-numba-{os.getuid()}"):
                 if _private_dir(candidate):

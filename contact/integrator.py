@@ -178,7 +178,8 @@ class Integration:
     def advance(self, last: int) -> None:
         """Integrate up to step ``last`` (at most the plan's n_steps), unless finished. The
         output of step ``last`` itself, if one is due, is the next stretch's first."""
-        self._stretch(min(int(last), self.end))
+        if not self.finished:
+            self._stretch(min(int(last), self.end))
 
     def close(self) -> None:
         """End the run at the current step, keeping its output (a run judged long enough)."""

@@ -34,8 +34,8 @@ import numpy as np
 
 from rom.interface import ModalInterface
 
-__all__ = ["CORRECTIONS", "METHODS", "RunPlan", "RunSettings", "SCHEMES", "StepTooLarge",
-           "base_steps", "contact_bounds", "gap_gradients", "hermite_weights",
+__all__ = ["CORRECTIONS", "METHODS", "RunPlan", "RunSettings", "SCHEMES", "SchemeUnfit",
+           "StepTooLarge", "base_steps", "contact_bounds", "gap_gradients", "hermite_weights",
            "lagrange_correction", "make_plan", "passage_step", "plan_run", "pulse_amplitude",
            "run_duration", "scheme_coefficients", "stability_limit", "start_state", "time_step"]
 
@@ -51,6 +51,10 @@ CORRECTIONS = ("physical", "modal")
 """The variants of the ``lagrange`` law: the paper's physical-coordinate correction projected on
 the modes (h^2 S M^-1 S^T: the pair basis of a model that gives its mass matrix), or the
 basis's own exact multipliers (S diag(a) S^T: every other basis)."""
+
+
+class SchemeUnfit(ValueError):
+    """The time scheme asked for cannot integrate this basis or law (the message says why)."""
 
 
 class StepTooLarge(ValueError):
@@ -334,8 +338,19 @@ def make_plan(face: ModalInterface, *, speed: float, clearance: float, friction:
     if scheme not in SCHEMES:
         raise ValueError(f"scheme must be one of {SCHEMES}, got {scheme!r}")
     if scheme == "exact" and method == "penalty":
-        raise ValueError("the penalty law runs with central differences only (its contact "
+        raise SchemeUnfit("the penalty law runs with central differences only (its contact "
                          "stiffness is explicit: scheme = 'central')")
+    if scheme == "exact" and method == "lagrange" and lagrange_correction(face) == "physical":
+        raise SchemeUnfit("the paper's physical correction (the pair basis of a model with a "
+                         "mass matrix) projects h^2 M^-1 C lambda, the central scheme's "
+                         "response: scheme = 'central', or the lcp law")
+    if scheme == "exact":
+        omega = np.concatenate([face.casing.omega, face.disk.omega])
+        xi = np.concatenate([face.casing.damping, face.disk.damping])
+        if not (np.all(omega > 0) and np.all(xi < 1)):
+            raise SchemeUnfit("the exact propagator is that of an underdamped mode: every "
+                             "mode needs omega > 0 and a damping ratio below 1 "
+                             f"(found omega {omega.min():.3g} rad/s, xi up to {xi.max():.3g})")
     for name, value in (("step", step), ("duration", duration), ("output_rate", output_rate),
                         ("clearance", clearance), ("divergence_amplitude",
                                                    divergence_amplitude)):

@@ -70,8 +70,12 @@ def settle(face: ModalInterface, plan: RunPlan, base: int):
         if cls.motion == previous.motion and not cls.near_threshold:
             break
         target = work.step + half
-    work.close()  # the output of the last step judged
-    return work.run(), cls, judged
+    if not work.finished:  # settled: end here, with the last step's output, judged again
+        work.close()
+        run = work.run()
+        cls = _judged(face, run, plan.speed)
+        judged[-1] = (work.step, cls.motion)
+    return run, cls, judged
 
 
 def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
@@ -114,6 +118,7 @@ def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
                  blade_duty_max=cls.blade_duty_min_max[1])
     if kick is not None:
         low, high, runs = kick_threshold(face, settings, speed, kick, step=step,
+                                         allow_unstable=allow_unstable,
                                          known=(nominal_reach(face, settings), cls.motion))
         stats.update(kick_low=math.nan if low is None else float(low),
                      kick_high=math.nan if high is None else float(high),
@@ -142,7 +147,8 @@ class KickSearch:
 
 def kick_threshold(face: ModalInterface, settings: RunSettings, speed: float,
                    search: KickSearch, *, known: tuple[float, str] | None = None,
-                   step: float | None = None) -> tuple[float | None, float | None, int]:
+                   step: float | None = None,
+                   allow_unstable: bool = False) -> tuple[float | None, float | None, int]:
     """The smallest starting kick that makes ``speed`` interact, bracketed by bisection.
 
     A kick is the pulse's reach in clearances (the free casing's response to it over the
@@ -161,7 +167,7 @@ def kick_threshold(face: ModalInterface, settings: RunSettings, speed: float,
         nonlocal runs
         runs += 1
         s = replace(settings, pulse_amplitude=0.0, pulse_reach=float(reach))
-        plan = plan_run(face, s, speed, step=step)
+        plan = plan_run(face, s, speed, step=step, allow_unstable=allow_unstable)
         return settle(face, plan, base_steps(plan, s))[1].motion != "damped"
 
     if not interacts(search.high):

@@ -241,8 +241,9 @@ class Excitation:
 class Time:
     """Explicit time integration (docs/model.md 4.2)."""
 
-    step: float = key(0.0, "s", "time step h; 0 derives it from the stability limit: "
-                      "h = safety * 2 / omega_max", low=0.0)
+    step: float = key(0.0, "s", "time step h; 0 derives it: h = min(safety * 2 / omega_max, "
+                      "T_pass / steps_per_passage), the passage bound alone with the exact "
+                      "scheme", low=0.0)
     safety: float = key(0.5, "-", "fraction of the stability limit 2/omega_max used when "
                         "step = 0", low=0, high=1.0, low_open=True)
     steps_per_passage: int = key(100, "-", "when step = 0, the step is also at most the "
@@ -256,14 +257,15 @@ class Time:
     output_rate: float = key(20000.0, "Hz", "rate at which results are kept", low=0,
                              low_open=True)
     max_extension: float = key(2.0, "-", "a run whose class has not settled (not the same "
-                               "at half its length and at its end, or its tail growth near "
-                               "the divergence rule's threshold) goes on by half-length "
+                               "at half its length and at its end, or its tail growth or "
+                               "contact near a rule's threshold) goes on by half-length "
                                "stretches up to this multiple of its length; 1: a fixed "
                                "length; docs/contact.md", low=1.0, high=100.0)
     scheme: str = key("central", "-", "each mode's time scheme: central differences "
                       "('central', stable below 2 / omega_max), or the exact propagator of "
                       "the damped mode ('exact', no stability limit: the step is the "
-                      "steps_per_passage bound; not with the penalty law); docs/contact.md",
+                      "steps_per_passage bound, which should then be 400 or more; not with "
+                      "the penalty law nor the pair's physical correction); docs/contact.md",
                       choices=SCHEMES)
 
 

@@ -12,7 +12,7 @@ import shutil
 import sys
 
 from contact import guard, simulation_filename
-from contact.plan import RunSettings, StepTooLarge, plan_run
+from contact.plan import RunSettings, SchemeUnfit, StepTooLarge, plan_run
 from contact.sweep import KickSearch, run_sweep
 from modalrub.checks import check_rim_speed, check_run_size
 from modalrub.errors import CaseError
@@ -60,6 +60,8 @@ def check(case: Case, face, run: RunSettings) -> None:
         plans = [plan_run(face, run, w) for w in swept]
     except StepTooLarge as err:  # a given time.step above the basis's limit: the input's
         raise CaseError(case.path, "time.step", str(err)) from None
+    except SchemeUnfit as err:  # time.scheme = "exact" on a basis or law it cannot take
+        raise CaseError(case.path, "time.scheme", str(err)) from None
     estimate = check_run_size(case.path, case, [p.step for p in plans], list(swept))
     pulse = plans[0].pulse_amplitude
     if not (math.isfinite(pulse) and pulse > 0):

@@ -1,5 +1,7 @@
 """Verification of the contact integrator: rates and invariants (docs/model.md 4)."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -321,7 +323,7 @@ def test_exact_scheme_is_the_damped_oscillator_at_any_step():
     v0 = np.array([0.5, 0.0, -1.0, 2.0])
     h = 3 * 2 / omega.max()
     run = _run(face, clearance=1.0, step=h, duration=200 * h, output_rate=1 / h,
-               initial_displacement=q0, initial_velocity=v0, scheme="exact")
+               initial_displacement=q0, initial_velocity=v0, scheme="exact", method="lcp")
     assert run.stats["contact_steps"] == 0 and run.stats["steps"] == 200
     t = run.time[:, None]
     sigma, wd = xi * omega, omega * np.sqrt(1 - xi**2)
@@ -340,7 +342,7 @@ def test_exact_scheme_constant_force_is_exact():
     xi = np.concatenate([face.casing.damping, face.disk.damping])
     h = 2 / omega.max()
     run = _run(face, clearance=1.0, step=h, duration=100 * h, output_rate=1 / h,
-               pulse_amplitude=1.0, pulse_duration=1.0, scheme="exact")
+               pulse_amplitude=1.0, pulse_duration=1.0, scheme="exact", method="lcp")
     f = np.asarray(face.pulse, float)  # pulse_scale is 1 for a pulse longer than a step
     t = run.time[:, None]
     sigma, wd = xi * omega, omega * np.sqrt(1 - xi**2)
@@ -367,8 +369,35 @@ def test_a_run_in_stretches_is_the_run_in_one(method):
     for last in (1, 7, 8, 1000, 1001, 2345, plan.n_steps + 10):
         parts.advance(last)
     assert parts.finished
+    parts.advance(plan.n_steps + 20)  # a finished run: nothing more, no output twice
+    parts.close()
     cut = parts.run()
     assert whole.stats["contact_steps"] >= 3
     for name in ("time", "q", "gap", "normal_force", "amplitude"):
         np.testing.assert_array_equal(getattr(cut, name), getattr(whole, name), err_msg=name)
     assert cut.stats == whole.stats
+    # closed early: the run ends at that step with its output, and goes no further
+    early = Integration(face, plan)
+    early.advance(1234)
+    early.close()
+    early.advance(plan.n_steps)
+    r = early.run()
+    assert early.finished and r.stats["steps"] == 1234 and r.time[-1] == 1234 * plan.step
+    np.testing.assert_array_equal(r.q[:-1], whole.q[:r.q.shape[0] - 1])
+
+
+def test_exact_scheme_refuses_what_it_cannot_integrate():
+    # the pair basis of a model with a mass matrix under lagrange takes the paper's physical
+    # correction, whose h^2 response is the central scheme's; a mode at critical damping has
+    # no underdamped propagator
+    from contact.plan import SchemeUnfit, lagrange_correction
+
+    face = reduced_interface(disk_modes(), casing_modes())
+    assert lagrange_correction(face) == "physical"
+    with pytest.raises(SchemeUnfit, match="physical correction"):
+        _run(face, scheme="exact")
+    assert _run(face, scheme="exact", method="lcp").stats["steps"] > 0
+    over = dataclasses.replace(face, casing=dataclasses.replace(
+        face.casing, damping=np.array([1.0, 0.01])))
+    with pytest.raises(SchemeUnfit, match="damping ratio below 1"):
+        _run(over, scheme="exact", method="lcp")

@@ -35,3 +35,6 @@ def test_a_change_to_any_kernel_source_is_a_new_cache(tmp_path, monkeypatch):
     assert not stale.exists()
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "mine"))
     assert nc.use_writable_numba_cache() == str(tmp_path / "mine" / ("modalrub-" + after))
+    # a parent process of other sources exported its own version's directory: its sibling
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "mine" / ("modalrub-" + before)))
+    assert nc.use_writable_numba_cache() == str(tmp_path / "mine" / ("modalrub-" + after))

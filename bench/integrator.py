@@ -8,7 +8,7 @@ W`` times another basis; ``--all-methods`` adds the other two contact treatments
 the wall time and peak memory of a sweep of the case's speeds with ``--jobs`` workers.
 
     .venv/bin/python bench/integrator.py --json [--model beam-full] [--basis family]
-        [--all-methods] [--sweep --jobs 2]
+        [--all-methods] [--sweep --jobs 2] [--scheme exact --steps-per-passage 400]
 """
 
 from __future__ import annotations
@@ -70,7 +70,7 @@ def _steps_per_second(face, settings: RunSettings, *, reach: float, hold: bool,
     kw = dict(speed=SPEED, clearance=s.clearance, friction=s.friction, method=s.method,
               step=h, output_rate=s.output_rate, pulse_amplitude=force,
               pulse_duration=pulse_duration, divergence_amplitude=1.0,
-              penalty_stiffness=s.penalty_stiffness)
+              penalty_stiffness=s.penalty_stiffness, scheme=s.scheme)
     simulate(face, make_plan(face, duration=10 * h, **kw))  # compile / load the kernel
     t0 = time.perf_counter()
     run = simulate(face, make_plan(face, duration=duration, **kw))
@@ -97,6 +97,10 @@ def main(argv=None) -> int:
                    default=None, help="another basis than the case's")
     p.add_argument("--max-frequency", type=float, default=1e4,
                    help="rad/s, size of --basis (rom.max_frequency)")
+    p.add_argument("--scheme", choices=("central", "exact"), default="central",
+                   help="the time scheme (time.scheme)")
+    p.add_argument("--steps-per-passage", type=int, default=0,
+                   help="time.steps_per_passage (0: the case's)")
     p.add_argument("--duration", type=float, default=0.0,
                    help="s of the timed contact run (default: 5 s, 0.5 s for beam-full)")
     args = p.parse_args(argv)
@@ -108,6 +112,9 @@ def main(argv=None) -> int:
     base = case_settings(case)
     if args.output_rate > 0:
         base = dataclasses.replace(base, output_rate=args.output_rate)
+    base = dataclasses.replace(base, scheme=args.scheme)
+    if args.steps_per_passage > 0:
+        base = dataclasses.replace(base, steps_per_passage=args.steps_per_passage)
     methods = [base.method] + ([m for m in METHODS if m != base.method]
                                if args.all_methods else [])
     lines = []
@@ -122,6 +129,7 @@ def main(argv=None) -> int:
         for label, res in (("no_contact", free), ("contact", rub)):
             lines.append({"case": case.name, "model": model, "basis": face.basis,
                           "modes": face.n_modes, "method": method, "run": label,
+                          "scheme": base.scheme,
                           "default_method": method == base.method,
                           "output_rate": base.output_rate, **res})
     if args.sweep:
@@ -134,6 +142,7 @@ def main(argv=None) -> int:
         peak_children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
         lines.append({"case": case.name, "model": model, "basis": face.basis,
                       "modes": face.n_modes, "method": base.method, "run": "sweep",
+                      "scheme": base.scheme, "step": time_step(face, base, speeds[0]),
                       "speeds": len(speeds), "jobs": args.jobs, "wall_seconds": wall,
                       "revolutions": base.revolutions,
                       "peak_memory_mib": max(peak_self, peak_children)})

@@ -16,7 +16,7 @@ computes only what is missing.
 
     .venv/bin/python docs/scripts/reference_convergence.py --case cases/paper-n22-k4 \\
         --speeds 310 325 335 345 355 --revolutions 50 --out docs/data/reference-k4.jsonl \\
-        [--kick] [--jobs 2] [--only NAME ...]
+        [--kick] [--jobs 2] [--only NAME ...] [--table fixed|settled|kick]
 """
 
 from __future__ import annotations
@@ -99,6 +99,33 @@ def _finite(x):
     return None if x is None or not math.isfinite(x) else float(x)
 
 
+_ABBREV = {"damped": "d", "sustained": "S", "divergent": "D", "permanent_contact": "P"}
+
+
+def table(rows: list[dict], answer: str) -> str:
+    """Markdown: one line per speed, one column per configuration, the ``answer``'s class
+    ("fixed" or "settled", abbreviated d / S / D / P), or the kick bracket ("kick")."""
+    configs = [c for c in CONFIGS if any(r["config"] == c for r in rows)]
+    speeds = sorted({r["omega"] for r in rows})
+    cell = {(r["config"], r["omega"]): r for r in rows}
+
+    def text(r):
+        if r is None:
+            return ""
+        if answer != "kick":
+            return _ABBREV[r[answer]]
+        low, high = r.get("kick_low"), r.get("kick_high")
+        return "-" if "kick_runs" not in r else \
+            (f"> {low:g}" if high is None else f"<= {high:g}" if low is None
+             else f"{low:g}-{high:g}")
+
+    out = ["| Omega (rad/s) | " + " | ".join(configs) + " |",
+           "|---|" + "---|" * len(configs)]
+    for w in speeds:
+        out.append(f"| {w:g} | " + " | ".join(text(cell.get((c, w))) for c in configs) + " |")
+    return "\n".join(out)
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--case", default=str(ROOT / "cases" / "paper-n22-k4"))
@@ -109,8 +136,15 @@ def main(argv=None) -> int:
     p.add_argument("--kick", action="store_true")
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--only", nargs="+", choices=sorted(CONFIGS))
+    p.add_argument("--table", choices=("fixed", "settled", "kick"),
+                   help="print the cached rows of --out as markdown and stop")
     a = p.parse_args(argv)
     out = Path(a.out)
+    if a.table:
+        rows = [json.loads(line) for line in out.read_text().splitlines()]
+        print(table([r for r in rows if r["revolutions"] == a.revolutions
+                     and r["friction"] == a.friction], a.table))
+        return 0
     done = set()
     if out.exists():
         for line in out.read_text().splitlines():

@@ -2,9 +2,9 @@
 
 The beam model at every mode ("beam-full") on a case's speeds, in several discretisations:
 the paper's mesh (10 blade nodes, 40 casing elements) with the central scheme at its
-stability-bound step and with the exact propagator (docs/contact.md 1) at 400 and 800 steps
-per blade passage, and finer meshes (20 blade nodes; 80 casing elements) with the exact
-propagator at 400 per passage; the default basis (craig-bampton, no fixed-interface modes,
+stability-bound step and with the exact propagator (docs/contact.md 1) at 400, 800 and 1600
+steps per blade passage, and finer meshes (20 blade nodes; 80 casing elements) with the exact
+propagator at 400 and 800 per passage; the default basis (craig-bampton, no fixed-interface modes,
 the central scheme) is the model judged against them. Each run gives three answers:
 
 - ``fixed``: the class of one run of a fixed length (time.max_extension = 1);
@@ -49,6 +49,9 @@ CONFIGS = {
     "full-exact-800": ({}, "full", "exact", 800),
     "full-blade20-exact-400": ({"beam.blade_nodes": 20}, "full", "exact", 400),
     "full-casing80-exact-400": ({"beam.casing_elements": 80}, "full", "exact", 400),
+    "full-blade20-exact-800": ({"beam.blade_nodes": 20}, "full", "exact", 800),
+    "full-casing80-exact-800": ({"beam.casing_elements": 80}, "full", "exact", 800),
+    "full-exact-1600": ({}, "full", "exact", 1600),
     "default": ({}, "craig-bampton", "central", 0),
 }
 KICK = KickSearch(low=1.0, high=4.0, tolerance=0.25)

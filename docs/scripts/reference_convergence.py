@@ -16,7 +16,11 @@ computes only what is missing.
 
     .venv/bin/python docs/scripts/reference_convergence.py --case cases/paper-n22-k4 \\
         --speeds 310 325 335 345 355 --revolutions 50 --out docs/data/reference-k4.jsonl \\
-        [--kick] [--jobs 2] [--only NAME ...] [--table fixed|settled|kick]
+        [--kick] [--jobs 2] [--only NAME ...] [--set KEY=VALUE ...]
+        [--table fixed|settled|kick]
+
+One --out file per case and --set: the cache is keyed by configuration, speed, revolutions,
+friction and whether the kick was searched.
 """
 
 from __future__ import annotations
@@ -59,10 +63,15 @@ KICK = KickSearch(low=1.0, high=4.0, tolerance=0.25)
 _FACES: dict = {}
 
 
+def _case(case_dir: str, keys: dict):
+    case = load_case(case_dir)
+    return override(case, keys) if keys else case
+
+
 def _face(case_dir: str, keys: dict, basis: str):
     key = (case_dir, tuple(sorted(keys.items())), basis)
     if key not in _FACES:
-        case = override(load_case(case_dir), keys) if keys else load_case(case_dir)
+        case = _case(case_dir, keys)
         modes = compute(case)
         _FACES[key] = full_interface(*modes) if basis == "full" else \
             build_interface(*modes, basis=basis)
@@ -72,16 +81,17 @@ def _face(case_dir: str, keys: dict, basis: str):
 def one(task) -> dict:
     """One configuration at one speed: the fixed-length and settled classes (and the kick
     threshold with ``kick``)."""
-    case_dir, name, speed, revolutions, friction, kick = task
+    case_dir, name, speed, revolutions, friction, kick, sets = task
     keys, basis, scheme, per_passage = CONFIGS[name]
+    keys = {**keys, **sets}
     face = _face(case_dir, keys, basis)
-    s = dataclasses.replace(case_settings(load_case(case_dir)), revolutions=revolutions,
+    s = dataclasses.replace(case_settings(_case(case_dir, keys)), revolutions=revolutions,
                             friction=friction, scheme=scheme)
     if per_passage:
         s = dataclasses.replace(s, steps_per_passage=per_passage)
     h = time_step(face, s, speed)
     row = {"config": name, "omega": speed, "revolutions": revolutions, "friction": friction,
-           "step": h, "modes": face.n_modes}
+           "step": h, "modes": face.n_modes, "case": Path(case_dir).name, "set": sets}
     t0 = time.process_time()
     fixed = run_speed(face, dataclasses.replace(s, max_extension=1.0), speed)
     row.update(fixed=fixed.motion, fixed_contact_fraction=fixed.stats["contact_fraction"],
@@ -137,12 +147,16 @@ def main(argv=None) -> int:
     p.add_argument("--friction", type=float, default=0.1)
     p.add_argument("--out", required=True)
     p.add_argument("--kick", action="store_true")
+    p.add_argument("--set", nargs="+", default=[], metavar="KEY=VALUE",
+                   help="case keys (numbers) for every configuration, e.g. "
+                        "excitation.pulse_reach=3")
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--only", nargs="+", choices=sorted(CONFIGS))
     p.add_argument("--table", choices=("fixed", "settled", "kick"),
                    help="print the cached rows of --out as markdown and stop")
     a = p.parse_args(argv)
     out = Path(a.out)
+    sets = {k: float(v) for k, v in (kv.split("=", 1) for kv in a.set)}
     if a.table:
         rows = [json.loads(line) for line in out.read_text().splitlines()]
         print(table([r for r in rows if r["revolutions"] == a.revolutions
@@ -154,7 +168,7 @@ def main(argv=None) -> int:
             r = json.loads(line)
             done.add((r["config"], r["omega"], r["revolutions"], r["friction"],
                       "kick_low" in r or "kick_high" in r))
-    tasks = [(a.case, name, w, a.revolutions, a.friction, a.kick)
+    tasks = [(a.case, name, w, a.revolutions, a.friction, a.kick, sets)
              for name in (a.only or CONFIGS) for w in a.speeds
              if (name, w, a.revolutions, a.friction, a.kick) not in done]
     print(f"{len(tasks)} runs to make", file=sys.stderr)

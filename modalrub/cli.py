@@ -219,6 +219,16 @@ def _cmd_show(args) -> int:
                       f"{100 * r['contact_fraction']:19.3f}%  "
                       f"{r.get('revolutions', float('nan')):5.0f}{kick}  "
                       f"{conf if conf == 'high' else 'low: ' + r.get('reason', '')}")
+            v = s.get("verdicts")
+            if v:
+                print(f"  verdicts: {v['cheap']}, checked against the {v['reference']} at "
+                      f"{v['checked']} of {len(s['sweep'])} speeds: " + (
+                          f"{v['disagreed']} disagreed (damped against interacting, more "
+                          f"than rom.auto_tolerance = {v['tolerance']}): every verdict is "
+                          "the full order's" if v["escalated"] else
+                          f"{v['disagreed']} disagreed (rom.auto_tolerance = "
+                          f"{v['tolerance']}); the checked speeds' verdicts are the full "
+                          "order's"))
             speeds = [r["omega"] for r in s["sweep"]]
             ct = s.get("critical_speed_analytic")
             if ct is not None and speeds and not min(speeds) <= ct <= max(speeds):

@@ -184,8 +184,16 @@ class Rom:
                      "model all but 'pair' are dense solves of the whole structure; the 2D "
                      "model computes them one nodal diameter at a time on its sector "
                      "(docs/fem.md); model.type = 'beam-full' integrates every mode "
-                     "whatever the basis",
-                     choices=BASIS_KINDS)
+                     "whatever the basis; 'auto' (beam model): 'craig-bampton', its "
+                     "verdicts checked a-posteriori against the full order (the exact "
+                     "propagator at 800 steps per blade passage) at every interacting speed, "
+                     "its neighbours and every fourth other speed, and every speed rerun "
+                     "with the full order when more than auto_tolerance of them disagree "
+                     "(docs/contact.md 2.6)",
+                     choices=(*BASIS_KINDS, "auto"))
+    auto_tolerance: int = key(0, "-", "'auto': how many checked speeds may disagree (damped "
+                              "against interacting) before every speed is rerun with the "
+                              "full order", low=0)
     max_frequency: float = key(1e4, "rad/s", "highest mode kept by 'cutoff' and 'family'",
                                low=0, low_open=True)
     fixed_interface_frequency: float = key(0.0, "rad/s", "highest fixed-interface mode of "

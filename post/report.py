@@ -236,11 +236,21 @@ def _sweep_table(sweep: SweepResult) -> str:
                 sweep.max_amplitude_disk[order], sweep.contact_fraction[order],
                 sweep.growth_rate[order], sweep.revolutions[order], sweep.kick_low[order],
                 sweep.kick_high[order], [sweep.confidence[i] for i in order], strict=True)]
-    note = ("<p>Kick threshold: the bracket of the smallest starting kick (pulse reach, in "
+    v = sweep.info.get("verdicts")
+    check = ""
+    if v:
+        check = (f"<p>Verdicts: {_e(v['cheap'])}, checked a-posteriori against the "
+                 f"{_e(v['reference'])} at {v['checked']} of {len(sweep)} speeds "
+                 f"(rom.basis = \"auto\"): {v['disagreed']} disagreed on damped against "
+                 "interacting" + (f", more than rom.auto_tolerance = {v['tolerance']}: every "
+                                  "verdict above is the full order's" if v["escalated"] else
+                                  "; the checked speeds' verdicts above are the full "
+                                  "order's, the others the basis's") + ".</p>")
+    kick = ("<p>Kick threshold: the bracket of the smallest starting kick (pulse reach, in "
             "clearances) that makes the speed interact, by bisection (study.kick = "
             "\"threshold\"); the verdict above is for the case's own kick.</p>"
             if kicks else "")
-    return f"<table>{head}{''.join(rows)}</table>{note}"
+    return f"<table>{head}{''.join(rows)}</table>{check}{kick}"
 
 
 def _parameters(parameters: Sequence[Parameter]) -> str:

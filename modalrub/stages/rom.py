@@ -21,7 +21,8 @@ def interface(case: Case):
     if case.model.type == "beam-full":
         return full_interface(disk, casing)
     r = case.rom
-    return build_interface(disk, casing, basis=r.basis, max_frequency=r.max_frequency,
+    basis = "craig-bampton" if r.basis == "auto" else r.basis  # checked in simulate
+    return build_interface(disk, casing, basis=basis, max_frequency=r.max_frequency,
                            fixed_interface_frequency=r.fixed_interface_frequency)
 
 

@@ -6,6 +6,7 @@ reference included: the rom stage writes every mode for ``model = "beam-full"``)
 
 from __future__ import annotations
 
+import dataclasses
 import errno
 import math
 import shutil
@@ -17,7 +18,7 @@ from contact.sweep import KickSearch, run_sweep
 from modalrub.checks import check_rim_speed, check_run_size
 from modalrub.errors import CaseError
 from modalrub.schema import Case
-from modalrub.stages import Stage, rom
+from modalrub.stages import Stage, modes, rom
 from rom import read_interface
 
 
@@ -34,7 +35,20 @@ def speeds(case: Case, face) -> tuple[float, ...]:
 
 
 def inputs(case: Case):
-    return rom.outputs(case)
+    # rom.basis = "auto" checks against the full order, built from the modes files
+    return rom.outputs(case) + (modes.outputs(case) if case.rom.basis == "auto" else [])
+
+
+REFERENCE_STEPS_PER_PASSAGE = 800
+"""The full order's resolution as the check of rom.basis = "auto": with the exact propagator
+it gives the central scheme's verdicts at its stability-bound step (docs/contact.md 2.6)."""
+
+
+def reference_settings(case: Case) -> RunSettings:
+    """The run settings of the full-order check of rom.basis = "auto"."""
+    return dataclasses.replace(
+        settings(case), scheme="exact", step=0.0,
+        steps_per_passage=max(REFERENCE_STEPS_PER_PASSAGE, case.time.steps_per_passage))
 
 
 def settings(case: Case) -> RunSettings:
@@ -96,20 +110,48 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False,
         from contact.engine import DaskEngine
         engine = DaskEngine(scheduler, jobs)
     try:
-        sweep = run_sweep(face, settings(case), speeds(case, face),
-                          directory=case.out / "sim", jobs=jobs, progress=progress,
-                          engine=engine, **kick(case))
+        if case.rom.basis == "auto":
+            sweep = _checked(case, face, jobs=jobs, progress=progress, engine=engine)
+        else:
+            sweep = run_sweep(face, settings(case), speeds(case, face),
+                              directory=case.out / "sim", jobs=jobs, progress=progress,
+                              engine=engine, **kick(case))
     finally:
         if engine is not None:
             engine.close()
     lines = guard.sweep_warnings(sweep.omega, sweep.solver_failures, sweep.info)
     for line in lines:  # the atlas's failing regions, and the solver's failures
         print(line, file=sys.stderr)
-    return {"sweep": [r.summary() for r in sweep.rows()],
-            "critical_speed_numerical": sweep.critical_speed_numerical,
-            "warnings": lines}
+    out = {"sweep": [r.summary() for r in sweep.rows()],
+           "critical_speed_numerical": sweep.critical_speed_numerical,
+           "warnings": lines}
+    if "verdicts" in sweep.info:
+        out["verdicts"] = sweep.info["verdicts"]
+    return out
 
 
-STAGE = Stage(name="simulate", sections=("model", "contact", "excitation", "time", "study"),
+def _checked(case: Case, face, **how):
+    """rom.basis = "auto": the sweep on the interface, checked against the full order
+    (contact.checked)."""
+    from contact.checked import checked_sweep
+    from rom import full_interface, read_modes
+
+    reference = full_interface(*(read_modes(p) for p in modes.outputs(case)))
+    ref = reference_settings(case)
+    check(case, reference, ref)
+    swept = speeds(case, face)
+    order = sorted(range(len(swept)), key=swept.__getitem__)
+    if order != list(range(len(swept))):
+        raise CaseError(case.path, "study.speeds", "expected ascending speeds with "
+                        "rom.basis = 'auto' (a speed's neighbours are checked)")
+    return checked_sweep(face, reference, settings(case), ref, swept,
+                         directory=case.out / "sim", tolerance=case.rom.auto_tolerance,
+                         names=(face.basis, f"full order ({reference.n_modes} modes, exact "
+                                f"propagator, {ref.steps_per_passage} steps per passage)"),
+                         **how, **kick(case))
+
+
+STAGE = Stage(name="simulate", sections=("model", "rom", "contact", "excitation", "time",
+                                         "study"),
               packages=("rom", "contact"), inputs=inputs, outputs=outputs, run=run,
               distributed=True)

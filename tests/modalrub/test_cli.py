@@ -126,3 +126,31 @@ def test_kick_threshold_in_summary_show_and_csv(tmp_path):
     assert export.returncode == 0, export.stderr
     table = list(csv.DictReader(io.StringIO(export.stdout)))
     assert table[0]["kick_high_clearances"] == ("" if high is None else str(high))
+
+
+@pytest.mark.slow
+def test_auto_basis_records_which_model_gave_each_verdict(tmp_path):
+    # rom.basis = "auto": the default basis checked against the full order (contact.checked):
+    # summary.json says, per speed, which model gave the verdict and which checked it; show
+    # says it in a line
+    import json
+
+    case = tmp_path / "auto"
+    case.mkdir()
+    (case / "case.toml").write_text(
+        '[rom]\nbasis = "auto"\n[study]\nspeeds = [300.0, 330.0, 400.0]\n[time]\n'
+        "revolutions = 4.0\n[outputs]\nanimations = false\nmode_shapes = false\n"
+        "histories = 0\n")
+    res = _modalrub("run", str(case))
+    assert res.returncode == 0, res.stderr
+    s = json.loads((case / "out" / "summary.json").read_text())
+    v = s["verdicts"]
+    assert v["cheap"] == "craig-bampton" and v["reference"].startswith("full order (817 modes")
+    assert [e["omega"] for e in v["per_speed"]] == [300.0, 330.0, 400.0]
+    checked = [e for e in v["per_speed"] if e["checked_by"]]
+    assert len(checked) == v["checked"] >= 2  # the ends at least
+    models = {e["model"] for e in v["per_speed"]}
+    assert models <= {v["cheap"], v["reference"]}
+    show = _modalrub("show", str(case))
+    assert show.returncode == 0 and "verdicts: craig-bampton, checked against the full" \
+        in show.stdout

@@ -176,7 +176,8 @@ class Rom:
     basis: str = key("craig-bampton", "-", "'craig-bampton': the blade-tip and casing "
                      "contact dof kept physical (static constraint modes), plus "
                      "fixed-interface modes below fixed_interface_frequency: the cheapest "
-                     "basis whose verdicts match the full-order reference (docs/contact.md); "
+                     "basis whose verdicts match the full-order reference on the paper's "
+                     "k = 4 sweep, not beyond it (docs/contact.md 2.6); "
                      "'pair': the k-nodal-diameter pair of each structure (the paper's "
                      "model); 'cutoff': every mode below max_frequency; 'family': the modes "
                      "the N blade tips couple to k (the disk's k-family, the casing's "
@@ -199,7 +200,8 @@ class Rom:
     fixed_interface_frequency: float = key(0.0, "rad/s", "highest fixed-interface mode of "
                                            "'craig-bampton' (0: the constraint modes alone, "
                                            "the cheapest basis that agrees with the "
-                                           "full-order reference, docs/contact.md)",
+                                           "full-order reference on the paper's k = 4 "
+                                           "sweep, docs/contact.md)",
                                            low=0.0)
     casing_max_frequency: float = key(4e5, "rad/s", "2D model only: highest casing mode of "
                                       "'craig-bampton' (the continuum ring's contact face is "

@@ -220,6 +220,11 @@ def _cmd_show(args) -> int:
                       f"{r.get('revolutions', float('nan')):5.0f}{kick}  "
                       f"{conf if conf == 'high' else 'low: ' + r.get('reason', '')}")
             v = s.get("verdicts")
+            name = s.get("basis", {}).get("name")
+            if not v and name not in (None, "full"):
+                print(f"  verdicts: {name} alone, not checked against the full order "
+                      "(rom.basis = \"auto\" checks them; where this basis disagrees with "
+                      "it: docs/contact.md 2.6)")
             if v:
                 print(f"  verdicts: {v['cheap']}, checked against the {v['reference']} at "
                       f"{v['checked']} of {len(s['sweep'])} speeds: " + (

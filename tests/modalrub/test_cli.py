@@ -122,6 +122,7 @@ def test_kick_threshold_in_summary_show_and_csv(tmp_path):
     assert 4.0 - 1e-6 <= row["revolutions"] <= 8.0 + 1e-6
     show = _modalrub("show", str(case))
     assert show.returncode == 0 and "kick threshold (clearances)" in show.stdout
+    assert "verdicts: craig-bampton alone, not checked against the full order" in show.stdout
     export = _modalrub("show", "--csv", str(case))
     assert export.returncode == 0, export.stderr
     table = list(csv.DictReader(io.StringIO(export.stdout)))

@@ -65,23 +65,26 @@ def checked_sweep(cheap: ModalInterface, reference: ModalInterface, settings: Ru
                  for j, i in enumerate(sample)}
         disagreed = sum(not a for a in agree.values())
         escalated = disagreed > tolerance
-        by_ref = dict(zip(sample, range(len(sample)), strict=True))
-        if escalated:
-            rest = [i for i in range(len(speeds)) if i not in by_ref]
+        # the reference's row and file of each speed it ran: the checked ones, and the others
+        # when escalated
+        by_ref = {i: (row, scratch / simulation_filename(j))
+                  for j, (i, row) in enumerate(zip(sample, checked.rows(), strict=True))}
+        rest = [i for i in range(len(speeds)) if i not in by_ref] if escalated else []
+        if rest:
             more = run_sweep(reference, reference_settings, [speeds[i] for i in rest],
                              directory=scratch / "rest", jobs=jobs, progress=progress,
-                             engine=engine, **extra) if rest else None
+                             engine=engine, **extra)
+            by_ref.update({i: (row, scratch / "rest" / simulation_filename(j))
+                           for j, (i, row) in enumerate(zip(rest, more.rows(), strict=True))})
         rows, per_speed = [], []
-        cheap_rows, checked_rows = first.rows(), checked.rows()
+        cheap_rows = first.rows()
         for i, w in enumerate(speeds):
-            if i in by_ref:
-                j = by_ref[i]
-                row, source = checked_rows[j], scratch / simulation_filename(j)
+            if i in agree:
+                row, source = by_ref[i]
                 entry = {"omega": w, "model": names[1], "checked_by": names[1],
                          names[0]: first.motion[i], "agree": agree[i]}
             elif escalated:
-                j = rest.index(i)
-                row, source = more.rows()[j], scratch / "rest" / simulation_filename(j)
+                row, source = by_ref[i]
                 entry = {"omega": w, "model": names[1], "checked_by": None,
                          names[0]: first.motion[i], "agree": None}
             else:

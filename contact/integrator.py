@@ -133,6 +133,7 @@ class Integration:
                        disk=_taken(face.disk, order_d), to_pair=face.to_pair[:, self.order],
                        pulse=np.asarray(face.pulse, dtype=float)[self.order])
         self.face, self.plan = face, plan
+        self._to_pair = np.ascontiguousarray(face.to_pair, dtype=float)
         m, h = face.n_modes, plan.step
         omega = np.concatenate([face.casing.omega, face.disk.omega])
         xi = np.concatenate([face.casing.damping, face.disk.damping])
@@ -198,7 +199,7 @@ class Integration:
         m, nb = self.face.n_modes, self.face.n_blades
         keep = plan.energy or plan.mode_energy
         output = kernel.Output(
-            every=every, to_pair=np.ascontiguousarray(self.face.to_pair, dtype=float),
+            every=every, to_pair=self._to_pair,
             time=np.zeros(k), q=np.zeros((k, 4)), amplitude=np.zeros((k, 2)),
             gap=np.zeros((k, nb)), force=np.zeros((k, nb)),
             energy=np.zeros((k if keep else 0, len(kernel.ENERGY_NAMES))),
@@ -214,6 +215,8 @@ class Integration:
         plan = self.plan
         cols = [np.concatenate(parts) for parts in zip(*self._outputs, strict=True)] if \
             self._outputs else [np.zeros((0,) + a.shape[1:]) for a in self._empty()]
+        self._outputs = [tuple(cols)] if self._outputs else []  # joined once: a run judged
+        # as it goes (contact.sweep.settle) copies each stretch's outputs once, not per call
         time, q, amplitude, gap, force, energy, mode_energy = cols
         st = self.work.state
         info = {"steps": float(self.step), "status": float(self.status),

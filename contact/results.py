@@ -56,7 +56,7 @@ import numpy as np
 from rom.files import DamagedFileError, atomic_path, read_npz
 
 __all__ = ["MOTIONS", "READABLE_VERSIONS", "RESULT_FORMAT_VERSION", "Row", "STATUSES",
-           "SimulationResult", "SweepResult", "read_simulation", "read_sweep",
+           "SimulationResult", "SweepResult", "kick_bracket", "read_simulation", "read_sweep",
            "simulation_filename", "write_simulation", "write_sweep"]
 
 RESULT_FORMAT_VERSION = 3
@@ -250,6 +250,19 @@ def read_simulation(path: str | Path) -> SimulationResult:
 def _maybe(value) -> float | None:
     """A float, or None for a missing or NaN one."""
     return None if value is None or math.isnan(float(value)) else float(value)
+
+
+def kick_bracket(low, high) -> str:
+    """A kick-threshold bracket in words, in clearances (Row.kick_low, kick_high; None or NaN
+    where not searched or not found)."""
+    low, high = _maybe(low), _maybe(high)
+    if low is None and high is None:
+        return "-"
+    if high is None:
+        return f"none up to {low:g}"
+    if low is None:
+        return f"at most {high:g}"
+    return f"{low:g} to {high:g}"
 
 
 @dataclass(frozen=True)

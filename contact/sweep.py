@@ -97,13 +97,16 @@ def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
             settings.method), reason]))
         confidence = "low"
     steps = int(stats["steps"])
+
+    def revolutions(n: int) -> float:
+        return n * plan.step * speed / (2 * math.pi)
+
     if steps >= plan.n_steps > judged[0][0] and len(judged) > 2 and (
             judged[-1][1] != judged[-2][1] or cls.near_threshold):
-        revs = steps * plan.step * speed / (2 * math.pi)
         reason = "; ".join(filter(None, [reason, (
-            f"the class had not settled at the cap of {revs:.4g} revolutions "
+            f"the class had not settled at the cap of {revolutions(steps):.4g} revolutions "
             f"(time.max_extension): " + ", ".join(
-                f"{m} at {n * plan.step * speed / (2 * math.pi):.4g}" for n, m in judged))]))
+                f"{m} at {revolutions(n):.4g}" for n, m in judged))]))
         confidence = "low"
     duration = steps * plan.step
     stats.update(contact_fraction=float(stats["contact_steps"] / max(stats["steps"], 1.0)),
@@ -111,7 +114,7 @@ def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
                  tail_amplitude=cls.tail_amplitude, confidence=confidence,
                  confidence_reason=reason,
                  static_disk=float(cls.static_disk), duration=float(duration),
-                 revolutions=float(duration * speed / (2 * math.pi)),
+                 revolutions=float(revolutions(steps)),
                  judgements=float(len(judged)),
                  pulse_amplitude=float(plan.pulse_amplitude), modes=face.n_modes,
                  blade_duty_min=cls.blade_duty_min_max[0],

@@ -112,18 +112,6 @@ _CSV_COLUMNS = ("omega", "motion", "tail_amplitude", "contact_fraction",
                 "revolutions", "kick_low", "kick_high")
 
 
-def _kick_bracket(row: dict) -> str:
-    """The kick threshold's bracket of a sweep row, in clearances (contact.sweep)."""
-    low, high = row.get("kick_low"), row.get("kick_high")
-    if low is None and high is None:
-        return "-"
-    if high is None:
-        return f"none up to {low:g}"
-    if low is None:
-        return f"at most {high:g}"
-    return f"{low:g} to {high:g}"
-
-
 def _sweep_csv(case_name: str, summary: dict) -> str:
     """The sweep rows as CSV: the case, the speed in rad/s and rpm, then _CSV_COLUMNS (SI)."""
     buf = io.StringIO()
@@ -140,6 +128,7 @@ def _sweep_csv(case_name: str, summary: dict) -> str:
 
 def _cmd_show(args) -> int:
     from contact import guard
+    from contact.results import kick_bracket
     from modalrub import driver
     from rom.files import DamagedFileError
 
@@ -213,7 +202,8 @@ def _cmd_show(args) -> int:
                                                   if kicks else "") + "  confidence")
             for r in s["sweep"]:
                 conf = r.get("confidence", "high")
-                kick = f"  {_kick_bracket(r):>27}" if kicks else ""
+                kick = f"  {kick_bracket(r.get('kick_low'), r.get('kick_high')):>27}" \
+                    if kicks else ""
                 print(f"    {r['omega']:13.2f} {r['omega'] * _RPM:8.0f}  {r['motion']:<18} "
                       f"{1e3 * r.get('tail_amplitude', float('nan')):19.4g}  "
                       f"{100 * r['contact_fraction']:19.3f}%  "

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from contact import SweepResult
+from contact.results import kick_bracket
 from post.plots import MOTION_COLORS
 
 __all__ = ["Parameter", "ReportImage", "build_report", "history_speeds"]
@@ -204,17 +205,6 @@ def _frequency_table(frequencies: Mapping[str, Mapping[str, float]], k) -> str:
     return f"<table>{head}{''.join(rows)}</table>"
 
 
-def _kick(low: float, high: float) -> str:
-    """A kick-threshold bracket (clearances; NaN: not searched or not found)."""
-    if np.isnan(low) and np.isnan(high):
-        return "-"
-    if np.isnan(high):
-        return f"none up to {low:g}"
-    if np.isnan(low):
-        return f"at most {high:g}"
-    return f"{low:g} to {high:g}"
-
-
 def _sweep_table(sweep: SweepResult) -> str:
     kicks = bool(np.isfinite(sweep.kick_low).any() or np.isfinite(sweep.kick_high).any())
     head = ("<tr><th>&Omega; (rad/s)</th><th>&Omega; (rpm)</th><th class='l'>motion</th>"
@@ -228,7 +218,7 @@ def _sweep_table(sweep: SweepResult) -> str:
             f"<td class='l'>{_motion_badge(m)}</td><td>{1e3 * ta:.4g}</td>"
             f"<td>{1e3 * ac:.4g}</td><td>{1e3 * ad:.4g}</td><td>{100 * cf:.3g}</td>"
             f"<td>{g:.3g}</td><td>{rv:.4g}</td>"
-            + (f"<td>{_kick(kl, kh)}</td>" if kicks else "")
+            + (f"<td>{kick_bracket(kl, kh)}</td>" if kicks else "")
             + f"<td class='l'>{_e(c)}</td></tr>"
             for w, m, ta, ac, ad, cf, g, rv, kl, kh, c in zip(
                 sweep.omega[order], [sweep.motion[i] for i in order],

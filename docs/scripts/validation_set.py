@@ -1,0 +1,189 @@
+"""The validation set: the default basis and `rom.basis = "auto"` against the full order.
+
+Reads the runs that docs/scripts/reference_convergence.py recorded for the sweeps of SWEEPS
+(docs/data/reference-*.jsonl: the full order, exact propagator at 800 steps per blade passage
+on the paper's mesh, and the default Craig-Bampton basis, 13 speeds each, settled classes),
+and for each sweep:
+
+- the classes per speed of the reference and of the default;
+- the default's damped / interacting agreement with the reference, at all speeds and at the
+  discriminating ones (the reference interacts there, or a neighbour's class differs);
+- what the "auto" rule would give on those same runs (contact.checked.check_sample: the
+  reference at every speed the default calls interacting, its neighbours and every fourth
+  other, the ends included; every speed when one of them disagrees), and the misses it lets
+  through (the runs are deterministic: the rule applied to them is what `modalrub run` would
+  give on the same settings).
+
+Prints the markdown tables of docs/contact.md 2.7 and draws docs/validation-set.png.
+
+    .venv/bin/python docs/scripts/validation_set.py [--plot docs/validation-set.png]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from contact.checked import check_sample  # noqa: E402
+
+DATA = ROOT / "docs" / "data"
+REFERENCE, DEFAULT = "full-exact-800", "default"
+# (label, file): the default basis was chosen on N = 22, k = 2 to 4 at a kick of 2 clearances
+# (section 2.4); every other sweep here is outside that chart
+SWEEPS = [
+    ("N22 k4, mu 0.1 (the default's chart)", "reference-n22-k4.jsonl"),
+    ("N22 k4, mu 0.1, kick 3", "reference-n22-k4-reach3.jsonl"),
+    ("N22 k4, mu 0", "reference-n22-k4-mu0.jsonl"),
+    ("N22 k4, lean 0.5, mu 0.1", "reference-n22-k4-lean0.5.jsonl"),
+    ("N22 k5, mu 0.1", "reference-n22-k5.jsonl"),
+    ("N22 k5, mu 0.1, kick 4", "reference-n22-k5-reach4.jsonl"),
+    ("N22 k3, mu 1", "reference-n22-k3-mu1.jsonl"),
+    ("N24 k3, mu 1", "reference-n24-k3-mu1.jsonl"),
+    ("N22 k3, mu 0.5", "reference-n22-k3-mu0.5.jsonl"),
+    ("N22 k3, mu 0.5, kick 3", "reference-n22-k3-mu0.5-reach3.jsonl"),
+    ("N22 k3, lean 0.8, kick 1.5", "reference-n22-k3-lean0.8-reach1.5.jsonl"),
+    ("N24 k3, mu 0.1", "reference-n24-k3.jsonl"),
+    ("N24 k3, mu 0.1, kick 3", "reference-n24-k3-reach3.jsonl"),
+]
+ABBREV = {"damped": "d", "sustained": "S", "divergent": "D", "permanent_contact": "P"}
+COLOURS = {"damped": "#4daf4a", "sustained": "#ff7f00", "divergent": "#e41a1c",
+           "permanent_contact": "#984ea3"}
+
+
+def load(name: str, revolutions: float = 50.0):
+    """(speeds, reference classes, default classes) of one sweep's recorded runs."""
+    rows = [json.loads(line) for line in (DATA / name).read_text().splitlines()]
+    by = {c: {r["omega"]: r["settled"] for r in rows
+              if r["config"] == c and r["revolutions"] == revolutions} for c in
+          (REFERENCE, DEFAULT)}
+    speeds = sorted(set(by[REFERENCE]) & set(by[DEFAULT]))
+    return speeds, [by[REFERENCE][w] for w in speeds], [by[DEFAULT][w] for w in speeds]
+
+
+def interacting(motion: str) -> bool:
+    return motion != "damped"
+
+
+def discriminating(ref: list[str]) -> list[int]:
+    """The speeds where the reference interacts or a neighbour's damped / interacting verdict
+    differs from the speed's own."""
+    n = len(ref)
+    out = []
+    for i in range(n):
+        mine = interacting(ref[i])
+        if mine or any(0 <= j < n and interacting(ref[j]) != mine for j in (i - 1, i + 1)):
+            out.append(i)
+    return out
+
+
+def auto(ref: list[str], cheap: list[str]):
+    """(verdicts, checked indices, escalated) of the auto rule (tolerance 0) on the runs."""
+    sample = check_sample(cheap)
+    escalated = any(interacting(ref[i]) != interacting(cheap[i]) for i in sample)
+    verdicts = list(ref) if escalated else \
+        [ref[i] if i in sample else cheap[i] for i in range(len(ref))]
+    return verdicts, sample, escalated
+
+
+def analyse():
+    out = []
+    for label, name in SWEEPS:
+        if not (DATA / name).exists():
+            continue
+        speeds, ref, cheap = load(name)
+        disc = discriminating(ref)
+        verdicts, sample, escalated = auto(ref, cheap)
+        agree = [interacting(a) == interacting(b) for a, b in zip(ref, cheap, strict=True)]
+        agree_auto = [interacting(a) == interacting(b)
+                      for a, b in zip(ref, verdicts, strict=True)]
+        out.append({"label": label, "file": name, "speeds": speeds, "reference": ref,
+                    "default": cheap, "auto": verdicts, "checked": len(sample),
+                    "escalated": escalated, "discriminating": disc,
+                    "agree": sum(agree), "agree_disc": sum(agree[i] for i in disc),
+                    "agree_auto": sum(agree_auto),
+                    "agree_auto_disc": sum(agree_auto[i] for i in disc),
+                    "class_agree": sum(a == b for a, b in zip(ref, cheap, strict=True))})
+    return out
+
+
+def tables(res) -> str:
+    lines = ["| sweep | reference | default | default: agree (all) | default: agree "
+             "(discriminating) | auto: checked, escalated | auto: agree (discriminating) |",
+             "|---|---|---|---|---|---|---|"]
+    for r in res:
+        n, nd = len(r["speeds"]), len(r["discriminating"])
+        lines.append(
+            f"| {r['label']} | {''.join(ABBREV[m] for m in r['reference'])} | "
+            f"{''.join(ABBREV[m] for m in r['default'])} | {r['agree']}/{n} | "
+            f"{r['agree_disc']}/{nd} | {r['checked']}, {'yes' if r['escalated'] else 'no'} | "
+            f"{r['agree_auto_disc']}/{nd} |")
+    tot = {k: sum(r[k] for r in res) for k in ("agree", "agree_disc", "agree_auto",
+                                               "agree_auto_disc", "checked")}
+    n = sum(len(r["speeds"]) for r in res)
+    nd = sum(len(r["discriminating"]) for r in res)
+    lines.append(f"| **{len(res)} sweeps** | | | **{tot['agree']}/{n}** | "
+                 f"**{tot['agree_disc']}/{nd}** | {tot['checked']} checked, "
+                 f"{sum(r['escalated'] for r in res)} escalated | "
+                 f"**{tot['agree_auto_disc']}/{nd}** (all: {tot['agree_auto']}/{n}) |")
+    return "\n".join(lines)
+
+
+def plot(res, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
+
+    fig, ax = plt.subplots(figsize=(9.5, 0.62 * len(res) + 1.4), dpi=120)
+    rows = ("reference", "default", "auto")
+    for s, r in enumerate(res):
+        y0 = s * 4
+        for k, key in enumerate(rows):
+            for i, m in enumerate(r[key]):
+                ax.add_patch(plt.Rectangle((i, -(y0 + k)), 0.92, 0.85,
+                                           color=COLOURS[m], lw=0))
+                if key != "reference" and interacting(m) != interacting(r["reference"][i]):
+                    ax.text(i + 0.46, -(y0 + k) + 0.42, "x", ha="center", va="center",
+                            fontsize=8, color="black", weight="bold")
+        nd = len(r["discriminating"])
+        ax.text(-0.3, -(y0 + 1) + 0.42,
+                f"{r['label']}   default {r['agree_disc']}/{nd}, auto "
+                f"{r['agree_auto_disc']}/{nd}", ha="right", va="center", fontsize=7.5)
+        for k, key in enumerate(rows):
+            ax.text(13.2, -(y0 + k) + 0.42, key, va="center", fontsize=6.5, color="0.35")
+    ax.set_xlim(-11.5, 15.2)
+    ax.set_ylim(-4 * len(res) + 0.5, 1.2)
+    ax.set_xticks([i + 0.46 for i in range(13)])
+    ax.set_xticklabels([f"{0.85 + 0.025 * i:g}" for i in range(13)], fontsize=6.5)
+    ax.xaxis.tick_top()
+    ax.set_yticks([])
+    for side in ("left", "right", "bottom"):
+        ax.spines[side].set_visible(False)
+    ax.set_title("validation set: damped / interacting against the full order, by sweep "
+                 "(x: a miss; columns: Omega / Omega_ct,\nexcept the first sweep: 305-360 "
+                 "and 385 rad/s; counts on the discriminating speeds)", fontsize=8)
+    ax.legend(handles=[Patch(color=c, label=m.replace("_", " ")) for m, c in COLOURS.items()],
+              loc="lower left", fontsize=7, ncol=4, frameon=False,
+              bbox_to_anchor=(0.45, -0.06))
+    fig.tight_layout()
+    fig.savefig(path)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--plot", default=str(ROOT / "docs" / "validation-set.png"))
+    a = p.parse_args(argv)
+    res = analyse()
+    print(tables(res))
+    plot(res, Path(a.plot))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

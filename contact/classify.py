@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Classification", "classify", "envelope"]
+__all__ = ["Classification", "blade_harmonics", "classify", "envelope", "pattern"]
 
 
 @dataclass(frozen=True)
@@ -129,3 +129,37 @@ def classify(*, time: np.ndarray, q: np.ndarray, amplitude: np.ndarray,
                           blade_duty_min_max=(float(duty.min()), float(duty.max())),
                           tail_amplitude=tail_amp, confidence="low" if reasons else "high",
                           reason="; ".join(reasons), near_threshold=near)
+
+
+def blade_harmonics(values: np.ndarray, *, tail: float = 0.3, mean: bool = True) -> np.ndarray:
+    """(N // 2 + 1,) shares of the spatial harmonics h = 0 .. N/2 of a blade field over the
+    run's tail: ``values`` (n, N), one column per blade, blades equally spaced (the gaps or
+    the contact forces of a run, rotating frame). At each output the field over the N blades
+    is split into its harmonics (a real DFT: h and N - h are one pattern, h nodal diameters
+    round the disk); the share of h is its power summed over the tail's last ``tail`` of the
+    outputs, divided by the total. ``mean`` False leaves h = 0 out (its share 0): for the gaps,
+    whose mean over the blades holds the clearance. All zeros where the field is zero."""
+    values = np.asarray(values, dtype=float)
+    n, nb = values.shape
+    start = min(int(np.floor((1.0 - tail) * n)), max(n - 1, 0))
+    spectrum = np.fft.rfft(values[start:], axis=1)  # (tail, N // 2 + 1)
+    power = np.abs(spectrum) ** 2
+    # the one-sided spectrum counts h and N - h once: twice the power, except h = 0 and N/2
+    weight = np.full(power.shape[1], 2.0)
+    weight[0] = 1.0
+    if nb % 2 == 0:
+        weight[-1] = 1.0
+    total = (power * weight).sum(axis=0)
+    if not mean:  # and no pattern where the rest is the transform's round-off of the mean
+        total[1:] = np.where(total[1:].sum() > 1e-24 * total[0], total[1:], 0.0)
+        total[0] = 0.0
+    s = total.sum()
+    return total / s if s > 0 else np.zeros_like(total)
+
+
+def pattern(shares: np.ndarray, *, top: int = 3, floor: float = 0.05) -> str:
+    """The leading harmonics of :func:`blade_harmonics` as words: "2 (86%), 3 (7%), 4 (5%)"
+    (at most ``top``, each at least ``floor`` of the total; "" where there is none)."""
+    order = np.argsort(-np.asarray(shares), kind="stable")[:top]
+    return ", ".join(f"{int(h)} ({100 * shares[h]:.0f}%)" for h in order
+                     if shares[h] >= floor)

@@ -53,6 +53,7 @@ from pathlib import Path
 
 import numpy as np
 
+from contact.classify import blade_harmonics, pattern
 from rom.files import DamagedFileError, atomic_path, read_npz
 
 __all__ = ["MOTIONS", "READABLE_VERSIONS", "RESULT_FORMAT_VERSION", "Row", "STATUSES",
@@ -281,7 +282,12 @@ class Row:
     (contact.sweep.settle: a run goes on until its class settles, or stops at divergence);
     kick_low, kick_high : clearances, the bracket of the speed's kick threshold
     (contact.sweep.kick_threshold: the largest kick found damped, the smallest found
-    interacting; None where not searched or not found).
+    interacting; None where not searched or not found); gap_harmonic : the blade harmonic
+    (nodal diameter round the disk, 1 .. N/2) that holds most of the tail's gap variation
+    (contact.classify.blade_harmonics), gap_pattern, force_pattern : the leading harmonics
+    of the tail's gaps and contact forces with their shares ("2 (86%), 4 (9%)"; the forces'
+    h = 0 is the rub shared by every blade alike; "" without contact in the tail); None in
+    records written before they were.
     """
 
     omega: float
@@ -298,11 +304,14 @@ class Row:
     revolutions: float
     kick_low: float | None = None
     kick_high: float | None = None
+    gap_harmonic: int | None = None
+    gap_pattern: str | None = None
+    force_pattern: str | None = None
 
     # the fields summary.json's "sweep" rows hold, in their order
     SUMMARY = ("omega", "motion", "max_amplitude_casing", "max_amplitude_disk",
                "tail_amplitude", "contact_fraction", "confidence", "reason", "solver_failures",
-               "revolutions")
+               "revolutions", "gap_harmonic", "gap_pattern", "force_pattern")
 
     def __post_init__(self):
         if self.motion not in MOTIONS or self.confidence not in CONFIDENCES:
@@ -313,6 +322,9 @@ class Row:
     def of(cls, result: SimulationResult) -> Row:
         """The row of one run."""
         s = result.stats
+        gaps = blade_harmonics(result.gap, mean=False)
+        forces = blade_harmonics(result.normal_force)
+        rubs = bool(forces.any())
         return cls(omega=float(result.omega), motion=result.motion,
                    max_amplitude_casing=float(s["max_amplitude_casing"]),
                    max_amplitude_disk=float(s["max_amplitude_disk"]),
@@ -321,7 +333,10 @@ class Row:
                    tail_amplitude=float(s["tail_amplitude"]), confidence=s["confidence"],
                    reason=s["confidence_reason"], solver_failures=int(s["solver_failures"]),
                    revolutions=float(s["revolutions"]),
-                   kick_low=_maybe(s.get("kick_low")), kick_high=_maybe(s.get("kick_high")))
+                   kick_low=_maybe(s.get("kick_low")), kick_high=_maybe(s.get("kick_high")),
+                   gap_harmonic=int(np.argmax(gaps)) if gaps.any() else None,
+                   gap_pattern=pattern(gaps) if rubs else "",
+                   force_pattern=pattern(forces) if rubs else "")
 
     def as_dict(self) -> dict:
         """Every field, as JSON values."""
@@ -391,6 +406,9 @@ class SweepResult:
         default (files written before it was recorded).
     kick_low, kick_high : (s,) clearances, each speed's kick-threshold bracket (Row); NaN
         where not searched or not found.
+    gap_harmonic : (s,) the tail gaps' leading blade harmonic (Row; -1 where none or not
+        recorded); gap_pattern, force_pattern : (s,) the leading harmonics in words (Row;
+        "" where none or not recorded).
     """
 
     directory: Path
@@ -410,9 +428,17 @@ class SweepResult:
     revolutions: np.ndarray | None = None
     kick_low: np.ndarray | None = None
     kick_high: np.ndarray | None = None
+    gap_harmonic: np.ndarray | None = None
+    gap_pattern: tuple | None = None
+    force_pattern: tuple | None = None
 
     def __post_init__(self):
         s = self.omega.shape[0]
+        if self.gap_harmonic is None:
+            object.__setattr__(self, "gap_harmonic", np.full(s, -1, dtype=np.int64))
+        for name in ("gap_pattern", "force_pattern"):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, ("",) * s)
         if self.solver_failures is None:
             object.__setattr__(self, "solver_failures", np.zeros(s, dtype=np.int64))
         for name in ("revolutions", "kick_low", "kick_high"):
@@ -423,8 +449,10 @@ class SweepResult:
                      "kick_low", "kick_high"):
             if getattr(self, name).shape != (s,):
                 raise ValueError(f"SweepResult: {name} must be ({s},)")
+        if self.gap_harmonic.shape != (s,):
+            raise ValueError(f"SweepResult: gap_harmonic must be ({s},)")
         if not len(self.motion) == len(self.files) == len(self.confidence) == \
-                len(self.reason) == s:
+                len(self.reason) == len(self.gap_pattern) == len(self.force_pattern) == s:
             raise ValueError("SweepResult: one motion, confidence, reason and file per speed")
         if any(m not in MOTIONS for m in self.motion):
             raise ValueError(f"SweepResult: unknown motion in {self.motion}")
@@ -457,7 +485,11 @@ class SweepResult:
                    kick_low=np.array([np.nan if r.kick_low is None else r.kick_low
                                       for r in rows]),
                    kick_high=np.array([np.nan if r.kick_high is None else r.kick_high
-                                       for r in rows]))
+                                       for r in rows]),
+                   gap_harmonic=np.array([-1 if r.gap_harmonic is None else r.gap_harmonic
+                                          for r in rows], dtype=np.int64),
+                   gap_pattern=tuple(r.gap_pattern or "" for r in rows),
+                   force_pattern=tuple(r.force_pattern or "" for r in rows))
 
     def rows(self) -> list[Row]:
         """One :class:`Row` per speed; the step of each is in ``info["steps"]``."""
@@ -471,7 +503,10 @@ class SweepResult:
                     confidence=self.confidence[i], reason=self.reason[i],
                     solver_failures=int(self.solver_failures[i]),
                     revolutions=float(self.revolutions[i]),
-                    kick_low=_maybe(self.kick_low[i]), kick_high=_maybe(self.kick_high[i]))
+                    kick_low=_maybe(self.kick_low[i]), kick_high=_maybe(self.kick_high[i]),
+                    gap_harmonic=None if self.gap_harmonic[i] < 0 else
+                    int(self.gap_harmonic[i]),
+                    gap_pattern=self.gap_pattern[i], force_pattern=self.force_pattern[i])
                 for i in range(len(self))]
 
 
@@ -490,6 +525,9 @@ def write_sweep(path: str | Path, sweep: SweepResult) -> None:
             "revolutions": np.asarray(sweep.revolutions, dtype=float),
             "kick_low": np.asarray(sweep.kick_low, dtype=float),
             "kick_high": np.asarray(sweep.kick_high, dtype=float),
+            "gap_harmonic": np.asarray(sweep.gap_harmonic, dtype=np.int64),
+            "gap_pattern": np.array(sweep.gap_pattern, dtype=str),
+            "force_pattern": np.array(sweep.force_pattern, dtype=str),
             "files": np.array(sweep.files, dtype=str),
             "critical_speed_numerical": np.array(np.nan if crit is None else crit),
             "info": np.array(json.dumps(sweep.info))}
@@ -517,4 +555,10 @@ def read_sweep(out_dir: str | Path) -> SweepResult:
             if "solver_failures" in z.files else None,
             revolutions=z["revolutions"].astype(float) if "revolutions" in z.files else None,
             kick_low=z["kick_low"].astype(float) if "kick_low" in z.files else None,
-            kick_high=z["kick_high"].astype(float) if "kick_high" in z.files else None)
+            kick_high=z["kick_high"].astype(float) if "kick_high" in z.files else None,
+            gap_harmonic=z["gap_harmonic"].astype(np.int64)
+            if "gap_harmonic" in z.files else None,
+            gap_pattern=tuple(z["gap_pattern"].tolist()) if "gap_pattern" in z.files
+            else None,
+            force_pattern=tuple(z["force_pattern"].tolist()) if "force_pattern" in z.files
+            else None)

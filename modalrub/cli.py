@@ -109,7 +109,8 @@ _RPM = 60.0 / (2.0 * math.pi)  # rpm per rad/s
 _HZ = 1.0 / (2.0 * math.pi)  # Hz per rad/s
 _CSV_COLUMNS = ("omega", "motion", "tail_amplitude", "contact_fraction",
                 "max_amplitude_casing", "max_amplitude_disk", "confidence", "reason",
-                "revolutions", "kick_low", "kick_high")
+                "revolutions", "kick_low", "kick_high", "gap_harmonic", "gap_pattern",
+                "force_pattern")
 
 
 def _sweep_csv(case_name: str, summary: dict) -> str:
@@ -119,7 +120,7 @@ def _sweep_csv(case_name: str, summary: dict) -> str:
     w.writerow(["case", "omega_rad_s", "omega_rpm", "motion", "tail_amplitude_m",
                 "contact_fraction", "max_amplitude_casing_m", "max_amplitude_disk_m",
                 "confidence", "reason", "revolutions", "kick_low_clearances",
-                "kick_high_clearances"])
+                "kick_high_clearances", "gap_harmonic", "gap_pattern", "force_pattern"])
     for r in summary.get("sweep", []):
         w.writerow([case_name, r["omega"], round(r["omega"] * _RPM, 3),
                     *("" if r.get(c) is None else r[c] for c in _CSV_COLUMNS[1:])])
@@ -209,6 +210,13 @@ def _cmd_show(args) -> int:
                       f"{100 * r['contact_fraction']:19.3f}%  "
                       f"{r.get('revolutions', float('nan')):5.0f}{kick}  "
                       f"{conf if conf == 'high' else 'low: ' + r.get('reason', '')}")
+            rubbing = [r for r in s["sweep"] if r["motion"] != "damped" and r.get("gap_pattern")]
+            if rubbing:
+                print("  rubbing pattern by blade harmonic (nodal diameters round the disk) over "
+                      "the tail, of the gaps; of the contact forces (0: every blade alike):")
+                for r in rubbing:
+                    print(f"    {r['omega']:13.2f}  {r['motion']:<10} gaps {r['gap_pattern']}; "
+                          f"forces {r.get('force_pattern') or '-'}")
             v = s.get("verdicts")
             name = s.get("basis", {}).get("name")
             if not v and name not in (None, "full"):

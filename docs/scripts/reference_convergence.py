@@ -16,7 +16,7 @@ computes only what is missing.
 
     .venv/bin/python docs/scripts/reference_convergence.py --case cases/paper-n22-k4 \\
         --speeds 310 325 335 345 355 --revolutions 50 --out docs/data/reference-k4.jsonl \\
-        [--kick] [--jobs 2] [--only NAME ...] [--set KEY=VALUE ...]
+        [--kick] [--jobs 2] [--only NAME ...] [--set KEY=VALUE ...] [--settled-only]
         [--table fixed|settled|kick]
 
 One --out file per case and --set: the cache is keyed by configuration, speed, revolutions,
@@ -79,9 +79,9 @@ def _face(case_dir: str, keys: dict, basis: str):
 
 
 def one(task) -> dict:
-    """One configuration at one speed: the fixed-length and settled classes (and the kick
-    threshold with ``kick``)."""
-    case_dir, name, speed, revolutions, friction, kick, sets = task
+    """One configuration at one speed: the fixed-length (unless ``settled_only``) and settled
+    classes (and the kick threshold with ``kick``)."""
+    case_dir, name, speed, revolutions, friction, kick, sets, settled_only = task
     keys, basis, scheme, per_passage = CONFIGS[name]
     keys = {**keys, **sets}
     face = _face(case_dir, keys, basis)
@@ -92,10 +92,11 @@ def one(task) -> dict:
     h = time_step(face, s, speed)
     row = {"config": name, "omega": speed, "revolutions": revolutions, "friction": friction,
            "step": h, "modes": face.n_modes, "case": Path(case_dir).name, "set": sets}
-    t0 = time.process_time()
-    fixed = run_speed(face, dataclasses.replace(s, max_extension=1.0), speed)
-    row.update(fixed=fixed.motion, fixed_contact_fraction=fixed.stats["contact_fraction"],
-               fixed_cpu=time.process_time() - t0)
+    if not settled_only:
+        t0 = time.process_time()
+        fixed = run_speed(face, dataclasses.replace(s, max_extension=1.0), speed)
+        row.update(fixed=fixed.motion, fixed_contact_fraction=fixed.stats["contact_fraction"],
+                   fixed_cpu=time.process_time() - t0)
     t0 = time.process_time()
     settled = run_speed(face, s, speed, kick=KICK if kick else None)
     row.update(settled=settled.motion, settled_revolutions=settled.stats["revolutions"],
@@ -123,7 +124,7 @@ def table(rows: list[dict], answer: str) -> str:
     cell = {(r["config"], r["omega"]): r for r in rows}
 
     def text(r):
-        if r is None:
+        if r is None or (answer != "kick" and answer not in r):
             return ""
         if answer != "kick":
             return _ABBREV[r[answer]]
@@ -151,6 +152,8 @@ def main(argv=None) -> int:
                    help="case keys (numbers) for every configuration, e.g. "
                         "excitation.pulse_reach=3")
     p.add_argument("--jobs", type=int, default=2)
+    p.add_argument("--settled-only", action="store_true",
+                   help="only the settled class (no fixed-length run)")
     p.add_argument("--only", nargs="+", choices=sorted(CONFIGS))
     p.add_argument("--table", choices=("fixed", "settled", "kick"),
                    help="print the cached rows of --out as markdown and stop")
@@ -168,7 +171,7 @@ def main(argv=None) -> int:
             r = json.loads(line)
             done.add((r["config"], r["omega"], r["revolutions"], r["friction"],
                       "kick_low" in r or "kick_high" in r))
-    tasks = [(a.case, name, w, a.revolutions, a.friction, a.kick, sets)
+    tasks = [(a.case, name, w, a.revolutions, a.friction, a.kick, sets, a.settled_only)
              for name in (a.only or CONFIGS) for w in a.speeds
              if (name, w, a.revolutions, a.friction, a.kick) not in done]
     print(f"{len(tasks)} runs to make", file=sys.stderr)

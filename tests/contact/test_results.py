@@ -181,3 +181,43 @@ def test_sweep_file_round_trip_and_format_2_read(tmp_path):
     write_npz(tmp_path / "sweep.npz", arrays, version=7, info={})
     with pytest.raises(ValueError, match="sweep file of format_version 7"):
         read_sweep(tmp_path)
+
+
+def test_row_names_the_rubbing_pattern_and_keeps_it_through_the_files(tmp_path):
+    # a run whose tail gaps carry a 2-diameter wave (power 9) and a 1-diameter one (power
+    # 1) over 10 blades, one blade rubbing: the row's patterns are those shares (closed
+    # form, contact.classify.blade_harmonics), and they survive sweep.npz and a study's record
+    from contact.results import Row, SweepResult, read_sweep, write_sweep
+
+    n, nb = 300, 10
+    theta = 2 * np.pi * np.arange(nb) / nb
+    t = np.arange(n) * 1e-4
+    gap = 0.01 + 3e-3 * np.cos(2 * theta - 500 * t[:, None]) + 1e-3 * np.cos(theta)
+    force = np.zeros((n, nb))
+    force[:, 0] = 100.0  # blade 0 alone: every harmonic alike, 1/(N/2 + ...) each
+    r = SimulationResult(omega=330.0, time=t, q=np.zeros((n, 4)), gap=gap,
+                         normal_force=force, blade_angles=theta, friction=0.1, step=1e-6,
+                         method="lagrange", model="beam", motion="sustained",
+                         status="completed",
+                         stats={"max_amplitude_casing": 1e-2, "max_amplitude_disk": 1e-3,
+                                "contact_fraction": 0.5, "growth_rate": 0.0,
+                                "tail_amplitude": 1e-2, "confidence": "high",
+                                "confidence_reason": "", "solver_failures": 0.0,
+                                "revolutions": 5.0})
+    row = Row.of(r)
+    assert (row.gap_harmonic, row.gap_pattern) == (2, "2 (90%), 1 (10%)")
+    # one blade's force: a flat spectrum, h = 0 and N/2 once, the others twice, of N
+    assert row.force_pattern == "1 (20%), 2 (20%), 3 (20%)"
+    damped = Row.of(SimulationResult(**{**r.__dict__, "normal_force": np.zeros((n, nb)),
+                                        "motion": "damped"}))
+    assert (damped.gap_pattern, damped.force_pattern, damped.gap_harmonic) == ("", "", 2)
+    sweep = SweepResult.from_rows(tmp_path, [damped, row], ("a.npz", "b.npz"), {})
+    write_sweep(tmp_path / "sweep.npz", sweep)
+    back = read_sweep(tmp_path).rows()
+    assert [(b.gap_harmonic, b.gap_pattern, b.force_pattern) for b in back] == \
+        [(2, "", ""), (2, row.gap_pattern, row.force_pattern)]
+    assert Row.from_dict(row.as_dict()) == row
+    old = {k: v for k, v in row.as_dict().items()
+           if k not in ("gap_harmonic", "gap_pattern", "force_pattern")}
+    assert Row.from_dict(old).gap_pattern is None  # a record written before: read, unnamed
+    assert row.summary()["gap_pattern"] == "2 (90%), 1 (10%)"

@@ -85,7 +85,10 @@ def test_paper_case_end_to_end(tmp_path):
     for row in out["sweep"]:
         assert set(row) == {"omega", "motion", "max_amplitude_casing", "max_amplitude_disk",
                             "contact_fraction", "tail_amplitude", "confidence", "reason",
-                            "solver_failures", "revolutions"}
+                            "solver_failures", "revolutions", "gap_harmonic", "gap_pattern",
+                            "force_pattern"}
+        # a rubbing pattern where the tail has contact, none where it does not
+        assert bool(row["gap_pattern"]) == (row["motion"] != "damped")
         assert row["solver_failures"] == 0
         # judged at 5 and 10 revolutions; run on (to 20 at most) only if the class changed
         assert 10.0 - 1e-6 <= row["revolutions"] <= 20.0 + 1e-6

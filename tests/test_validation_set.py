@@ -37,3 +37,13 @@ def test_discriminating_speeds_and_auto_rule_by_hand():
     # a cheap model that agrees: not escalated, its own verdict where unchecked
     verdicts, sample, escalated = v.auto(ref, list(ref))
     assert not escalated and verdicts == ref and len(sample) < len(ref)
+
+
+def test_documented_kick_ensemble_is_the_one_the_recorded_runs_give():
+    v = _script()
+    speeds, runs = v.ensemble()
+    assert len(speeds) == 13 and all(len(runs[c][i]) == len(v.ENSEMBLE)
+                                     for c in runs for i in range(13))
+    assert v.ensemble_table(speeds, runs) in (ROOT / "docs" / "contact.md").read_text()
+    assert v._outside(3, 1, 2) == "+1" and v._outside(0, 1, 2) == "-1" and \
+        v._outside(2, 2, 2) == "0"

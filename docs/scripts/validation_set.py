@@ -14,7 +14,9 @@ and for each sweep:
   through (the runs are deterministic: the rule applied to them is what `modalrub run` would
   give on the same settings).
 
-Prints the markdown tables of docs/contact.md 2.7 and draws docs/validation-set.png.
+Prints the markdown tables of docs/contact.md 2.7 and 2.8 (the kick ensemble of ENSEMBLE: the
+paper's k = 4 sweep at five kicks in the reference's three discretisations and the default)
+and draws docs/validation-set.png.
 
     .venv/bin/python docs/scripts/validation_set.py [--plot docs/validation-set.png]
 """
@@ -133,6 +135,52 @@ def tables(res) -> str:
     return "\n".join(lines)
 
 
+# the kick ensemble of the paper's k = 4 sweep: the case's derived pulse of 2 clearances and
+# 10% and 5% either side (excitation.pulse_reach), each in four models
+ENSEMBLE = {1.8: "reference-n22-k4-reach1.8.jsonl", 1.9: "reference-n22-k4-reach1.9.jsonl",
+            2.0: "reference-n22-k4.jsonl", 2.1: "reference-n22-k4-reach2.1.jsonl",
+            2.2: "reference-n22-k4-reach2.2.jsonl"}
+ENSEMBLE_MODELS = {"full-exact-800": "paper mesh", "full-blade20-exact-800": "blade20",
+                   "full-casing80-exact-800": "casing80", DEFAULT: "default"}
+
+
+def ensemble():
+    """(speeds, {model: [the classes at each kick of ENSEMBLE, per speed]})."""
+    cell = {}
+    for reach, name in ENSEMBLE.items():
+        for line in (DATA / name).read_text().splitlines():
+            r = json.loads(line)
+            if r["config"] in ENSEMBLE_MODELS and r["revolutions"] == 50.0:
+                cell[(r["config"], r["omega"], reach)] = r["settled"]
+    speeds = sorted({w for (_, w, _) in cell})
+    return speeds, {c: [[cell[(c, w, k)] for k in ENSEMBLE] for w in speeds]
+                    for c in ENSEMBLE_MODELS}
+
+
+def _outside(n: int, lo: int, hi: int) -> str:
+    return "0" if lo <= n <= hi else f"{n - hi:+d}" if n > hi else f"{n - lo:+d}"
+
+
+def ensemble_table(speeds, runs) -> str:
+    """Markdown: per speed and model, the classes at the kicks (ascending) and the count that
+    interact; the spread of the reference's three discretisations; whether it is converged
+    (spread at most one run of the five) and how many runs the default's count lies outside
+    that spread (0: inside)."""
+    refs = [c for c in ENSEMBLE_MODELS if c != DEFAULT]
+    head = ("| Omega (rad/s) | " + " | ".join(ENSEMBLE_MODELS.values()) +
+            " | reference spread | converged | default outside by |")
+    lines = [head, "|---|" + "---|" * (len(ENSEMBLE_MODELS) + 3)]
+    for i, w in enumerate(speeds):
+        count = {c: sum(interacting(m) for m in runs[c][i]) for c in ENSEMBLE_MODELS}
+        lo, hi = min(count[c] for c in refs), max(count[c] for c in refs)
+        cells = [f"{''.join(ABBREV[m] for m in runs[c][i])} ({count[c]}/5)"
+                 for c in ENSEMBLE_MODELS]
+        lines.append(f"| {w:g} | " + " | ".join(cells) + f" | {lo}-{hi} | "
+                     f"{'yes' if hi - lo <= 1 else 'no'} | "
+                     f"{_outside(count[DEFAULT], lo, hi)} |")
+    return "\n".join(lines)
+
+
 def plot(res, path: Path) -> None:
     import matplotlib
 
@@ -181,6 +229,8 @@ def main(argv=None) -> int:
     a = p.parse_args(argv)
     res = analyse()
     print(tables(res))
+    print()
+    print(ensemble_table(*ensemble()))
     plot(res, Path(a.plot))
     return 0
 

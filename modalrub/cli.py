@@ -113,6 +113,12 @@ _CSV_COLUMNS = ("omega", "motion", "tail_amplitude", "contact_fraction",
                 "force_pattern")
 
 
+def _stale_text(stale: dict) -> str:
+    """"simulate (case changed: [contact]), report (...)": the stale stages and why."""
+    return ", ".join(f"{name} ({'; '.join(why)})" if why else name
+                     for name, why in stale.items())
+
+
 def _sweep_csv(case_name: str, summary: dict) -> str:
     """The sweep rows as CSV: the case, the speed in rad/s and rpm, then _CSV_COLUMNS (SI)."""
     buf = io.StringIO()
@@ -148,9 +154,19 @@ def _cmd_show(args) -> int:
         except (UnicodeDecodeError, ValueError) as err:
             raise DamagedFileError(f"{path}: not a readable summary ({err}); modalrub run "
                                    f"{case.directory} rewrites it") from None
+        # what was computed against the case as it is now: a stage that would rerun (its case
+        # sections, inputs or code changed since) makes what it wrote stale
+        stale = {st.name: list(st.reasons) for st in driver.status(case) if st.state == "stale"}
+        if stale:
+            s["stale"] = stale
         if args.json:  # one JSON object per case and line
             print(json.dumps(s))
             continue
+        if stale:
+            note = f"{case.name}: stale results, computed before the case or the code changed " \
+                f"({_stale_text(stale)}); modalrub run {case.directory} brings them up to date"
+            if args.csv:  # stdout is the table
+                print(f"modalrub: warning: {note}", file=sys.stderr)
         if args.csv:
             if "map" in s and "study" in s:  # a map: its own columns, a header per case
                 from modalrub.stages.study import map_csv
@@ -163,9 +179,12 @@ def _cmd_show(args) -> int:
             continue
         k = case.model.nodal_diameter
         print(f"{case.name}: model {case.model.type}, N = {case.disk.n_blades}, k = {k}")
-        stale = [n for n, st in s.get("stages", {}).items() if st != "up to date"]
         if stale:
-            print(f"  not up to date: {', '.join(stale)}")
+            print(f"  STALE: {_stale_text(stale)}: what follows was computed before that "
+                  f"change; modalrub run {case.directory} brings it up to date")
+        missing = [n for n, st in s.get("stages", {}).items() if st != "up to date"]
+        if missing:
+            print(f"  not up to date: {', '.join(missing)}")
         if "frequencies" in s:
             f = s["frequencies"]
             ks = sorted({int(x) for x in f["casing"]} | {int(x) for x in f["disk"]})
@@ -195,8 +214,14 @@ def _cmd_show(args) -> int:
             print(f"  basis: {b['name']} ({b['modes']} modes: {b['casing_modes']} casing, "
                   f"{b['disk_modes']} disk{cut})")
         if "sweep" in s:
-            print(f"  speed sweep, contact method {case.contact.method}, "
-                  f"friction {case.contact.friction:g}:")
+            ran = s.get("run_settings")  # as computed (older summaries: not recorded)
+            if ran is None and "simulate" in stale:
+                print("  speed sweep (its contact settings were not recorded; the case's have "
+                      "changed since):")
+            else:
+                ran = ran or {"method": case.contact.method, "friction": case.contact.friction}
+                print(f"  speed sweep, contact method {ran['method']}, "
+                      f"friction {ran['friction']:g}:")
             kicks = any("kick_low" in r for r in s["sweep"])
             print("    Omega (rad/s)    (rpm)  motion             tail amplitude (mm)  "
                   "contact (% of steps)   rev" + ("  kick threshold (clearances)"
@@ -256,7 +281,7 @@ def _cmd_show(args) -> int:
                   f"{ran.get('written', '?')}, stages {total:.1f} s")
         report = case.out / "report" / "index.html"
         if report.is_file() and s.get("stages", {}).get("report") == "up to date":
-            print(f"  report: {report}")
+            print(f"  report: {report}" + (" (stale, as above)" if "report" in stale else ""))
     return 0
 
 

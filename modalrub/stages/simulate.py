@@ -124,7 +124,11 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False,
         print(line, file=sys.stderr)
     out = {"sweep": [r.summary() for r in sweep.rows()],
            "critical_speed_numerical": sweep.critical_speed_numerical,
-           "warnings": lines}
+           "warnings": lines,
+           # what the sweep was computed with, for show (the case may change after)
+           "run_settings": {"method": case.contact.method, "friction": case.contact.friction,
+                            "revolutions": case.time.revolutions,
+                            "pulse_reach": case.excitation.pulse_reach}}
     if "verdicts" in sweep.info:
         out["verdicts"] = sweep.info["verdicts"]
     return out

@@ -78,7 +78,8 @@ def test_paper_case_end_to_end(tmp_path):
     assert face.k == 4 and face.n_blades == 22 and face.model == "beam"
     assert face.info["casing.oriented_by"] == "radial"
     out = simulate.run(case, jobs=1)
-    assert sorted(out) == ["critical_speed_numerical", "sweep", "warnings"]
+    assert sorted(out) == ["critical_speed_numerical", "run_settings", "sweep", "warnings"]
+    assert out["run_settings"]["friction"] == case.contact.friction == 0.1
     assert out["warnings"] == []  # the default basis, lagrange, mu = 0.1 (docs/atlas.md)
     json.dumps(out)
     assert [row["omega"] for row in out["sweep"]] == [300.0, 345.0]

@@ -155,3 +155,36 @@ def test_auto_basis_records_which_model_gave_each_verdict(tmp_path):
     show = _modalrub("show", str(case))
     assert show.returncode == 0 and "verdicts: craig-bampton, checked against the full" \
         in show.stdout
+
+
+def test_show_says_results_are_stale_once_the_case_changed(tmp_path, capsys):
+    import json
+
+    from modalrub import driver
+    from modalrub.loading import load_case
+    from tests.casefiles import CHEAP
+
+    case_dir = tmp_path / "c"
+    case_dir.mkdir()
+    (case_dir / "case.toml").write_text(CHEAP + "\n[contact]\nfriction = 0.1\n")
+    assert driver.run_case(load_case(case_dir), until="simulate", progress=False) == 0
+    assert main(["show", str(case_dir)]) == 0
+    out = capsys.readouterr().out
+    assert "STALE" not in out and "friction 0.1:" in out
+    # the friction edited after the run: show says so and prints what was computed
+    (case_dir / "case.toml").write_text(CHEAP + "\n[contact]\nfriction = 0.9\n")
+    assert main(["show", str(case_dir)]) == 0
+    out = capsys.readouterr().out
+    assert "STALE: simulate (case changed: [contact])" in out
+    assert "friction 0.1:" in out and "friction 0.9" not in out
+    assert main(["show", "--json", str(case_dir)]) == 0
+    assert json.loads(capsys.readouterr().out)["stale"]["simulate"] == \
+        ["case changed: [contact]"]
+    assert main(["show", "--csv", str(case_dir)]) == 0
+    err = capsys.readouterr().err
+    assert "warning: c: stale results" in err and "simulate (case changed: [contact])" in err
+    # run again: current, and no longer flagged
+    assert driver.run_case(load_case(case_dir), until="simulate", progress=False) == 0
+    assert main(["show", str(case_dir)]) == 0
+    out = capsys.readouterr().out
+    assert "STALE" not in out and "friction 0.9:" in out

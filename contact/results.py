@@ -461,8 +461,22 @@ class SweepResult:
         return self.omega.shape[0]
 
     def simulation(self, index: int) -> SimulationResult:
-        """The index-th run, read from its file."""
-        return read_simulation(self.directory / self.files[index])
+        """The index-th run, read from its file; DamagedFileError naming it when it is not the
+        run of this sweep's row (another speed, friction or contact method: a folder holding
+        the files of two runs, such as one interrupted over an earlier one)."""
+        path = self.directory / self.files[index]
+        r = read_simulation(path)
+        mine = {"omega": float(self.omega[index]), "friction": self.info.get("friction"),
+                "method": self.info.get("method")}
+        theirs = {"omega": r.omega, "friction": r.friction, "method": r.method}
+        differ = [k for k, v in mine.items() if v is not None and theirs[k] != v]
+        if differ:
+            raise DamagedFileError(
+                f"{path}: not the run of this sweep (" + ", ".join(
+                    f"{k} {theirs[k]} against the sweep's {mine[k]}" for k in differ) +
+                f"): {self.directory} holds the files of two runs (one interrupted over "
+                "another?); rerunning the sweep replaces them")
+        return r
 
     @classmethod
     def from_rows(cls, directory: str | Path, rows: list[Row], files, info: dict) -> SweepResult:

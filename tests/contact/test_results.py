@@ -221,3 +221,27 @@ def test_row_names_the_rubbing_pattern_and_keeps_it_through_the_files(tmp_path):
            if k not in ("gap_harmonic", "gap_pattern", "force_pattern")}
     assert Row.from_dict(old).gap_pattern is None  # a record written before: read, unnamed
     assert row.summary()["gap_pattern"] == "2 (90%), 1 (10%)"
+
+
+def test_a_speed_file_of_another_run_is_not_read_as_the_sweeps(tmp_path):
+    # out/sim/ after a run interrupted over an earlier one: sweep.npz of the earlier run
+    # (mu = 0.15), one speed file rewritten by the later (mu = 0.9)
+    from contact.results import Row, SweepResult, read_sweep, write_sweep
+    from rom.files import DamagedFileError
+
+    r = _result()
+    stats = {"max_amplitude_casing": 1e-2, "max_amplitude_disk": 1e-3,
+             "contact_fraction": 0.1, "growth_rate": 0.0, "tail_amplitude": 1e-3,
+             "confidence": "high", "confidence_reason": "", "solver_failures": 0.0,
+             "revolutions": 5.0}
+    r = SimulationResult(**{**r.__dict__, "stats": {**r.stats, **stats}})
+    write_simulation(tmp_path / "speed-000.npz", r)
+    sweep = SweepResult.from_rows(tmp_path, [Row.of(r)], ("speed-000.npz",),
+                                  {"friction": 0.15, "method": "lcp"})
+    write_sweep(tmp_path / "sweep.npz", sweep)
+    assert read_sweep(tmp_path).simulation(0).friction == 0.15
+    write_simulation(tmp_path / "speed-000.npz",
+                     SimulationResult(**{**r.__dict__, "friction": 0.9}))
+    with pytest.raises(DamagedFileError, match=r"speed-000.npz: not the run of this sweep "
+                                               r"\(friction 0.9 against the sweep's 0.15\)"):
+        read_sweep(tmp_path).simulation(0)

@@ -47,3 +47,12 @@ def test_documented_kick_ensemble_is_the_one_the_recorded_runs_give():
     assert v.ensemble_table(speeds, runs) in (ROOT / "docs" / "contact.md").read_text()
     assert v._outside(3, 1, 2) == "+1" and v._outside(0, 1, 2) == "-1" and \
         v._outside(2, 2, 2) == "0"
+
+
+def test_documented_k5_kick_ensemble_is_the_one_the_recorded_runs_give():
+    v = _script()
+    speeds, runs = v.ensemble(v.ENSEMBLE_K5, v.ENSEMBLE_K5_MODELS)
+    assert len(speeds) == 13
+    table = v.ensemble_table(speeds, runs, v.ENSEMBLE_K5_MODELS)
+    text = (ROOT / "docs" / "contact.md").read_text()
+    assert table.replace("\n", "\n  ") in text

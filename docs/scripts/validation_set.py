@@ -142,41 +142,48 @@ ENSEMBLE = {1.8: "reference-n22-k4-reach1.8.jsonl", 1.9: "reference-n22-k4-reach
             2.2: "reference-n22-k4-reach2.2.jsonl"}
 ENSEMBLE_MODELS = {"full-exact-800": "paper mesh", "full-blade20-exact-800": "blade20",
                    "full-casing80-exact-800": "casing80", DEFAULT: "default"}
+# the same kicks on N = 22, k = 5 (0.85 to 1.15 Omega_ct), the paper's mesh and the default
+ENSEMBLE_K5 = {1.8: "reference-n22-k5-reach1.8.jsonl", 1.9: "reference-n22-k5-reach1.9.jsonl",
+               2.0: "reference-n22-k5.jsonl", 2.1: "reference-n22-k5-reach2.1.jsonl",
+               2.2: "reference-n22-k5-reach2.2.jsonl"}
+ENSEMBLE_K5_MODELS = {"full-exact-800": "reference (paper mesh)", DEFAULT: "default"}
 
 
-def ensemble():
-    """(speeds, {model: [the classes at each kick of ENSEMBLE, per speed]})."""
+def ensemble(files=None, models=None):
+    """(speeds, {model: [the classes at each kick of ``files`` (ENSEMBLE), per speed]}) for
+    the configurations ``models`` (ENSEMBLE_MODELS)."""
+    files, models = files or ENSEMBLE, models or ENSEMBLE_MODELS
     cell = {}
-    for reach, name in ENSEMBLE.items():
+    for reach, name in files.items():
         for line in (DATA / name).read_text().splitlines():
             r = json.loads(line)
-            if r["config"] in ENSEMBLE_MODELS and r["revolutions"] == 50.0:
+            if r["config"] in models and r["revolutions"] == 50.0:
                 cell[(r["config"], r["omega"], reach)] = r["settled"]
     speeds = sorted({w for (_, w, _) in cell})
-    return speeds, {c: [[cell[(c, w, k)] for k in ENSEMBLE] for w in speeds]
-                    for c in ENSEMBLE_MODELS}
+    return speeds, {c: [[cell[(c, w, k)] for k in files] for w in speeds] for c in models}
 
 
 def _outside(n: int, lo: int, hi: int) -> str:
     return "0" if lo <= n <= hi else f"{n - hi:+d}" if n > hi else f"{n - lo:+d}"
 
 
-def ensemble_table(speeds, runs) -> str:
+def ensemble_table(speeds, runs, models=None) -> str:
     """Markdown: per speed and model, the classes at the kicks (ascending) and the count that
     interact; the spread of the reference's three discretisations; whether it is converged
     (spread at most one run of the five) and how many runs the default's count lies outside
     that spread (0: inside)."""
-    refs = [c for c in ENSEMBLE_MODELS if c != DEFAULT]
-    head = ("| Omega (rad/s) | " + " | ".join(ENSEMBLE_MODELS.values()) +
+    models = models or ENSEMBLE_MODELS
+    refs = [c for c in models if c != DEFAULT]
+    head = ("| Omega (rad/s) | " + " | ".join(models.values()) +
             " | reference spread | converged | default outside by |")
-    lines = [head, "|---|" + "---|" * (len(ENSEMBLE_MODELS) + 3)]
+    lines = [head, "|---|" + "---|" * (len(models) + 3)]
     for i, w in enumerate(speeds):
-        count = {c: sum(interacting(m) for m in runs[c][i]) for c in ENSEMBLE_MODELS}
+        count = {c: sum(interacting(m) for m in runs[c][i]) for c in models}
         lo, hi = min(count[c] for c in refs), max(count[c] for c in refs)
         cells = [f"{''.join(ABBREV[m] for m in runs[c][i])} ({count[c]}/5)"
-                 for c in ENSEMBLE_MODELS]
+                 for c in models]
         lines.append(f"| {w:g} | " + " | ".join(cells) + f" | {lo}-{hi} | "
-                     f"{'yes' if hi - lo <= 1 else 'no'} | "
+                     f"{('yes' if hi - lo <= 1 else 'no') if len(refs) > 1 else 'one mesh'} | "
                      f"{_outside(count[DEFAULT], lo, hi)} |")
     return "\n".join(lines)
 
@@ -231,6 +238,8 @@ def main(argv=None) -> int:
     print(tables(res))
     print()
     print(ensemble_table(*ensemble()))
+    print()
+    print(ensemble_table(*ensemble(ENSEMBLE_K5, ENSEMBLE_K5_MODELS), ENSEMBLE_K5_MODELS))
     plot(res, Path(a.plot))
     return 0
 

@@ -20,6 +20,7 @@ import csv
 import io
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -139,10 +140,15 @@ def _cmd_show(args) -> int:
     from modalrub import driver
     from rom.files import DamagedFileError
 
-    header = True
+    header, code = True, 0
     for case in _load_all(args.case):
         path = driver.summary_path(case)
         if not path.is_file():
+            if args.json or args.csv:  # stdout is data: say it on stderr, and fail
+                print(f"modalrub: {case.name}: no results yet (run: modalrub run "
+                      f"{case.directory})", file=sys.stderr)
+                code = 1
+                continue
             print(f"{case.name}: no results yet (run: modalrub run {case.directory})")
             for line in guard.warnings(guard.setup_of_case(case)):
                 print(f"  {line}")
@@ -282,7 +288,7 @@ def _cmd_show(args) -> int:
         report = case.out / "report" / "index.html"
         if report.is_file() and s.get("stages", {}).get("report") == "up to date":
             print(f"  report: {report}" + (" (stale, as above)" if "report" in stale else ""))
-    return 0
+    return code
 
 
 def _show_map(s: dict) -> None:
@@ -444,6 +450,12 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         return args.func(args)
+    except BrokenPipeError:  # the reader went away (modalrub show | head): nothing to say
+        try:  # and none at exit either: stdout points nowhere from here on
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        except OSError:
+            pass
+        return 1
     except InputError as err:  # a case file, an argument, a request the driver refuses
         print(f"modalrub: {err}", file=sys.stderr)
         return 2

@@ -188,3 +188,32 @@ def test_show_says_results_are_stale_once_the_case_changed(tmp_path, capsys):
     assert main(["show", str(case_dir)]) == 0
     out = capsys.readouterr().out
     assert "STALE" not in out and "friction 0.9:" in out
+
+
+def test_show_data_without_results_is_nothing_on_stdout_and_a_failure(tmp_path):
+    case = tmp_path / "c"
+    case.mkdir()
+    (case / "case.toml").write_text("")
+    for form in ("--json", "--csv"):
+        res = _modalrub("show", form, str(case))
+        assert res.returncode == 1 and res.stdout == ""
+        assert res.stderr.strip() == f"modalrub: c: no results yet (run: modalrub run {case})"
+    res = _modalrub("show", str(case))  # in words: said on stdout, not a failure
+    assert res.returncode == 0 and "no results yet" in res.stdout
+
+
+def test_show_into_a_closed_pipe_is_silent(tmp_path):
+    import json
+
+    case = tmp_path / "c"
+    (case / "out").mkdir(parents=True)
+    (case / "case.toml").write_text("")
+    rows = [{"omega": 300.0 + i, "motion": "damped", "tail_amplitude": 1e-6,
+             "contact_fraction": 0.0, "max_amplitude_casing": 0.02,
+             "max_amplitude_disk": 0.003, "confidence": "high", "reason": ""}
+            for i in range(20000)]  # more than a pipe holds
+    (case / "out" / "summary.json").write_text(json.dumps({"case": "c", "sweep": rows}))
+    res = subprocess.run(f"'{sys.executable}' -m modalrub.cli show '{case}' | head -1",
+                         shell=True, capture_output=True, text=True, timeout=120)
+    assert res.stdout.startswith("c: model beam")
+    assert "Broken pipe" not in res.stderr and "Traceback" not in res.stderr, res.stderr

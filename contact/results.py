@@ -287,7 +287,7 @@ class Row:
     (contact.classify.blade_harmonics), gap_pattern, force_pattern : the leading harmonics
     of the tail's gaps and contact forces with their shares ("2 (86%), 4 (9%)"; the forces'
     h = 0 is the rub shared by every blade alike; "" without contact in the tail); None in
-    records written before they were.
+    records written before they were ("" and no harmonic from a sweep.npz written before).
     """
 
     omega: float
@@ -462,13 +462,17 @@ class SweepResult:
 
     def simulation(self, index: int) -> SimulationResult:
         """The index-th run, read from its file; DamagedFileError naming it when it is not the
-        run of this sweep's row (another speed, friction or contact method: a folder holding
-        the files of two runs, such as one interrupted over an earlier one)."""
+        run of this sweep's row (another speed, friction, contact method, model or step: a
+        folder holding the files of two runs, such as one interrupted over an earlier one)."""
         path = self.directory / self.files[index]
         r = read_simulation(path)
+        steps = self.info.get("steps")
         mine = {"omega": float(self.omega[index]), "friction": self.info.get("friction"),
-                "method": self.info.get("method")}
-        theirs = {"omega": r.omega, "friction": r.friction, "method": r.method}
+                "method": self.info.get("method"), "model": self.info.get("model"),
+                "step": float(steps[index]) if steps and len(steps) > index and
+                steps[index] is not None and math.isfinite(steps[index]) else None}
+        theirs = {"omega": r.omega, "friction": r.friction, "method": r.method,
+                  "model": r.model, "step": r.step}
         differ = [k for k, v in mine.items() if v is not None and theirs[k] != v]
         if differ:
             raise DamagedFileError(

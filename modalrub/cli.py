@@ -114,6 +114,27 @@ _CSV_COLUMNS = ("omega", "motion", "tail_amplitude", "contact_fraction",
                 "force_pattern")
 
 
+# doit's reasons that only say the set of a stage's input files changed: a run with
+# `--set study.grid...` adds the map to the report's inputs, which the case file (all that
+# show reads) does not have, so they alone do not make a result stale
+_INPUT_SET = {"added file dep", "removed file dep"}
+
+
+def _stale_now(statuses) -> dict:
+    """{stage: reasons} of the stages a rerun would replace, in order (driver.status); a
+    stage stale only through an earlier one counts only where that one does."""
+    out: dict = {}
+    for st in statuses:
+        if st.state != "stale":
+            continue
+        own = [r for r in st.reasons if r not in _INPUT_SET]
+        if own == ["an earlier stage will rerun"] and not out:
+            continue
+        if own:
+            out[st.name] = own
+    return out
+
+
 def _stale_text(stale: dict) -> str:
     """"simulate (case changed: [contact]), report (...)": the stale stages and why."""
     return ", ".join(f"{name} ({'; '.join(why)})" if why else name
@@ -162,7 +183,7 @@ def _cmd_show(args) -> int:
                                    f"{case.directory} rewrites it") from None
         # what was computed against the case as it is now: a stage that would rerun (its case
         # sections, inputs or code changed since) makes what it wrote stale
-        stale = {st.name: list(st.reasons) for st in driver.status(case) if st.state == "stale"}
+        stale = _stale_now(driver.status(case))
         if stale:
             s["stale"] = stale
         if args.json:  # one JSON object per case and line
@@ -178,6 +199,11 @@ def _cmd_show(args) -> int:
                 from modalrub.stages.study import map_csv
 
                 print(map_csv(case.name, s), end="")
+                continue
+            if "sweep" not in s:  # modes only (run --until rom): no rows to give
+                print(f"modalrub: {case.name}: no sweep yet (run: modalrub run "
+                      f"{case.directory})", file=sys.stderr)
+                code = 1
                 continue
             text = _sweep_csv(case.name, s)
             print(text if header else text.split("\n", 1)[1], end="")

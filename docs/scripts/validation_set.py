@@ -221,8 +221,8 @@ def plot(res, path: Path) -> None:
     for side in ("left", "right", "bottom"):
         ax.spines[side].set_visible(False)
     ax.set_title("validation set: damped / interacting against the full order, by sweep "
-                 "(x: a miss; columns: Omega / Omega_ct,\nexcept the first sweep: 305-360 "
-                 "and 385 rad/s; counts on the discriminating speeds)", fontsize=8)
+                 "(x: a miss; columns: Omega / Omega_ct,\nexcept the first two sweeps: "
+                 "305-360 and 385 rad/s; counts on the discriminating speeds)", fontsize=8)
     ax.legend(handles=[Patch(color=c, label=m.replace("_", " ")) for m, c in COLOURS.items()],
               loc="lower left", fontsize=7, ncol=4, frameon=False,
               bbox_to_anchor=(0.45, -0.06))

@@ -217,3 +217,20 @@ def test_show_into_a_closed_pipe_is_silent(tmp_path):
                          shell=True, capture_output=True, text=True, timeout=120)
     assert res.stdout.startswith("c: model beam")
     assert "Broken pipe" not in res.stderr and "Traceback" not in res.stderr, res.stderr
+
+
+def test_show_after_a_run_with_a_grid_set_on_the_command_line_is_not_stale(tmp_path, capsys):
+    # `run --set` makes a map the case file does not hold: the report's inputs differ from
+    # what the case file alone gives, which is not a change of the case
+    from tests.casefiles import CHEAP
+
+    case_dir = tmp_path / "c"
+    case_dir.mkdir()
+    (case_dir / "case.toml").write_text(CHEAP)
+    assert main(["run", str(case_dir), "--set", "contact.friction=0,0.5"]) == 0
+    capsys.readouterr()
+    assert main(["show", str(case_dir)]) == 0
+    out = capsys.readouterr().out
+    assert "STALE" not in out and "(stale" not in out
+    assert main(["show", "--csv", str(case_dir)]) == 0
+    assert "stale" not in capsys.readouterr().err

@@ -187,28 +187,41 @@ def test_a_changing_class_extends_the_run_until_it_settles(face, monkeypatch):
 
 
 def test_the_kick_threshold_is_the_bisection_done_by_hand(face):
-    # by hand: the synthetic pair at 335 rad/s, mu = 0.5, 20 revolutions, on a ladder of
-    # kicks 1, 1.25, ..., 4 clearances: damped up to 3.5, interacting from 3.75 (one
-    # threshold in between); the bisection's bracket must hold it and be tolerance-wide
+    # by hand: the synthetic pair at 335 rad/s, mu = 0.5, 20 revolutions, a run per kick
+    # (run_speed's class), bisected from 1 to 4 clearances down to 0.125; kick_threshold must
+    # give the same bracket, each end verified by its own run. (A ladder of kicks is not the
+    # check: near the threshold the rub can start, stop and start again with the kick, and
+    # which crossing lies between two kicks moves with the round-off of the compiled loop.)
     from contact.sweep import KickSearch, kick_threshold
 
     speed = 330.0 + 5.0
     s = run_settings(clearance=0.01, friction=0.5, revolutions=20.0, output_rate=5000.0)
-    ladder = np.arange(1.0, 4.01, 0.25)
-    hand = [run_speed(face, dataclasses.replace(s, pulse_reach=r), speed).motion != "damped"
-            for r in ladder]
-    first = hand.index(True)
-    assert first > 0 and all(hand[first:]) and not any(hand[:first])
-    below, above = ladder[first - 1], ladder[first]
+
+    def rubs(reach):
+        return run_speed(face, dataclasses.replace(s, pulse_reach=reach), speed).motion != \
+            "damped"
+
+    def by_hand(lo, hi, known=None):
+        runs = 2
+        assert rubs(hi) and not rubs(lo)  # the search's ends: a bracket
+        if known is not None and lo < known[0] < hi:
+            lo, hi = (known[0], hi) if known[1] == "damped" else (lo, known[0])
+        while hi - lo > 0.125:
+            mid = 0.5 * (lo + hi)
+            runs += 1
+            lo, hi = (lo, mid) if rubs(mid) else (mid, hi)
+        return lo, hi, runs
+
     search = KickSearch(low=1.0, high=4.0, tolerance=0.125)
     low, high, runs = kick_threshold(face, s, speed, search)
-    assert high - low <= 0.125 and low < above and high > below
+    assert (low, high, runs) == by_hand(1.0, 4.0)
+    assert high - low <= 0.125 and not rubs(low) and rubs(high)
     assert runs == 2 + 5  # the ends, then 3 / 2^5 < 0.125
     # the sweep's own run (2 clearances, damped) narrows the bracket: one run fewer
     r = run_speed(face, s, speed, kick=search)
     assert r.motion == "damped" and r.stats["pulse_amplitude"] > 0
-    low, high = r.stats["kick_low"], r.stats["kick_high"]
-    assert high - low <= 0.125 and low < above and high > below
+    assert (r.stats["kick_low"], r.stats["kick_high"], r.stats["kick_runs"]) == \
+        by_hand(1.0, 4.0, known=(2.0, r.motion))
     assert r.stats["kick_runs"] == 2 + 4  # the ends, then 2 / 2^4 = 0.125
     # nothing interacts up to 3 clearances: the bracket's low end is the search's high one
     low, high, runs = kick_threshold(face, s, speed, KickSearch(1.0, 3.0, 0.125))

@@ -375,7 +375,9 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                          "contact_fraction": r.contact_fraction,
                          "tail_amplitude": r.tail_amplitude, "confidence": r.confidence,
                          "critical_speed_analytic": c.critical, "reason": r.reason,
-                         "solver_failures": r.solver_failures, "point": point})
+                         "solver_failures": r.solver_failures,
+                         "gap_pattern": r.gap_pattern, "force_pattern": r.force_pattern,
+                         "point": point})
     s = case.study
     equivalent = len(combos) * (equivalent_count(coarse, s.refine_tolerance) if s.adaptive
                                 else len(coarse))
@@ -428,11 +430,12 @@ def map_csv(case_name: str, fragment: dict, *, header: bool = True) -> str:
     if header:
         w.writerow(["case", *keys, "omega_rad_s", "omega_rpm", "motion", "contact_fraction",
                     "tail_amplitude_m", "confidence", "critical_speed_analytic_rad_s",
-                    "reason", "point"])
+                    "reason", "gap_pattern", "force_pattern", "point"])
     for r in fragment["map"]:
         w.writerow([case_name, *(r[k] for k in keys), r["omega"], round(r["omega"] * _RPM, 3),
                     r["motion"], r["contact_fraction"], r["tail_amplitude"], r["confidence"],
-                    r["critical_speed_analytic"], r["reason"], r["point"]])
+                    r["critical_speed_analytic"], r["reason"], r.get("gap_pattern") or "",
+                    r.get("force_pattern") or "", r["point"]])
     return buf.getvalue()
 
 

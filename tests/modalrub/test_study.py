@@ -251,6 +251,11 @@ def test_map_rows_csv_and_show(tmp_path, capsys):
                                                             for r in rows]
     assert [t["motion"] for t in table] == [r["motion"] for r in rows]
     assert [float(t["tail_amplitude_m"]) for t in table] == [r["tail_amplitude"] for r in rows]
+    # the rubbing pattern of each point, as its run's row names it ("" where damped)
+    assert [t["gap_pattern"] for t in table] == [
+        json.loads((case.out / "points" / f"run-{r['point']}" / "point.json").read_text())
+        ["row"]["gap_pattern"] for r in rows]
+    assert all(bool(t["gap_pattern"]) == (t["motion"] != "damped") for t in table)
     # through the summary: show --csv prints the map, show a line per friction value
     summary = {"case": "c", "stages": {}, **fragment}
     (case.out / "summary.json").write_text(json.dumps(summary))

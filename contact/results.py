@@ -287,7 +287,9 @@ class Row:
     (contact.classify.blade_harmonics), gap_pattern, force_pattern : the leading harmonics
     of the tail's gaps and contact forces with their shares ("2 (86%), 4 (9%)"; the forces'
     h = 0 is the rub shared by every blade alike; "" without contact in the tail); None in
-    records written before they were ("" and no harmonic from a sweep.npz written before).
+    records written before they were ("" and no harmonic from a sweep.npz written before);
+    rub_share, rub_members : the share of the kick ensemble's runs that interact and their
+    number (study.kick = "ensemble", contact.sweep.KickEnsemble; None where not run).
     """
 
     omega: float
@@ -307,6 +309,8 @@ class Row:
     gap_harmonic: int | None = None
     gap_pattern: str | None = None
     force_pattern: str | None = None
+    rub_share: float | None = None
+    rub_members: int | None = None
 
     # the fields summary.json's "sweep" rows hold, in their order
     SUMMARY = ("omega", "motion", "max_amplitude_casing", "max_amplitude_disk",
@@ -336,7 +340,10 @@ class Row:
                    kick_low=_maybe(s.get("kick_low")), kick_high=_maybe(s.get("kick_high")),
                    gap_harmonic=int(np.argmax(gaps)) if gaps.any() else None,
                    gap_pattern=pattern(gaps) if rubs else "",
-                   force_pattern=pattern(forces) if rubs else "")
+                   force_pattern=pattern(forces) if rubs else "",
+                   rub_share=_maybe(s.get("rub_share")),
+                   rub_members=None if s.get("rub_members") is None else
+                   int(s["rub_members"]))
 
     def as_dict(self) -> dict:
         """Every field, as JSON values."""
@@ -348,6 +355,8 @@ class Row:
         row = {f: getattr(self, f) for f in self.SUMMARY}
         if self.kick_low is not None or self.kick_high is not None:
             row.update(kick_low=self.kick_low, kick_high=self.kick_high)
+        if self.rub_share is not None:
+            row.update(rub_share=self.rub_share, rub_members=self.rub_members)
         return row
 
     @classmethod
@@ -406,6 +415,8 @@ class SweepResult:
         default (files written before it was recorded).
     kick_low, kick_high : (s,) clearances, each speed's kick-threshold bracket (Row); NaN
         where not searched or not found.
+    rub_share, rub_members : (s,) the kick ensemble's share that interacts and its size (Row;
+        NaN and 0 where not run).
     gap_harmonic : (s,) the tail gaps' leading blade harmonic (Row; -1 where none or not
         recorded); gap_pattern, force_pattern : (s,) the leading harmonics in words (Row;
         "" where none or not recorded).
@@ -431,9 +442,15 @@ class SweepResult:
     gap_harmonic: np.ndarray | None = None
     gap_pattern: tuple | None = None
     force_pattern: tuple | None = None
+    rub_share: np.ndarray | None = None
+    rub_members: np.ndarray | None = None
 
     def __post_init__(self):
         s = self.omega.shape[0]
+        if self.rub_share is None:
+            object.__setattr__(self, "rub_share", np.full(s, np.nan))
+        if self.rub_members is None:
+            object.__setattr__(self, "rub_members", np.zeros(s, dtype=np.int64))
         if self.gap_harmonic is None:
             object.__setattr__(self, "gap_harmonic", np.full(s, -1, dtype=np.int64))
         for name in ("gap_pattern", "force_pattern"):
@@ -449,8 +466,9 @@ class SweepResult:
                      "kick_low", "kick_high"):
             if getattr(self, name).shape != (s,):
                 raise ValueError(f"SweepResult: {name} must be ({s},)")
-        if self.gap_harmonic.shape != (s,):
-            raise ValueError(f"SweepResult: gap_harmonic must be ({s},)")
+        for name in ("gap_harmonic", "rub_share", "rub_members"):
+            if getattr(self, name).shape != (s,):
+                raise ValueError(f"SweepResult: {name} must be ({s},)")
         if not len(self.motion) == len(self.files) == len(self.confidence) == \
                 len(self.reason) == len(self.gap_pattern) == len(self.force_pattern) == s:
             raise ValueError("SweepResult: one motion, confidence, reason and file per speed")
@@ -507,7 +525,11 @@ class SweepResult:
                    gap_harmonic=np.array([-1 if r.gap_harmonic is None else r.gap_harmonic
                                           for r in rows], dtype=np.int64),
                    gap_pattern=tuple(r.gap_pattern or "" for r in rows),
-                   force_pattern=tuple(r.force_pattern or "" for r in rows))
+                   force_pattern=tuple(r.force_pattern or "" for r in rows),
+                   rub_share=np.array([np.nan if r.rub_share is None else r.rub_share
+                                       for r in rows]),
+                   rub_members=np.array([r.rub_members or 0 for r in rows],
+                                        dtype=np.int64))
 
     def rows(self) -> list[Row]:
         """One :class:`Row` per speed; the step of each is in ``info["steps"]``."""
@@ -524,7 +546,9 @@ class SweepResult:
                     kick_low=_maybe(self.kick_low[i]), kick_high=_maybe(self.kick_high[i]),
                     gap_harmonic=None if self.gap_harmonic[i] < 0 else
                     int(self.gap_harmonic[i]),
-                    gap_pattern=self.gap_pattern[i], force_pattern=self.force_pattern[i])
+                    gap_pattern=self.gap_pattern[i], force_pattern=self.force_pattern[i],
+                    rub_share=_maybe(self.rub_share[i]),
+                    rub_members=int(self.rub_members[i]) if self.rub_members[i] > 0 else None)
                 for i in range(len(self))]
 
 
@@ -546,6 +570,8 @@ def write_sweep(path: str | Path, sweep: SweepResult) -> None:
             "gap_harmonic": np.asarray(sweep.gap_harmonic, dtype=np.int64),
             "gap_pattern": np.array(sweep.gap_pattern, dtype=str),
             "force_pattern": np.array(sweep.force_pattern, dtype=str),
+            "rub_share": np.asarray(sweep.rub_share, dtype=float),
+            "rub_members": np.asarray(sweep.rub_members, dtype=np.int64),
             "files": np.array(sweep.files, dtype=str),
             "critical_speed_numerical": np.array(np.nan if crit is None else crit),
             "info": np.array(json.dumps(sweep.info))}
@@ -579,4 +605,7 @@ def read_sweep(out_dir: str | Path) -> SweepResult:
             gap_pattern=tuple(z["gap_pattern"].tolist()) if "gap_pattern" in z.files
             else None,
             force_pattern=tuple(z["force_pattern"].tolist()) if "force_pattern" in z.files
+            else None,
+            rub_share=z["rub_share"].astype(float) if "rub_share" in z.files else None,
+            rub_members=z["rub_members"].astype(np.int64) if "rub_members" in z.files
             else None)

@@ -32,8 +32,8 @@ from contact.results import (
 from rom.files import atomic_path
 from rom.interface import ModalInterface
 
-__all__ = ["KickSearch", "kick_threshold", "nominal_reach", "run_speed", "run_sweep", "settle",
-           "solver_failure_reason", "speed_task"]
+__all__ = ["ENSEMBLE_MEMBERS", "KickEnsemble", "KickSearch", "kick_threshold", "nominal_reach",
+           "run_speed", "run_sweep", "settle", "solver_failure_reason", "speed_task"]
 
 
 def _judged(face: ModalInterface, run, speed: float):
@@ -80,12 +80,13 @@ def settle(face: ModalInterface, plan: RunPlan, base: int):
 
 def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
               step: float | None = None, allow_unstable: bool = False,
-              kick: KickSearch | None = None) -> SimulationResult:
+              kick: KickSearch | KickEnsemble | None = None) -> SimulationResult:
     """Integrate and classify one speed (:func:`settle`); ``step`` overrides the derived
     step, and ``allow_unstable`` runs one at or above the stability limit
     (contact.plan.make_plan, for studies of where the scheme fails); with ``kick``, the
     speed's kick threshold too (:func:`kick_threshold`: stats kick_low, kick_high, NaN where
-    not found, and kick_runs)."""
+    not found, and kick_runs); with a :class:`KickEnsemble`, the share of its kicks that
+    interact (stats rub_share, rub_members; the speed's own run is the ensemble's middle)."""
     plan = plan_run(face, settings, speed, step=step, allow_unstable=allow_unstable)
     run, cls, judged = settle(face, plan, base_steps(plan, settings))
     stats = dict(run.stats)
@@ -119,7 +120,17 @@ def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
                  pulse_amplitude=float(plan.pulse_amplitude), modes=face.n_modes,
                  blade_duty_min=cls.blade_duty_min_max[0],
                  blade_duty_max=cls.blade_duty_min_max[1])
-    if kick is not None:
+    if isinstance(kick, KickEnsemble):
+        reach = nominal_reach(face, settings)
+        hits = [cls.motion != "damped"]
+        for factor in kick.factors():
+            if factor == 1.0:
+                continue
+            s = replace(settings, pulse_amplitude=0.0, pulse_reach=reach * factor)
+            p = plan_run(face, s, speed, step=step, allow_unstable=allow_unstable)
+            hits.append(settle(face, p, base_steps(p, s))[1].motion != "damped")
+        stats.update(rub_share=float(sum(hits) / len(hits)), rub_members=float(len(hits)))
+    elif kick is not None:
         low, high, runs = kick_threshold(face, settings, speed, kick, step=step,
                                          allow_unstable=allow_unstable,
                                          known=(nominal_reach(face, settings), cls.motion))
@@ -132,6 +143,26 @@ def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
                             friction=settings.friction, step=float(plan.step),
                             method=settings.method, model=settings.model, motion=cls.motion,
                             status=run.status, stats=stats)
+
+
+ENSEMBLE_MEMBERS = 5
+
+
+@dataclass(frozen=True)
+class KickEnsemble:
+    """The kicks of study.kick = "ensemble": the speed's own, scaled by 1 -+ ``spread`` and
+    1 -+ ``spread`` / 2 (:data:`ENSEMBLE_MEMBERS` in all)."""
+
+    spread: float
+
+    def __post_init__(self):
+        if not 0 < self.spread < 1:
+            raise ValueError("KickEnsemble: expected 0 < spread < 1")
+
+    def factors(self) -> tuple[float, ...]:
+        """The kicks over the speed's own, ascending (1.0 the middle)."""
+        s = self.spread
+        return (1.0 - s, 1.0 - s / 2, 1.0, 1.0 + s / 2, 1.0 + s)
 
 
 @dataclass(frozen=True)

@@ -10,6 +10,7 @@ import math
 from typing import Any
 
 from contact.plan import passage_step, run_duration
+from contact.sweep import ENSEMBLE_MEMBERS
 from modalrub.errors import CaseError
 from modalrub.schema import LINKED_KEYS, Case, expected, format_value
 
@@ -96,9 +97,9 @@ def check_consistency(path, case: Case) -> None:
         raise CaseError(path, "rom.basis", "expected another basis than 'auto' with a study "
                         "grid (the check is the plain sweep's)")
     st = case.study
-    if st.kick == "threshold" and st.grid:
+    if st.kick != "single" and st.grid:
         raise CaseError(path, "study.kick", "expected 'single' with a study grid (a map's "
-                        "points are one kick each; the kick threshold is the plain sweep's)")
+                        f"points are one kick each; the kick {st.kick} is the plain sweep's)")
     if st.kick == "threshold" and not st.kick_min < st.kick_max:
         raise CaseError(path, "study.kick_max", f"expected more than study.kick_min "
                         f"({st.kick_min:g}), got {st.kick_max:g}")
@@ -200,8 +201,11 @@ def _check_materials(path, case: Case) -> None:
 
 
 def kick_runs(case: Case) -> float:
-    """Runs per speed: 1, or with study.kick = "threshold" the bisection's at most."""
+    """Runs per speed: 1, with study.kick = "ensemble" its five, or with "threshold" the
+    bisection's at most."""
     st = case.study
+    if st.kick == "ensemble":
+        return float(ENSEMBLE_MEMBERS)
     if st.kick != "threshold":
         return 1.0
     width = max(st.kick_max - st.kick_min, st.kick_tolerance)

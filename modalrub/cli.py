@@ -110,8 +110,8 @@ _RPM = 60.0 / (2.0 * math.pi)  # rpm per rad/s
 _HZ = 1.0 / (2.0 * math.pi)  # Hz per rad/s
 _CSV_COLUMNS = ("omega", "motion", "tail_amplitude", "contact_fraction",
                 "max_amplitude_casing", "max_amplitude_disk", "confidence", "reason",
-                "revolutions", "kick_low", "kick_high", "gap_harmonic", "gap_pattern",
-                "force_pattern")
+                "revolutions", "kick_low", "kick_high", "rub_share", "rub_members",
+                "gap_harmonic", "gap_pattern", "force_pattern")
 
 
 # doit's reasons that only say the set of a stage's input files changed: a run with
@@ -148,7 +148,8 @@ def _sweep_csv(case_name: str, summary: dict) -> str:
     w.writerow(["case", "omega_rad_s", "omega_rpm", "motion", "tail_amplitude_m",
                 "contact_fraction", "max_amplitude_casing_m", "max_amplitude_disk_m",
                 "confidence", "reason", "revolutions", "kick_low_clearances",
-                "kick_high_clearances", "gap_harmonic", "gap_pattern", "force_pattern"])
+                "kick_high_clearances", "rub_share", "rub_members", "gap_harmonic",
+                "gap_pattern", "force_pattern"])
     for r in summary.get("sweep", []):
         w.writerow([case_name, r["omega"], round(r["omega"] * _RPM, 3),
                     *("" if r.get(c) is None else r[c] for c in _CSV_COLUMNS[1:])])
@@ -255,13 +256,19 @@ def _cmd_show(args) -> int:
                 print(f"  speed sweep, contact method {ran['method']}, "
                       f"friction {ran['friction']:g}:")
             kicks = any("kick_low" in r for r in s["sweep"])
+            shares = any(r.get("rub_share") is not None for r in s["sweep"])
             print("    Omega (rad/s)    (rpm)  motion             tail amplitude (mm)  "
                   "contact (% of steps)   rev" + ("  kick threshold (clearances)"
-                                                  if kicks else "") + "  confidence")
+                                                  if kicks else "") +
+                  ("  rubs at (of the kick ensemble)" if shares else "") + "  confidence")
             for r in s["sweep"]:
                 conf = r.get("confidence", "high")
                 kick = f"  {kick_bracket(r.get('kick_low'), r.get('kick_high')):>27}" \
                     if kicks else ""
+                if shares:
+                    n = r.get("rub_members") or 0
+                    kick += f"  {round((r.get('rub_share') or 0.0) * n):>20d} of {n:<9d}" \
+                        if n else f"  {'-':>33}"
                 print(f"    {r['omega']:13.2f} {r['omega'] * _RPM:8.0f}  {r['motion']:<18} "
                       f"{1e3 * r.get('tail_amplitude', float('nan')):19.4g}  "
                       f"{100 * r['contact_fraction']:19.3f}%  "

@@ -207,11 +207,13 @@ def _frequency_table(frequencies: Mapping[str, Mapping[str, float]], k) -> str:
 
 def _sweep_table(sweep: SweepResult) -> str:
     kicks = bool(np.isfinite(sweep.kick_low).any() or np.isfinite(sweep.kick_high).any())
+    shares = bool((sweep.rub_members > 0).any())
     head = ("<tr><th>&Omega; (rad/s)</th><th>&Omega; (rpm)</th><th class='l'>motion</th>"
             "<th>tail amplitude (mm)</th><th>max casing amplitude (mm)</th>"
             "<th>max disk amplitude (mm)</th><th>contact fraction (%)</th>"
             "<th>growth rate (1/s)</th><th>revolutions run</th>"
             + ("<th>kick threshold (clearances)</th>" if kicks else "")
+            + ("<th>rubs at (of the kick ensemble)</th>" if shares else "")
             + "<th class='l'>rubbing pattern: blade harmonics of the tail's gaps; of its "
               "contact forces</th><th class='l'>confidence</th></tr>")
     order = np.argsort(sweep.omega, kind="stable")
@@ -220,14 +222,17 @@ def _sweep_table(sweep: SweepResult) -> str:
             f"<td>{1e3 * ac:.4g}</td><td>{1e3 * ad:.4g}</td><td>{100 * cf:.3g}</td>"
             f"<td>{g:.3g}</td><td>{rv:.4g}</td>"
             + (f"<td>{kick_bracket(kl, kh)}</td>" if kicks else "")
+            + ((f"<td>{round(rs * rn)} of {rn}</td>" if rn else "<td>-</td>") if shares
+               else "")
             + f"<td class='l'>{_e(gp + '; ' + fp) if gp else ''}</td>"
             + f"<td class='l'>{_e(c)}</td></tr>"
-            for w, m, ta, ac, ad, cf, g, rv, kl, kh, gp, fp, c in zip(
+            for w, m, ta, ac, ad, cf, g, rv, kl, kh, rs, rn, gp, fp, c in zip(
                 sweep.omega[order], [sweep.motion[i] for i in order],
                 sweep.tail_amplitude[order], sweep.max_amplitude_casing[order],
                 sweep.max_amplitude_disk[order], sweep.contact_fraction[order],
                 sweep.growth_rate[order], sweep.revolutions[order], sweep.kick_low[order],
-                sweep.kick_high[order], [sweep.gap_pattern[i] for i in order],
+                sweep.kick_high[order], sweep.rub_share[order], sweep.rub_members[order],
+                [sweep.gap_pattern[i] for i in order],
                 [sweep.force_pattern[i] for i in order],
                 [sweep.confidence[i] for i in order], strict=True)]
     v = sweep.info.get("verdicts")

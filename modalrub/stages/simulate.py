@@ -14,7 +14,7 @@ import sys
 
 from contact import guard, simulation_filename
 from contact.plan import RunSettings, SchemeUnfit, StepTooLarge, plan_run
-from contact.sweep import KickSearch, run_sweep
+from contact.sweep import KickEnsemble, KickSearch, run_sweep
 from modalrub.checks import check_rim_speed, check_run_size
 from modalrub.errors import CaseError
 from modalrub.schema import Case
@@ -93,8 +93,11 @@ def check(case: Case, face, run: RunSettings) -> None:
 
 
 def kick(case: Case) -> dict:
-    """run_sweep's kick search of study.kick = "threshold" ({} for a single kick)."""
+    """run_sweep's kick search of study.kick = "threshold", or its ensemble of "ensemble" ({}
+    for a single kick)."""
     st = case.study
+    if st.kick == "ensemble":
+        return {"kick": KickEnsemble(spread=st.kick_spread)}
     if st.kick != "threshold":
         return {}
     return {"kick": KickSearch(low=st.kick_min, high=st.kick_max, tolerance=st.kick_tolerance)}

@@ -226,3 +226,24 @@ def test_the_kick_threshold_is_the_bisection_done_by_hand(face):
     # nothing interacts up to 3 clearances: the bracket's low end is the search's high one
     low, high, runs = kick_threshold(face, s, speed, KickSearch(1.0, 3.0, 0.125))
     assert (low, high, runs) == (3.0, None, 1)
+
+
+def test_the_kick_ensemble_is_the_share_of_its_runs_done_by_hand(face):
+    # study.kick = "ensemble": the speed's own kick and four more (x 0.9, 0.95, 1.05, 1.1);
+    # the share that interacts, against the five runs made one by one (run_speed's class)
+    from contact.sweep import ENSEMBLE_MEMBERS, KickEnsemble, nominal_reach
+
+    speed = 335.0
+    s = run_settings(clearance=0.01, friction=0.5, revolutions=20.0, output_rate=5000.0,
+                     pulse_reach=3.5)
+    ensemble = KickEnsemble(spread=0.1)
+    assert ensemble.factors() == (0.9, 0.95, 1.0, 1.05, 1.1)
+    reach = nominal_reach(face, s)
+    hand = [run_speed(face, dataclasses.replace(s, pulse_reach=reach * f), speed).motion
+            != "damped" for f in ensemble.factors()]
+    r = run_speed(face, s, speed, kick=ensemble)
+    assert r.stats["rub_members"] == ENSEMBLE_MEMBERS == 5
+    assert r.stats["rub_share"] == sum(hand) / 5
+    assert (r.motion != "damped") == hand[2]  # the row's own verdict is the middle kick's
+    with pytest.raises(ValueError, match="spread"):
+        KickEnsemble(spread=1.0)

@@ -234,3 +234,33 @@ def test_show_after_a_run_with_a_grid_set_on_the_command_line_is_not_stale(tmp_p
     assert "STALE" not in out and "(stale" not in out
     assert main(["show", "--csv", str(case_dir)]) == 0
     assert "stale" not in capsys.readouterr().err
+
+
+def test_kick_ensemble_in_summary_show_csv_and_refused_with_a_grid(tmp_path):
+    # study.kick = "ensemble": each speed's row carries the share of its five kicks that
+    # interact (contact.sweep.KickEnsemble), which show and show --csv print; a map refuses it
+    import csv
+    import io
+    import json
+
+    from tests.casefiles import CHEAP
+
+    case = tmp_path / "ens"
+    case.mkdir()
+    (case / "case.toml").write_text(CHEAP.replace("speed_count = 3", "speed_count = 2")
+                                    .replace("[study]", "[study]\nkick = \"ensemble\""))
+    res = _modalrub("run", str(case), "--until", "simulate")
+    assert res.returncode == 0, res.stderr
+    rows = json.loads((case / "out" / "summary.json").read_text())["sweep"]
+    for row in rows:
+        assert row["rub_members"] == 5 and round(5 * row["rub_share"]) == 5 * row["rub_share"]
+        assert 0.0 <= row["rub_share"] <= 1.0
+    show = _modalrub("show", str(case))
+    assert show.returncode == 0 and "rubs at (of the kick ensemble)" in show.stdout
+    table = list(csv.DictReader(io.StringIO(_modalrub("show", "--csv", str(case)).stdout)))
+    assert [float(t["rub_share"]) for t in table] == [r["rub_share"] for r in rows]
+    (case / "case.toml").write_text(CHEAP.replace("[study]", "[study]\nkick = \"ensemble\"")
+                                    + "[study.grid]\n\"contact.friction\" = [0.1, 0.5]\n")
+    res = _modalrub("status", str(case))
+    assert res.returncode == 2
+    assert "study.kick: expected 'single' with a study grid" in res.stderr

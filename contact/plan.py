@@ -34,10 +34,14 @@ import numpy as np
 
 from rom.interface import ModalInterface
 
-__all__ = ["CORRECTIONS", "METHODS", "RunPlan", "RunSettings", "SCHEMES", "SchemeUnfit",
-           "StepTooLarge", "base_steps", "contact_bounds", "gap_gradients", "hermite_weights",
-           "lagrange_correction", "make_plan", "passage_step", "plan_run", "pulse_amplitude",
-           "run_duration", "scheme_coefficients", "stability_limit", "start_state", "time_step"]
+__all__ = ["CORRECTIONS", "ENSEMBLE_MEMBERS", "METHODS", "RunPlan", "RunSettings", "SCHEMES",
+           "SchemeUnfit", "StepTooLarge", "base_steps", "contact_bounds", "gap_gradients",
+           "hermite_weights", "lagrange_correction", "make_plan", "passage_step", "plan_run",
+           "pulse_amplitude", "run_duration", "scheme_coefficients", "stability_limit",
+           "start_state", "time_step"]
+
+ENSEMBLE_MEMBERS = 5
+"""Runs of a speed's kick ensemble (study.kick = "ensemble", contact.sweep.KickEnsemble)."""
 
 METHODS = ("lagrange", "lcp", "penalty")
 """The contact treatments (contact.kernel): an active-set solve of the multipliers, the same

@@ -20,7 +20,14 @@ import numpy as np
 
 from contact.classify import classify
 from contact.integrator import Integration
-from contact.plan import RunPlan, RunSettings, base_steps, plan_run, pulse_amplitude
+from contact.plan import (
+    ENSEMBLE_MEMBERS,
+    RunPlan,
+    RunSettings,
+    base_steps,
+    plan_run,
+    pulse_amplitude,
+)
 from contact.results import (
     Row,
     SimulationResult,
@@ -143,9 +150,6 @@ def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
                             friction=settings.friction, step=float(plan.step),
                             method=settings.method, model=settings.model, motion=cls.motion,
                             status=run.status, stats=stats)
-
-
-ENSEMBLE_MEMBERS = 5
 
 
 @dataclass(frozen=True)

@@ -9,8 +9,7 @@ import difflib
 import math
 from typing import Any
 
-from contact.plan import passage_step, run_duration
-from contact.sweep import ENSEMBLE_MEMBERS
+from contact.plan import ENSEMBLE_MEMBERS, passage_step, run_duration
 from modalrub.errors import CaseError
 from modalrub.schema import LINKED_KEYS, Case, expected, format_value
 

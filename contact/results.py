@@ -57,8 +57,8 @@ from contact.classify import blade_harmonics, pattern
 from rom.files import DamagedFileError, atomic_path, read_npz
 
 __all__ = ["MOTIONS", "READABLE_VERSIONS", "RESULT_FORMAT_VERSION", "Row", "STATUSES",
-           "SimulationResult", "SweepResult", "kick_bracket", "read_simulation", "read_sweep",
-           "simulation_filename", "write_simulation", "write_sweep"]
+           "SimulationResult", "SweepResult", "ensemble_count", "kick_bracket", "read_simulation",
+           "read_sweep", "simulation_filename", "write_simulation", "write_sweep"]
 
 RESULT_FORMAT_VERSION = 3
 READABLE_VERSIONS = (2, 3)  # version 2: uncompressed, q in float64, histories as plain arrays
@@ -266,6 +266,13 @@ def kick_bracket(low, high) -> str:
     return f"{low:g} to {high:g}"
 
 
+def ensemble_count(share, members) -> str:
+    """The kick ensemble's outcome in words, "3 of 5" (Row.rub_share, rub_members; "-" where
+    not run)."""
+    members = int(members or 0)
+    return f"{round(float(share) * members)} of {members}" if members > 0 else "-"
+
+
 @dataclass(frozen=True)
 class Row:
     """One run's line of a sweep or a map: what summary.json, ``show``, the CSV and the study
@@ -447,8 +454,6 @@ class SweepResult:
 
     def __post_init__(self):
         s = self.omega.shape[0]
-        if self.rub_share is None:
-            object.__setattr__(self, "rub_share", np.full(s, np.nan))
         if self.rub_members is None:
             object.__setattr__(self, "rub_members", np.zeros(s, dtype=np.int64))
         if self.gap_harmonic is None:
@@ -458,15 +463,12 @@ class SweepResult:
                 object.__setattr__(self, name, ("",) * s)
         if self.solver_failures is None:
             object.__setattr__(self, "solver_failures", np.zeros(s, dtype=np.int64))
-        for name in ("revolutions", "kick_low", "kick_high"):
+        for name in ("revolutions", "kick_low", "kick_high", "rub_share"):
             if getattr(self, name) is None:
                 object.__setattr__(self, name, np.full(s, np.nan))
         for name in ("max_amplitude_casing", "max_amplitude_disk", "contact_fraction",
                      "growth_rate", "tail_amplitude", "solver_failures", "revolutions",
-                     "kick_low", "kick_high"):
-            if getattr(self, name).shape != (s,):
-                raise ValueError(f"SweepResult: {name} must be ({s},)")
-        for name in ("gap_harmonic", "rub_share", "rub_members"):
+                     "kick_low", "kick_high", "gap_harmonic", "rub_share", "rub_members"):
             if getattr(self, name).shape != (s,):
                 raise ValueError(f"SweepResult: {name} must be ({s},)")
         if not len(self.motion) == len(self.files) == len(self.confidence) == \

@@ -39,8 +39,9 @@ from contact.results import (
 from rom.files import atomic_path
 from rom.interface import ModalInterface
 
-__all__ = ["ENSEMBLE_MEMBERS", "KickEnsemble", "KickSearch", "kick_threshold", "nominal_reach",
-           "run_speed", "run_sweep", "settle", "solver_failure_reason", "speed_task"]
+__all__ = ["ENSEMBLE_MEMBERS", "KickEnsemble", "KickSearch", "interacts_at", "kick_threshold",
+           "nominal_reach", "run_speed", "run_sweep", "settle", "solver_failure_reason",
+           "speed_task"]
 
 
 def _judged(face: ModalInterface, run, speed: float):
@@ -129,13 +130,9 @@ def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
                  blade_duty_max=cls.blade_duty_min_max[1])
     if isinstance(kick, KickEnsemble):
         reach = nominal_reach(face, settings)
-        hits = [cls.motion != "damped"]
-        for factor in kick.factors():
-            if factor == 1.0:
-                continue
-            s = replace(settings, pulse_amplitude=0.0, pulse_reach=reach * factor)
-            p = plan_run(face, s, speed, step=step, allow_unstable=allow_unstable)
-            hits.append(settle(face, p, base_steps(p, s))[1].motion != "damped")
+        hits = [cls.motion != "damped"] + [
+            interacts_at(face, settings, speed, reach * f, step=step,
+                         allow_unstable=allow_unstable) for f in kick.factors() if f != 1.0]
         stats.update(rub_share=float(sum(hits) / len(hits)), rub_members=float(len(hits)))
     elif kick is not None:
         low, high, runs = kick_threshold(face, settings, speed, kick, step=step,
@@ -150,6 +147,15 @@ def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
                             friction=settings.friction, step=float(plan.step),
                             method=settings.method, model=settings.model, motion=cls.motion,
                             status=run.status, stats=stats)
+
+
+def interacts_at(face: ModalInterface, settings: RunSettings, speed: float, reach: float, *,
+                 step: float | None = None, allow_unstable: bool = False) -> bool:
+    """Whether ``speed`` interacts (its :func:`settle`d class is not damped) when kicked by a
+    pulse of ``reach`` clearances (contact.plan's pulse_reach)."""
+    s = replace(settings, pulse_amplitude=0.0, pulse_reach=float(reach))
+    plan = plan_run(face, s, speed, step=step, allow_unstable=allow_unstable)
+    return settle(face, plan, base_steps(plan, s))[1].motion != "damped"
 
 
 @dataclass(frozen=True)
@@ -204,9 +210,8 @@ def kick_threshold(face: ModalInterface, settings: RunSettings, speed: float,
     def interacts(reach: float) -> bool:
         nonlocal runs
         runs += 1
-        s = replace(settings, pulse_amplitude=0.0, pulse_reach=float(reach))
-        plan = plan_run(face, s, speed, step=step, allow_unstable=allow_unstable)
-        return settle(face, plan, base_steps(plan, s))[1].motion != "damped"
+        return interacts_at(face, settings, speed, reach, step=step,
+                            allow_unstable=allow_unstable)
 
     if not interacts(search.high):
         return search.high, None, runs

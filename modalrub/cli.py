@@ -158,7 +158,7 @@ def _sweep_csv(case_name: str, summary: dict) -> str:
 
 def _cmd_show(args) -> int:
     from contact import guard
-    from contact.results import kick_bracket
+    from contact.results import ensemble_count, kick_bracket
     from modalrub import driver
     from rom.files import DamagedFileError
 
@@ -266,9 +266,8 @@ def _cmd_show(args) -> int:
                 kick = f"  {kick_bracket(r.get('kick_low'), r.get('kick_high')):>27}" \
                     if kicks else ""
                 if shares:
-                    n = r.get("rub_members") or 0
-                    kick += f"  {round((r.get('rub_share') or 0.0) * n):>20d} of {n:<9d}" \
-                        if n else f"  {'-':>33}"
+                    kick += f"  {ensemble_count(r.get('rub_share'), r.get('rub_members')):>20}" \
+                        + " " * 10
                 print(f"    {r['omega']:13.2f} {r['omega'] * _RPM:8.0f}  {r['motion']:<18} "
                       f"{1e3 * r.get('tail_amplitude', float('nan')):19.4g}  "
                       f"{100 * r['contact_fraction']:19.3f}%  "

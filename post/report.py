@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from contact import SweepResult
-from contact.results import kick_bracket
+from contact.results import ensemble_count, kick_bracket
 from post.plots import MOTION_COLORS
 
 __all__ = ["Parameter", "ReportImage", "build_report", "history_speeds"]
@@ -222,8 +222,7 @@ def _sweep_table(sweep: SweepResult) -> str:
             f"<td>{1e3 * ac:.4g}</td><td>{1e3 * ad:.4g}</td><td>{100 * cf:.3g}</td>"
             f"<td>{g:.3g}</td><td>{rv:.4g}</td>"
             + (f"<td>{kick_bracket(kl, kh)}</td>" if kicks else "")
-            + ((f"<td>{round(rs * rn)} of {rn}</td>" if rn else "<td>-</td>") if shares
-               else "")
+            + (f"<td>{ensemble_count(rs, rn)}</td>" if shares else "")
             + f"<td class='l'>{_e(gp + '; ' + fp) if gp else ''}</td>"
             + f"<td class='l'>{_e(c)}</td></tr>"
             for w, m, ta, ac, ad, cf, g, rv, kl, kh, rs, rn, gp, fp, c in zip(

@@ -9,6 +9,9 @@ flagged speeds alone). Where the two disagree on damped against interacting at m
 every verdict. Otherwise the reference's verdict stands where it ran and the cheap one
 elsewhere. The result records, per speed, which model gave the verdict and which checked it
 (``SweepResult.info["verdicts"]``).
+
+:func:`direct_sweep` is the other route: the reference at every speed, for when the check would
+cost about as much as the reference itself; its record has the same form.
 """
 
 from __future__ import annotations
@@ -22,7 +25,7 @@ from contact.sweep import run_sweep
 from rom.files import atomic_path
 from rom.interface import ModalInterface
 
-__all__ = ["check_sample", "checked_sweep"]
+__all__ = ["check_sample", "checked_sweep", "direct_sweep"]
 
 
 def check_sample(motions, stride: int = 4) -> list[int]:
@@ -43,12 +46,13 @@ def check_sample(motions, stride: int = 4) -> list[int]:
 def checked_sweep(cheap: ModalInterface, reference: ModalInterface, settings: RunSettings,
                   reference_settings: RunSettings, speeds, *, directory: str | Path,
                   names: tuple[str, str], tolerance: int = 0, stride: int = 4,
-                  jobs: int = 1, progress: bool = False, engine=None,
+                  jobs: int = 1, progress: bool = False, engine=None, note: dict | None = None,
                   **extra) -> SweepResult:
     """The sweep of ``speeds`` (ascending) on ``cheap``, checked against ``reference``
     (module docstring); ``names`` (cheap, reference) label the models in the record,
-    ``tolerance`` is the number of disagreements allowed before escalating. Files as
-    :func:`contact.sweep.run_sweep` writes them, in ``directory``."""
+    ``tolerance`` is the number of disagreements allowed before escalating, ``note`` more
+    entries for the record. Files as :func:`contact.sweep.run_sweep` writes them, in
+    ``directory``."""
     directory = Path(directory)
     speeds = [float(w) for w in speeds]
     if speeds != sorted(speeds):
@@ -99,9 +103,28 @@ def checked_sweep(cheap: ModalInterface, reference: ModalInterface, settings: Ru
         shutil.rmtree(scratch, ignore_errors=True)
     info = dict(first.info)
     info["steps"] = [r.step for r in rows]
-    info["verdicts"] = {"cheap": names[0], "reference": names[1], "checked": len(sample),
-                        "disagreed": disagreed, "tolerance": tolerance,
-                        "escalated": escalated, "per_speed": per_speed}
+    info["verdicts"] = {"route": "checked", "cheap": names[0], "reference": names[1],
+                        "checked": len(sample), "disagreed": disagreed,
+                        "tolerance": tolerance, "escalated": escalated, **(note or {}),
+                        "per_speed": per_speed}
     sweep = SweepResult.from_rows(directory, rows, first.files, info)
     write_sweep(directory / "sweep.npz", sweep)
+    return sweep
+
+
+def direct_sweep(reference: ModalInterface, settings: RunSettings, speeds, *,
+                 directory: str | Path, names: tuple[str, str], note: dict | None = None,
+                 **extra) -> SweepResult:
+    """The sweep of ``speeds`` on ``reference`` alone, recorded as :func:`checked_sweep`
+    records its verdicts (every one the reference's, none checked): the route for when the
+    check would cost about as much as the reference. ``extra`` goes to
+    :func:`contact.sweep.run_sweep`."""
+    sweep = run_sweep(reference, settings, [float(w) for w in speeds], directory=directory,
+                      **extra)
+    sweep.info["verdicts"] = {
+        "route": "direct", "cheap": names[0], "reference": names[1], "checked": 0,
+        "disagreed": 0, "tolerance": None, "escalated": False, **(note or {}),
+        "per_speed": [{"omega": float(w), "model": names[1], "checked_by": None,
+                       "agree": None} for w in sweep.omega]}
+    write_sweep(Path(directory) / "sweep.npz", sweep)
     return sweep

@@ -58,7 +58,8 @@ from rom.files import DamagedFileError, atomic_path, read_npz
 
 __all__ = ["MOTIONS", "READABLE_VERSIONS", "RESULT_FORMAT_VERSION", "Row", "STATUSES",
            "SimulationResult", "SweepResult", "ensemble_count", "kick_bracket", "read_simulation",
-           "read_sweep", "simulation_filename", "write_simulation", "write_sweep"]
+           "read_sweep", "simulation_filename", "verdict_source", "write_simulation",
+           "write_sweep"]
 
 RESULT_FORMAT_VERSION = 3
 READABLE_VERSIONS = (2, 3)  # version 2: uncompressed, q in float64, histories as plain arrays
@@ -271,6 +272,26 @@ def ensemble_count(share, members) -> str:
     not run)."""
     members = int(members or 0)
     return f"{round(float(share) * members)} of {members}" if members > 0 else "-"
+
+
+def verdict_source(v: dict, n: int) -> str:
+    """Which model gave a sweep's ``n`` verdicts and which checked them, in a sentence, from
+    its record (``SweepResult.info["verdicts"]``, contact.checked; ``route`` "checked",
+    "direct" or "unchecked", a record without it is "checked")."""
+    route = v.get("route", "checked")
+    if route == "unchecked":
+        return f"{v['cheap']} alone, unchecked: {v['reason']}"
+    ratio = v.get("step_ratio")
+    why = (f" (the full order needs {ratio:.2g} times its steps, at most rom.auto_direct_ratio "
+           f"= {v['direct_ratio']:g})" if ratio is not None else "")
+    if route == "direct":
+        return (f"the {v['reference']} at every speed, rom.basis = \"auto\" having found that "
+                f"checking {v['cheap']} would cost about as much{why}")
+    tail = (f"more than rom.auto_tolerance = {v['tolerance']}: every verdict is the full "
+            "order's" if v["escalated"] else f"rom.auto_tolerance = {v['tolerance']}: the "
+            "checked speeds' verdicts are the full order's, the others the basis's")
+    return (f"{v['cheap']}, checked against the {v['reference']} at {v['checked']} of {n} "
+            f"speeds: {v['disagreed']} disagreed on damped against interacting ({tail})")
 
 
 @dataclass(frozen=True)

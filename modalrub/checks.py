@@ -88,13 +88,6 @@ def check_consistency(path, case: Case) -> None:
                         f"got {m.nodal_diameter}")
     _check_geometry(path, case)
     _check_materials(path, case)
-    if case.rom.basis == "auto" and m.type != "beam":
-        raise CaseError(path, "rom.basis", f"expected another basis than 'auto' with "
-                        f"model.type = {m.type!r} ('auto' checks against the beam model's "
-                        "full order)")
-    if case.rom.basis == "auto" and case.study.grid:
-        raise CaseError(path, "rom.basis", "expected another basis than 'auto' with a study "
-                        "grid (the check is the plain sweep's)")
     st = case.study
     if st.kick != "single" and st.grid:
         raise CaseError(path, "study.kick", "expected 'single' with a study grid (a map's "

@@ -158,7 +158,7 @@ def _sweep_csv(case_name: str, summary: dict) -> str:
 
 def _cmd_show(args) -> int:
     from contact import guard
-    from contact.results import ensemble_count, kick_bracket
+    from contact.results import ensemble_count, kick_bracket, verdict_source
     from modalrub import driver
     from rom.files import DamagedFileError
 
@@ -244,8 +244,11 @@ def _cmd_show(args) -> int:
                     f", fixed-interface modes up to {cut:g} rad/s"
             else:
                 cut = f", modes up to {cut:g} rad/s"
+            direct = s.get("verdicts", {}).get("route") == "direct"
             print(f"  basis: {b['name']} ({b['modes']} modes: {b['casing_modes']} casing, "
-                  f"{b['disk_modes']} disk{cut})")
+                  f"{b['disk_modes']} disk{cut})"
+                  + ("; not integrated: the sweep is the full order's (verdicts, below)"
+                     if direct else ""))
         if "sweep" in s:
             ran = s.get("run_settings")  # as computed (older summaries: not recorded)
             if ran is None and "simulate" in stale:
@@ -282,19 +285,11 @@ def _cmd_show(args) -> int:
                           f"forces {r.get('force_pattern') or '-'}")
             v = s.get("verdicts")
             name = s.get("basis", {}).get("name")
-            if not v and name not in (None, "full"):
-                print(f"  verdicts: {name} alone, not checked against the full order "
-                      "(rom.basis = \"auto\" checks them; where this basis disagrees with "
-                      "it: docs/contact.md 2.6)")
+            if not v and name not in (None, "full"):  # a summary written before "route"
+                v = {"route": "unchecked", "cheap": name,
+                     "reason": "not checked against the full order"}
             if v:
-                print(f"  verdicts: {v['cheap']}, checked against the {v['reference']} at "
-                      f"{v['checked']} of {len(s['sweep'])} speeds: " + (
-                          f"{v['disagreed']} disagreed (damped against interacting, more "
-                          f"than rom.auto_tolerance = {v['tolerance']}): every verdict is "
-                          "the full order's" if v["escalated"] else
-                          f"{v['disagreed']} disagreed (rom.auto_tolerance = "
-                          f"{v['tolerance']}); the checked speeds' verdicts are the full "
-                          "order's"))
+                print(f"  verdicts: {verdict_source(v, len(s['sweep']))}")
             speeds = [r["omega"] for r in s["sweep"]]
             ct = s.get("critical_speed_analytic")
             if ct is not None and speeds and not min(speeds) <= ct <= max(speeds):
@@ -349,6 +344,8 @@ def _show_map(s: dict) -> None:
     print(f"  map points: {info['runs']} runs against {info['equivalent_runs']} of the "
           f"equivalent full grid ({share:.0%}); last run computed {info['computed']}, "
           f"{info['cached']} cached; {info['engine']}")
+    print("  verdicts: each point's own basis, unchecked against the full order (rom.basis = "
+          "\"auto\" checks a plain sweep, not a map's points)")
     for line in info.get("warnings", []):  # the atlas's regions the combinations reach
         print(f"  {line}")
 

@@ -173,11 +173,21 @@ class Fem:
 class Rom:
     """The reduced basis that is integrated (docs/contact.md, section 2; rom/bases.py)."""
 
-    basis: str = key("craig-bampton", "-", "'craig-bampton': the blade-tip and casing "
+    basis: str = key("auto", "-", "'auto' (the default): on the beam model, the full order's "
+                     "verdicts at the least cost: 'craig-bampton' checked a-posteriori against "
+                     "the full order (the exact propagator at 800 steps per blade passage) at "
+                     "every interacting speed, its neighbours and every fourth other speed, "
+                     "every speed rerun with the full order when more than auto_tolerance of "
+                     "them disagree; or, when the full order needs at most auto_direct_ratio "
+                     "times Craig-Bampton's steps (so that the check would cost about as much "
+                     "as the reference), the full order at every speed directly (docs/contact.md "
+                     "2.6); on the 2D model and in a study grid, 'craig-bampton', unchecked "
+                     "(show says so). "
+                     "'craig-bampton': the blade-tip and casing "
                      "contact dof kept physical (static constraint modes), plus "
                      "fixed-interface modes below fixed_interface_frequency: the cheapest "
                      "basis whose verdicts match the full-order reference on the paper's "
-                     "k = 4 sweep, not beyond it (docs/contact.md 2.6); "
+                     "k = 4 sweep, not beyond it (docs/contact.md 2.7); "
                      "'pair': the k-nodal-diameter pair of each structure (the paper's "
                      "model); 'cutoff': every mode below max_frequency; 'family': the modes "
                      "the N blade tips couple to k (the disk's k-family, the casing's "
@@ -185,16 +195,20 @@ class Rom:
                      "model all but 'pair' are dense solves of the whole structure; the 2D "
                      "model computes them one nodal diameter at a time on its sector "
                      "(docs/fem.md); model.type = 'beam-full' integrates every mode "
-                     "whatever the basis; 'auto' (beam model): 'craig-bampton', its "
-                     "verdicts checked a-posteriori against the full order (the exact "
-                     "propagator at 800 steps per blade passage) at every interacting speed, "
-                     "its neighbours and every fourth other speed, and every speed rerun "
-                     "with the full order when more than auto_tolerance of them disagree "
-                     "(docs/contact.md 2.6)",
+                     "whatever the basis",
                      choices=(*BASIS_KINDS, "auto"))
     auto_tolerance: int = key(0, "-", "'auto': how many checked speeds may disagree (damped "
                               "against interacting) before every speed is rerun with the "
                               "full order", low=0)
+    auto_direct_ratio: float = key(3.0, "-", "'auto': the full order runs every speed "
+                                   "directly, without the basis, when its steps over "
+                                   "the sweep are at most this many times Craig-Bampton's (0: "
+                                   "always the check). The check's sample was 59% of the "
+                                   "validation set's speeds and it escalated on 4 of its 13 "
+                                   "sweeps, so it saves time only where the full order costs "
+                                   "more than about 3.5 times the basis; on the paper's machine "
+                                   "it needs 2.0 times the steps and costs 3.1 times "
+                                   "(docs/contact.md 2.6)", low=0.0)
     max_frequency: float = key(1e4, "rad/s", "highest mode kept by 'cutoff' and 'family'",
                                low=0, low_open=True)
     fixed_interface_frequency: float = key(0.0, "rad/s", "highest fixed-interface mode of "

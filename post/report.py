@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from contact import SweepResult
-from contact.results import ensemble_count, kick_bracket
+from contact.results import ensemble_count, kick_bracket, verdict_source
 from post.plots import MOTION_COLORS
 
 __all__ = ["Parameter", "ReportImage", "build_report", "history_speeds"]
@@ -235,15 +235,7 @@ def _sweep_table(sweep: SweepResult) -> str:
                 [sweep.force_pattern[i] for i in order],
                 [sweep.confidence[i] for i in order], strict=True)]
     v = sweep.info.get("verdicts")
-    check = ""
-    if v:
-        check = (f"<p>Verdicts: {_e(v['cheap'])}, checked a-posteriori against the "
-                 f"{_e(v['reference'])} at {v['checked']} of {len(sweep)} speeds "
-                 f"(rom.basis = \"auto\"): {v['disagreed']} disagreed on damped against "
-                 "interacting" + (f", more than rom.auto_tolerance = {v['tolerance']}: every "
-                                  "verdict above is the full order's" if v["escalated"] else
-                                  "; the checked speeds' verdicts above are the full "
-                                  "order's, the others the basis's") + ".</p>")
+    check = f"<p>Verdicts: {_e(verdict_source(v, len(sweep)))}.</p>" if v else ""
     kick = ("<p>Kick threshold: the bracket of the smallest starting kick (pulse reach, in "
             "clearances) that makes the speed interact, by bisection (study.kick = "
             "\"threshold\"); the verdict above is for the case's own kick.</p>"

@@ -14,6 +14,7 @@ import sys
 
 from contact import guard, simulation_filename
 from contact.plan import RunSettings, SchemeUnfit, StepTooLarge, plan_run
+from contact.results import write_sweep
 from contact.sweep import KickEnsemble, KickSearch, run_sweep
 from modalrub.checks import check_rim_speed, check_run_size
 from modalrub.errors import CaseError
@@ -34,9 +35,29 @@ def speeds(case: Case, face) -> tuple[float, ...]:
     return case.speeds(face.critical_speed)
 
 
+def checks_reference(case: Case) -> bool:
+    """Whether the sweep's verdicts come from, or are checked against, the full order:
+    rom.basis = "auto" on the beam model (a study grid's points are the rom stage's basis)."""
+    return case.rom.basis == "auto" and case.model.type == "beam" and not case.study.grid
+
+
+def unchecked_reason(case: Case) -> str | None:
+    """Why the sweep's verdicts are the basis's alone, unchecked (None: they are the full
+    order's, or checked against it)."""
+    if case.model.type == "beam-full" or checks_reference(case):
+        return None
+    if case.rom.basis != "auto":
+        return (f"rom.basis = {case.rom.basis!r} is not checked against the full order "
+                "(rom.basis = \"auto\", the default, is; where this basis disagrees with it: "
+                "docs/contact.md 2.7)")
+    return ("the 2D model has no converged reference to check against (its richer basis "
+            "agrees with this one at 8 of 13 speeds of the validation set, docs/contact.md "
+            "2.7)")
+
+
 def inputs(case: Case):
     # rom.basis = "auto" checks against the full order, built from the modes files
-    return rom.outputs(case) + (modes.outputs(case) if case.rom.basis == "auto" else [])
+    return rom.outputs(case) + (modes.outputs(case) if checks_reference(case) else [])
 
 
 REFERENCE_STEPS_PER_PASSAGE = 800
@@ -113,7 +134,7 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False,
         from contact.engine import DaskEngine
         engine = DaskEngine(scheduler, jobs)
     try:
-        if case.rom.basis == "auto":
+        if checks_reference(case):
             sweep = _checked(case, face, jobs=jobs, progress=progress, engine=engine)
         else:
             sweep = run_sweep(face, settings(case), speeds(case, face),
@@ -132,15 +153,20 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False,
            "run_settings": {"method": case.contact.method, "friction": case.contact.friction,
                             "revolutions": case.time.revolutions,
                             "pulse_reach": case.excitation.pulse_reach}}
+    if "verdicts" not in sweep.info and (why := unchecked_reason(case)) is not None:
+        # said in sweep.npz too, which the report reads
+        sweep.info["verdicts"] = {"route": "unchecked", "cheap": face.basis, "reason": why}
+        write_sweep(case.out / "sim" / "sweep.npz", sweep)
     if "verdicts" in sweep.info:
         out["verdicts"] = sweep.info["verdicts"]
     return out
 
 
 def _checked(case: Case, face, **how):
-    """rom.basis = "auto": the sweep on the interface, checked against the full order
-    (contact.checked)."""
-    from contact.checked import checked_sweep
+    """rom.basis = "auto" on the beam model: the full order at every speed when it needs at
+    most rom.auto_direct_ratio times the basis's steps, else the sweep on the basis checked
+    against it (contact.checked)."""
+    from contact.checked import checked_sweep, direct_sweep
     from rom import full_interface, read_modes
 
     reference = full_interface(*(read_modes(p) for p in modes.outputs(case)))
@@ -151,11 +177,24 @@ def _checked(case: Case, face, **how):
     if order != list(range(len(swept))):
         raise CaseError(case.path, "study.speeds", "expected ascending speeds with "
                         "rom.basis = 'auto' (a speed's neighbours are checked)")
+    names = (face.basis, f"full order ({reference.n_modes} modes, exact propagator, "
+             f"{ref.steps_per_passage} steps per passage)")
+    ratio = step_ratio(reference, ref, face, settings(case), swept)
+    note = {"step_ratio": ratio, "direct_ratio": case.rom.auto_direct_ratio}
+    if ratio <= case.rom.auto_direct_ratio:
+        return direct_sweep(reference, ref, swept, directory=case.out / "sim", names=names,
+                            note=note, **how, **kick(case))
     return checked_sweep(face, reference, settings(case), ref, swept,
                          directory=case.out / "sim", tolerance=case.rom.auto_tolerance,
-                         names=(face.basis, f"full order ({reference.n_modes} modes, exact "
-                                f"propagator, {ref.steps_per_passage} steps per passage)"),
-                         **how, **kick(case))
+                         names=names, note=note, **how, **kick(case))
+
+
+def step_ratio(reference, reference_run: RunSettings, face, run: RunSettings, swept) -> float:
+    """How many times the basis's steps the full order needs over the sweep (the planned
+    steps of every speed's run, before any extension)."""
+    def steps(f, r):
+        return sum(plan_run(f, r, w).n_steps for w in swept)
+    return steps(reference, reference_run) / steps(face, run)
 
 
 STAGE = Stage(name="simulate", sections=("model", "rom", "contact", "excitation", "time",

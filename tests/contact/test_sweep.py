@@ -63,11 +63,14 @@ def test_paper_case_end_to_end(tmp_path):
     case_dir.mkdir()
     shutil.copy(ROOT / "cases" / "paper-n22-k4" / "case.toml", case_dir / "case.toml")
     case = load_case(case_dir)
+    # the cheap basis of rom.basis = "auto" (whose verdicts on the beam model are the full
+    # order's: tests/modalrub/test_cli.py), integrated alone
     case = case.replace(study=dataclasses.replace(case.study, speeds=(300.0, 345.0)),
-                        time=dataclasses.replace(case.time, revolutions=10.0))
+                        time=dataclasses.replace(case.time, revolutions=10.0),
+                        rom=dataclasses.replace(case.rom, basis="craig-bampton"))
     from modalrub.stages import modes, rom, simulate
     modes.run(case)
-    # the default basis, Craig-Bampton without fixed-interface modes: the whole flexible
+    # Craig-Bampton without fixed-interface modes: the whole flexible
     # ring (40 nodes x 4 dof less its 3 rigid-body motions) and one static constraint mode
     # per blade-tip dof (radial and tangential: 2 N)
     basis = rom.run(case)["basis"]
@@ -78,7 +81,13 @@ def test_paper_case_end_to_end(tmp_path):
     assert face.k == 4 and face.n_blades == 22 and face.model == "beam"
     assert face.info["casing.oriented_by"] == "radial"
     out = simulate.run(case, jobs=1)
-    assert sorted(out) == ["critical_speed_numerical", "run_settings", "sweep", "warnings"]
+    assert sorted(out) == ["critical_speed_numerical", "run_settings", "sweep", "verdicts",
+                           "warnings"]
+    # its verdicts said to be its own, unchecked, in summary.json and in sweep.npz (the
+    # report's)
+    assert out["verdicts"]["route"] == "unchecked" and "not checked" in \
+        out["verdicts"]["reason"]
+    assert read_sweep(case.out).info["verdicts"] == out["verdicts"]
     assert out["run_settings"]["friction"] == case.contact.friction == 0.1
     assert out["warnings"] == []  # the default basis, lagrange, mu = 0.1 (docs/atlas.md)
     json.dumps(out)

@@ -108,6 +108,7 @@ def test_kick_threshold_in_summary_show_and_csv(tmp_path):
     case = tmp_path / "kick"
     case.mkdir()
     (case / "case.toml").write_text(
+        "[rom]\nbasis = \"craig-bampton\"\n"
         "[study]\nspeeds = [345.0]\nkick = \"threshold\"\nkick_min = 1.0\nkick_max = 3.0\n"
         "kick_tolerance = 0.5\n[time]\nrevolutions = 4.0\n"
         "[outputs]\nanimations = false\nmode_shapes = false\nhistories = 0\n")
@@ -122,7 +123,8 @@ def test_kick_threshold_in_summary_show_and_csv(tmp_path):
     assert 4.0 - 1e-6 <= row["revolutions"] <= 8.0 + 1e-6
     show = _modalrub("show", str(case))
     assert show.returncode == 0 and "kick threshold (clearances)" in show.stdout
-    assert "verdicts: craig-bampton alone, not checked against the full order" in show.stdout
+    assert "verdicts: craig-bampton alone, unchecked: rom.basis = 'craig-bampton' is not " \
+        "checked against the full order" in show.stdout
     export = _modalrub("show", "--csv", str(case))
     assert export.returncode == 0, export.stderr
     table = list(csv.DictReader(io.StringIO(export.stdout)))
@@ -131,30 +133,51 @@ def test_kick_threshold_in_summary_show_and_csv(tmp_path):
 
 @pytest.mark.slow
 def test_auto_basis_records_which_model_gave_each_verdict(tmp_path):
-    # rom.basis = "auto": the default basis checked against the full order (contact.checked):
-    # summary.json says, per speed, which model gave the verdict and which checked it; show
-    # says it in a line
+    # rom.basis = "auto" (the default): on the beam model the full order needs about twice
+    # Craig-Bampton's steps, under rom.auto_direct_ratio = 3, so it runs every speed directly;
+    # with the ratio at 0 the basis is checked against it (contact.checked). Either way
+    # summary.json says, per speed, which model gave the verdict and which checked it, and
+    # show says it in a line
     import json
 
-    case = tmp_path / "auto"
-    case.mkdir()
-    (case / "case.toml").write_text(
-        '[rom]\nbasis = "auto"\n[study]\nspeeds = [300.0, 330.0, 400.0]\n[time]\n'
-        "revolutions = 4.0\n[outputs]\nanimations = false\nmode_shapes = false\n"
-        "histories = 0\n")
-    res = _modalrub("run", str(case))
-    assert res.returncode == 0, res.stderr
-    s = json.loads((case / "out" / "summary.json").read_text())
-    v = s["verdicts"]
-    assert v["cheap"] == "craig-bampton" and v["reference"].startswith("full order (817 modes")
-    assert [e["omega"] for e in v["per_speed"]] == [300.0, 330.0, 400.0]
+    text = ('[study]\nspeeds = [300.0, 330.0, 400.0]\n[time]\nrevolutions = 4.0\n'
+            "[outputs]\nanimations = false\nmode_shapes = false\nhistories = 0\n")
+    runs = {}
+    for name, rom in (("direct", ""), ("checked", "[rom]\nauto_direct_ratio = 0.0\n")):
+        case = tmp_path / name
+        case.mkdir()
+        (case / "case.toml").write_text(rom + text)
+        res = _modalrub("run", str(case), "--until", "simulate")
+        assert res.returncode == 0, res.stderr
+        runs[name] = json.loads((case / "out" / "summary.json").read_text())
+        show = _modalrub("show", str(case))
+        assert show.returncode == 0, show.stderr
+        runs[name]["show"] = show.stdout
+    for name, s in runs.items():
+        v = s["verdicts"]
+        assert v["route"] == name and v["cheap"] == "craig-bampton"
+        assert v["reference"].startswith("full order (817 modes")
+        # the planned steps, full order over basis: the step ratio of the exact propagator at
+        # 800 per passage against the central scheme's limit, the same for both cases
+        assert 1.5 < v["step_ratio"] < 3.0
+        assert [e["omega"] for e in v["per_speed"]] == [300.0, 330.0, 400.0]
+    assert runs["direct"]["verdicts"]["step_ratio"] == runs["checked"]["verdicts"]["step_ratio"]
+    direct = runs["direct"]["verdicts"]
+    assert {e["model"] for e in direct["per_speed"]} == {direct["reference"]}
+    assert direct["checked"] == 0 and "the full order (817 modes" in runs["direct"]["show"]
+    assert "not integrated: the sweep is the full order's" in runs["direct"]["show"]
+    v = runs["checked"]["verdicts"]
     checked = [e for e in v["per_speed"] if e["checked_by"]]
     assert len(checked) == v["checked"] >= 2  # the ends at least
-    models = {e["model"] for e in v["per_speed"]}
-    assert models <= {v["cheap"], v["reference"]}
-    show = _modalrub("show", str(case))
-    assert show.returncode == 0 and "verdicts: craig-bampton, checked against the full" \
-        in show.stdout
+    assert {e["model"] for e in v["per_speed"]} <= {v["cheap"], v["reference"]}
+    assert "verdicts: craig-bampton, checked against the full" in runs["checked"]["show"]
+    # the checked speeds' rows are the reference's in both routes: the same runs (to
+    # round-off, which a compiled kernel and a cached one may differ by, docs/contact.md 8)
+    by_speed = {e["omega"]: e for e in v["per_speed"]}
+    for a, b in zip(runs["direct"]["sweep"], runs["checked"]["sweep"], strict=True):
+        if by_speed[a["omega"]]["checked_by"]:
+            assert a["motion"] == b["motion"]
+            assert a["contact_fraction"] == pytest.approx(b["contact_fraction"], abs=1e-3)
 
 
 def test_show_says_results_are_stale_once_the_case_changed(tmp_path, capsys):

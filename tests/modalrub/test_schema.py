@@ -107,8 +107,6 @@ def _assert_refused(text, key, words):
          "more than study.kick_min (3)"),
         ('[study]\nkick = "threshold"\n[study.grid]\n"contact.friction" = [0.1, 0.2]\n',
          "study.kick", "expected 'single' with a study grid"),
-        ('[rom]\nbasis = "auto"\n[model]\ntype = "beam-full"\n', "rom.basis",
-         "expected another basis than 'auto' with model.type = 'beam-full'"),
         ('[time]\nscheme = "exact"\n[contact]\nmethod = "penalty"\n', "time.scheme",
          "expected 'central' with contact.method = 'penalty'"),
     ],

@@ -6,7 +6,10 @@ the motions, the tail amplitudes, the confidence flags and the numerical critica
 every case), docs/contact-sweeps.png, and the gaps and pair coordinates of the k = 4 case at
 its first interacting speed (docs/contact-histories-gaps.png, -modal.png).
 
-    .venv/bin/python docs/scripts/paper_sweeps.py [--jobs 2]
+    .venv/bin/python docs/scripts/paper_sweeps.py [--jobs 2] [--redraw]
+
+--redraw draws the figures again from docs/data/paper-sweeps.json and the cases' out/,
+without running.
 """
 
 from __future__ import annotations
@@ -26,17 +29,32 @@ from modalrub.loading import load_case  # noqa: E402
 CASES = ("paper-n22-k2", "paper-n22-k3", "paper-n22-k4", "paper-n22-k5", "paper-n24-k3")
 COLOURS = {"damped": "tab:green", "sustained": "tab:orange", "divergent": "tab:red",
            "permanent_contact": "tab:purple"}
+ABBREV = {"damped": "d", "sustained": "S", "divergent": "D", "permanent_contact": "P"}
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--jobs", type=int, default=2)
+    p.add_argument("--redraw", action="store_true")
     a = p.parse_args(argv)
+    data = ROOT / "docs" / "data" / "paper-sweeps.json"
+    out = json.loads(data.read_text()) if a.redraw else run(a.jobs)
+    draw(out)
+    for name, c in out.items():
+        motions = " ".join(f"{r['omega']:g}:{ABBREV[r['motion']]}" for r in c["sweep"])
+        print(f"{name}: onset {c['critical_speed_numerical']} "
+              f"(Omega_ct {c['critical_speed_analytic']:.1f}) {c['wall_seconds']:.0f}s  "
+              f"{c.get('verdicts', {}).get('route', '-')}  {motions}")
+    return 0
+
+
+def run(jobs: int) -> dict:
+    """Each case of CASES through the driver; docs/data/paper-sweeps.json written."""
     out = {}
     for name in CASES:
         case = load_case(ROOT / "cases" / name)
         t0 = time.perf_counter()
-        if driver.run_case(case, until="simulate", jobs=a.jobs, progress=False) != 0:
+        if driver.run_case(case, until="simulate", jobs=jobs, progress=False) != 0:
             raise SystemExit(f"{name}: the run failed")
         s = json.loads(driver.summary_path(case).read_text())
         out[name] = {"n_blades": case.disk.n_blades, "k": case.model.nodal_diameter,
@@ -44,8 +62,16 @@ def main(argv=None) -> int:
                      "method": case.contact.method,
                      "critical_speed_analytic": s["critical_speed_analytic"],
                      "critical_speed_numerical": s["critical_speed_numerical"],
-                     "sweep": s["sweep"], "wall_seconds": time.perf_counter() - t0}
+                     "sweep": s["sweep"], "wall_seconds": time.perf_counter() - t0,
+                     "verdicts": {k: v for k, v in s.get("verdicts", {}).items()
+                                  if k != "per_speed"}}
     (ROOT / "docs" / "data" / "paper-sweeps.json").write_text(json.dumps(out, indent=1))
+    return out
+
+
+def draw(out: dict) -> None:
+    """docs/contact-sweeps.png, and the histories of the k = 4 case at its first interacting
+    speed (docs/contact-histories-gaps.png, -modal.png)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -65,8 +91,12 @@ def main(argv=None) -> int:
     for m, col in COLOURS.items():
         ax.scatter([], [], color=col, label=m.replace("_", " "))
     ax.legend(fontsize=8, ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.18))
-    ax.set_title("paper cases with the default model (Craig-Bampton basis, exact multipliers, "
-                 "mu = 0.1); hollow: near a threshold", fontsize=9)
+    routes = {c.get("verdicts", {}).get("route") for c in out.values()}
+    model = ("the full order, exact propagator at 800 steps per passage" if routes == {"direct"}
+             else "see docs/data/paper-sweeps.json's verdicts")
+    ax.set_title(f"paper cases as modalrub run gives them (rom.basis = \"auto\": {model};\n"
+                 "exact multipliers, mu = 0.1, 200 revolutions); hollow: near a threshold",
+                 fontsize=9)
     fig.tight_layout()
     fig.savefig(ROOT / "docs" / "contact-sweeps.png", dpi=110)
     # histories of the k = 4 case at its first interacting speed, in the report's style
@@ -81,12 +111,6 @@ def main(argv=None) -> int:
                                                     dpi=100)
         post.plot_modal_coordinates(run).savefig(ROOT / "docs" /
                                                  "contact-histories-modal.png", dpi=100)
-    for name, c in out.items():
-        motions = " ".join(f"{r['omega']:g}:{r['motion'][0]}" for r in c["sweep"])
-        print(f"{name}: onset {c['critical_speed_numerical']} "
-              f"(Omega_ct {c['critical_speed_analytic']:.1f}) {c['wall_seconds']:.0f}s  "
-              f"{motions}")
-    return 0
 
 
 if __name__ == "__main__":

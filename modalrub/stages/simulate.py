@@ -50,6 +50,9 @@ def unchecked_reason(case: Case) -> str | None:
         return (f"rom.basis = {case.rom.basis!r} is not checked against the full order "
                 "(rom.basis = \"auto\", the default, is; where this basis disagrees with it: "
                 "docs/contact.md 2.7)")
+    if case.study.grid:
+        return ("a study grid's points are not checked against the full order (rom.basis = "
+                "\"auto\" checks a plain sweep)")
     return ("the 2D model has no converged reference to check against (its richer basis "
             "agrees with this one at 8 of 13 speeds of the validation set, docs/contact.md "
             "2.7)")

@@ -70,3 +70,22 @@ def test_escalation_where_the_cheap_model_misses_a_rub(tmp_path, face):
     assert not w["escalated"]
     assert [e["model"] for e in w["per_speed"]] == ["reference", "cheap", "reference", "cheap",
                                                     "reference"]
+
+
+def test_the_direct_route_is_the_reference_at_every_speed(tmp_path, face):
+    # direct_sweep: the reference's run_sweep, recorded as checked_sweep records its verdicts;
+    # the same speeds as the escalated sweep above give its motions (every one the
+    # reference's there too)
+    from contact.checked import direct_sweep
+    from contact.sweep import run_sweep
+
+    speeds = [325.0, 335.0, 345.0]
+    sweep = direct_sweep(face, _settings(4.0), speeds, directory=tmp_path / "direct",
+                         names=("cheap", "reference"), note={"step_ratio": 2.0})
+    plain = run_sweep(face, _settings(4.0), speeds, directory=tmp_path / "plain")
+    assert sweep.motion == plain.motion and "damped" != sweep.motion[1]
+    v = sweep.info["verdicts"]
+    assert v["route"] == "direct" and v["checked"] == 0 and v["step_ratio"] == 2.0
+    assert [e["model"] for e in v["per_speed"]] == ["reference"] * 3
+    assert [e["omega"] for e in v["per_speed"]] == speeds
+    assert read_sweep(tmp_path / "direct").info["verdicts"] == v

@@ -193,3 +193,20 @@ def test_run_size_counts_the_kick_threshold_runs():
     single = check_run_size("x", parse_case(""), [2.4e-6] * 21)
     kicked = check_run_size("x", parse_case('[study]\nkick = "threshold"\n'), [2.4e-6] * 21)
     assert kicked["steps"][0] == pytest.approx(8 * single["steps"][0])
+
+
+def test_which_verdicts_auto_checks():
+    # rom.basis = "auto" (the default) checks, or runs, the full order on the beam model's
+    # plain sweep; anything else says why its verdicts are unchecked (show, the report)
+    from modalrub.stages.simulate import checks_reference, unchecked_reason
+
+    beam = parse_case("")
+    assert beam.rom.basis == "auto" and checks_reference(beam)
+    assert unchecked_reason(beam) is None
+    assert unchecked_reason(parse_case('[model]\ntype = "beam-full"\n')) is None  # itself
+    cases = {'[rom]\nbasis = "pair"\n': "rom.basis = 'pair' is not checked",
+             '[model]\ntype = "fem"\n': "the 2D model has no converged reference",
+             '[study.grid]\n"contact.friction" = [0.1, 0.2]\n': "a study grid's points"}
+    for text, words in cases.items():
+        case = parse_case(text)
+        assert not checks_reference(case) and words in unchecked_reason(case), text

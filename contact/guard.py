@@ -55,13 +55,13 @@ REGIONS: tuple[Region, ...] = (
            "and 335 rad/s, where the full order is damped (mu = 0.5 was sound; between them "
            "the atlas has no point)",
            "contact.method = \"lcp\" with the pair, or the default rom.basis = "
-           "\"craig-bampton\""),
+           "\"auto\""),
     Region("pair basis at low friction",
            lambda s: s.basis == "pair" and s.friction < 0.5,
            "the pair misses the rub: damped at 335 rad/s (0.98 Omega_ct) where the full "
            "order is sustained with 84% of the steps in contact at mu = 0.1, with every "
            "treatment and step",
-           "the default rom.basis = \"craig-bampton\""),
+           "the default rom.basis = \"auto\""),
     Region("pair basis with the penalty law and friction",
            lambda s: s.basis == "pair" and s.method == "penalty" and s.friction >= 0.5,
            "at mu = 0.5 and 1 the runs diverge for k_p >= 1e7 N/m where the full order is "
@@ -90,16 +90,27 @@ def warnings(setup: Setup) -> list[str]:
             for r in REGIONS if r.applies(setup)]
 
 
-def setup_of_case(case) -> Setup:
-    """The setup a case's keys give, before any run."""
-    basis = "full" if case.model.type == "beam-full" else case.rom.basis
+def setup_of_case(case, *, map_point: bool = False) -> Setup:
+    """The setup a case's keys give, before any run (rom.basis = "auto": the full order on
+    the beam model's plain sweep, which its verdicts are, Craig-Bampton elsewhere: on the 2D
+    model and in a study grid, whose points are ``map_point`` cases)."""
+    plain = not (map_point or case.study.grid)
+    if case.model.type == "beam-full" or (case.rom.basis == "auto" and
+                                          case.model.type == "beam" and plain):
+        basis = "full"
+    else:
+        basis = case.rom.built
     return Setup(method=case.contact.method, basis=basis, friction=case.contact.friction,
                  penalty_stiffness=case.contact.penalty_stiffness)
 
 
 def setup_of_sweep(info: Mapping) -> Setup:
-    """The setup of a finished sweep, from its info (contact.sweep.run_sweep)."""
-    basis = "full" if info.get("model") == "beam-full" else str(info.get("basis", "pair"))
+    """The setup of a finished sweep, from its info (contact.sweep.run_sweep; its verdicts
+    the full order's when contact.checked ran it everywhere)."""
+    v = info.get("verdicts") or {}
+    full = info.get("model") == "beam-full" or v.get("route") == "direct" or \
+        bool(v.get("escalated"))
+    basis = "full" if full else str(info.get("basis", "pair"))
     return Setup(method=str(info["method"]), basis=basis, friction=float(info["friction"]),
                  penalty_stiffness=float(info.get("penalty_stiffness", 1e8)))
 

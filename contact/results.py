@@ -281,9 +281,10 @@ def verdict_source(v: dict, n: int) -> str:
     route = v.get("route", "checked")
     if route == "unchecked":
         return f"{v['cheap']} alone, unchecked: {v['reason']}"
-    ratio = v.get("step_ratio")
-    why = (f" (the full order needs {ratio:.2g} times its steps, at most rom.auto_direct_ratio "
-           f"= {v['direct_ratio']:g})" if ratio is not None else "")
+    ratio, limit = v.get("step_ratio"), v.get("direct_ratio")
+    why = "" if ratio is None else f" (the full order needs {ratio:.3g} times its steps" + (
+        ")" if limit is None else f", at most rom.auto_direct_ratio = {limit:g})"
+        if route == "direct" else f", more than rom.auto_direct_ratio = {limit:g})")
     if route == "direct":
         return (f"the {v['reference']} at every speed, rom.basis = \"auto\" having found that "
                 f"checking {v['cheap']} would cost about as much{why}")
@@ -291,7 +292,7 @@ def verdict_source(v: dict, n: int) -> str:
             "order's" if v["escalated"] else f"rom.auto_tolerance = {v['tolerance']}: the "
             "checked speeds' verdicts are the full order's, the others the basis's")
     return (f"{v['cheap']}, checked against the {v['reference']} at {v['checked']} of {n} "
-            f"speeds: {v['disagreed']} disagreed on damped against interacting ({tail})")
+            f"speeds{why}: {v['disagreed']} disagreed on damped against interacting ({tail})")
 
 
 @dataclass(frozen=True)

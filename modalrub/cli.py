@@ -344,8 +344,9 @@ def _show_map(s: dict) -> None:
     print(f"  map points: {info['runs']} runs against {info['equivalent_runs']} of the "
           f"equivalent full grid ({share:.0%}); last run computed {info['computed']}, "
           f"{info['cached']} cached; {info['engine']}")
-    print("  verdicts: each point's own basis, unchecked against the full order (rom.basis = "
-          "\"auto\" checks a plain sweep, not a map's points)")
+    if s.get("basis", {}).get("name") != "full":
+        print("  verdicts: each point's own basis, unchecked against the full order "
+              "(rom.basis = \"auto\" checks a case without a grid, not a map's points)")
     for line in info.get("warnings", []):  # the atlas's regions the combinations reach
         print(f"  {line}")
 

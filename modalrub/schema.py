@@ -201,14 +201,15 @@ class Rom:
                               "against interacting) before every speed is rerun with the "
                               "full order", low=0)
     auto_direct_ratio: float = key(3.0, "-", "'auto': the full order runs every speed "
-                                   "directly, without the basis, when its steps over "
-                                   "the sweep are at most this many times Craig-Bampton's (0: "
-                                   "always the check). The check's sample was 59% of the "
-                                   "validation set's speeds and it escalated on 4 of its 13 "
-                                   "sweeps, so it saves time only where the full order costs "
-                                   "more than about 3.5 times the basis; on the paper's machine "
-                                   "it needs 2.0 times the steps and costs 3.1 times "
-                                   "(docs/contact.md 2.6)", low=0.0)
+                                   "directly, without the basis, when its steps over the "
+                                   "sweep are at most this many times Craig-Bampton's (0: "
+                                   "always the check). On the validation set the check ran the "
+                                   "full order at 97% of the speeds of the sweeps that rub "
+                                   "(76 of 78) and at 31% of the damped ones, so it saves time "
+                                   "only on sweeps damped almost everywhere; on the paper's "
+                                   "machine the full order needs 2.3 times the steps and its "
+                                   "sweep takes 3.1 times as long (docs/contact.md 2.6)",
+                                   low=0.0)
     max_frequency: float = key(1e4, "rad/s", "highest mode kept by 'cutoff' and 'family'",
                                low=0, low_open=True)
     fixed_interface_frequency: float = key(0.0, "rad/s", "highest fixed-interface mode of "
@@ -222,6 +223,12 @@ class Rom:
                                       "not condensed: its constraint modes reach through the "
                                       "thickness, ~5e6 rad/s; the beam ring's modes end near "
                                       "4e5 rad/s)", low=0, low_open=True)
+
+    @property
+    def built(self) -> str:
+        """The basis the modes and rom stages build: 'auto' builds 'craig-bampton' (its
+        cheap basis; the full order, when it runs, comes from the modes files)."""
+        return "craig-bampton" if self.basis == "auto" else self.basis
 
 
 @dataclass(frozen=True)

@@ -142,11 +142,11 @@ ENSEMBLE = {1.8: "reference-n22-k4-reach1.8.jsonl", 1.9: "reference-n22-k4-reach
             2.2: "reference-n22-k4-reach2.2.jsonl"}
 ENSEMBLE_MODELS = {"full-exact-800": "paper mesh", "full-blade20-exact-800": "blade20",
                    "full-casing80-exact-800": "casing80", DEFAULT: "default"}
-# the same kicks on N = 22, k = 5 (0.85 to 1.15 Omega_ct), the paper's mesh and the default
+# the same kicks on N = 22, k = 5 (0.85 to 1.15 Omega_ct), in the same four models
 ENSEMBLE_K5 = {1.8: "reference-n22-k5-reach1.8.jsonl", 1.9: "reference-n22-k5-reach1.9.jsonl",
                2.0: "reference-n22-k5.jsonl", 2.1: "reference-n22-k5-reach2.1.jsonl",
                2.2: "reference-n22-k5-reach2.2.jsonl"}
-ENSEMBLE_K5_MODELS = {"full-exact-800": "reference (paper mesh)", DEFAULT: "default"}
+ENSEMBLE_K5_MODELS = ENSEMBLE_MODELS
 
 
 def ensemble(files=None, models=None):

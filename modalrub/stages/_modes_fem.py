@@ -142,10 +142,11 @@ def _mode_sets(case: Case, which: str, sector, material, *, clamp, interface=Non
     """The precomputed sets of ``rom.basis`` (rom.bases reads them): the Craig-Bampton basis,
     or eigenmodes up to rom.max_frequency; none for the pair."""
     r, n = case.rom, sector.n_sectors
+    basis = r.built  # 'auto': craig-bampton
     every = range(0, n // 2 + 1)
-    if r.basis == "pair":
+    if basis == "pair":
         return {}
-    if r.basis == "craig-bampton" and which == "disk":
+    if basis == "craig-bampton" and which == "disk":
         b = craig_bampton(sector, material=material, clamp=clamp, interface=interface,
                           diameters=every, interface_nodes=interface_nodes,
                           fixed_interface_frequency=r.fixed_interface_frequency,
@@ -153,10 +154,10 @@ def _mode_sets(case: Case, which: str, sector, material, *, clamp, interface=Non
         return {"craig-bampton": ModeSet("craig-bampton", b.vectors, b.omega, b.nd, n)}
     # the casing of craig-bampton: its contact face is not condensed (its constraint modes
     # reach through the ring's thickness, ~5e6 rad/s); every mode up to casing_max_frequency
-    top = r.casing_max_frequency if r.basis == "craig-bampton" else r.max_frequency
+    top = r.casing_max_frequency if basis == "craig-bampton" else r.max_frequency
     b = diameter_modes(sector, material=material, clamp=clamp, diameters=every,
                        max_frequency=top, progress=progress)
-    kind = "craig-bampton" if r.basis == "craig-bampton" else "eigen"
+    kind = "craig-bampton" if basis == "craig-bampton" else "eigen"
     return {kind: ModeSet(kind, b.vectors, b.omega, b.nd, n, top)}
 
 

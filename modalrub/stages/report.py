@@ -280,8 +280,10 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     sweep, histories, notes = _load_simulation(case, results["critical_speed_analytic"])
     if sweep is not None:
         results["critical_speed_numerical"] = sweep.critical_speed_numerical
-        results["basis"] = (f"{sweep.info.get('basis', 'pair')} "
-                            f"({sweep.info.get('modes', 4)} modes), contact method "
+        v = sweep.info.get("verdicts") or {}
+        name = ("full order, rom.basis = \"auto\"" if v.get("route") == "direct" else
+                sweep.info.get("basis", "pair"))
+        results["basis"] = (f"{name} ({sweep.info.get('modes', 4)} modes), contact method "
                             f"{sweep.info.get('method')}")
         lo, hi = float(sweep.omega.min()), float(sweep.omega.max())
         ct = results["critical_speed_analytic"]

@@ -21,8 +21,7 @@ def interface(case: Case):
     if case.model.type == "beam-full":
         return full_interface(disk, casing)
     r = case.rom
-    basis = "craig-bampton" if r.basis == "auto" else r.basis  # checked in simulate
-    return build_interface(disk, casing, basis=basis, max_frequency=r.max_frequency,
+    return build_interface(disk, casing, basis=r.built, max_frequency=r.max_frequency,
                            fixed_interface_frequency=r.fixed_interface_frequency)
 
 

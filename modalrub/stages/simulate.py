@@ -1,7 +1,9 @@
 """The ``simulate`` stage: the speed sweep with blade-tip contact, out/sim/.
 
 It integrates the modal interface of out/rom.npz, whatever its basis (the full-order
-reference included: the rom stage writes every mode for ``model = "beam-full"``).
+reference included: the rom stage writes every mode for ``model = "beam-full"``); with
+``rom.basis = "auto"`` on the beam model, the full order built from the modes files, at every
+speed or as the check of out/rom.npz's basis (contact.checked).
 """
 
 from __future__ import annotations
@@ -46,16 +48,16 @@ def unchecked_reason(case: Case) -> str | None:
     order's, or checked against it)."""
     if case.model.type == "beam-full" or checks_reference(case):
         return None
-    if case.rom.basis != "auto":
-        return (f"rom.basis = {case.rom.basis!r} is not checked against the full order "
-                "(rom.basis = \"auto\", the default, is; where this basis disagrees with it: "
+    if case.model.type == "fem":
+        return ("the 2D model has no converged reference to check against (its richer basis "
+                "agrees with Craig-Bampton at 8 of 13 speeds of the validation set, "
                 "docs/contact.md 2.7)")
     if case.study.grid:
-        return ("a study grid's points are not checked against the full order (rom.basis = "
-                "\"auto\" checks a plain sweep)")
-    return ("the 2D model has no converged reference to check against (its richer basis "
-            "agrees with this one at 8 of 13 speeds of the validation set, docs/contact.md "
-            "2.7)")
+        return ("a case with a study grid: its sweep and its map's points are the basis's "
+                "alone (rom.basis = \"auto\" checks a case without a grid)")
+    return (f"rom.basis = {case.rom.basis!r} is not checked against the full order "
+            "(rom.basis = \"auto\", the default, is; where this basis disagrees with it: "
+            "docs/contact.md 2.7)")
 
 
 def inputs(case: Case):
@@ -69,7 +71,11 @@ it gives the central scheme's verdicts at its stability-bound step (docs/contact
 
 
 def reference_settings(case: Case) -> RunSettings:
-    """The run settings of the full-order check of rom.basis = "auto"."""
+    """The run settings of the full order of rom.basis = "auto": the exact propagator at
+    REFERENCE_STEPS_PER_PASSAGE, or, with the penalty law (whose contact stiffness is
+    explicit), the case's central scheme at the full order's own stability limit."""
+    if case.contact.method == "penalty":
+        return dataclasses.replace(settings(case), scheme="central")
     return dataclasses.replace(
         settings(case), scheme="exact", step=0.0,
         steps_per_passage=max(REFERENCE_STEPS_PER_PASSAGE, case.time.steps_per_passage))
@@ -176,17 +182,19 @@ def _checked(case: Case, face, **how):
     ref = reference_settings(case)
     check(case, reference, ref)
     swept = speeds(case, face)
-    order = sorted(range(len(swept)), key=swept.__getitem__)
-    if order != list(range(len(swept))):
-        raise CaseError(case.path, "study.speeds", "expected ascending speeds with "
-                        "rom.basis = 'auto' (a speed's neighbours are checked)")
-    names = (face.basis, f"full order ({reference.n_modes} modes, exact propagator, "
-             f"{ref.steps_per_passage} steps per passage)")
+    scheme = (f"exact propagator, {ref.steps_per_passage} steps per passage"
+              if ref.scheme == "exact" else "central differences")
+    names = (face.basis, f"full order ({reference.n_modes} modes, {scheme})")
     ratio = step_ratio(reference, ref, face, settings(case), swept)
     note = {"step_ratio": ratio, "direct_ratio": case.rom.auto_direct_ratio}
     if ratio <= case.rom.auto_direct_ratio:
         return direct_sweep(reference, ref, swept, directory=case.out / "sim", names=names,
                             note=note, **how, **kick(case))
+    if list(swept) != sorted(swept):
+        raise CaseError(case.path, "study.speeds", "expected ascending speeds with "
+                        "rom.basis = 'auto' when it checks the basis (a speed's neighbours "
+                        f"are checked: the full order needs {ratio:.3g} times its steps, more "
+                        f"than rom.auto_direct_ratio = {case.rom.auto_direct_ratio:g})")
     return checked_sweep(face, reference, settings(case), ref, swept,
                          directory=case.out / "sim", tolerance=case.rom.auto_tolerance,
                          names=names, note=note, **how, **kick(case))
@@ -194,7 +202,7 @@ def _checked(case: Case, face, **how):
 
 def step_ratio(reference, reference_run: RunSettings, face, run: RunSettings, swept) -> float:
     """How many times the basis's steps the full order needs over the sweep (the planned
-    steps of every speed's run, before any extension)."""
+    steps of every speed's run, extensions included)."""
     def steps(f, r):
         return sum(plan_run(f, r, w).n_steps for w in swept)
     return steps(reference, reference_run) / steps(face, run)

@@ -403,7 +403,7 @@ def study_warnings(combos, rows: list[dict]) -> list[str]:
     where: dict[str, list[str]] = {}
     for c in combos:
         at = ", ".join(f"{k} = {format_value(v)}" for k, v in c.values.items())
-        for line in guard.warnings(guard.setup_of_case(c.case)):
+        for line in guard.warnings(guard.setup_of_case(c.case, map_point=True)):
             where.setdefault(line, []).append(at)
     lines = [f"{line} (at {'; '.join(ats)})" for line, ats in where.items()]
     failed = [r for r in rows if r.get("solver_failures", 0) > 0]

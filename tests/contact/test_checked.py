@@ -89,3 +89,28 @@ def test_the_direct_route_is_the_reference_at_every_speed(tmp_path, face):
     assert [e["model"] for e in v["per_speed"]] == ["reference"] * 3
     assert [e["omega"] for e in v["per_speed"]] == speeds
     assert read_sweep(tmp_path / "direct").info["verdicts"] == v
+
+
+def test_verdict_source_says_each_route():
+    from contact.results import verdict_source
+
+    direct = {"route": "direct", "cheap": "craig-bampton", "reference": "full order (817 "
+              "modes)", "checked": 0, "disagreed": 0, "tolerance": None, "escalated": False,
+              "step_ratio": 2.31, "direct_ratio": 3.0}
+    assert verdict_source(direct, 21) == (
+        "the full order (817 modes) at every speed, rom.basis = \"auto\" having found that "
+        "checking craig-bampton would cost about as much (the full order needs 2.31 times its "
+        "steps, at most rom.auto_direct_ratio = 3)")
+    checked = dict(direct, route="checked", checked=9, disagreed=1, tolerance=0,
+                   escalated=True, step_ratio=4.0)
+    text = verdict_source(checked, 21)
+    assert text.startswith("craig-bampton, checked against the full order (817 modes) at 9 "
+                           "of 21 speeds (the full order needs 4 times its steps, more than")
+    assert text.endswith("every verdict is the full order's)")
+    # a record written before the route and the ratio: the check, without the why
+    old = {k: v for k, v in checked.items() if k not in ("route", "step_ratio",
+                                                         "direct_ratio")}
+    assert verdict_source(old, 21).startswith("craig-bampton, checked against the full order "
+                                              "(817 modes) at 9 of 21 speeds: 1 disagreed")
+    assert verdict_source({"route": "unchecked", "cheap": "pair", "reason": "why"}, 3) == \
+        "pair alone, unchecked: why"

@@ -115,10 +115,12 @@ def test_casing_sectors_bound_the_nodal_diameters(coarse_case):
         mesh_stage.build(bad)
 
 
-@pytest.mark.parametrize("basis", ["craig-bampton", "family", "cutoff"])
-def test_richer_bases_through_the_stages(basis, tmp_path):
+@pytest.mark.parametrize("kind", ["craig-bampton", "family", "cutoff", "auto"])
+def test_richer_bases_through_the_stages(kind, tmp_path):
     # the modes stage stores the set each basis needs, the rom stage cuts it by the rules of
-    # rom.bases (docs/fem.md, richer bases): invariants of what reaches the integrator
+    # rom.bases (docs/fem.md, richer bases): invariants of what reaches the integrator; the
+    # default "auto" is Craig-Bampton on the 2D model
+    basis = "craig-bampton" if kind == "auto" else kind
     from modalrub.stages import rom as rom_stage
     from rom.bases import family_diameters
 
@@ -126,7 +128,7 @@ def test_richer_bases_through_the_stages(basis, tmp_path):
     fem = dataclasses.replace(case.fem, disk_mesh_size=0.04, blade_mesh_size=0.02,
                               casing_mesh_size=0.02)
     top = 3000.0
-    r = dataclasses.replace(case.rom, basis=basis, max_frequency=top,
+    r = dataclasses.replace(case.rom, basis=kind, max_frequency=top,
                             casing_max_frequency=2e4)
     case = case.replace(path=tmp_path / "case.toml", fem=fem, rom=r)
     mesh_stage.run(case)

@@ -206,7 +206,20 @@ def test_which_verdicts_auto_checks():
     assert unchecked_reason(parse_case('[model]\ntype = "beam-full"\n')) is None  # itself
     cases = {'[rom]\nbasis = "pair"\n': "rom.basis = 'pair' is not checked",
              '[model]\ntype = "fem"\n': "the 2D model has no converged reference",
-             '[study.grid]\n"contact.friction" = [0.1, 0.2]\n': "a study grid's points"}
+             '[model]\ntype = "fem"\n[rom]\nbasis = "cutoff"\n': "the 2D model has no",
+             '[study.grid]\n"contact.friction" = [0.1, 0.2]\n': "a case with a study grid",
+             '[rom]\nbasis = "pair"\n[study.grid]\n"contact.friction" = [0.1]\n':
+                 "a case with a study grid"}
     for text, words in cases.items():
         case = parse_case(text)
         assert not checks_reference(case) and words in unchecked_reason(case), text
+
+
+def test_the_full_order_of_auto_runs_the_penalty_law_on_central_differences():
+    # the exact propagator refuses the penalty law (its contact stiffness is explicit), so the
+    # full order of rom.basis = "auto" takes the case's central scheme there
+    from modalrub.stages.simulate import reference_settings
+
+    assert reference_settings(parse_case("")).scheme == "exact"
+    penalty = reference_settings(parse_case('[contact]\nmethod = "penalty"\n'))
+    assert penalty.scheme == "central" and penalty.step == 0.0

@@ -15,14 +15,16 @@ from modalrub.schema import LINKED_KEYS, Case, expected, format_value
 
 __all__ = ["MAX_CRITICAL_FRACTION", "MAX_OUTPUT_BYTES", "MAX_STEPS", "MAX_SWEEP_BYTES",
            "MAX_TIP_SPEED", "STEPS_PER_SECOND", "WAVE_SPEED_RANGE", "check_consistency",
-           "check_rim_speed", "check_run_size", "check_value", "did_you_mean"]
+           "check_map_size", "check_rim_speed", "check_run_size", "check_value",
+           "did_you_mean"]
 
 # Bounds of what a case may ask for (refused up front, with the estimate)
 MAX_TIP_SPEED = 2000.0  # m/s rim speed; fan tips run at about 500 m/s
 MAX_CRITICAL_FRACTION = 100.0  # study.speed_unit = "critical": speeds up to 100 Omega_ct
 WAVE_SPEED_RANGE = (10.0, 1e5)  # m/s, sqrt(E / rho): rubber ~30, steel ~5200, diamond ~18000
 MAX_OUTPUT_BYTES = 2 * 1024**3  # outputs one speed keeps in memory
-MAX_SWEEP_BYTES = 16 * 1024**3  # result files of a whole sweep
+MAX_SWEEP_BYTES = 16 * 1024**3  # result files of a whole sweep (of a whole map too)
+MAX_REFINE_LEVELS = 20  # bisections of an adaptive map's widest coarse interval (1e6-fold)
 MAX_STEPS = 1e10  # time steps of a whole sweep
 STEPS_PER_SECOND = 1.5e5  # the default basis's rate on one core, for the time estimate
 
@@ -113,6 +115,11 @@ def check_consistency(path, case: Case) -> None:
             raise CaseError(path, "study.refine_tolerance", "expected less than the widest "
                             f"interval of the coarse speeds ({widest:g} {s.speed_unit}) for "
                             f"an adaptive map to refine, got {s.refine_tolerance:g}")
+        finest = widest / 2**MAX_REFINE_LEVELS
+        if s.refine_tolerance < finest:
+            raise CaseError(path, "study.refine_tolerance", f"expected at least {finest:.3g} "
+                            f"{s.speed_unit} (the widest coarse interval, {widest:g}, bisected "
+                            f"{MAX_REFINE_LEVELS} times), got {s.refine_tolerance:g}")
     if s.speed_unit == "critical":
         top = max(case.speed_values())
         if top > MAX_CRITICAL_FRACTION:
@@ -255,6 +262,24 @@ def check_run_size(path, case: Case, steps: list[float] | None = None,
                         f"{_bytes(MAX_SWEEP_BYTES)}); fewer speeds, or lower {which} or "
                         "time.output_rate")
     return {"steps": per_step, "output_bytes": worst[0], "disk_bytes": disk}
+
+
+def check_map_size(path, case: Case, estimates: list[dict]) -> None:
+    """Refuse a map whose combinations together are absurd in time steps or result files
+    (``estimates``: :func:`check_run_size` of each combination's sweep; an adaptive map's
+    coarse speeds, a lower bound), with the estimate, naming study.grid."""
+    steps = sum(sum(e["steps"]) for e in estimates)
+    disk = sum(e["disk_bytes"] for e in estimates)
+    what = (f"{len(estimates)} combinations of {len(case.speed_values())} speeds"
+            + (", before bisection" if case.study.adaptive else ""))
+    if steps > MAX_STEPS:
+        raise CaseError(path, "study.grid", f"the map would take {steps:.3g} time steps "
+                        f"({what}; about {_hours(steps)} at {STEPS_PER_SECOND:.2g} steps/s; "
+                        f"bound {MAX_STEPS:.0e}); fewer values, speeds or revolutions")
+    if disk > MAX_SWEEP_BYTES:
+        raise CaseError(path, "study.grid", f"the map would write {_bytes(disk)} of results "
+                        f"({what}; bound {_bytes(MAX_SWEEP_BYTES)}); fewer values or speeds, "
+                        "or lower time.revolutions or time.output_rate")
 
 
 def _bytes(n: float) -> str:

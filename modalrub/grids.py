@@ -10,7 +10,13 @@ import math
 from dataclasses import fields
 from typing import get_type_hints
 
-from modalrub.checks import check_consistency, check_value, did_you_mean
+from modalrub.checks import (
+    check_consistency,
+    check_map_size,
+    check_run_size,
+    check_value,
+    did_you_mean,
+)
 from modalrub.errors import CaseError
 from modalrub.schema import MAP_KEYS, SECTIONS, Case, dotted_keys, format_value
 
@@ -73,16 +79,20 @@ def grid_points(case: Case, *, path=None) -> list[tuple[dict, Case]]:
     if count > MAX_GRID_POINTS:
         raise CaseError(where, "study.grid", f"{count} combinations of values (bound "
                         f"{MAX_GRID_POINTS})")
-    points = []
+    points, estimates = [], []
     for combo in itertools.product(*grid.values()):
         values = dict(zip(grid, combo, strict=True))
         point = override(case, values)
         try:
             check_consistency(where, point)
+            if point.study.speed_unit != "critical":  # else known once the modes are
+                estimates.append(check_run_size(where, point))
         except CaseError as err:
             at = ", ".join(f"{k} = {format_value(v)}" for k, v in values.items())
             raise CaseError(where, "study.grid", f"at {at}: {err.key}: {err.message}") from None
         points.append((values, point))
+    if estimates:
+        check_map_size(where, case, estimates)
     return points
 
 

@@ -27,6 +27,9 @@ __all__ = ["LINKED_KEYS", "MAP_KEYS", "SECTIONS", "Case", "dotted_keys", "expect
 
 # the study keys that make a map (not read by the stages of the case's own sweep)
 MAP_KEYS = ("grid", "adaptive", "refine_tolerance")
+# the rom keys of rom.basis = "auto"'s route (read by the simulate stage alone: the modes and
+# rom stages build its Craig-Bampton basis, Rom.built)
+AUTO_KEYS = ("basis", "auto_tolerance", "auto_direct_ratio")
 # the linked disk's keys (2D model only): all zero, or all positive
 LINKED_KEYS = ("shank_thickness", "shank_spacing", "platform_thickness", "platform_width",
                "link_thickness", "link_radius")
@@ -229,6 +232,14 @@ class Rom:
         """The basis the modes and rom stages build: 'auto' builds 'craig-bampton' (its
         cheap basis; the full order, when it runs, comes from the modes files)."""
         return "craig-bampton" if self.basis == "auto" else self.basis
+
+    def structure(self) -> dict:
+        """The keys the modes and rom stages read: the basis built, not the route keys of
+        'auto' (a change of those reruns the simulate stage alone)."""
+        data = dataclasses.asdict(self)
+        for k in AUTO_KEYS:
+            data.pop(k)
+        return {"basis": self.built, **data}
 
 
 @dataclass(frozen=True)
@@ -437,12 +448,20 @@ class Case:
         """Content hash of the named sections (what a stage reads).
 
         ``"study"`` is the speed sweep without the map's keys (:data:`MAP_KEYS`: a grid
-        changes no stage but the study); ``"study.grid"`` is those keys alone.
+        changes no stage but the study); ``"study.grid"`` is those keys alone. ``"rom"`` is
+        the basis that is built (:meth:`Rom.built`, without the route keys of 'auto'),
+        ``"rom.auto"`` the route keys (:data:`AUTO_KEYS`, the basis as given).
         """
         data = {}
         for n in names:
             if n == "study.grid":
                 data[n] = {k: getattr(self.study, k) for k in MAP_KEYS}
+                continue
+            if n == "rom.auto":
+                data[n] = {k: getattr(self.rom, k) for k in AUTO_KEYS}
+                continue
+            if n == "rom":
+                data[n] = self.rom.structure()
                 continue
             data[n] = dataclasses.asdict(getattr(self, n))
             if n == "study":

@@ -208,7 +208,7 @@ def step_ratio(reference, reference_run: RunSettings, face, run: RunSettings, sw
     return steps(reference, reference_run) / steps(face, run)
 
 
-STAGE = Stage(name="simulate", sections=("model", "rom", "contact", "excitation", "time",
-                                         "study"),
+STAGE = Stage(name="simulate", sections=("model", "rom", "rom.auto", "contact",
+                                         "excitation", "time", "study"),
               packages=("rom", "contact"), inputs=inputs, outputs=outputs, run=run,
               distributed=True)

@@ -77,7 +77,8 @@ def next_speeds(known: dict[float, str], tolerance: float,
     s = sorted(set(known) | set(pending))
     return [a + (b - a) / 2 for a, b in zip(s, s[1:], strict=False)
             if a in known and b in known and known[a] != known[b]
-            and b - a > tolerance * (1 + 1e-9)]  # the slack of levels(): no extra level
+            and b - a > tolerance * (1 + 1e-9)  # the slack of levels(): no extra level
+            and a < a + (b - a) / 2 < b]  # adjacent floats: nothing left to bisect
 
 
 def levels(width: float, tolerance: float) -> int:
@@ -141,7 +142,9 @@ def structure_key(case: Case, memo: dict | None = None) -> str:
     """Content address of a combination's modes and interface: the sections its stages read,
     the source digest the driver uses for their staleness and the task's own code
     (``memo``: digests already read)."""
-    return _digest({"sections": {n: dataclasses.asdict(getattr(case, n))
+    # the basis built ("auto": Craig-Bampton in a grid, its route keys unread)
+    return _digest({"sections": {n: case.rom.structure() if n == "rom" else
+                                 dataclasses.asdict(getattr(case, n))
                                  for n in _STRUCTURE_SECTIONS},
                     "code": [_code(s, memo) for s in _chain(case)] + [_task_code(memo)]})
 

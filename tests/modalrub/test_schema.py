@@ -107,6 +107,15 @@ def _assert_refused(text, key, words):
          "more than study.kick_min (3)"),
         ('[study]\nkick = "threshold"\n[study.grid]\n"contact.friction" = [0.1, 0.2]\n',
          "study.kick", "expected 'single' with a study grid"),
+        # an adaptive map's tolerance: at least the widest coarse interval (5 rad/s) over 2^20
+        # (it bisected to adjacent floats and looped before), and a map's total results (100
+        # combinations of the default sweep, 0.657 GiB each at the extension cap, over 16 GiB)
+        ('[study]\nadaptive = true\nrefine_tolerance = 1e-300\n[study.grid]\n'
+         '"contact.friction" = [0.1, 0.2]\n', "study.refine_tolerance",
+         "expected at least 4.77e-06 rad/s"),
+        ('[study.grid]\n"contact.friction" = [' + ", ".join(f"{i / 10:g}" for i in range(10))
+         + ']\n"disk.damping" = [' + ", ".join(f"{i / 1000:g}" for i in range(1, 11)) + "]\n",
+         "study.grid", "the map would write 65.7 GiB of results (100 combinations of 21 speeds"),
         ('[time]\nscheme = "exact"\n[contact]\nmethod = "penalty"\n', "time.scheme",
          "expected 'central' with contact.method = 'penalty'"),
     ],
@@ -223,3 +232,19 @@ def test_the_full_order_of_auto_runs_the_penalty_law_on_central_differences():
     assert reference_settings(parse_case("")).scheme == "exact"
     penalty = reference_settings(parse_case('[contact]\nmethod = "penalty"\n'))
     assert penalty.scheme == "central" and penalty.step == 0.0
+
+
+def test_the_route_keys_of_auto_rerun_the_simulate_stage_alone():
+    # "rom" is the basis the modes and rom stages build (auto: Craig-Bampton), "rom.auto"
+    # the route keys only the simulate stage reads (modalrub.stages.simulate.STAGE)
+    from modalrub.stages import modes, rom, simulate
+
+    auto, cb = parse_case(""), parse_case('[rom]\nbasis = "craig-bampton"\n')
+    ratio = parse_case("[rom]\nauto_direct_ratio = 0.0\n")
+    assert auto.section_digest("rom") == cb.section_digest("rom") == \
+        ratio.section_digest("rom")
+    assert len({c.section_digest("rom.auto") for c in (auto, cb, ratio)}) == 3
+    assert auto.section_digest("rom") != parse_case('[rom]\nbasis = "pair"\n').section_digest(
+        "rom")
+    assert "rom.auto" in simulate.STAGE.sections
+    assert "rom.auto" not in modes.STAGE.sections + rom.STAGE.sections

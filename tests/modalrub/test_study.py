@@ -453,3 +453,14 @@ def test_the_map_warns_where_the_atlas_marks_its_combinations_failing(tmp_path):
     sound = parse_case("", tmp_path / "case.toml")
     assert study.study_warnings([SimpleNamespace(values={"contact.friction": 0.1},
                                                  case=sound)], []) == []
+
+
+def test_bisection_stops_at_adjacent_floats():
+    # a tolerance below the floats' resolution (the case check refuses it, this is the loop's
+    # own guard): two adjacent floats have no midpoint between them, so nothing is submitted
+    import math
+
+    a = 300.0
+    b = math.nextafter(a, 400.0)
+    assert study.next_speeds({a: "damped", b: "sustained"}, 0.0) == []
+    assert study.next_speeds({a: "damped", 301.0: "sustained"}, 0.0) == [300.5]

@@ -366,15 +366,26 @@ def _cmd_export(args) -> int:
 
     if args.frames < 1:
         raise InputError(f"--frames: expected a positive integer, got {args.frames}")
+    if args.speed is not None and not (math.isfinite(args.speed) and args.speed > 0):
+        raise InputError(f"--speed: expected a speed in rad/s > 0, got {args.speed:g}")
     for case in _load_all(args.case):
         paths = modes_stage.outputs(case)
         if not all(p.is_file() for p in paths):
             raise InputError(f"{case.out}: no modes yet (run: modalrub run {case.directory} "
                              "--until modes)")
         sweep = read_sweep(case.out) if (case.out / "sim" / "sweep.npz").is_file() else None
+        if sweep is not None and args.speed is not None:
+            lo, hi = float(sweep.omega.min()), float(sweep.omega.max())
+            if not lo <= args.speed <= hi:
+                raise InputError(f"--speed: expected a swept speed of {case.name}, in "
+                                 f"[{lo:g}, {hi:g}] rad/s, got {args.speed:g}")
         target = case.out / "paraview"
-        # into a fresh folder renamed when complete: nothing half-written looks finished
+        # into a fresh folder renamed when complete: nothing half-written looks finished;
+        # mkdtemp's folder is the user's alone (0700), the export's takes the umask
         tmp = Path(tempfile.mkdtemp(prefix=".paraview.", dir=case.out))
+        umask = os.umask(0)
+        os.umask(umask)
+        tmp.chmod(0o777 & ~umask)
         try:
             written = [write_pair(tmp / f"{m.name}-pair.vtu", m) for m in map(read_modes, paths)]
             if sweep is not None:

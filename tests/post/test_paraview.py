@@ -46,3 +46,28 @@ def test_export_writes_what_the_results_hold(tmp_path, capsys):
     assert re.fullmatch(r"frame-0006\.vtu", entries[-1].get("file").split("/")[-1])
     # no temporary folder left behind
     assert not list((case_dir / "out").glob(".paraview.*"))
+
+
+def test_export_refuses_speeds_it_cannot_export_and_follows_the_umask(tmp_path, capsys):
+    # a non-finite, non-positive or unswept --speed is bad input (exit 2, one line; nan was
+    # taken and inf exported the lowest speed); the folder's mode is the user's umask (it
+    # was mkdtemp's 0700)
+    import os
+
+    case_dir = write_case(tmp_path, sweep=True)
+    sweep = read_sweep(case_dir / "out")
+    lo, hi = float(sweep.omega.min()), float(sweep.omega.max())
+    for speed, words in (("nan", "expected a speed in rad/s > 0, got nan"),
+                         ("inf", "expected a speed in rad/s > 0, got inf"),
+                         ("-1", "expected a speed in rad/s > 0, got -1"),
+                         (f"{2 * hi:g}", f"in [{lo:g}, {hi:g}] rad/s, got {2 * hi:g}")):
+        assert main(["export", str(case_dir), "--speed", speed]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and words in err[0], err
+    assert not (case_dir / "out" / "paraview").exists()
+    old = os.umask(0o022)
+    try:
+        assert main(["export", str(case_dir), "--speed", f"{lo:g}"]) == 0
+    finally:
+        os.umask(old)
+    assert (case_dir / "out" / "paraview").stat().st_mode & 0o777 == 0o755

@@ -156,6 +156,100 @@ def _sweep_csv(case_name: str, summary: dict) -> str:
     return buf.getvalue()
 
 
+def _is_number(v) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+_NUMBER, _TEXT, _FLAG = ("a number", _is_number), ("text", lambda v: isinstance(v, str)), \
+    ("true or false", lambda v: isinstance(v, bool))
+_MAYBE_NUMBER = ("a number or null", lambda v: v is None or _is_number(v))
+_MAYBE_TEXT = ("text or null", lambda v: v is None or isinstance(v, str))
+# what show and show --csv read of summary.json, by key (sweep rows, "basis", "verdicts")
+_SUMMARY_NUMBERS = ("critical_speed_analytic", "omega_c", "omega_bd")
+_ROW_KEYS = {"omega": _NUMBER, "motion": _TEXT, "contact_fraction": _NUMBER,
+             "confidence": _TEXT, "tail_amplitude": _NUMBER, "max_amplitude_casing": _NUMBER,
+             "max_amplitude_disk": _NUMBER, "reason": _TEXT, "revolutions": _NUMBER,
+             "kick_low": _MAYBE_NUMBER, "kick_high": _MAYBE_NUMBER,
+             "rub_share": _MAYBE_NUMBER, "rub_members": _MAYBE_NUMBER,
+             "gap_harmonic": _MAYBE_NUMBER, "gap_pattern": _MAYBE_TEXT,
+             "force_pattern": _MAYBE_TEXT}
+_ROW_REQUIRED = ("omega", "motion", "contact_fraction", "confidence")
+_BASIS_KEYS = {"name": _TEXT, "modes": _NUMBER, "casing_modes": _NUMBER,
+               "disk_modes": _NUMBER, "max_frequency": _MAYBE_NUMBER}
+_VERDICT_KEYS = {"route": _TEXT, "cheap": _TEXT, "reference": _TEXT, "reason": _TEXT,
+                 "checked": _NUMBER, "disagreed": _NUMBER, "tolerance": _MAYBE_NUMBER,
+                 "escalated": _FLAG, "step_ratio": _NUMBER, "direct_ratio": _NUMBER}
+_VERDICT_REQUIRED = {"unchecked": ("cheap", "reason"), "direct": ("cheap", "reference"),
+                     "checked": ("cheap", "reference", "checked", "disagreed", "tolerance",
+                                 "escalated")}
+
+
+def _check_summary(path, s: dict) -> None:
+    """The keys of a summary.json that show reads, each of the type it writes (DamagedFileError
+    naming the file and the key: a hand-edited or truncated summary is one line, not a
+    traceback)."""
+    from contact.results import MOTIONS
+    from rom.files import DamagedFileError
+
+    def bad(key, what, value):
+        raise DamagedFileError(f"{path}: {key}: expected {what}, got {json.dumps(value)[:40]} "
+                               "(modalrub run rewrites it)")
+
+    def table(key, value, spec, required=()):
+        if not isinstance(value, dict):
+            bad(key, "an object", value)
+        for k in required:
+            if k not in value:
+                raise DamagedFileError(f"{path}: {key}.{k}: missing (modalrub run rewrites "
+                                       "it)")
+        for k, (what, ok) in spec.items():
+            if k in value and not ok(value[k]):
+                bad(f"{key}.{k}", what, value[k])
+
+    if "frequencies" in s:
+        f = s["frequencies"]
+        table("frequencies", f, {}, ("casing", "disk"))
+        for part in ("casing", "disk"):
+            table(f"frequencies.{part}", f[part], {})
+            for kk, w in f[part].items():
+                if not kk.lstrip("-").isdigit():
+                    bad(f"frequencies.{part}", "nodal diameters as keys", kk)
+                if not _MAYBE_NUMBER[1](w):
+                    bad(f"frequencies.{part}.{kk}", _MAYBE_NUMBER[0], w)
+        for k in _SUMMARY_NUMBERS:
+            if not _is_number(s.get(k)):
+                bad(k, "a number", s.get(k))
+    if "basis" in s:
+        table("basis", s["basis"], _BASIS_KEYS, ("name", "modes", "casing_modes",
+                                                 "disk_modes"))
+    if "verdicts" in s:
+        v = s["verdicts"]
+        table("verdicts", v, _VERDICT_KEYS)
+        route = v.get("route", "checked")
+        if route not in _VERDICT_REQUIRED:
+            bad("verdicts.route", "one of " + ", ".join(_VERDICT_REQUIRED), route)
+        table("verdicts", v, {}, _VERDICT_REQUIRED[route])
+    if "sweep" in s:
+        rows = s["sweep"]
+        if not isinstance(rows, list):
+            bad("sweep", "a list of rows", rows)
+        for i, r in enumerate(rows):
+            table(f"sweep[{i}]", r, _ROW_KEYS, _ROW_REQUIRED)
+            if r["motion"] not in MOTIONS:
+                bad(f"sweep[{i}].motion", "one of " + ", ".join(MOTIONS), r["motion"])
+        if not _MAYBE_NUMBER[1](s.get("critical_speed_numerical")):
+            bad("critical_speed_numerical", _MAYBE_NUMBER[0], s.get("critical_speed_numerical"))
+    if "run_settings" in s:
+        table("run_settings", s["run_settings"], {"method": _TEXT, "friction": _NUMBER},
+              ("method", "friction"))
+    for k in ("stages", "provenance"):
+        if k in s and not isinstance(s[k], dict):
+            bad(k, "an object", s[k])
+    if "warnings" in s and not (isinstance(s["warnings"], list) and
+                                all(isinstance(x, str) for x in s["warnings"])):
+        bad("warnings", "a list of text", s["warnings"])
+
+
 def _cmd_show(args) -> int:
     from contact import guard
     from contact.results import ensemble_count, kick_bracket, verdict_source
@@ -176,12 +270,18 @@ def _cmd_show(args) -> int:
                 print(f"  {line}")
             continue
         try:
-            s = json.loads(path.read_text(encoding="utf-8"))
-            if not isinstance(s, dict):
-                raise ValueError("not a JSON object")
-        except (UnicodeDecodeError, ValueError) as err:
-            raise DamagedFileError(f"{path}: not a readable summary ({err}); modalrub run "
-                                   f"{case.directory} rewrites it") from None
+            try:
+                s = json.loads(path.read_text(encoding="utf-8"))
+                if not isinstance(s, dict):
+                    raise ValueError("not a JSON object")
+            except (UnicodeDecodeError, ValueError) as err:
+                raise DamagedFileError(f"{path}: not a readable summary ({err}); modalrub "
+                                       f"run {case.directory} rewrites it") from None
+            _check_summary(path, s)
+        except DamagedFileError as err:  # said, and the other cases shown
+            print(f"modalrub: {err}", file=sys.stderr)
+            code = 1
+            continue
         # what was computed against the case as it is now: a stage that would rerun (its case
         # sections, inputs or code changed since) makes what it wrote stale
         stale = _stale_now(driver.status(case))

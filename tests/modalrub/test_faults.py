@@ -266,3 +266,46 @@ def test_a_user_who_cannot_write_the_installation_compiles_the_kernels(tmp_path)
     value, cache = res.stdout.split()
     assert float(value) == 0.5  # H1(1/2) = 1 - 3/4 + 2/8 (the Hermite rule)
     assert not cache.startswith(str(HERE.parents[1]))  # not inside the source tree
+
+
+def test_a_summary_with_a_bad_key_is_one_line_and_the_other_cases_are_shown(tmp_path, capsys):
+    # a summary.json that parses but holds a key of the wrong type or none (a hand edit, an
+    # older or foreign writer) is named with its key, exit 1; it was an internal error, and it
+    # stopped the cases after it
+    from modalrub.cli import main
+
+    row = {"omega": 330.0, "motion": "sustained", "contact_fraction": 0.5,
+           "confidence": "high", "tail_amplitude": 0.01, "revolutions": 200.0}
+    good = {"sweep": [row], "critical_speed_numerical": 330.0,
+            "run_settings": {"method": "lagrange", "friction": 0.1}}
+    damaged = {'sweep[0].motion: expected one of damped, sustained, divergent, '
+               'permanent_contact, got "wobbly"': {"sweep": [dict(row, motion="wobbly")]},
+               'sweep[0].omega: expected a number, got "330"':
+                   {"sweep": [dict(row, omega="330")]},
+               "sweep[0].confidence: missing":
+                   {"sweep": [{k: v for k, v in row.items() if k != "confidence"}]},
+               "sweep: expected a list of rows, got 5": {"sweep": 5},
+               "verdicts: expected an object, got 3": dict(good, verdicts=3),
+               "verdicts.route: expected one of unchecked, direct, checked, got \"sideways\"":
+                   dict(good, verdicts={"route": "sideways"}),
+               "basis.modes: missing": dict(good, basis={"name": "pair"}),
+               'critical_speed_analytic: expected a number, got "a"':
+                   {"frequencies": {"casing": {}, "disk": {}}, "critical_speed_analytic": "a",
+                    "omega_c": 1.0, "omega_bd": 1.0}}
+    dirs = []
+    for i, (words, s) in enumerate([(None, good), *damaged.items()]):
+        d = tmp_path / f"c{i}"
+        (d / "out").mkdir(parents=True)
+        (d / "case.toml").write_text("")
+        (d / "out" / "summary.json").write_text(json.dumps(s))
+        dirs.append((d, words))
+    # the damaged ones first: each is said, and the good one after them is still shown
+    assert main(["show", *(str(d) for d, _ in dirs[1:] + dirs[:1])]) == 1
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert len(lines) == len(damaged)
+    for (d, words), line in zip(dirs[1:], lines, strict=True):
+        assert line == f"modalrub: {d / 'out' / 'summary.json'}: {words} (modalrub run " \
+            "rewrites it)"
+    assert "c0: model beam" in out and "sustained" in out
+    assert main(["show", str(dirs[0][0])]) == 0

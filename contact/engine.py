@@ -30,10 +30,11 @@ import contextlib
 import logging
 import multiprocessing
 import os
+import signal
 import time
 import warnings
 
-__all__ = ["DaskEngine", "EngineError", "LocalEngine", "open_engine"]
+__all__ = ["DaskEngine", "EngineError", "Interrupted", "LocalEngine", "open_engine"]
 
 CONNECT_TIMEOUT = 5.0  # s to reach a scheduler
 WORKER_TIMEOUT = 10.0  # s for a reached scheduler to have a worker
@@ -41,6 +42,27 @@ WORKER_TIMEOUT = 10.0  # s for a reached scheduler to have a worker
 
 class EngineError(ValueError):
     """The engine cannot run anything (an unreachable scheduler, no workers)."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C during a sweep or a map: ``done`` of ``total`` ``unit`` (speeds, runs) were
+    finished and written; the engine's workers are stopped."""
+
+    def __init__(self, done: int, total: int, unit: str = "speeds"):
+        super().__init__(f"interrupted after {done} of {total} {unit}")
+        self.done, self.total, self.unit = done, total, unit
+
+
+def _main_thread() -> bool:
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
+
+
+def _ignore_interrupts() -> None:
+    """A local worker's initializer: Ctrl-C reaches the whole process group, and the caller
+    alone handles it (it stops the workers), so that no worker prints its own traceback."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 class _Deferred(cf.Future):
@@ -72,7 +94,8 @@ class LocalEngine:
         self._order = 0
         if self.jobs > 1:
             self._pool = cf.ProcessPoolExecutor(
-                max_workers=self.jobs, mp_context=multiprocessing.get_context("forkserver"))
+                max_workers=self.jobs, mp_context=multiprocessing.get_context("forkserver"),
+                initializer=_ignore_interrupts)
 
     @property
     def workers(self) -> int:
@@ -101,16 +124,25 @@ class LocalEngine:
         done, _ = cf.wait(futures, return_when=cf.FIRST_COMPLETED)
         return done
 
-    def close(self) -> None:
+    def close(self, *, abort: bool = False) -> None:
+        """Stop the workers: once their tasks are done, or (``abort``: Ctrl-C) now."""
         if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
+            if abort:  # the running tasks are not waited for: their workers are stopped
+                workers = list((getattr(self._pool, "_processes", None) or {}).values())
+                self._pool.shutdown(wait=False, cancel_futures=True)
+                for p in workers:
+                    p.terminate()
+                for p in workers:
+                    p.join(timeout=5)
+            else:
+                self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
 
     def __enter__(self):
         return self
 
-    def __exit__(self, *exc):
-        self.close()
+    def __exit__(self, kind, *exc):
+        self.close(abort=kind is not None and issubclass(kind, KeyboardInterrupt))
 
 
 class DaskEngine:
@@ -143,10 +175,19 @@ class DaskEngine:
                 # the scheduler's HTTP routes (health, metrics) move to a free port when 8787
                 # is taken, and say so: not the run's business
                 warnings.filterwarnings("ignore", message="Port .* is already in use")
-                self._cluster = distributed.LocalCluster(
-                    n_workers=max(1, int(jobs)), threads_per_worker=1, processes=True,
-                    host="127.0.0.1", dashboard_address=None, silence_logs=logging.ERROR,
-                    memory_limit=0)
+                # its processes inherit SIGINT ignored: Ctrl-C reaches the whole process
+                # group, and this process alone handles it (closing the cluster), so that no
+                # nanny or worker prints a traceback of its own
+                previous = signal.signal(signal.SIGINT, signal.SIG_IGN) \
+                    if _main_thread() else None
+                try:
+                    self._cluster = distributed.LocalCluster(
+                        n_workers=max(1, int(jobs)), threads_per_worker=1, processes=True,
+                        host="127.0.0.1", dashboard_address=None,
+                        silence_logs=logging.ERROR, memory_limit=0)
+                finally:
+                    if previous is not None:
+                        signal.signal(signal.SIGINT, previous)
             self.client = distributed.Client(self._cluster)
         else:
             try:

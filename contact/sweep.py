@@ -267,7 +267,7 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
     here), by default a :class:`~contact.engine.LocalEngine` of ``jobs`` processes.
     ``extra`` goes to :func:`run_speed` (step, kick).
     """
-    from contact.engine import LocalEngine
+    from contact.engine import Interrupted, LocalEngine
 
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
@@ -281,11 +281,16 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
     if own:
         engine = LocalEngine(min(jobs, len(speeds)))
     rows: list[Row | None] = [None] * len(speeds)
+    interrupted = False
     try:
         shared = engine.share(face)
-        pending = {engine.submit(speed_task, shared, settings, w, extra): i
-                   for i, w in enumerate(speeds)}
-        while pending:
+        # no more in flight than there are workers: a task waits here, not in a pipe to the
+        # workers, so that stopping them (Ctrl-C) leaves nothing half-sent behind
+        todo, limit, pending = list(enumerate(speeds))[::-1], engine.workers, {}
+        while todo or pending:
+            while todo and len(pending) < limit:
+                i, w = todo.pop()
+                pending[engine.submit(speed_task, shared, settings, w, extra)] = i
             for fut in engine.wait_any(pending):
                 i = pending.pop(fut)
                 rows[i], data = fut.result()
@@ -293,11 +298,14 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
                     Path(tmp).write_bytes(data)
                 if bar is not None:
                     bar.update()
+    except KeyboardInterrupt:  # Ctrl-C: the workers stopped, no sweep.npz written
+        interrupted = True
+        raise Interrupted(sum(r is not None for r in rows), len(speeds)) from None
     finally:
-        if own:
-            engine.close()
         if bar is not None:
             bar.close()
+        if own:
+            engine.close(abort=interrupted)
     info = asdict(settings)
     info.update(steps=[r.step for r in rows], k=face.k, n_blades=face.n_blades,
                 basis=face.basis, modes=face.n_modes)

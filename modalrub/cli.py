@@ -600,6 +600,13 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as err:  # a case file, an argument, a request the driver refuses
         print(f"modalrub: {err}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt as err:  # Ctrl-C: the workers are stopped; one line, 130
+        if wants_traceback():
+            raise
+        done = f"{err}" if str(err).startswith("interrupted") else "interrupted"
+        print(f"modalrub: {done}; nothing unfinished is kept as a result (run again: a map "
+              "goes on from its cached points, a sweep starts over)", file=sys.stderr)
+        return 130
     except Exception as err:
         from modalrub.driver import FAULTS, CaseBusy
 

@@ -365,6 +365,11 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                 if bar is not None:
                     bar.update()
                 advance(c)
+    except KeyboardInterrupt:  # Ctrl-C: what is stored stays, the next run goes on from it
+        from contact.engine import Interrupted
+
+        raise Interrupted(counts["computed"], counts["computed"] + len(
+            [j for j in pending.values() if j[0] == "run"]), "runs under way") from None
     finally:
         if bar is not None:
             bar.close()

@@ -287,3 +287,54 @@ def test_kick_ensemble_in_summary_show_csv_and_refused_with_a_grid(tmp_path):
     res = _modalrub("status", str(case))
     assert res.returncode == 2
     assert "study.kick: expected 'single' with a study grid" in res.stderr
+
+
+@pytest.mark.slow
+def test_ctrl_c_stops_the_workers_and_exits_130_in_one_line(tmp_path):
+    # Ctrl-C (SIGINT to the process group, as a terminal sends it) during a sweep on two
+    # workers: exit 130 within seconds, one line with how many speeds were done, no sweep.npz,
+    # no worker left (it was a traceback from every process, and the workers ran on)
+    import os
+    import signal
+    import time
+
+    case = tmp_path / "c"
+    case.mkdir()
+    (case / "case.toml").write_text(
+        '[rom]\nbasis = "craig-bampton"\n[study]\nspeeds = [330.0, 335.0, 340.0, 345.0, 350.0, '
+        "355.0]\n[time]\nrevolutions = 60.0\nmax_extension = 1\n"
+        "[outputs]\nanimations = false\nmode_shapes = false\nhistories = 0\n")
+    proc = subprocess.Popen([sys.executable, "-m", "modalrub.cli", "run", str(case), "--jobs",
+                             "2"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT,
+                                                             signal.default_int_handler))
+    sim = case / "out" / "sim"
+    try:
+        deadline = time.monotonic() + 100
+        while not list(sim.glob("speed-*.npz")) and time.monotonic() < deadline:
+            time.sleep(0.05)
+            assert proc.poll() is None, "the sweep ended before it was interrupted"
+        os.killpg(proc.pid, signal.SIGINT)
+        sent = time.monotonic()
+        _, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert time.monotonic() - sent < 15
+    assert proc.returncode == 130
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("modalrub: interrupted after "), lines
+    done = int(lines[0].split("after ")[1].split(" of ")[0])
+    assert 1 <= done < 6 and " of 6 speeds;" in lines[0]
+    assert not (sim / "sweep.npz").exists()
+    # nothing of the group runs on (the stopped workers are reaped within a few seconds)
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(proc.pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.1)
+    else:
+        raise AssertionError("a process of the sweep outlived it")

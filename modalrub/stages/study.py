@@ -160,9 +160,10 @@ def run_key(structure: str, settings, speed: float, memo: dict | None = None) ->
 # ---------------------------------------------------------------- the tasks (on a worker)
 
 
-def _structure_task(case: Case) -> tuple[dict[str, bytes], dict]:
+def _structure_task(case: Case) -> tuple[dict[str, bytes], dict, str]:
     """Run a combination's mesh/modes/rom stages in a scratch directory; return their files
-    (relative to out/) and merged summary fragments."""
+    (relative to out/), merged summary fragments and the digest of the code that ran them
+    (:func:`_structure_code`)."""
     with tempfile.TemporaryDirectory(prefix="modalrub-structure-") as tmp:
         point = case.replace(path=Path(tmp) / "case.toml")
         fragment = {}
@@ -172,15 +173,31 @@ def _structure_task(case: Case) -> tuple[dict[str, bytes], dict]:
         for stage in (modes.STAGE, rom.STAGE):
             for p in stage.outputs(point):
                 files[str(p.relative_to(point.out))] = p.read_bytes()
-    return files, fragment
+    return files, fragment, _structure_code(case)
+
+
+_WORKER_CODE: dict = {}
+
+
+def _structure_code(case: Case, memo: dict | None = None) -> str:
+    """The digest of the code a structure task runs with (its stages' and the tasks')."""
+    return _digest([_code(s, memo) for s in _chain(case)] + [_task_code(memo)])
+
+
+def _worker_code() -> str:
+    """The digest of the code a task runs with, on the process that runs it: the simulate
+    stage's source and this module's tasks (what a run key holds, :func:`run_key`)."""
+    if "code" not in _WORKER_CODE:
+        _WORKER_CODE["code"] = _digest([simulate.STAGE.code_digest(), _task_code(None)])
+    return _WORKER_CODE["code"]
 
 
 def _run_task(face, settings, speed: float):
-    """One run: its row (contact.results.Row) and its file (the simulate stage's format) as
-    bytes."""
+    """One run: its row (contact.results.Row), its file (the simulate stage's format) as
+    bytes, and the digest of the code that ran it (:func:`_worker_code`)."""
     from contact.sweep import speed_task
 
-    return speed_task(face, settings, speed)
+    return (*speed_task(face, settings, speed), _worker_code())
 
 
 # ---------------------------------------------------------------- the cache (this process)
@@ -205,7 +222,7 @@ def _cached_row(directory: Path):
     from contact.results import Row
 
     record = _read_point(directory)
-    if record is None or not (directory / "speed.npz").is_file():
+    if record is None or not _verified(directory, record):
         return None
     try:
         return Row.from_dict(record.get("row"), str(directory / "point.json"))
@@ -213,8 +230,45 @@ def _cached_row(directory: Path):
         return None
 
 
+def _same_code(engine, theirs: str, ours: str) -> None:
+    """Refuse a result computed by other code than this client's (a Dask worker started from
+    another checkout): stored under this code's content address, it would poison the
+    cache."""
+    if theirs != ours:
+        from contact.engine import EngineError
+
+        raise EngineError(f"{engine.name}: a worker runs other code than this client (its "
+                          f"digest {theirs}, this one's {ours}): update its checkout or "
+                          "restart it, and run again")
+
+
+def _row_digest(row) -> str:
+    return _digest(row)
+
+
+def _verified(directory: Path, record: dict) -> bool:
+    """Whether a point's files are the ones its record names (each by its digest) and its
+    row the one it stored: a truncated, replaced or hand-edited point is not reused."""
+    files = record.get("files")
+    if not isinstance(files, dict) or not files:
+        return False  # recorded before digests were: not verifiable
+    if "row" in record and record.get("row_digest") != _row_digest(record["row"]):
+        return False
+    for name, digest in files.items():
+        try:
+            if content_digest((directory / name).read_bytes()) != digest:
+                return False
+        except (OSError, TypeError):
+            return False
+    return True
+
+
 def _store(final: Path, files: dict[str, bytes], record: dict) -> None:
-    """Write a point into a partial directory and rename it when complete."""
+    """Write a point into a partial directory and rename it when complete; its record holds
+    the digest of each file and of its row (:func:`_verified`)."""
+    record = {**record, "files": {name: content_digest(data) for name, data in files.items()}}
+    if "row" in record:
+        record["row_digest"] = _row_digest(record["row"])
     tmp = final.parent / f".partial-{final.name}-{os.getpid()}"
     shutil.rmtree(tmp, ignore_errors=True)
     for name, data in files.items():
@@ -280,7 +334,7 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
     if progress:
         from tqdm import tqdm
         bar = tqdm(total=0, desc="study", unit="run")
-    pending: dict = {}  # future -> ("structure", key) or ("run", combo, speed, key)
+    pending: dict = {}  # future -> ("structure", key, case) or ("run", combo, speed, key)
     shared: dict[str, object] = {}  # structure key -> the face as the engine shares it
     faces: dict[str, object] = {}
     try:
@@ -337,23 +391,26 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
             record = _read_point(where / f"structure-{c.structure}")
             finished = record is not None and isinstance(record.get("fragment"), dict) and \
                 "critical_speed_analytic" in record["fragment"] and \
-                (where / f"structure-{c.structure}" / "rom.npz").is_file()
+                _verified(where / f"structure-{c.structure}", record)
             if finished:
                 structure_ready(c.structure, record)
             else:
-                pending[engine.submit(_structure_task, c.case)] = ("structure", c.structure)
+                pending[engine.submit(_structure_task, c.case)] = ("structure", c.structure,
+                                                                   c.case)
         while pending:
             for fut in engine.wait_any(pending):
                 job = pending.pop(fut)
                 if job[0] == "structure":
-                    files, fragment = fut.result()
+                    files, fragment, code = fut.result()
+                    _same_code(engine, code, _structure_code(job[2], memo))
                     record = {"key": job[1], "fragment": fragment}
                     _store(where / f"structure-{job[1]}", files, record)
                     counts["structures_computed"] += 1
                     structure_ready(job[1], record)
                     continue
                 _, c, u, key = job
-                row, data = fut.result()
+                row, data, code = fut.result()
+                _same_code(engine, code, _worker_code())
                 w = u * c.scale
                 _store(where / f"run-{key}", {"speed.npz": data},
                        {"key": key, "structure": c.structure, "omega": w,

@@ -200,6 +200,55 @@ def test_a_point_is_finished_or_absent(tmp_path, monkeypatch):
     assert json.loads((runs[1] / "point.json").read_text())["key"] == runs[1].name[4:]
 
 
+def test_the_cache_checks_what_it_reuses(tmp_path):
+    # each point records its files' and its row's digests: a truncated run file, an edited
+    # motion, a record without digests and a damaged structure file are recomputed (each was
+    # reused as it was found), and the recomputed points are the originals again
+    case = _case(tmp_path)
+    _run(case)
+    points = case.out / "points"
+    runs = sorted(points.glob("run-*"))
+    before = {p.name: json.loads((p / "point.json").read_text())["row"] for p in runs}
+    data = (runs[0] / "speed.npz").read_bytes()
+    (runs[0] / "speed.npz").write_bytes(data[: len(data) // 2])
+    record = json.loads((runs[1] / "point.json").read_text())
+    record["row"]["motion"] = "divergent" if record["row"]["motion"] == "damped" else "damped"
+    (runs[1] / "point.json").write_text(json.dumps(record))
+    record = json.loads((runs[2] / "point.json").read_text())
+    del record["files"]
+    (runs[2] / "point.json").write_text(json.dumps(record))
+    again = _run(case)["study"]
+    assert (again["computed"], again["cached"]) == (3, 3)
+    assert {p.name: json.loads((p / "point.json").read_text())["row"]["motion"]
+            for p in runs} == {name: row["motion"] for name, row in before.items()}
+    structure = next(points.glob("structure-*"))
+    rom_file = structure / "rom.npz"
+    rom_file.write_bytes(rom_file.read_bytes()[:100])
+    again = _run(case)["study"]
+    assert again["structures_computed"] == 1 and again["cached"] == 6
+
+
+def test_a_worker_running_other_code_is_refused(tmp_path):
+    # a result whose code digest is not this client's (a Dask worker started from another
+    # checkout) is not stored under this code's content address: one line, nothing cached
+    from contact.engine import EngineError
+
+    class OtherCode(LocalEngine):
+        def submit(self, fn, *args):
+            def other(*a):
+                out = fn(*a)
+                return (*out[:-1], "0123456789abcdef")
+            return super().submit(other, *args)
+
+    case = _case(tmp_path)
+    with OtherCode(1) as engine, pytest.raises(EngineError, match=r"local: a worker runs "
+                                               r"other code than this client \(its digest "
+                                               r"0123456789abcdef, this one's [0-9a-f]+\)"):
+        study.run_study(case, engine=engine)
+    assert not list((case.out / "points").glob("run-*"))
+    assert not list((case.out / "points").glob("structure-*"))
+
+
 @pytest.mark.slow
 def test_killed_study_leaves_finished_points_and_resumes(tmp_path):
     # longer runs, so that the kill lands while they are in progress

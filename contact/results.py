@@ -56,7 +56,8 @@ import numpy as np
 from contact.classify import blade_harmonics, pattern
 from rom.files import DamagedFileError, atomic_path, read_npz
 
-__all__ = ["MOTIONS", "READABLE_VERSIONS", "RESULT_FORMAT_VERSION", "Row", "STATUSES",
+__all__ = ["MOTIONS", "READABLE_VERSIONS", "RESULT_FORMAT_VERSION", "RESUME_FILE", "Row",
+           "STATUSES",
            "SimulationResult", "SweepResult", "ensemble_count", "kick_bracket", "read_simulation",
            "read_sweep", "simulation_filename", "verdict_source", "write_simulation",
            "write_sweep"]
@@ -272,6 +273,11 @@ def ensemble_count(share, members) -> str:
     not run)."""
     members = int(members or 0)
     return f"{round(float(share) * members)} of {members}" if members > 0 else "-"
+
+
+RESUME_FILE = ".finished.json"
+"""The record of a sweep's finished speeds in its directory (contact.sweep.run_sweep's
+resume: each speed's key, its file's digest, its row)."""
 
 
 def verdict_source(v: dict, n: int) -> str:

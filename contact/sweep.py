@@ -11,6 +11,7 @@ speed and ``sweep.npz`` (:mod:`contact.results`) and returns the
 
 from __future__ import annotations
 
+import json
 import math
 import tempfile
 from dataclasses import asdict, dataclass, replace
@@ -29,6 +30,7 @@ from contact.plan import (
     pulse_amplitude,
 )
 from contact.results import (
+    RESUME_FILE,
     Row,
     SimulationResult,
     SweepResult,
@@ -36,7 +38,7 @@ from contact.results import (
     write_simulation,
     write_sweep,
 )
-from rom.files import atomic_path
+from rom.files import atomic_path, content_digest
 from rom.interface import ModalInterface
 
 __all__ = ["ENSEMBLE_MEMBERS", "KickEnsemble", "KickSearch", "interacts_at", "kick_threshold",
@@ -259,13 +261,46 @@ def speed_task(face, settings, speed, extra=None) -> tuple[Row, bytes]:
         return Row.of(result), path.read_bytes()
 
 
+def _resume_keys(resume: str, settings: RunSettings, speeds, extra: dict) -> list[str]:
+    """Each speed's content address: the caller's key (what made the interface, the code), the
+    run settings, the speed exactly and the extras (kick)."""
+    base = json.dumps([resume, asdict(settings), repr(sorted(extra.items()))], sort_keys=True,
+                      default=repr)
+    return [content_digest(base.encode(), float(w).hex().encode()) for w in speeds]
+
+
+def _finished(directory: Path, files, keys) -> dict[int, Row]:
+    """The speeds a previous, interrupted run of the same sweep finished: their record's key
+    is this run's and their file is the one recorded (by digest)."""
+    try:
+        record = json.loads((directory / RESUME_FILE).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return {}
+    done = {}
+    for i, (name, key) in enumerate(zip(files, keys, strict=True)):
+        entry = record.get(name) if isinstance(record, dict) else None
+        if not isinstance(entry, dict) or entry.get("key") != key:
+            continue
+        try:
+            if content_digest((directory / name).read_bytes()) != entry.get("digest"):
+                continue
+            done[i] = Row.from_dict(entry.get("row"), str(directory / RESUME_FILE))
+        except (OSError, ValueError):
+            continue
+    return done
+
+
 def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory: str | Path,
-              jobs: int = 1, progress: bool = False, engine=None, **extra) -> SweepResult:
+              jobs: int = 1, progress: bool = False, engine=None, resume: str | None = None,
+              **extra) -> SweepResult:
     """Run every speed, write the files into ``directory``, return the sweep.
 
     The runs go to ``engine`` (``contact.engine``; the results come back and are written
     here), by default a :class:`~contact.engine.LocalEngine` of ``jobs`` processes.
-    ``extra`` goes to :func:`run_speed` (step, kick).
+    ``extra`` goes to :func:`run_speed` (step, kick). With a ``resume`` key (a digest of what
+    made ``face`` and of the code, the caller's), each finished speed is recorded in
+    ``directory``/:data:`RESUME_FILE` (its key, its file's digest, its row), and a speed that
+    an interrupted run of the same sweep finished is not run again (``info["resumed"]``).
     """
     from contact.engine import Interrupted, LocalEngine
 
@@ -273,6 +308,11 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
     directory.mkdir(parents=True, exist_ok=True)
     speeds = [float(s) for s in speeds]
     files = [simulation_filename(i) for i in range(len(speeds))]
+    keys = _resume_keys(resume, settings, speeds, extra) if resume is not None else None
+    done = _finished(directory, files, keys) if keys is not None else {}
+    record = {files[i]: {"key": keys[i], "digest": content_digest((directory / files[i])
+                                                                  .read_bytes()),
+                         "row": row.as_dict()} for i, row in done.items()}
     bar = None
     if progress:
         from tqdm import tqdm
@@ -280,13 +320,16 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
     own = engine is None
     if own:
         engine = LocalEngine(min(jobs, len(speeds)))
-    rows: list[Row | None] = [None] * len(speeds)
+    rows: list[Row | None] = [done.get(i) for i in range(len(speeds))]
+    if bar is not None and done:
+        bar.update(len(done))
     interrupted = False
     try:
         shared = engine.share(face)
         # no more in flight than there are workers: a task waits here, not in a pipe to the
         # workers, so that stopping them (Ctrl-C) leaves nothing half-sent behind
-        todo, limit, pending = list(enumerate(speeds))[::-1], engine.workers, {}
+        todo = [(i, w) for i, w in enumerate(speeds) if i not in done][::-1]
+        limit, pending = engine.workers, {}
         while todo or pending:
             while todo and len(pending) < limit:
                 i, w = todo.pop()
@@ -296,6 +339,11 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
                 rows[i], data = fut.result()
                 with atomic_path(directory / files[i]) as tmp:
                     Path(tmp).write_bytes(data)
+                if keys is not None:  # recorded once its file is there
+                    record[files[i]] = {"key": keys[i], "digest": content_digest(data),
+                                        "row": rows[i].as_dict()}
+                    with atomic_path(directory / RESUME_FILE) as tmp:
+                        Path(tmp).write_text(json.dumps(record))
                 if bar is not None:
                     bar.update()
     except KeyboardInterrupt:  # Ctrl-C: the workers stopped, no sweep.npz written
@@ -308,7 +356,7 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
             engine.close(abort=interrupted)
     info = asdict(settings)
     info.update(steps=[r.step for r in rows], k=face.k, n_blades=face.n_blades,
-                basis=face.basis, modes=face.n_modes)
+                basis=face.basis, modes=face.n_modes, resumed=len(done))
     sweep = SweepResult.from_rows(directory, rows, files, info)
     write_sweep(directory / "sweep.npz", sweep)
     return sweep

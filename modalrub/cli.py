@@ -604,8 +604,8 @@ def main(argv: list[str] | None = None) -> int:
         if wants_traceback():
             raise
         done = f"{err}" if str(err).startswith("interrupted") else "interrupted"
-        print(f"modalrub: {done}; nothing unfinished is kept as a result (run again: a map "
-              "goes on from its cached points, a sweep starts over)", file=sys.stderr)
+        print(f"modalrub: {done}; what finished is kept, nothing unfinished (run again to "
+              "go on)", file=sys.stderr)
         return 130
     except Exception as err:
         from modalrub.driver import FAULTS, CaseBusy

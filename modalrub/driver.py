@@ -404,6 +404,11 @@ def _run_case(case: Case, *, until: str | None, jobs: int, force: bool,
             db.unlink()
             for extra in (db.with_name(db.name + "-journal"), db.with_name(db.name + "-wal")):
                 extra.unlink(missing_ok=True)
+        if force:  # every stage reruns: nothing of an interrupted sweep is kept either
+            from contact.results import RESUME_FILE
+
+            for record in case.out.rglob(RESUME_FILE):
+                record.unlink()
         tasks = _tasks(case, jobs=jobs, progress=progress, named=named, scheduler=scheduler)
         args = ["run", *(["--always-execute"] if force else []), *selected]
         main = DoitMain(_Loader(case, tasks, reporter), config_filenames=(),

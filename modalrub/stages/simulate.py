@@ -133,9 +133,21 @@ def kick(case: Case) -> dict:
     return {"kick": KickSearch(low=st.kick_min, high=st.kick_max, tolerance=st.kick_tolerance)}
 
 
+def resume_key(case: Case) -> str:
+    """What a speed's run depends on besides its settings (contact.sweep.run_sweep's resume):
+    the stage's input files and its code, so that an interrupted sweep goes on where it
+    stopped and a changed input or code runs every speed again."""
+    from rom.files import content_digest
+
+    return content_digest(STAGE.code_digest().encode(),
+                          *(p.read_bytes() for p in inputs(case)))
+
+
 def run(case: Case, *, jobs: int = 1, progress: bool = False,
         scheduler: str | None = None) -> dict:
-    """The sweep on ``jobs`` local processes, or on the Dask scheduler at ``scheduler``."""
+    """The sweep on ``jobs`` local processes, or on the Dask scheduler at ``scheduler``; the
+    speeds an interrupted run of the same sweep finished are kept (contact.sweep.run_sweep's
+    resume)."""
     face = read_interface(rom.outputs(case)[0])
     check(case, face, settings(case))
     engine = None
@@ -143,15 +155,19 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False,
         from contact.engine import DaskEngine
         engine = DaskEngine(scheduler, jobs)
     try:
+        how = {"jobs": jobs, "progress": progress, "engine": engine,
+               "resume": resume_key(case)}
         if checks_reference(case):
-            sweep = _checked(case, face, jobs=jobs, progress=progress, engine=engine)
+            sweep = _checked(case, face, **how)
         else:
             sweep = run_sweep(face, settings(case), speeds(case, face),
-                              directory=case.out / "sim", jobs=jobs, progress=progress,
-                              engine=engine, **kick(case))
+                              directory=case.out / "sim", **how, **kick(case))
     finally:
         if engine is not None:
             engine.close()
+    if sweep.info.get("resumed"):
+        print(f"simulate: {sweep.info['resumed']} of {len(sweep)} speeds kept from the "
+              "interrupted run of this sweep", file=sys.stderr)
     lines = guard.sweep_warnings(sweep.omega, sweep.solver_failures, sweep.info)
     for line in lines:  # the atlas's failing regions, and the solver's failures
         print(line, file=sys.stderr)

@@ -256,3 +256,58 @@ def test_the_kick_ensemble_is_the_share_of_its_runs_done_by_hand(face):
     assert (r.motion != "damped") == hand[2]  # the row's own verdict is the middle kick's
     with pytest.raises(ValueError, match="spread"):
         KickEnsemble(spread=1.0)
+
+
+def test_an_interrupted_sweep_goes_on_where_it_stopped(tmp_path, face):
+    # run_sweep's resume: Ctrl-C after two of five speeds, then the same sweep runs the other
+    # three only, and gives the rows of an uninterrupted run; another key, other settings or
+    # a damaged file run again what they concern
+    from contact.engine import Interrupted, LocalEngine
+
+    settings = run_settings(clearance=0.01, friction=0.1, revolutions=2.0,
+                            output_rate=2000.0)
+    speeds = [320.0, 330.0, 340.0, 350.0, 360.0]
+
+    class Counting(LocalEngine):
+        def __init__(self, stop_after=None):
+            super().__init__(1)
+            self.submitted, self.returned, self.stop_after = [], 0, stop_after
+
+        def submit(self, fn, *args):
+            self.submitted.append(args[2])
+            return super().submit(fn, *args)
+
+        def wait_any(self, futures):
+            if self.returned == self.stop_after:
+                raise KeyboardInterrupt
+            done = super().wait_any(futures)
+            self.returned += len(done)
+            return done
+
+    def run(engine, directory="sim", key="k", s=settings):
+        return run_sweep(face, s, speeds, directory=tmp_path / directory, engine=engine,
+                         resume=key)
+
+    whole = run(Counting(), "whole")
+    with pytest.raises(Interrupted, match="interrupted after 2 of 5 speeds"):
+        run(Counting(stop_after=2))
+    again = Counting()
+    resumed = run(again)
+    assert again.submitted == speeds[2:] and resumed.info["resumed"] == 2
+    assert resumed.rows() == whole.rows()
+    for i in range(5):  # the files too
+        assert read_simulation(tmp_path / "sim" / resumed.files[i]).motion == whole.motion[i]
+    done = Counting()
+    assert run(done).info["resumed"] == 5 and done.submitted == []
+    other = Counting()
+    run(other, key="other code")
+    assert other.submitted == speeds
+    changed = Counting()
+    run(changed, s=dataclasses.replace(settings, friction=0.2))
+    assert changed.submitted == speeds
+    run(Counting(), key="k")  # the record of the first settings again
+    path = tmp_path / "sim" / resumed.files[3]
+    path.write_bytes(path.read_bytes()[:1000])
+    damaged = Counting()
+    assert run(damaged).rows() == whole.rows()
+    assert damaged.submitted == [speeds[3]]

@@ -338,3 +338,10 @@ def test_ctrl_c_stops_the_workers_and_exits_130_in_one_line(tmp_path):
         time.sleep(0.1)
     else:
         raise AssertionError("a process of the sweep outlived it")
+    # run again: the finished speeds are kept (contact.sweep.run_sweep's resume), the
+    # others computed
+    again = _modalrub("run", str(case), "--jobs", "2", "--until", "simulate")
+    assert again.returncode == 0, again.stderr
+    kept = [x for x in again.stderr.splitlines() if "kept from the interrupted run" in x]
+    assert len(kept) == 1 and kept[0].startswith("simulate: ") and \
+        int(kept[0].split()[1]) >= done and " of 6 speeds" in kept[0]

@@ -53,6 +53,38 @@ class Interrupted(KeyboardInterrupt):
         self.done, self.total, self.unit = done, total, unit
 
 
+def _greets(address: str, timeout: float) -> None:
+    """Refuse, within ``timeout`` seconds, a tcp:// address where something listens that is
+    not a Dask scheduler (an HTTP server, a silent listener: Dask's client waits for them for
+    ever): a scheduler sends its handshake as soon as it accepts, a frame count first (a
+    little-endian 64-bit length). Other schemes are left to Dask."""
+    import socket
+    import struct
+
+    scheme, _, rest = address.rpartition("://")
+    if scheme not in ("", "tcp"):
+        return
+    host, _, port = rest.rpartition(":")
+    if not host or not port.isdigit():
+        return  # Dask's own message names the address
+    what = f"--scheduler {address}: "
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout) as s:
+            s.settimeout(timeout)
+            head = s.recv(8)
+    except TimeoutError:
+        raise EngineError(f"{what}something listens there but it is not a Dask scheduler (no "
+                          f"greeting within {timeout:g} s); start one with `dask scheduler`") \
+            from None
+    except OSError as err:
+        raise EngineError(f"{what}no Dask scheduler answers there within {timeout:g} s "
+                          f"({type(err).__name__}: {err}); start one with `dask scheduler` "
+                          "and its workers with `dask worker ADDRESS`") from None
+    if len(head) < 8 or not 0 < struct.unpack("<Q", head)[0] < 2**32:
+        raise EngineError(f"{what}something listens there but it is not a Dask scheduler (it "
+                          f"said {head!r}); start one with `dask scheduler`")
+
+
 def _main_thread() -> bool:
     import threading
 
@@ -190,6 +222,7 @@ class DaskEngine:
                         signal.signal(signal.SIGINT, previous)
             self.client = distributed.Client(self._cluster)
         else:
+            _greets(address, connect_timeout)
             try:
                 self.client = distributed.Client(address, timeout=connect_timeout)
             except (OSError, TimeoutError, ValueError) as err:

@@ -6,6 +6,7 @@ processes, the study on a LocalCluster): the results are the same, number for nu
 
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -124,3 +125,35 @@ def test_unreachable_scheduler_is_one_line_in_seconds(tmp_path, capsys):
     assert len(err) == 1 and err[0].startswith(
         "modalrub: --scheduler tcp://127.0.0.1:9: no Dask scheduler answers there within 5 s")
     assert sorted(p.name for p in (tmp_path / "c").iterdir()) == ["case.toml"]
+
+
+@pytest.mark.parametrize("greeting, words", [
+    (None, "something listens there but it is not a Dask scheduler (no greeting within 1 s)"),
+    (b"SSH-2.0-OpenSSH_9.2\r\n", "something listens there but it is not a Dask scheduler "
+                                 "(it said b'SSH-2.0-')"),
+])
+def test_a_listener_that_is_not_a_scheduler_is_refused_in_seconds(greeting, words):
+    # an HTTP server (silent until asked) or another service accepts the connection, and
+    # Dask's client waited for its handshake for ever (killed at 135 s)
+    import socket
+    import threading
+
+    from contact.engine import DaskEngine, EngineError
+
+    server = socket.create_server(("127.0.0.1", 0))
+    port = server.getsockname()[1]
+
+    def serve():
+        conn, _ = server.accept()
+        if greeting:
+            conn.sendall(greeting)
+        time.sleep(3)
+        conn.close()
+
+    threading.Thread(target=serve, daemon=True).start()
+    start = time.monotonic()
+    with pytest.raises(EngineError, match=re.escape(f"--scheduler tcp://127.0.0.1:{port}: "
+                                                    f"{words}")):
+        DaskEngine(f"tcp://127.0.0.1:{port}", connect_timeout=1.0)
+    assert time.monotonic() - start < 3
+    server.close()

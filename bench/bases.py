@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "docs" / "data"
 SWEEPS = ("basis-n22-k4-mu0.1", "basis-n22-k3-mu0.1", "basis-n22-k4-mu0.5",
           "basis-n22-k3-mu0.5")
-DEFAULT = "craig-bampton-0"  # the case default: rom.basis = "craig-bampton", no fixed modes
+DEFAULT = "craig-bampton-0"  # Craig-Bampton, no fixed modes: the cheap basis of the default "auto"
 _ABBREV = {"damped": "d", "sustained": "S", "divergent": "D", "permanent_contact": "P"}
 
 

@@ -99,8 +99,9 @@ def checked_sweep(cheap: ModalInterface, reference: ModalInterface, settings: Ru
                     shutil.copyfile(source, tmp)
             rows.append(row)
             per_speed.append(entry)
-    finally:
-        shutil.rmtree(scratch, ignore_errors=True)
+    except BaseException:  # interrupted or failed: the reference's finished runs are kept
+        raise              # for the next run (run_sweep's resume)
+    shutil.rmtree(scratch, ignore_errors=True)
     info = dict(first.info)
     info["steps"] = [r.step for r in rows]
     info["verdicts"] = {"route": "checked", "cheap": names[0], "reference": names[1],

@@ -69,17 +69,29 @@ def _greets(address: str, timeout: float) -> None:
         return  # Dask's own message names the address
     what = f"--scheduler {address}: "
     try:
-        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout) as s:
-            s.settimeout(timeout)
-            head = s.recv(8)
-    except TimeoutError:
-        raise EngineError(f"{what}something listens there but it is not a Dask scheduler (no "
-                          f"greeting within {timeout:g} s); start one with `dask scheduler`") \
-            from None
-    except OSError as err:
+        s = socket.create_connection((host.strip("[]"), int(port)), timeout=timeout)
+    except OSError as err:  # refused, unreachable, or no answer (TimeoutError)
         raise EngineError(f"{what}no Dask scheduler answers there within {timeout:g} s "
-                          f"({type(err).__name__}: {err}); start one with `dask scheduler` "
-                          "and its workers with `dask worker ADDRESS`") from None
+                          f"({type(err).__name__}: {err or 'no answer'}); start one with "
+                          "`dask scheduler` and its workers with `dask worker ADDRESS`") \
+            from None
+    head, deadline = b"", time.monotonic() + timeout
+    with s:
+        try:
+            while len(head) < 8 and time.monotonic() < deadline:
+                s.settimeout(max(deadline - time.monotonic(), 1e-3))
+                chunk = s.recv(8 - len(head))
+                if not chunk:
+                    break
+                head += chunk
+        except TimeoutError:
+            pass
+        except OSError as err:
+            raise EngineError(f"{what}the connection failed before a greeting "
+                              f"({type(err).__name__}: {err})") from None
+    if not head:
+        raise EngineError(f"{what}something listens there but it is not a Dask scheduler (no "
+                          f"greeting within {timeout:g} s); start one with `dask scheduler`")
     if len(head) < 8 or not 0 < struct.unpack("<Q", head)[0] < 2**32:
         raise EngineError(f"{what}something listens there but it is not a Dask scheduler (it "
                           f"said {head!r}); start one with `dask scheduler`")

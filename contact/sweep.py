@@ -38,7 +38,7 @@ from contact.results import (
     write_simulation,
     write_sweep,
 )
-from rom.files import atomic_path, content_digest
+from rom.files import atomic_path, content_digest, file_digest
 from rom.interface import ModalInterface
 
 __all__ = ["ENSEMBLE_MEMBERS", "KickEnsemble", "KickSearch", "interacts_at", "kick_threshold",
@@ -261,33 +261,40 @@ def speed_task(face, settings, speed, extra=None) -> tuple[Row, bytes]:
         return Row.of(result), path.read_bytes()
 
 
-def _resume_keys(resume: str, settings: RunSettings, speeds, extra: dict) -> list[str]:
+def _resume_keys(resume: str, face: ModalInterface, settings: RunSettings, speeds,
+                 extra: dict) -> list[str]:
     """Each speed's content address: the caller's key (what made the interface, the code), the
-    run settings, the speed exactly and the extras (kick)."""
-    base = json.dumps([resume, asdict(settings), repr(sorted(extra.items()))], sort_keys=True,
-                      default=repr)
+    model integrated (its basis and every mode's frequency: the cheap basis and the full order
+    of rom.basis = "auto" run from the same files), the run settings, the speed exactly and
+    the extras (kick)."""
+    model = [face.basis, face.n_modes, content_digest(
+        np.ascontiguousarray(face.disk.omega).tobytes(),
+        np.ascontiguousarray(face.casing.omega).tobytes())]
+    base = json.dumps([resume, model, asdict(settings), repr(sorted(extra.items()))],
+                      sort_keys=True, default=repr)
     return [content_digest(base.encode(), float(w).hex().encode()) for w in speeds]
 
 
-def _finished(directory: Path, files, keys) -> dict[int, Row]:
-    """The speeds a previous, interrupted run of the same sweep finished: their record's key
-    is this run's and their file is the one recorded (by digest)."""
+def _finished(directory: Path, files, keys) -> tuple[dict[int, Row], dict]:
+    """The speeds a previous, interrupted run of the same sweep finished (their record's key
+    is this run's and their file is the one recorded, by digest), and their record."""
     try:
         record = json.loads((directory / RESUME_FILE).read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError):
-        return {}
-    done = {}
+        return {}, {}
+    done, kept = {}, {}
     for i, (name, key) in enumerate(zip(files, keys, strict=True)):
         entry = record.get(name) if isinstance(record, dict) else None
         if not isinstance(entry, dict) or entry.get("key") != key:
             continue
         try:
-            if content_digest((directory / name).read_bytes()) != entry.get("digest"):
+            if file_digest(directory / name) != entry.get("digest"):
                 continue
             done[i] = Row.from_dict(entry.get("row"), str(directory / RESUME_FILE))
         except (OSError, ValueError):
             continue
-    return done
+        kept[name] = entry
+    return done, kept
 
 
 def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory: str | Path,
@@ -308,11 +315,8 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
     directory.mkdir(parents=True, exist_ok=True)
     speeds = [float(s) for s in speeds]
     files = [simulation_filename(i) for i in range(len(speeds))]
-    keys = _resume_keys(resume, settings, speeds, extra) if resume is not None else None
-    done = _finished(directory, files, keys) if keys is not None else {}
-    record = {files[i]: {"key": keys[i], "digest": content_digest((directory / files[i])
-                                                                  .read_bytes()),
-                         "row": row.as_dict()} for i, row in done.items()}
+    keys = _resume_keys(resume, face, settings, speeds, extra) if resume is not None else None
+    done, record = _finished(directory, files, keys) if keys is not None else ({}, {})
     bar = None
     if progress:
         from tqdm import tqdm
@@ -329,21 +333,24 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
         # no more in flight than there are workers: a task waits here, not in a pipe to the
         # workers, so that stopping them (Ctrl-C) leaves nothing half-sent behind
         todo = [(i, w) for i, w in enumerate(speeds) if i not in done][::-1]
-        limit, pending = engine.workers, {}
+        # (local workers only: a Dask cluster takes every task at once, and grows)
+        limit = engine.workers if isinstance(engine, LocalEngine) else len(todo)
+        pending = {}
         while todo or pending:
             while todo and len(pending) < limit:
                 i, w = todo.pop()
                 pending[engine.submit(speed_task, shared, settings, w, extra)] = i
             for fut in engine.wait_any(pending):
                 i = pending.pop(fut)
-                rows[i], data = fut.result()
+                row, data = fut.result()
                 with atomic_path(directory / files[i]) as tmp:
                     Path(tmp).write_bytes(data)
                 if keys is not None:  # recorded once its file is there
                     record[files[i]] = {"key": keys[i], "digest": content_digest(data),
-                                        "row": rows[i].as_dict()}
+                                        "row": row.as_dict()}
                     with atomic_path(directory / RESUME_FILE) as tmp:
                         Path(tmp).write_text(json.dumps(record))
+                rows[i] = row  # finished: written (and recorded), counted by Interrupted
                 if bar is not None:
                     bar.update()
     except KeyboardInterrupt:  # Ctrl-C: the workers stopped, no sweep.npz written

@@ -476,9 +476,10 @@ def _cmd_export(args) -> int:
         sweep = read_sweep(case.out) if (case.out / "sim" / "sweep.npz").is_file() else None
         if sweep is not None and args.speed is not None:
             lo, hi = float(sweep.omega.min()), float(sweep.omega.max())
-            if not lo <= args.speed <= hi:
+            slack = 0.005 + 1e-9 * hi  # the speeds as show prints them (.2f)
+            if not lo - slack <= args.speed <= hi + slack:
                 raise InputError(f"--speed: expected a swept speed of {case.name}, in "
-                                 f"[{lo:g}, {hi:g}] rad/s, got {args.speed:g}")
+                                 f"[{lo:.2f}, {hi:.2f}] rad/s, got {args.speed:g}")
         target = case.out / "paraview"
         # into a fresh folder renamed when complete: nothing half-written looks finished;
         # mkdtemp's folder is the user's alone (0700), the export's takes the umask

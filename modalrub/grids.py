@@ -20,7 +20,8 @@ from modalrub.checks import (
 from modalrub.errors import CaseError
 from modalrub.schema import MAP_KEYS, SECTIONS, Case, dotted_keys, format_value
 
-__all__ = ["MAX_GRID_POINTS", "check_grid_values", "grid_points", "override", "with_grid"]
+__all__ = ["MAX_GRID_POINTS", "check_grid_values", "check_map", "grid_points", "override",
+           "with_grid"]
 
 # keys a study grid may not vary: the speed axis and the map itself; the outputs change no result
 _NOT_VARIED = {f"study.{k}": "it sets the speed axis of the map (vary the speeds with "
@@ -79,21 +80,27 @@ def grid_points(case: Case, *, path=None) -> list[tuple[dict, Case]]:
     if count > MAX_GRID_POINTS:
         raise CaseError(where, "study.grid", f"{count} combinations of values (bound "
                         f"{MAX_GRID_POINTS})")
-    points, estimates = [], []
+    points = []
     for combo in itertools.product(*grid.values()):
         values = dict(zip(grid, combo, strict=True))
         point = override(case, values)
         try:
             check_consistency(where, point)
-            if point.study.speed_unit != "critical":  # else known once the modes are
-                estimates.append(check_run_size(where, point))
         except CaseError as err:
             at = ", ".join(f"{k} = {format_value(v)}" for k, v in values.items())
             raise CaseError(where, "study.grid", f"at {at}: {err.key}: {err.message}") from None
         points.append((values, point))
-    if estimates:
-        check_map_size(where, case, estimates)
     return points
+
+
+def check_map(case: Case, points, *, path=None) -> None:
+    """Refuse a map whose combinations together are absurd in time steps or result files
+    (modalrub.checks.check_map_size; speeds in rad/s: the others are known with the modes).
+    Called when the map is run, so that show and clean still read an existing one."""
+    if case.study.speed_unit == "critical":
+        return
+    where = path if path is not None else case.path
+    check_map_size(where, case, [check_run_size(where, point) for _, point in points])
 
 
 def with_grid(case: Case, grid: dict, *, source: str = "--set") -> Case:
@@ -102,6 +109,7 @@ def with_grid(case: Case, grid: dict, *, source: str = "--set") -> Case:
     checked = {k: check_grid_values(source, k, v, label=k) for k, v in grid.items()}
     merged = {**case.grid, **checked}
     new = case.replace(study=dataclasses.replace(case.study, grid=tuple(merged.items())))
+    check_consistency(source, new)  # the adaptive map's keys, now that it is one
     grid_points(new, path=source)
     return new
 

@@ -52,7 +52,7 @@ from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
 from modalrub.errors import CaseError
-from modalrub.grids import grid_points
+from modalrub.grids import check_map, grid_points
 from modalrub.schema import SECTIONS, Case, format_value
 from modalrub.stages import Stage, mesh, modes, rom, simulate
 from rom import atomic_path
@@ -316,6 +316,7 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
 
     start = time.perf_counter()
     points = grid_points(case)
+    check_map(case, points)
     if not points:
         raise ValueError(f"{case.name}: no study grid ([study.grid] or --set)")
     coarse = tuple(sorted(set(case.speed_values())))
@@ -410,7 +411,8 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                     continue
                 _, c, u, key = job
                 row, data, code = fut.result()
-                _same_code(engine, code, _worker_code())
+                _same_code(engine, code, _digest([_code(simulate.STAGE, memo),
+                                                  _task_code(memo)]))
                 w = u * c.scale
                 _store(where / f"run-{key}", {"speed.npz": data},
                        {"key": key, "structure": c.structure, "omega": w,

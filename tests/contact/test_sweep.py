@@ -305,6 +305,14 @@ def test_an_interrupted_sweep_goes_on_where_it_stopped(tmp_path, face):
     changed = Counting()
     run(changed, s=dataclasses.replace(settings, friction=0.2))
     assert changed.submitted == speeds
+    # another model from the same files and settings (rom.basis = "auto"'s two routes write
+    # into one out/sim/): nothing of the other's is reused
+    stiffer = dataclasses.replace(face, disk=dataclasses.replace(face.disk,
+                                                                 omega=face.disk.omega * 1.01))
+    model = Counting()
+    run_sweep(stiffer, dataclasses.replace(settings, friction=0.2), speeds,
+              directory=tmp_path / "sim", engine=model, resume="k")
+    assert model.submitted == speeds
     run(Counting(), key="k")  # the record of the first settings again
     path = tmp_path / "sim" / resumed.files[3]
     path.write_bytes(path.read_bytes()[:1000])

@@ -1,7 +1,9 @@
 """The command line: help for every command, one-line errors with exit status 2."""
 
+import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -310,9 +312,16 @@ def test_ctrl_c_stops_the_workers_and_exits_130_in_one_line(tmp_path):
                             preexec_fn=lambda: signal.signal(signal.SIGINT,
                                                              signal.default_int_handler))
     sim = case / "out" / "sim"
+
+    def recorded():  # speeds recorded as finished (contact.sweep.run_sweep's resume)
+        try:
+            return len(json.loads((sim / ".finished.json").read_text()))
+        except (OSError, ValueError):
+            return 0
+
     try:
         deadline = time.monotonic() + 100
-        while not list(sim.glob("speed-*.npz")) and time.monotonic() < deadline:
+        while not recorded() and time.monotonic() < deadline:
             time.sleep(0.05)
             assert proc.poll() is None, "the sweep ended before it was interrupted"
         os.killpg(proc.pid, signal.SIGINT)
@@ -328,16 +337,22 @@ def test_ctrl_c_stops_the_workers_and_exits_130_in_one_line(tmp_path):
     done = int(lines[0].split("after ")[1].split(" of ")[0])
     assert 1 <= done < 6 and " of 6 speeds;" in lines[0]
     assert not (sim / "sweep.npz").exists()
-    # nothing of the group runs on (the stopped workers are reaped within a few seconds)
+    # nothing of the group runs on (a stopped worker may stay a zombie until it is reaped)
+    def alive():
+        left = []
+        for stat in Path("/proc").glob("[0-9]*/stat"):
+            try:
+                fields = stat.read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[2]) == proc.pid and fields[0] != "Z":
+                left.append(stat.parent.name)
+        return left
+
     deadline = time.monotonic() + 10
-    while time.monotonic() < deadline:
-        try:
-            os.killpg(proc.pid, 0)
-        except ProcessLookupError:
-            break
+    while alive() and time.monotonic() < deadline:
         time.sleep(0.1)
-    else:
-        raise AssertionError("a process of the sweep outlived it")
+    assert not alive(), "a process of the sweep outlived it"
     # run again: the finished speeds are kept (contact.sweep.run_sweep's resume), the
     # others computed
     again = _modalrub("run", str(case), "--jobs", "2", "--until", "simulate")

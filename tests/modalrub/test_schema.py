@@ -108,14 +108,10 @@ def _assert_refused(text, key, words):
         ('[study]\nkick = "threshold"\n[study.grid]\n"contact.friction" = [0.1, 0.2]\n',
          "study.kick", "expected 'single' with a study grid"),
         # an adaptive map's tolerance: at least the widest coarse interval (5 rad/s) over 2^20
-        # (it bisected to adjacent floats and looped before), and a map's total results (100
-        # combinations of the default sweep, 0.657 GiB each at the extension cap, over 16 GiB)
+        # (it bisected to adjacent floats and looped before)
         ('[study]\nadaptive = true\nrefine_tolerance = 1e-300\n[study.grid]\n'
          '"contact.friction" = [0.1, 0.2]\n', "study.refine_tolerance",
          "expected at least 4.77e-06 rad/s"),
-        ('[study.grid]\n"contact.friction" = [' + ", ".join(f"{i / 10:g}" for i in range(10))
-         + ']\n"disk.damping" = [' + ", ".join(f"{i / 1000:g}" for i in range(1, 11)) + "]\n",
-         "study.grid", "the map would write 65.7 GiB of results (100 combinations of 21 speeds"),
         ('[time]\nscheme = "exact"\n[contact]\nmethod = "penalty"\n', "time.scheme",
          "expected 'central' with contact.method = 'penalty'"),
     ],
@@ -248,3 +244,23 @@ def test_the_route_keys_of_auto_rerun_the_simulate_stage_alone():
         "rom")
     assert "rom.auto" in simulate.STAGE.sections
     assert "rom.auto" not in modes.STAGE.sections + rom.STAGE.sections
+
+
+def test_a_map_is_bounded_as_a_whole_when_it_runs():
+    # a map's total results (100 combinations of the default sweep, 0.657 GiB each at the
+    # extension cap: over the 16 GiB of a plain sweep) are refused when it runs, naming
+    # study.grid; loading it (show, clean) still works. The same bound holds for a grid
+    # given by --set, whose adaptive keys are checked as the case file's are
+    from modalrub.grids import check_map, grid_points, with_grid
+
+    text = ('[study.grid]\n"contact.friction" = [' + ", ".join(f"{i / 10:g}" for i in range(10))
+            + ']\n"disk.damping" = [' + ", ".join(f"{i / 1000:g}" for i in range(1, 11)) + "]\n")
+    case = parse_case(text, "case.toml")
+    with pytest.raises(CaseError, match=r"study.grid: the map would write 65.7 GiB of results "
+                                        r"\(100 combinations of 21 speeds"):
+        check_map(case, grid_points(case))
+    check_map(parse_case('[study.grid]\n"contact.friction" = [0.1, 0.2]\n'),
+              grid_points(parse_case('[study.grid]\n"contact.friction" = [0.1, 0.2]\n')))
+    adaptive = parse_case("[study]\nadaptive = true\nrefine_tolerance = 1e-300\n", "case.toml")
+    with pytest.raises(CaseError, match="study.refine_tolerance: expected at least 4.77e-06"):
+        with_grid(adaptive, {"contact.friction": [0.1, 0.2]})

@@ -60,7 +60,7 @@ def test_export_refuses_speeds_it_cannot_export_and_follows_the_umask(tmp_path, 
     for speed, words in (("nan", "expected a speed in rad/s > 0, got nan"),
                          ("inf", "expected a speed in rad/s > 0, got inf"),
                          ("-1", "expected a speed in rad/s > 0, got -1"),
-                         (f"{2 * hi:g}", f"in [{lo:g}, {hi:g}] rad/s, got {2 * hi:g}")):
+                         (f"{2 * hi:g}", f"in [{lo:.2f}, {hi:.2f}] rad/s, got {2 * hi:g}")):
         assert main(["export", str(case_dir), "--speed", speed]) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and words in err[0], err

@@ -61,46 +61,45 @@ def checked_sweep(cheap: ModalInterface, reference: ModalInterface, settings: Ru
                       progress=progress, engine=engine, **extra)
     sample = check_sample(first.motion, stride)
     scratch = directory / "reference"
-    try:
-        checked = run_sweep(reference, reference_settings, [speeds[i] for i in sample],
-                            directory=scratch, jobs=jobs, progress=progress, engine=engine,
-                            **extra)
-        agree = {i: (first.motion[i] == "damped") == (checked.motion[j] == "damped")
-                 for j, i in enumerate(sample)}
-        disagreed = sum(not a for a in agree.values())
-        escalated = disagreed > tolerance
-        # the reference's row and file of each speed it ran: the checked ones, and the others
-        # when escalated
-        by_ref = {i: (row, scratch / simulation_filename(j))
-                  for j, (i, row) in enumerate(zip(sample, checked.rows(), strict=True))}
-        rest = [i for i in range(len(speeds)) if i not in by_ref] if escalated else []
-        if rest:
-            more = run_sweep(reference, reference_settings, [speeds[i] for i in rest],
-                             directory=scratch / "rest", jobs=jobs, progress=progress,
-                             engine=engine, **extra)
-            by_ref.update({i: (row, scratch / "rest" / simulation_filename(j))
-                           for j, (i, row) in enumerate(zip(rest, more.rows(), strict=True))})
-        rows, per_speed = [], []
-        cheap_rows = first.rows()
-        for i, w in enumerate(speeds):
-            if i in agree:
-                row, source = by_ref[i]
-                entry = {"omega": w, "model": names[1], "checked_by": names[1],
-                         names[0]: first.motion[i], "agree": agree[i]}
-            elif escalated:
-                row, source = by_ref[i]
-                entry = {"omega": w, "model": names[1], "checked_by": None,
-                         names[0]: first.motion[i], "agree": None}
-            else:
-                row, source = cheap_rows[i], None
-                entry = {"omega": w, "model": names[0], "checked_by": None, "agree": None}
-            if source is not None:
-                with atomic_path(directory / simulation_filename(i)) as tmp:
-                    shutil.copyfile(source, tmp)
-            rows.append(row)
-            per_speed.append(entry)
-    except BaseException:  # interrupted or failed: the reference's finished runs are kept
-        raise              # for the next run (run_sweep's resume)
+    # interrupted or failed, the scratch stays: the reference's finished runs are kept for
+    # the next run (run_sweep's resume); removed once the sweep is complete
+    checked = run_sweep(reference, reference_settings, [speeds[i] for i in sample],
+                        directory=scratch, jobs=jobs, progress=progress, engine=engine,
+                        **extra)
+    agree = {i: (first.motion[i] == "damped") == (checked.motion[j] == "damped")
+             for j, i in enumerate(sample)}
+    disagreed = sum(not a for a in agree.values())
+    escalated = disagreed > tolerance
+    # the reference's row and file of each speed it ran: the checked ones, and the others
+    # when escalated
+    by_ref = {i: (row, scratch / simulation_filename(j))
+              for j, (i, row) in enumerate(zip(sample, checked.rows(), strict=True))}
+    rest = [i for i in range(len(speeds)) if i not in by_ref] if escalated else []
+    if rest:
+        more = run_sweep(reference, reference_settings, [speeds[i] for i in rest],
+                         directory=scratch / "rest", jobs=jobs, progress=progress,
+                         engine=engine, **extra)
+        by_ref.update({i: (row, scratch / "rest" / simulation_filename(j))
+                       for j, (i, row) in enumerate(zip(rest, more.rows(), strict=True))})
+    rows, per_speed = [], []
+    cheap_rows = first.rows()
+    for i, w in enumerate(speeds):
+        if i in agree:
+            row, source = by_ref[i]
+            entry = {"omega": w, "model": names[1], "checked_by": names[1],
+                     names[0]: first.motion[i], "agree": agree[i]}
+        elif escalated:
+            row, source = by_ref[i]
+            entry = {"omega": w, "model": names[1], "checked_by": None,
+                     names[0]: first.motion[i], "agree": None}
+        else:
+            row, source = cheap_rows[i], None
+            entry = {"omega": w, "model": names[0], "checked_by": None, "agree": None}
+        if source is not None:
+            with atomic_path(directory / simulation_filename(i)) as tmp:
+                shutil.copyfile(source, tmp)
+        rows.append(row)
+        per_speed.append(entry)
     shutil.rmtree(scratch, ignore_errors=True)
     info = dict(first.info)
     info["steps"] = [r.step for r in rows]

@@ -166,8 +166,8 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False,
         if engine is not None:
             engine.close()
     if sweep.info.get("resumed"):
-        print(f"simulate: {sweep.info['resumed']} of {len(sweep)} speeds kept from the "
-              "interrupted run of this sweep", file=sys.stderr)
+        print(f"simulate: {sweep.info['resumed']} of {len(sweep)} speeds kept from "
+              "an earlier run of this sweep (same inputs, code and settings)", file=sys.stderr)
     lines = guard.sweep_warnings(sweep.omega, sweep.solver_failures, sweep.info)
     for line in lines:  # the atlas's failing regions, and the solver's failures
         print(line, file=sys.stderr)

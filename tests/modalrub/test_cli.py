@@ -357,6 +357,6 @@ def test_ctrl_c_stops_the_workers_and_exits_130_in_one_line(tmp_path):
     # others computed
     again = _modalrub("run", str(case), "--jobs", "2", "--until", "simulate")
     assert again.returncode == 0, again.stderr
-    kept = [x for x in again.stderr.splitlines() if "kept from the interrupted run" in x]
+    kept = [x for x in again.stderr.splitlines() if "kept from an earlier run" in x]
     assert len(kept) == 1 and kept[0].startswith("simulate: ") and \
         int(kept[0].split()[1]) >= done and " of 6 speeds" in kept[0]

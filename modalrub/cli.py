@@ -179,6 +179,10 @@ _BASIS_KEYS = {"name": _TEXT, "modes": _NUMBER, "casing_modes": _NUMBER,
 _VERDICT_KEYS = {"route": _TEXT, "cheap": _TEXT, "reference": _TEXT, "reason": _TEXT,
                  "checked": _NUMBER, "disagreed": _NUMBER, "tolerance": _MAYBE_NUMBER,
                  "escalated": _FLAG, "step_ratio": _NUMBER, "direct_ratio": _NUMBER}
+_MAP_COUNTS = ("combinations", "runs", "equivalent_runs", "computed", "cached")
+_MAP_ROW_KEYS = {"omega": _NUMBER, "motion": _TEXT, "contact_fraction": _NUMBER,
+                 "tail_amplitude": _NUMBER, "confidence": _TEXT,
+                 "critical_speed_analytic": _MAYBE_NUMBER, "reason": _TEXT, "point": _TEXT}
 _VERDICT_REQUIRED = {"unchecked": ("cheap", "reason"), "direct": ("cheap", "reference"),
                      "checked": ("cheap", "reference", "checked", "disagreed", "tolerance",
                                  "escalated")}
@@ -242,6 +246,21 @@ def _check_summary(path, s: dict) -> None:
     if "run_settings" in s:
         table("run_settings", s["run_settings"], {"method": _TEXT, "friction": _NUMBER},
               ("method", "friction"))
+    if "map" in s and "study" in s:  # what _show_map and map_csv read
+        info = s["study"]
+        table("study", info, {k: _NUMBER for k in _MAP_COUNTS} | {
+            "engine": _TEXT, "speed_unit": _TEXT, "adaptive": _FLAG,
+            "refine_tolerance": _MAYBE_NUMBER}, ("keys", *_MAP_COUNTS, "engine",
+                                                 "speed_unit"))
+        keys = info["keys"]
+        if not (isinstance(keys, list) and all(isinstance(k, str) for k in keys)):
+            bad("study.keys", "a list of case keys", keys)
+        if not isinstance(s["map"], list):
+            bad("map", "a list of rows", s["map"])
+        for i, r in enumerate(s["map"]):
+            table(f"map[{i}]", r, _MAP_ROW_KEYS, (*_MAP_ROW_KEYS, *keys))
+            if r["motion"] not in MOTIONS:
+                bad(f"map[{i}].motion", "one of " + ", ".join(MOTIONS), r["motion"])
     for k in ("stages", "provenance"):
         if k in s and not isinstance(s[k], dict):
             bad(k, "an object", s[k])

@@ -278,6 +278,13 @@ def test_a_summary_with_a_bad_key_is_one_line_and_the_other_cases_are_shown(tmp_
            "confidence": "high", "tail_amplitude": 0.01, "revolutions": 200.0}
     good = {"sweep": [row], "critical_speed_numerical": 330.0,
             "run_settings": {"method": "lagrange", "friction": 0.1}}
+    # a map's keys, as modalrub.stages.study writes them (what show and map_csv read)
+    study = {"keys": ["contact.friction"], "combinations": 1, "runs": 1,
+             "equivalent_runs": 1, "computed": 1, "cached": 0, "engine": "local",
+             "speed_unit": "rad/s", "adaptive": False, "refine_tolerance": 1.0}
+    point = {"contact.friction": 0.1, "omega": 330.0, "motion": "sustained",
+             "contact_fraction": 0.5, "tail_amplitude": 0.01, "confidence": "high",
+             "critical_speed_analytic": 343.6, "reason": "", "point": "run-0"}
     damaged = {'sweep[0].motion: expected one of damped, sustained, divergent, '
                'permanent_contact, got "wobbly"': {"sweep": [dict(row, motion="wobbly")]},
                'sweep[0].omega: expected a number, got "330"':
@@ -289,6 +296,13 @@ def test_a_summary_with_a_bad_key_is_one_line_and_the_other_cases_are_shown(tmp_
                "verdicts.route: expected one of unchecked, direct, checked, got \"sideways\"":
                    dict(good, verdicts={"route": "sideways"}),
                "basis.modes: missing": dict(good, basis={"name": "pair"}),
+               'map[0].motion: expected one of damped, sustained, divergent, '
+               'permanent_contact, got "wobbly"': dict(good, study=study, map=[
+                   dict(point, motion="wobbly")]),
+               "map[0].contact.friction: missing": dict(good, study=study, map=[
+                   {k: v for k, v in point.items() if k != "contact.friction"}]),
+               "study.runs: missing": dict(good, study={k: v for k, v in study.items()
+                                                        if k != "runs"}, map=[point]),
                'critical_speed_analytic: expected a number, got "a"':
                    {"frequencies": {"casing": {}, "disk": {}}, "critical_speed_analytic": "a",
                     "omega_c": 1.0, "omega_bd": 1.0}}
@@ -309,3 +323,10 @@ def test_a_summary_with_a_bad_key_is_one_line_and_the_other_cases_are_shown(tmp_
             "rewrites it)"
     assert "c0: model beam" in out and "sustained" in out
     assert main(["show", str(dirs[0][0])]) == 0
+    # the map's keys as written: shown
+    d = tmp_path / "map"
+    (d / "out").mkdir(parents=True)
+    (d / "case.toml").write_text("")
+    (d / "out" / "summary.json").write_text(json.dumps(dict(good, study=study, map=[point])))
+    assert main(["show", str(d)]) == 0 and main(["show", "--csv", str(d)]) == 0
+    assert "map over contact.friction (1 combinations" in capsys.readouterr().out

@@ -228,7 +228,9 @@ class DaskEngine:
                     self._cluster = distributed.LocalCluster(
                         n_workers=max(1, int(jobs)), threads_per_worker=1, processes=True,
                         host="127.0.0.1", dashboard_address=None,
-                        silence_logs=logging.ERROR, memory_limit=0)
+                        # a task's error reaches the caller, which names it: not the
+                        # workers' dumps of it too
+                        silence_logs=logging.CRITICAL, memory_limit=0)
                 finally:
                     if previous is not None:
                         signal.signal(signal.SIGINT, previous)

@@ -230,6 +230,10 @@ def _cached_row(directory: Path):
         return None
 
 
+class RunFailed(RuntimeError):
+    """A map's run raised: the combination and the speed, then the run's own error."""
+
+
 def _same_code(engine, theirs: str, ours: str) -> None:
     """Refuse a result computed by other code than this client's (a Dask worker started from
     another checkout): stored under this code's content address, it would poison the
@@ -410,7 +414,12 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                     structure_ready(job[1], record)
                     continue
                 _, c, u, key = job
-                row, data, code = fut.result()
+                try:
+                    row, data, code = fut.result()
+                except Exception as err:  # the run's own failure, named by its combination
+                    at = ", ".join(f"{k} = {format_value(v)}" for k, v in c.values.items())
+                    raise RunFailed(f"the run at {at}, {u * c.scale:g} rad/s failed: "
+                                    f"{type(err).__name__}: {err}") from err
                 _same_code(engine, code, _digest([_code(simulate.STAGE, memo),
                                                   _task_code(memo)]))
                 w = u * c.scale

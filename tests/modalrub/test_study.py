@@ -513,3 +513,26 @@ def test_bisection_stops_at_adjacent_floats():
     b = math.nextafter(a, 400.0)
     assert study.next_speeds({a: "damped", b: "sustained"}, 0.0) == []
     assert study.next_speeds({a: "damped", 301.0: "sustained"}, 0.0) == [300.5]
+
+
+def test_a_failing_run_is_named_by_its_combination(tmp_path, monkeypatch, capsys):
+    # a run that raises inside a map: one line naming the combination and the speed, then
+    # the run's error (it was the bare error, and the workers' dumps of it)
+    from contact import sweep
+
+    real = sweep.speed_task
+
+    def failing(face, settings, speed, extra=None):
+        if settings.friction == 0.5 and speed == 340.0:
+            raise ZeroDivisionError("division by zero")
+        return real(face, settings, speed, extra)
+
+    monkeypatch.setattr(sweep, "speed_task", failing)
+    case = _case(tmp_path)
+    with pytest.raises(study.RunFailed, match=r"^the run at contact.friction = 0.5, 340 rad/s "
+                                              r"failed: ZeroDivisionError: division by zero$"):
+        _run(case)
+    monkeypatch.undo()
+    again = _run(load_case(case.path))["study"]  # what finished is cached, the rest computed
+    assert again["runs"] == 6 and again["computed"] >= 1 and \
+        again["computed"] + again["cached"] == 6

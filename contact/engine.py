@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import contextlib
+import dataclasses
 import logging
 import multiprocessing
 import os
@@ -103,10 +104,28 @@ def _main_thread() -> bool:
     return threading.current_thread() is threading.main_thread()
 
 
-def _ignore_interrupts() -> None:
-    """A local worker's initializer: Ctrl-C reaches the whole process group, and the caller
-    alone handles it (it stops the workers), so that no worker prints its own traceback."""
+@dataclasses.dataclass(frozen=True)
+class _Shared:
+    """What a task carries in place of an object :meth:`LocalEngine.share` sent to the
+    workers when they started."""
+
+    index: int
+
+
+_WORKER_SHARED: dict[int, object] = {}
+
+
+def _start_worker(shared: dict) -> None:
+    """A local worker's initializer: the shared objects, once; and Ctrl-C ignored (it reaches
+    the whole process group, and the caller alone handles it, stopping the workers, so that
+    no worker prints its own traceback)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _WORKER_SHARED.update(shared)
+
+
+def _with_shared(fn, args):
+    """``fn(*args)`` on a worker, each :class:`_Shared` token replaced by its object."""
+    return fn(*(_WORKER_SHARED[a.index] if isinstance(a, _Shared) else a for a in args))
 
 
 class _Deferred(cf.Future):
@@ -134,31 +153,40 @@ class LocalEngine:
 
     def __init__(self, jobs: int = 1):
         self.jobs = max(1, min(int(jobs), os.cpu_count() or 1))
-        self._pool = None
+        self._pool = None  # started at the first task
+        self._shared: dict[int, object] = {}
         self._order = 0
-        if self.jobs > 1:
-            self._pool = cf.ProcessPoolExecutor(
-                max_workers=self.jobs, mp_context=multiprocessing.get_context("forkserver"),
-                initializer=_ignore_interrupts)
 
     @property
     def workers(self) -> int:
         return self.jobs
 
     def share(self, obj):
-        return obj
+        """Before the workers start, ``obj`` goes to each of them once, when it starts (a
+        task then carries a small token, not the object); after, with every task."""
+        if self.jobs == 1 or self._pool is not None:
+            return obj
+        token = _Shared(len(self._shared))
+        self._shared[token.index] = obj
+        return token
 
     def submit(self, fn, *args):
-        if self._pool is None:
+        if self.jobs == 1:
             self._order += 1
             fut = _Deferred(fn, args)
             fut.order = self._order
             return fut
+        if self._pool is None:
+            self._pool = cf.ProcessPoolExecutor(
+                max_workers=self.jobs, mp_context=multiprocessing.get_context("forkserver"),
+                initializer=_start_worker, initargs=(self._shared,))
+        if any(isinstance(a, _Shared) for a in args):
+            return self._pool.submit(_with_shared, fn, args)
         return self._pool.submit(fn, *args)
 
     def wait_any(self, futures):
         futures = list(futures)
-        if self._pool is None:
+        if self.jobs == 1:
             done = {f for f in futures if f.done()}
             if not done:
                 first = min(futures, key=lambda f: f.order)
@@ -173,6 +201,11 @@ class LocalEngine:
         if self._pool is not None:
             if abort:  # the running tasks are not waited for: their workers are stopped
                 workers = list((getattr(self._pool, "_processes", None) or {}).values())
+                # a task half-written into a stopped worker's pipe would block the pool's
+                # feeder thread, and the interpreter's exit waits for it: not joined
+                queue = getattr(self._pool, "_call_queue", None)
+                if queue is not None:
+                    queue.cancel_join_thread()
                 self._pool.shutdown(wait=False, cancel_futures=True)
                 for p in workers:
                     p.terminate()

@@ -11,6 +11,13 @@ adaptive map) does not care where they go:
   the workers once, and returns what to pass to ``submit`` in its place;
 - ``close()`` (or ``with``) stops what the engine started.
 
+A task keeps what it runs, so that an engine that loses a worker sends the worker's tasks
+again, elsewhere or to its replacement (and the shared objects the worker held, when no other
+worker has them): a local worker killed by the system, a Dask worker lost with the shared
+modal interface. ``RETRIES`` losses in a row end the run with :class:`EngineError`, as do a
+cluster left without a worker for ``WORKER_TIMEOUT`` seconds and a lost scheduler; what
+finished by then was handed back to the caller (and written: the run resumes from it).
+
 :class:`LocalEngine` runs the tasks in this process (``jobs`` = 1) or in ``jobs`` worker
 processes (``concurrent.futures``, forkserver: forking a process that holds threads, numba's or
 BLAS's, can deadlock). :class:`DaskEngine` sends them to a Dask distributed scheduler: an
@@ -34,11 +41,13 @@ import os
 import signal
 import time
 import warnings
+from concurrent.futures.process import BrokenProcessPool
 
 __all__ = ["DaskEngine", "EngineError", "Interrupted", "LocalEngine", "open_engine"]
 
 CONNECT_TIMEOUT = 5.0  # s to reach a scheduler
 WORKER_TIMEOUT = 10.0  # s for a reached scheduler to have a worker
+RETRIES = 3  # losses of workers in a row that a run survives
 
 
 class EngineError(ValueError):
@@ -128,6 +137,27 @@ def _with_shared(fn, args):
     return fn(*(_WORKER_SHARED[a.index] if isinstance(a, _Shared) else a for a in args))
 
 
+class _Task:
+    """A task given to workers: what it runs, so that it can be sent again if its worker is
+    lost, and the future of its latest try (whose ``result()`` is the task's)."""
+
+    __slots__ = ("args", "fn", "future")
+
+    def __init__(self, fn, args, future):
+        self.fn, self.args, self.future = fn, args, future
+
+    def result(self):
+        return self.future.result()
+
+    def done(self) -> bool:
+        return self.future.done()
+
+
+def _lost(what: str, retries: int) -> EngineError:
+    return EngineError(f"{what} {retries} times in a row; what finished is kept (run again "
+                       "to go on)")
+
+
 class _Deferred(cf.Future):
     """A task of ``LocalEngine`` with one job: run in this process when waited for, one at a
     time in the order submitted (so that each result is handled, and written, before the next
@@ -156,6 +186,7 @@ class LocalEngine:
         self._pool = None  # started at the first task
         self._shared: dict[int, object] = {}
         self._order = 0
+        self._losses = 0  # worker losses since a task last finished
 
     @property
     def workers(self) -> int:
@@ -176,6 +207,9 @@ class LocalEngine:
             fut = _Deferred(fn, args)
             fut.order = self._order
             return fut
+        return _Task(fn, args, self._send(fn, args))
+
+    def _send(self, fn, args):
         if self._pool is None:
             self._pool = cf.ProcessPoolExecutor(
                 max_workers=self.jobs, mp_context=multiprocessing.get_context("forkserver"),
@@ -193,8 +227,25 @@ class LocalEngine:
                 first.run()
                 done = {first}
             return done
-        done, _ = cf.wait(futures, return_when=cf.FIRST_COMPLETED)
-        return done
+        while True:
+            done, _ = cf.wait([t.future for t in futures], return_when=cf.FIRST_COMPLETED)
+            broken = any(not f.cancelled() and isinstance(f.exception(), BrokenProcessPool)
+                         for f in done)
+            if not broken:
+                self._losses = 0
+                return {t for t in futures if t.future in done}
+            # a worker died (killed by the system: out of memory, a signal): the pool is
+            # broken, every task it held fails; a new pool runs them again
+            self._losses += 1
+            if self._losses > RETRIES:
+                raise _lost("a local worker process died (killed by a signal or by the "
+                            "system, out of memory?)", RETRIES + 1)
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+            for t in futures:
+                f = t.future
+                if f.cancelled() or isinstance(f.exception(), BrokenProcessPool):
+                    t.future = self._send(t.fn, t.args)
 
     def close(self, *, abort: bool = False) -> None:
         """Stop the workers: once their tasks are done, or (``abort``: Ctrl-C) now."""
@@ -222,6 +273,41 @@ class LocalEngine:
         self.close(abort=kind is not None and issubclass(kind, KeyboardInterrupt))
 
 
+class _Scattered:
+    """An object :meth:`DaskEngine.share` scattered: the object (to scatter again) and its
+    future on the cluster."""
+
+    __slots__ = ("future", "obj")
+
+    def __init__(self, obj, future):
+        self.obj, self.future = obj, future
+
+
+class _DaskTask(_Task):
+    """A task on Dask. A finished task's result lives on its worker until fetched: lost
+    with it (and not recomputed by Dask when its shared input went too), the task is sent
+    again. A task whose workers kept dying under it (Dask's ``KilledWorker``, after its
+    ``allowed-failures``) is the engine's failure, not the run's."""
+
+    __slots__ = ("engine",)
+
+    def __init__(self, fn, args, future, engine):
+        super().__init__(fn, args, future)
+        self.engine = engine
+
+    def result(self):
+        import distributed
+
+        while True:
+            try:
+                return self.future.result()
+            except distributed.client.FutureCancelledError:
+                self.engine._recover([self])
+            except distributed.KilledWorker as err:
+                raise EngineError(f"Dask: the workers running a task died each time ({err});"
+                                  " what finished is kept (run again to go on)") from None
+
+
 class DaskEngine:
     """Tasks on a Dask distributed cluster: the scheduler at ``address``, or, without one, a
     ``LocalCluster`` of ``jobs`` single-threaded worker processes (no dashboard).
@@ -242,10 +328,15 @@ class DaskEngine:
                               "installs it") from None
         self.address = address
         self._cluster = None
-        # the cluster's and the client's own chatter (reconnection attempts, worker start-up)
-        # is not the run's: its errors reach the caller as exceptions
-        for name in ("distributed", "tornado"):
-            logging.getLogger(name).setLevel(logging.ERROR)
+        self._scattered: list[_Scattered] = []
+        self._losses = 0
+        self.worker_timeout = worker_timeout
+        # the cluster's and the client's own chatter (reconnection attempts, worker start-up,
+        # lost workers and data) is not the run's: what ends a run reaches the caller as an
+        # exception
+        for name in list(logging.root.manager.loggerDict):  # Dask sets some one by one
+            if name.partition(".")[0] in ("distributed", "tornado"):
+                logging.getLogger(name).setLevel(logging.CRITICAL)
         start = time.perf_counter()
         if address is None:
             with warnings.catch_warnings():
@@ -292,16 +383,52 @@ class DaskEngine:
         return max(1, len(self.client.scheduler_info().get("workers", {})))
 
     def share(self, obj):
-        return self.client.scatter(obj, broadcast=True, hash=False)
+        """``obj`` on every worker (scattered); scattered again if every copy is lost."""
+        shared = _Scattered(obj, self.client.scatter(obj, broadcast=True, hash=False))
+        self._scattered.append(shared)
+        return shared
 
     def submit(self, fn, *args):
+        return _DaskTask(fn, args, self._send(fn, args), self)
+
+    def _send(self, fn, args):
+        args = [a.future if isinstance(a, _Scattered) else a for a in args]
         return self.client.submit(fn, *args, pure=False)
 
     def wait_any(self, futures):
         import distributed
 
-        done, _ = distributed.wait(list(futures), return_when="FIRST_COMPLETED")
-        return done
+        futures = list(futures)
+        while True:
+            with contextlib.suppress(distributed.client.FuturesCancelledError):
+                distributed.wait([t.future for t in futures], return_when="FIRST_COMPLETED")
+            status = {t: t.future.status for t in futures}  # read once: it moves
+            lost = [t for t in futures if status[t] == "cancelled"]
+            if not lost:
+                self._losses = 0
+                return {t for t in futures if status[t] != "pending"}
+            self._recover(lost)
+
+    def _recover(self, lost) -> None:
+        """Send the tasks of lost workers again (Dask itself reruns those whose inputs
+        survive: these are the ones whose shared input was lost with every copy of it)."""
+        where = f"the scheduler at {self.address}" if self.address else "the local cluster"
+        if self.client.status != "running":
+            raise EngineError(f"{where} stopped answering (the connection to it is lost); "
+                              "what finished is kept (run again to go on)")
+        self._losses += 1
+        if self._losses > RETRIES:
+            raise _lost(f"{where} lost the workers running this run's tasks", RETRIES + 1)
+        try:
+            self.client.wait_for_workers(1, timeout=self.worker_timeout)
+        except (TimeoutError, OSError):
+            raise EngineError(f"{where} has had no worker for {self.worker_timeout:g} s; "
+                              "what finished is kept (run again to go on)") from None
+        for shared in self._scattered:
+            if shared.future.status != "finished":
+                shared.future = self.client.scatter(shared.obj, broadcast=True, hash=False)
+        for t in lost:
+            t.future = self._send(t.fn, t.args)
 
     def close(self) -> None:
         with contextlib.suppress(Exception):

@@ -264,11 +264,35 @@ class TaskDB(_RelativeDB):
     Entries are written in the order doit saves them, the input states after the stage's
     own values, so a run killed in between leaves the stage stale, never falsely current."""
 
+    # the database path -> why it could not be written (a full disk), for the run to say in
+    # one line (doit prints a traceback for an error of its backend)
+    unsaved: dict[str, str] = {}
+
     def set(self, task_id, dependency, value):
         super().set(task_id, dependency, value)
-        self._conn.execute("insert or replace into doit values (?,?)",
-                           (task_id, self.codec.encode(self._cache[task_id])))
-        self._conn.commit()
+        try:
+            self._conn.execute("insert or replace into doit values (?,?)",
+                               (task_id, self.codec.encode(self._cache[task_id])))
+            self._conn.commit()
+        except (sqlite3.Error, OSError) as err:  # not recorded: the stage reruns next time
+            self._unsaved(err)
+
+    def remove(self, task_id):
+        try:
+            super().remove(task_id)
+        except (sqlite3.Error, OSError) as err:
+            self._unsaved(err)
+
+    def dump(self):
+        try:
+            super().dump()
+        except (sqlite3.Error, OSError) as err:
+            self._unsaved(err)
+            with contextlib.suppress(sqlite3.Error):
+                self._conn.close()
+
+    def _unsaved(self, err) -> None:
+        self.unsaved.setdefault(str(Path(self.name).resolve()), str(err))
 
 
 class _ReadOnlyDB(_RelativeDB):
@@ -414,7 +438,21 @@ def _run_case(case: Case, *, until: str | None, jobs: int, force: bool,
         main = DoitMain(_Loader(case, tasks, reporter), config_filenames=(),
                         extra_config={"BACKEND": {"modalrub": "modalrub.driver:TaskDB"}})
         code = main.run(args)
-        write_summary(case)
+        # the bookkeeping that could not be written (a full disk): one line; what the stages
+        # wrote stays, and what is not recorded runs again next time
+        unwritten = []
+        unsaved = TaskDB.unsaved.pop(str(db.resolve()), None)
+        if unsaved is not None:
+            unwritten.append(f"{db.relative_to(case.directory)} ({unsaved})")
+        try:
+            write_summary(case)
+        except OSError as err:
+            unwritten.append(f"{summary_path(case).relative_to(case.directory)} "
+                             f"({err.strerror or err})")
+        if unwritten:
+            print(f"modalrub: {case.name}: not updated: {', '.join(unwritten)}; what they do "
+                  "not record runs again next time", file=sys.stderr, flush=True)
+            code = code or 1
     if code == 0:
         return 0
     refused = any(isinstance(f["exception"], InputFailed) for f in reporter.failures)

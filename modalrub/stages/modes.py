@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import importlib
 
+import numpy as np
+
+from modalrub.errors import CaseError
 from modalrub.schema import Case
 from modalrub.stages import Stage, StageNotImplemented
 from rom import critical_speed, write_modes
@@ -32,6 +35,29 @@ def _table(modes) -> dict[str, float]:
     return {str(int(k)): float(w) for k, w in zip(modes.ks, modes.frequencies, strict=True)}
 
 
+# a retained pair below this fraction of the other structure's is a mechanism, not a mode: a
+# part held by nothing (numerically zero eigenvalues come out as 0 or as 1e-2 rad/s)
+MECHANISM = 1e-3
+
+
+def _check_pairs(case: Case, disk, casing) -> None:
+    """Refuse a retained pair of zero frequency (a structure with a mechanism at k): nothing
+    downstream means anything with it (a critical speed of the casing's alone, a basis that
+    cannot be normalised)."""
+    k = case.model.nodal_diameter
+    for this, other, where in ((disk, casing, "disk"), (casing, disk, "casing")):
+        low, ref = float(np.min(this.omega)), float(np.min(other.omega))
+        if not (np.isfinite(low) and low > MECHANISM * ref):
+            beside = "casing" if where == "disk" else "disk"
+            held = ("its blades are held by nothing stiff: beam.root_* springs, the 2D disk's "
+                    "shanks, platforms and links" if where == "disk" else
+                    "the ring is held by nothing stiff")
+            raise CaseError(case.path, where, f"the k = {k} pair's frequency is {low:.3g} "
+                            f"rad/s, a mechanism beside the {beside}'s {ref:.4g} rad/s "
+                            f"({held}); expected a pair of positive stiffness, above "
+                            f"{MECHANISM:g} times the other structure's")
+
+
 def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     name = _BACKENDS[case.model.type]
     try:
@@ -42,6 +68,7 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
         raise StageNotImplemented(f"the modes stage for model = '{case.model.type}' is not "
                                   "available in this installation") from None
     disk, casing = backend.compute(case, progress=progress)
+    _check_pairs(case, disk, casing)
     disk_path, casing_path = outputs(case)
     write_modes(disk_path, disk)
     write_modes(casing_path, casing)

@@ -51,6 +51,7 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
+from contact.engine import EngineError
 from modalrub.errors import CaseError
 from modalrub.grids import check_map, grid_points
 from modalrub.schema import SECTIONS, Case, format_value
@@ -239,8 +240,6 @@ def _same_code(engine, theirs: str, ours: str) -> None:
     another checkout): stored under this code's content address, it would poison the
     cache."""
     if theirs != ours:
-        from contact.engine import EngineError
-
         raise EngineError(f"{engine.name}: a worker runs other code than this client (its "
                           f"digest {theirs}, this one's {ours}): update its checkout or "
                           "restart it, and run again")
@@ -416,6 +415,8 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                 _, c, u, key = job
                 try:
                     row, data, code = fut.result()
+                except EngineError:  # the engine's (lost workers), not the run's
+                    raise
                 except Exception as err:  # the run's own failure, named by its combination
                     at = ", ".join(f"{k} = {format_value(v)}" for k, v in c.values.items())
                     raise RunFailed(f"the run at {at}, {u * c.scale:g} rad/s failed: "
@@ -493,7 +494,7 @@ def study_warnings(combos, rows: list[dict]) -> list[str]:
 def _engine_name(engine, scheduler) -> str:
     if getattr(engine, "name", "") == "dask":
         where = scheduler or "LocalCluster"
-        return f"dask ({where}, {engine.workers} workers)"
+        return f"dask ({where}, {engine.workers} worker{'s' * (engine.workers != 1)})"
     return f"local ({getattr(engine, 'workers', 1)} processes)"
 
 

@@ -130,3 +130,21 @@ def test_the_rom_orientation_leaves_the_exported_pairs_as_they_are(tmp_path):
         np.testing.assert_allclose(pair, s.pair, atol=1e-9 * np.abs(s.pair).max())
     rom = reduced_interface(disk, casing)
     assert rom.k == 5
+
+
+@pytest.mark.parametrize("k", [3, 4])
+def test_a_disk_with_a_mechanism_at_k_is_refused_by_the_modes_stage(tmp_path, k):
+    # blades pinned to the shaft (radial spring only): each blade swings about its root, a
+    # zero eigenvalue that comes out as 0 rad/s (k = 3) or as round-off, 1e-2 rad/s (k = 4),
+    # beside the casing's hundreds; before, modes passed it and rom failed with an internal
+    # error (a pair that cannot be normalised)
+    case = _case(tmp_path, f"[model]\nnodal_diameter = {k}\n[beam]\n"
+                 "root_tangential_stiffness = 1e-30\nroot_rotational_stiffness = 1e-30\n")
+    with pytest.raises(CaseError, match=rf"disk: the k = {k} pair's frequency is .* rad/s, a "
+                                        r"mechanism beside the casing's \d+\.\d rad/s"):
+        modes.run(case)
+    assert not (case.out / "modes").exists()
+    # the nominal springs: the same check passes (the pair is 0.98 (k = 3) and 0.57 (k = 4)
+    # of the casing's)
+    summary = modes.run(_case(tmp_path, f"[model]\nnodal_diameter = {k}\n"))
+    assert 0.1 < summary["omega_bd"] / summary["omega_c"] < 10

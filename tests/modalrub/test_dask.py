@@ -5,73 +5,34 @@ processes, the study on a LocalCluster): the results are the same, number for nu
 """
 
 import json
-import os
 import re
 import shutil
-import signal
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
 
 from modalrub.cli import main
+from tests import cluster
 from tests.casefiles import CHEAP
 
-DASK = Path(sys.executable).with_name("dask")
 CASE = CHEAP + """
 [study.grid]
 "contact.friction" = [0.1, 0.5]
 """
 
 
-def _stop(procs):
-    for p in procs:
-        if p.poll() is None:
-            os.killpg(p.pid, signal.SIGTERM)
-    for p in procs:
-        try:
-            p.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            os.killpg(p.pid, signal.SIGKILL)
-            p.wait()
-
-
 @pytest.fixture(scope="module")
 def scheduler(tmp_path_factory):
     """The address of a scheduler with two single-threaded workers, all separate processes,
     killed at teardown."""
-    if not DASK.is_file():
-        pytest.skip(f"{DASK} not installed (tools/setup.sh installs dask)")
     tmp = tmp_path_factory.mktemp("dask")
-    info = tmp / "scheduler.json"
-    log = open(tmp / "cluster.log", "w")  # noqa: SIM115 - closed at teardown
-    common = dict(stdout=log, stderr=subprocess.STDOUT, start_new_session=True, cwd=tmp)
-    procs = [subprocess.Popen([str(DASK), "scheduler", "--host", "127.0.0.1", "--port", "0",
-                               "--no-dashboard", "--dashboard-address", "127.0.0.1:0",
-                               "--scheduler-file", str(info)], **common)]
-    try:
-        deadline = time.monotonic() + 30
-        while not info.is_file() and time.monotonic() < deadline:
-            assert procs[0].poll() is None, (tmp / "cluster.log").read_text()
-            time.sleep(0.1)
-        address = json.loads(info.read_text())["address"]
-        assert address.startswith("tcp://127.0.0.1:")
-        for i in range(2):
-            procs.append(subprocess.Popen(
-                [str(DASK), "worker", address, "--nthreads", "1", "--nworkers", "1",
-                 "--host", "127.0.0.1", "--no-dashboard", "--death-timeout", "30",
-                 "--local-directory", str(tmp / f"worker-{i}"), "--name", f"w{i}"], **common))
-        import distributed
-
-        with distributed.Client(address, timeout=10, set_as_default=False) as client:
-            client.wait_for_workers(2, timeout=60)
-            assert len(client.scheduler_info()["workers"]) == 2
-        yield address
-    finally:
-        _stop(procs)
-        log.close()
+    with open(tmp / "cluster.log", "w") as log:
+        address, procs = cluster.start(tmp, 2, log=log)
+        try:
+            yield address
+        finally:
+            cluster.stop(procs)
 
 
 def _summary(directory: Path) -> dict:
@@ -157,3 +118,47 @@ def test_a_listener_that_is_not_a_scheduler_is_refused_in_seconds(greeting, word
         DaskEngine(f"tcp://127.0.0.1:{port}", connect_timeout=1.0)
     assert time.monotonic() - start < 3
     server.close()
+
+
+def test_a_study_whose_scheduler_dies_ends_in_one_line_and_resumes(tmp_path, capsys):
+    # before: 46 lines and two Dask tracebacks
+    import threading
+
+    (tmp_path / "c").mkdir()
+    (tmp_path / "c" / "case.toml").write_text(CASE.replace("revolutions = 2.0",
+                                                            "revolutions = 6.0"))
+    address, procs = cluster.start(tmp_path, 1)
+    points = tmp_path / "c" / "out" / "points"
+
+    def kill_at_the_first_run():
+        deadline = time.monotonic() + 300
+        while time.monotonic() < deadline:
+            if any(points.glob("run-*/point.json")):
+                procs[0].kill()
+                return
+            time.sleep(0.02)
+
+    killer = threading.Thread(target=kill_at_the_first_run, daemon=True)
+    try:
+        assert main(["run", str(tmp_path / "c"), "--until", "study", "--jobs", "1",
+                     "--scheduler", address]) == 0  # the sweep and the study's structure
+        capsys.readouterr()
+        shutil.rmtree(points)  # the study again, from nothing, on the cluster
+        (tmp_path / "c" / "out" / "map.json").unlink()
+        killer.start()
+        assert main(["run", str(tmp_path / "c"), "--until", "study", "--scheduler",
+                     address, "--set", "contact.friction=0.1,0.5"]) == 1
+    finally:
+        cluster.stop(procs)
+    err = capsys.readouterr().err
+    lines = [ln for ln in err.splitlines() if "Traceback" in ln or "stopped answering" in ln]
+    assert len(lines) == 1 and re.search(
+        rf"the scheduler at {address} stopped answering \(the connection to it is lost\); "
+        r"what finished is kept \(run again to go on\)", lines[0]), err
+    assert not (tmp_path / "c" / "out" / "map.json").exists()
+    kept = len(list(points.glob("run-*/point.json")))
+    assert 1 <= kept < 6
+    # on this machine it goes on from what the cluster finished
+    assert main(["run", str(tmp_path / "c"), "--until", "study", "--jobs", "1"]) == 0
+    study = _summary(tmp_path / "c")["study"]
+    assert (study["computed"], study["cached"]) == (6 - kept, kept)

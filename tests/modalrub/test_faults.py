@@ -330,3 +330,54 @@ def test_a_summary_with_a_bad_key_is_one_line_and_the_other_cases_are_shown(tmp_
     (d / "out" / "summary.json").write_text(json.dumps(dict(good, study=study, map=[point])))
     assert main(["show", str(d)]) == 0 and main(["show", "--csv", str(d)]) == 0
     assert "map over contact.friction (1 combinations" in capsys.readouterr().out
+
+
+def test_a_disk_that_fills_during_a_run_is_two_lines_and_the_next_run_goes_on(
+        case, monkeypatch, capsys):
+    # before: the stage's line, then doit's traceback of its database (sqlite3
+    # OperationalError: database or disk is full) and the summary's bare [Errno 28]
+    import sqlite3
+
+    full = []
+    stages = list(fake_stages.STAGES)
+    simulate = stages[2]
+
+    def fills_the_disk(c, *, jobs=1, progress=False):
+        full.append(True)
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    class FullConnection:  # the task database's connection, once the disk is full
+        def __init__(self, conn):
+            self._conn = conn
+
+        def __getattr__(self, name):
+            if full and name in ("execute", "executemany", "commit"):
+                raise sqlite3.OperationalError("database or disk is full")
+            return getattr(self._conn, name)
+
+    real_sqlite, real_atomic = driver.TaskDB._sqlite3, driver.atomic_path
+
+    def atomic(path):
+        if full:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real_atomic(path)
+
+    monkeypatch.setattr(driver.TaskDB, "_sqlite3",
+                        lambda self, name: FullConnection(real_sqlite(self, name)))
+    monkeypatch.setattr(driver, "atomic_path", atomic)
+    stages[2] = simulate.__class__(**{**simulate.__dict__, "run": fills_the_disk})
+    monkeypatch.setattr(driver, "stages_for", lambda c: stages)
+    assert driver.run_case(case, progress=False) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [
+        f"modalrub: demo: simulate: {case.out}: No space left on device",
+        "modalrub: demo: not updated: out/.doit.sqlite (database or disk is full), "
+        "out/summary.json (No space left on device); what they do not record runs again "
+        "next time"]
+    # space again: what was recorded before the disk filled is kept, the rest runs
+    full.clear()
+    stages[2] = simulate
+    assert driver.run_case(case, progress=False) == 0
+    assert fake_stages.runs(case)[-2:] == ["simulate", "report"]
+    assert fake_stages.runs(case).count("modes") == 1
+    assert set(fake_stages.states(case).values()) == {"up to date"}

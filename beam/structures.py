@@ -12,6 +12,12 @@ so that their matrices are block-circulant (``beam.cyclic``):
   (tangential at the mid angle): 1/2 k_c ((u_{j+1} - u_j) . e)^2.
 - casing: sector i is node i at angle 2 pi i / n_el of the ring of radius R_c, dof
   (u, du/dxi, v, dv/dxi) (tangential, radial, xi the arc length); free.
+
+Stress recovery (``stress_op``, docs/model.md 3.5): the axial stress of the two outer fibres,
+sigma = E (eps +- c kappa) with c half the thickness, eps the membrane strain and kappa the
+change of curvature of beam.elements, at the stress points: each blade's root (its first
+element at s = 0, where a tip load's moment is largest) and each ring node (the curvature of
+the two elements that meet there averaged: the C1 elements' curvature jumps at a node).
 """
 
 from __future__ import annotations
@@ -21,11 +27,11 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from beam.elements import frame_global, hermite, ring_element
+from beam.elements import frame_global, frame_rotation, hermite, ring_element
 from meshing.geometry import BladedDisk, Casing, blade_angles, blade_line
 
-__all__ = ["BeamStructure", "blade_matrices", "bladed_disk", "ring", "DOF_PER_BLADE_NODE",
-           "DOF_PER_RING_NODE"]
+__all__ = ["BeamStructure", "blade_matrices", "bladed_disk", "ring", "ring_stress",
+           "root_stress_rows", "DOF_PER_BLADE_NODE", "DOF_PER_RING_NODE"]
 
 DOF_PER_BLADE_NODE = 3
 DOF_PER_RING_NODE = 4
@@ -47,6 +53,9 @@ class BeamStructure:
         s, s the element's path variable in [0, 1]); ring only.
     reference_dofs : sector dof indices (radial, tangential) of the interface point of sector 0,
         used to orient mode pairs.
+    stress_op : (r, ndof) sparse, dof -> axial fibre stress (Pa) at the stress points, two
+        rows per point (fibres +c and -c); stress_angles : (r,) rad, the points' angles
+        (blade j's root: theta_j, rotating frame; ring node i: its angle, fixed frame).
     points : (p, 2) m, plot points at rest; cells : (c, 2) int, plot line cells.
     displacement_op : (2 p, ndof) sparse, dof -> x, y displacement of the plot points
         (rows 2i, 2i + 1).
@@ -67,6 +76,8 @@ class BeamStructure:
     displacement_op: sp.csr_matrix
     radial_slope_op: sp.csr_matrix | None = None
     tangential_slope_op: sp.csr_matrix | None = None
+    stress_op: sp.csr_matrix | None = None
+    stress_angles: np.ndarray | None = None
     info: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -82,6 +93,10 @@ class BeamStructure:
                 raise ValueError(f"interface operators must be {(n, ndof)}, got {op.shape}")
         if self.displacement_op.shape != (2 * self.points.shape[0], ndof):
             raise ValueError("displacement_op must be (2 n_points, ndof)")
+        if (self.stress_op is None) != (self.stress_angles is None) or (
+                self.stress_op is not None and self.stress_op.shape !=
+                (self.stress_angles.shape[0], ndof)):
+            raise ValueError("stress_op must be (r, ndof) with r stress_angles, or both None")
 
     @property
     def ndof(self) -> int:
@@ -127,6 +142,26 @@ def blade_matrices(disk: BladedDisk, *, n_nodes: int, young: float,
         k[idx, idx] += ke
         m[idx, idx] += me
     return k, m, nodes
+
+
+def _fibres(membrane: np.ndarray, curvature: np.ndarray, young: float,
+            half: float) -> np.ndarray:
+    """(2, ...) the fibre stresses E (eps + c kappa), E (eps - c kappa) of strain rows."""
+    return young * np.stack([membrane + half * curvature, membrane - half * curvature])
+
+
+def root_stress_rows(nodes: np.ndarray, *, young: float, thickness: float) -> np.ndarray:
+    """(2, 6) rows: the dof (u_x, u_y, gamma) of a blade's first two nodes (its frame) -> the
+    axial stress of its two fibres at the root (Pa): eps = du/dx, kappa = d2v/dx2 of the first
+    element in its own axes (beam.elements.frame_local), at s = 0."""
+    d = nodes[1] - nodes[0]
+    length = float(np.hypot(*d))
+    t = frame_rotation(float(np.arctan2(d[1], d[0])))
+    _, _, ddn = hermite(np.zeros(1), length)
+    eps = np.array([-1.0 / length, 0, 0, 1.0 / length, 0, 0])
+    kap = np.zeros(6)
+    kap[[1, 2, 4, 5]] = ddn[0]
+    return _fibres(eps @ t, kap @ t, young, thickness / 2)
 
 
 def bladed_disk(disk: BladedDisk, *, n_nodes: int, young: float, density: float,
@@ -199,6 +234,12 @@ def bladed_disk(disk: BladedDisk, *, n_nodes: int, young: float, density: float,
                     cols.append(j * nb + 3 * i + c)
                     vals.append(rot[r, c])
     disp = sp.csr_matrix((vals, (rows, cols)), shape=(2 * points.shape[0], ndof))
+    # stress at each root: blade j's first six dof
+    root = root_stress_rows(nodes, young=young, thickness=disk.blade_thickness)
+    rows = np.repeat(np.arange(2 * nblades), 6)
+    cols = (np.arange(nblades)[:, None, None] * nb + np.arange(6)).repeat(2, axis=1).ravel()
+    stress = sp.csr_matrix((np.tile(root, (nblades, 1)).ravel(), (rows, cols)),
+                           shape=(2 * nblades, ndof))
     info = {"discretisation": f"{nblades} blades x {n_nodes} nodes x 3 dof, "
                               f"{n_nodes - 1} Euler-Bernoulli elements per blade",
             "springs": f"root radial {root_radial:g} N/m, tangential {root_tangential:g} N/m, "
@@ -206,7 +247,8 @@ def bladed_disk(disk: BladedDisk, *, n_nodes: int, young: float, density: float,
     return BeamStructure(name="disk", stiffness=stiffness, mass=mass, n_sectors=nblades,
                          angles=theta, radius=disk.tip_radius, radial_op=radial,
                          tangential_op=tangential, reference_dofs=(tip, tip + 1),
-                         points=points, cells=cells, displacement_op=disp, info=info)
+                         points=points, cells=cells, displacement_op=disp,
+                         stress_op=stress, stress_angles=np.repeat(theta, 2), info=info)
 
 
 def ring(casing: Casing, *, n_elements: int, young: float, density: float,
@@ -278,9 +320,41 @@ def ring(casing: Casing, *, n_elements: int, young: float, density: float,
     npts = points.shape[0]
     disp = sp.csr_matrix((vals, (rows, cols)), shape=(2 * npts, ndof))
     cells = np.stack([np.arange(npts), (np.arange(npts) + 1) % npts], axis=1)
+    stress = ring_stress(radius, dth, n_elements, young=young, thickness=casing.thickness)
     info = {"discretisation": f"{n_elements} curved Hermite ring elements x 4 dof per node"}
     return BeamStructure(name="casing", stiffness=stiffness, mass=mass, n_sectors=n_elements,
                          angles=angles, radius=radius, radial_op=pick(2),
                          tangential_op=pick(0), radial_slope_op=pick(3, lo),
                          tangential_slope_op=pick(1, lo), reference_dofs=(2, 0),
-                         points=points, cells=cells, displacement_op=disp, info=info)
+                         points=points, cells=cells, displacement_op=disp,
+                         stress_op=stress, stress_angles=np.repeat(angles, 2), info=info)
+
+
+def ring_stress(radius: float, angle: float, n_elements: int, *, young: float,
+                thickness: float) -> sp.csr_matrix:
+    """(2 n_el, 4 n_el) dof -> the two fibre stresses (Pa) at each ring node: the membrane
+    strain eps = du/dxi + v/R and the change of curvature kappa = (1/R) du/dxi - d2v/dxi2
+    (beam.elements), kappa the mean of the two elements that meet at the node."""
+    lo = radius * angle
+    n, dn, ddn = hermite(np.array([0.0, 1.0]), lo)
+    iu, iv = [0, 1, 4, 5], [2, 3, 6, 7]
+    eps, kap = np.zeros((2, 8)), np.zeros((2, 8))  # element rows at s = 0 and s = 1
+    eps[:, iu], eps[:, iv] = dn, n / radius
+    kap[:, iu], kap[:, iv] = dn / radius, -ddn
+    nd = DOF_PER_RING_NODE
+    rows, cols, vals = [], [], []
+    for i in range(n_elements):
+        after = np.r_[nd * i:nd * i + nd, nd * ((i + 1) % n_elements) + np.arange(nd)]
+        before = np.r_[nd * ((i - 1) % n_elements) + np.arange(nd), nd * i:nd * i + nd]
+        e = np.zeros(4 * n_elements)
+        c = np.zeros(4 * n_elements)
+        np.add.at(e, after, eps[0])  # the membrane strain is the same from both sides
+        np.add.at(c, after, 0.5 * kap[0])
+        np.add.at(c, before, 0.5 * kap[1])
+        for f, row in enumerate(_fibres(e, c, young, thickness / 2)):
+            hit = np.flatnonzero(row)
+            rows.append(np.full(hit.size, 2 * i + f))
+            cols.append(hit)
+            vals.append(row[hit])
+    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                         shape=(2 * n_elements, nd * n_elements))

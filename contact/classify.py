@@ -32,7 +32,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Classification", "blade_harmonics", "classify", "envelope", "pattern"]
+__all__ = ["TAIL", "Classification", "blade_harmonics", "classify", "envelope", "pattern"]
+
+TAIL = 0.3  # the fraction of a run, at its end, that its class and levels are judged on
 
 
 @dataclass(frozen=True)
@@ -68,7 +70,7 @@ def envelope(time: np.ndarray, amplitude: np.ndarray, window: float):
 
 def classify(*, time: np.ndarray, q: np.ndarray, amplitude: np.ndarray,
              normal_force: np.ndarray, status: str, n_blades: int, k: int, window: float,
-             tail: float = 0.3, growth_factor: float = 2.0, duty_band: float = 0.05,
+             tail: float = TAIL, growth_factor: float = 2.0, duty_band: float = 0.05,
              static_tolerance: float = 0.05, few_contacts: float = 0.01) -> Classification:
     """Classify a run (module docstring).
 
@@ -131,7 +133,7 @@ def classify(*, time: np.ndarray, q: np.ndarray, amplitude: np.ndarray,
                           reason="; ".join(reasons), near_threshold=near)
 
 
-def blade_harmonics(values: np.ndarray, *, tail: float = 0.3, mean: bool = True) -> np.ndarray:
+def blade_harmonics(values: np.ndarray, *, tail: float = TAIL, mean: bool = True) -> np.ndarray:
     """(N // 2 + 1,) shares of the spatial harmonics h = 0 .. N/2 of a blade field over the
     run's tail: ``values`` (n, N), one column per blade, blades equally spaced (the gaps or
     the contact forces of a run, rotating frame). At each output the field over the N blades

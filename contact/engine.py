@@ -363,7 +363,11 @@ class DaskEngine:
             _greets(address, connect_timeout)
             try:
                 self.client = distributed.Client(address, timeout=connect_timeout)
-            except (OSError, TimeoutError, ValueError) as err:
+            except ValueError as err:  # not an address Dask can reach (its scheme)
+                raise EngineError(f"--scheduler {address}: not a Dask scheduler's address "
+                                  f"({str(err).splitlines()[0]}); expected tcp://HOST:PORT, as "
+                                  "`dask scheduler` prints it") from None
+            except (OSError, TimeoutError) as err:
                 raise EngineError(f"--scheduler {address}: no Dask scheduler answers there "
                                   f"within {connect_timeout:g} s ({type(err).__name__}: "
                                   f"{str(err).splitlines()[0] if str(err) else 'no reply'}); "

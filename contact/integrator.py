@@ -49,7 +49,8 @@ class Run:
     (n, N) m, N; status : "completed", "diverged" or "nonfinite"; stats : :data:`STAT_NAMES`
     as floats plus ``step`` and ``stability_limit`` (s); energy : (n, 6) J, the energy audit
     (columns ``kernel.ENERGY_NAMES``) when asked for; mode_energy : (n, m) J, each mode's
-    energy when asked for.
+    energy when asked for; stress : (n, 2) Pa, the casing's and the disk's largest fibre
+    stress at each output (NaN for a structure without stress rows).
     """
 
     time: np.ndarray
@@ -61,12 +62,17 @@ class Run:
     stats: dict = field(default_factory=dict)
     energy: np.ndarray | None = None
     mode_energy: np.ndarray | None = None
+    stress: np.ndarray | None = None
 
     def __post_init__(self):
         n = self.time.shape[0]
         if self.q.shape != (n, 4) or self.amplitude.shape != (n, 2) or \
                 self.gap.shape[0] != n or self.normal_force.shape != self.gap.shape:
             raise ValueError("Run: inconsistent output shapes")
+
+
+# the outputs of each stretch that a run keeps, in Run's order
+_KEPT = ("time", "q", "amplitude", "gap", "force", "energy", "mode_energy", "stress")
 
 
 def harmonic_order(values: list[np.ndarray]) -> np.ndarray:
@@ -82,7 +88,7 @@ def harmonic_order(values: list[np.ndarray]) -> np.ndarray:
 def _taken(s: StructureInterface, order: np.ndarray) -> StructureInterface:
     """The structure with its modes in ``order``."""
     cols = {name: getattr(s, name)[:, order] for name in
-            ("radial", "tangential", "radial_slope", "tangential_slope")
+            ("radial", "tangential", "radial_slope", "tangential_slope", "stress")
             if getattr(s, name) is not None}
     return replace(s, omega=s.omega[order], damping=s.damping[order],
                    gram=None if s.gram is None else s.gram[np.ix_(order, order)],
@@ -156,6 +162,11 @@ class Integration:
         self.end = plan.n_steps  # the run's last step (close() may bring it forward)
         self.status = kernel.STATUS_COMPLETED
         self._outputs: list[tuple] = []
+        # the fibre stresses at the outputs: each structure's rows, their running peaks
+        self._stress = tuple(np.ascontiguousarray(
+            s.stress if s.stress is not None else np.zeros((0, s.n_modes)), dtype=float)
+            for s in (face.casing, face.disk))
+        self._stress_peak = np.zeros(sum(a.shape[0] for a in self._stress))
 
     def _law(self, a: np.ndarray) -> Law:
         face, plan = self.face, self.plan
@@ -203,12 +214,14 @@ class Integration:
             time=np.zeros(k), q=np.zeros((k, 4)), amplitude=np.zeros((k, 2)),
             gap=np.zeros((k, nb)), force=np.zeros((k, nb)),
             energy=np.zeros((k if keep else 0, len(kernel.ENERGY_NAMES))),
-            mode_energy=np.zeros((k if plan.mode_energy else 0, m)))
+            mode_energy=np.zeros((k if plan.mode_energy else 0, m)), stress=np.zeros((k, 2)),
+            stress_casing=self._stress[0], stress_disk=self._stress[1],
+            stress_peak=self._stress_peak)
         schedule = self.schedule._replace(first=self.step, last=last, n_steps=self.end)
         status, n_out, reached = kernel.integrate(self.modes, self.blades, self.casing,
                                                   self.law, schedule, output, self.work)
         self.status, self.step = int(status), int(reached)
-        self._outputs.append(tuple(a[:n_out] for a in output[2:]))
+        self._outputs.append(tuple(getattr(output, name)[:n_out] for name in _KEPT))
 
     def run(self) -> Run:
         """The run so far."""
@@ -217,7 +230,7 @@ class Integration:
             self._outputs else [np.zeros((0,) + a.shape[1:]) for a in self._empty()]
         self._outputs = [tuple(cols)] if self._outputs else []  # joined once: a run judged
         # as it goes (contact.sweep.settle) copies each stretch's outputs once, not per call
-        time, q, amplitude, gap, force, energy, mode_energy = cols
+        time, q, amplitude, gap, force, energy, mode_energy, stress = cols
         st = self.work.state
         info = {"steps": float(self.step), "status": float(self.status),
                 "outputs": float(time.shape[0])}
@@ -229,6 +242,7 @@ class Integration:
         info = {name: info[name] for name in STAT_NAMES}
         info.update(step=float(plan.step), stability_limit=plan.stability_limit,
                     steps_requested=plan.n_steps, output_every=plan.output_every)
+        info.update(self._stress_stats())
         keep = plan.energy or plan.mode_energy
         if plan.mode_energy:  # back to the interface's order of modes
             back = np.empty_like(mode_energy)
@@ -237,12 +251,29 @@ class Integration:
         return Run(time=time, q=q, amplitude=amplitude, gap=gap, normal_force=force,
                    status=_STATUS[self.status], stats=info,
                    energy=energy if keep else None,
-                   mode_energy=mode_energy if plan.mode_energy else None)
+                   mode_energy=mode_energy if plan.mode_energy else None,
+                   stress=np.where([a.shape[0] > 0 for a in self._stress], stress, np.nan))
+
+    def _stress_stats(self) -> dict:
+        """The largest fibre stress of each structure at the outputs (Pa) and where: the
+        angle (deg) of the ring node, or the blade whose root it is (no entry for a
+        structure without stress rows)."""
+        out, first = {}, 0
+        for s, rows in zip((self.face.casing, self.face.disk), self._stress, strict=True):
+            r = rows.shape[0]
+            if r:
+                peak = self._stress_peak[first:first + r]
+                at = int(np.argmax(peak))
+                out[f"max_stress_{s.name}"] = float(peak[at])
+                out[f"max_stress_{s.name}_at"] = float(np.degrees(s.stress_angles[at]))
+            first += r
+        return out
 
     def _empty(self):
         m, nb = self.face.n_modes, self.face.n_blades
         return (np.zeros(0), np.zeros((0, 4)), np.zeros((0, 2)), np.zeros((0, nb)),
-                np.zeros((0, nb)), np.zeros((0, len(kernel.ENERGY_NAMES))), np.zeros((0, m)))
+                np.zeros((0, nb)), np.zeros((0, len(kernel.ENERGY_NAMES))), np.zeros((0, m)),
+                np.zeros((0, 2)))
 
 
 def simulate(face: ModalInterface, plan: RunPlan) -> Run:

@@ -87,7 +87,8 @@ while g0 > bound[0] |q_c| + bound[1] |q_b|: the gaps are then not evaluated);
 divergence_amplitude : m, the radial amplitude at which the run stops (diverged)."""
 
 Output = namedtuple("Output", ("every", "to_pair", "time", "q", "amplitude", "gap", "force",
-                               "energy", "mode_energy"))
+                               "energy", "mode_energy", "stress", "stress_casing",
+                               "stress_disk", "stress_peak"))
 """every : steps between outputs (at the run's steps 0, every, 2 every, ... and its last step,
 each in the call that reaches it first); to_pair : (4, m) projection to the pair coordinates;
 time (k,), q (k, 4), amplitude (k, 2), gap (k, N), force (k, N): this call's outputs, k at
@@ -100,7 +101,13 @@ steps 0 .. n-1 by damping (a loss, 2 ky ((q_{n+1} - q_{n-1}) / 2)^2 per step), b
 contact forces, by friction and by the pulse, each step's generalised force times
 (q_{n+1} - q_{n-1}) / 2. The scheme conserves E exactly up to that work:
 E - E_0 = pulse + normal + friction - damping, to round-off. mode_energy : (k, m) J, each
-mode's E_{n-1/2} at the outputs, or (0, m)."""
+mode's E_{n-1/2} at the outputs, or (0, m). stress (k, 2): Pa, the largest |fibre stress| of
+the casing's and of the disk's stress points at each output (0 without stress rows);
+stress_casing (r_c, m_c), stress_disk (r_d, m_d):
+Pa per unit modal coordinate, the fibre stresses at the structures' stress points
+(rom.interface.StructureInterface.stress; (0, m_c), (0, m_d) for none); stress_peak
+(r_c + r_d,): the largest |stress| of each row at the outputs so far, raised in place (the
+run's, across calls)."""
 
 State = namedtuple("State", ("q", "qp", "qn", "fsum", "work", "counts", "peaks"))
 """q, qp, qn (m,): q_n, q_{n-1} and the next state; fsum (N,) the contact forces summed over
@@ -146,7 +153,8 @@ def workspace(q0: np.ndarray, qm1: np.ndarray, n_casing: int, blades, n_points: 
 def _record(k, t, window, modes, state, probe, output):
     """Output sample k of the state at time t from the probe's gaps and fields (the pair
     coordinates, the largest radial displacements, the force averaged over the last
-    ``window`` steps, the energy audit); returns the (casing, disk) amplitudes."""
+    ``window`` steps, the energy audit, the stress peaks); returns the (casing, disk)
+    amplitudes."""
     q, qp, fsum = state.q, state.qp, state.fsum
     g, ub, vn = probe.g, probe.ub, probe.vn
     omega, kx, mc = modes.omega, modes.kx, modes.n_casing
@@ -158,6 +166,26 @@ def _record(k, t, window, modes, state, probe, output):
         for l in range(m):
             s += to_pair[r, l] * q[l]
         output.q[k, r] = s
+    peak, sc, sd = output.stress_peak, output.stress_casing, output.stress_disk
+    rc = sc.shape[0]
+    top = 0.0
+    for r in range(rc):
+        s = 0.0
+        for l in range(mc):
+            s += sc[r, l] * q[l]
+        s = abs(s)
+        peak[r] = max(peak[r], s)
+        top = max(top, s)
+    output.stress[k, 0] = top
+    top = 0.0
+    for r in range(sd.shape[0]):
+        s = 0.0
+        for l in range(m - mc):
+            s += sd[r, l] * q[mc + l]
+        s = abs(s)
+        peak[rc + r] = max(peak[rc + r], s)
+        top = max(top, s)
+    output.stress[k, 1] = top
     amp_d = 0.0
     for j in range(g.shape[0]):
         output.gap[k, j] = g[j]

@@ -324,7 +324,14 @@ class Row:
     h = 0 is the rub shared by every blade alike; "" without contact in the tail); None in
     records written before they were ("" and no harmonic from a sweep.npz written before);
     rub_share, rub_members : the share of the kick ensemble's runs that interact and their
-    number (study.kick = "ensemble", contact.sweep.KickEnsemble; None where not run).
+    number (study.kick = "ensemble", contact.sweep.KickEnsemble; None where not run);
+    max_stress_casing, max_stress_disk : Pa, the largest axial fibre stress of the casing (at
+    its nodes) and of the blades (at their roots) over the run's outputs, and
+    max_stress_casing_at, max_stress_disk_at : deg, where (the node's angle, fixed frame; the
+    blade's angle, rotating frame); tail_stress_casing, tail_stress_disk : Pa, the largest
+    over the run's tail (the rubbing motion's, where the peak is mostly the starting
+    pulse's); None where the model gives no stress (the 2D model) and in records written
+    before.
     """
 
     omega: float
@@ -346,11 +353,21 @@ class Row:
     force_pattern: str | None = None
     rub_share: float | None = None
     rub_members: int | None = None
+    max_stress_casing: float | None = None
+    max_stress_casing_at: float | None = None
+    max_stress_disk: float | None = None
+    max_stress_disk_at: float | None = None
+    tail_stress_casing: float | None = None
+    tail_stress_disk: float | None = None
 
     # the fields summary.json's "sweep" rows hold, in their order
     SUMMARY = ("omega", "motion", "max_amplitude_casing", "max_amplitude_disk",
                "tail_amplitude", "contact_fraction", "confidence", "reason", "solver_failures",
-               "revolutions", "gap_harmonic", "gap_pattern", "force_pattern")
+               "revolutions", "gap_harmonic", "gap_pattern", "force_pattern",
+               "max_stress_casing", "max_stress_casing_at", "max_stress_disk",
+               "max_stress_disk_at", "tail_stress_casing", "tail_stress_disk")
+    STRESS = ("max_stress_casing", "max_stress_casing_at", "max_stress_disk",
+              "max_stress_disk_at", "tail_stress_casing", "tail_stress_disk")
 
     def __post_init__(self):
         if self.motion not in MOTIONS or self.confidence not in CONFIDENCES:
@@ -378,7 +395,8 @@ class Row:
                    force_pattern=pattern(forces) if rubs else "",
                    rub_share=_maybe(s.get("rub_share")),
                    rub_members=None if s.get("rub_members") is None else
-                   int(s["rub_members"]))
+                   int(s["rub_members"]),
+                   **{name: _maybe(s.get(name)) for name in cls.STRESS})
 
     def as_dict(self) -> dict:
         """Every field, as JSON values."""
@@ -452,6 +470,8 @@ class SweepResult:
         where not searched or not found.
     rub_share, rub_members : (s,) the kick ensemble's share that interacts and its size (Row;
         NaN and 0 where not run).
+    max_stress_casing, max_stress_casing_at, max_stress_disk, max_stress_disk_at,
+    tail_stress_casing, tail_stress_disk : (s,) Pa and deg (Row); NaN where not computed.
     gap_harmonic : (s,) the tail gaps' leading blade harmonic (Row; -1 where none or not
         recorded); gap_pattern, force_pattern : (s,) the leading harmonics in words (Row;
         "" where none or not recorded).
@@ -479,6 +499,12 @@ class SweepResult:
     force_pattern: tuple | None = None
     rub_share: np.ndarray | None = None
     rub_members: np.ndarray | None = None
+    max_stress_casing: np.ndarray | None = None
+    max_stress_casing_at: np.ndarray | None = None
+    max_stress_disk: np.ndarray | None = None
+    max_stress_disk_at: np.ndarray | None = None
+    tail_stress_casing: np.ndarray | None = None
+    tail_stress_disk: np.ndarray | None = None
 
     def __post_init__(self):
         s = self.omega.shape[0]
@@ -491,12 +517,13 @@ class SweepResult:
                 object.__setattr__(self, name, ("",) * s)
         if self.solver_failures is None:
             object.__setattr__(self, "solver_failures", np.zeros(s, dtype=np.int64))
-        for name in ("revolutions", "kick_low", "kick_high", "rub_share"):
+        for name in ("revolutions", "kick_low", "kick_high", "rub_share", *Row.STRESS):
             if getattr(self, name) is None:
                 object.__setattr__(self, name, np.full(s, np.nan))
         for name in ("max_amplitude_casing", "max_amplitude_disk", "contact_fraction",
                      "growth_rate", "tail_amplitude", "solver_failures", "revolutions",
-                     "kick_low", "kick_high", "gap_harmonic", "rub_share", "rub_members"):
+                     "kick_low", "kick_high", "gap_harmonic", "rub_share", "rub_members",
+                     *Row.STRESS):
             if getattr(self, name).shape != (s,):
                 raise ValueError(f"SweepResult: {name} must be ({s},)")
         if not len(self.motion) == len(self.files) == len(self.confidence) == \
@@ -559,7 +586,9 @@ class SweepResult:
                    rub_share=np.array([np.nan if r.rub_share is None else r.rub_share
                                        for r in rows]),
                    rub_members=np.array([r.rub_members or 0 for r in rows],
-                                        dtype=np.int64))
+                                        dtype=np.int64),
+                   **{name: np.array([np.nan if getattr(r, name) is None else getattr(r, name)
+                                      for r in rows], dtype=float) for name in Row.STRESS})
 
     def rows(self) -> list[Row]:
         """One :class:`Row` per speed; the step of each is in ``info["steps"]``."""
@@ -578,7 +607,8 @@ class SweepResult:
                     int(self.gap_harmonic[i]),
                     gap_pattern=self.gap_pattern[i], force_pattern=self.force_pattern[i],
                     rub_share=_maybe(self.rub_share[i]),
-                    rub_members=int(self.rub_members[i]) if self.rub_members[i] > 0 else None)
+                    rub_members=int(self.rub_members[i]) if self.rub_members[i] > 0 else None,
+                    **{name: _maybe(getattr(self, name)[i]) for name in Row.STRESS})
                 for i in range(len(self))]
 
 
@@ -602,6 +632,7 @@ def write_sweep(path: str | Path, sweep: SweepResult) -> None:
             "force_pattern": np.array(sweep.force_pattern, dtype=str),
             "rub_share": np.asarray(sweep.rub_share, dtype=float),
             "rub_members": np.asarray(sweep.rub_members, dtype=np.int64),
+            **{name: np.asarray(getattr(sweep, name), dtype=float) for name in Row.STRESS},
             "files": np.array(sweep.files, dtype=str),
             "critical_speed_numerical": np.array(np.nan if crit is None else crit),
             "info": np.array(json.dumps(sweep.info))}
@@ -638,4 +669,5 @@ def read_sweep(out_dir: str | Path) -> SweepResult:
             else None,
             rub_share=z["rub_share"].astype(float) if "rub_share" in z.files else None,
             rub_members=z["rub_members"].astype(np.int64) if "rub_members" in z.files
-            else None)
+            else None,
+            **{name: z[name].astype(float) for name in Row.STRESS if name in z.files})

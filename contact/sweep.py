@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from contact.classify import classify
+from contact.classify import TAIL, classify
 from contact.integrator import Integration
 from contact.plan import (
     ENSEMBLE_MEMBERS,
@@ -53,6 +53,18 @@ def _judged(face: ModalInterface, run, speed: float):
     return classify(time=run.time, q=run.q, amplitude=run.amplitude.max(axis=1),
                     normal_force=run.normal_force, status=run.status,
                     n_blades=face.n_blades, k=face.k, window=window)
+
+
+def _tail_stress(run) -> dict:
+    """The largest fibre stress of each structure over the run's tail (the part its class is
+    judged on, contact.classify.TAIL), Pa: the rubbing motion's own, where the peak over the
+    run is mostly the starting pulse's (none for a structure without stress rows)."""
+    if run.stress is None or not run.time.size:
+        return {}
+    in_tail = run.time >= run.time[-1] - TAIL * (run.time[-1] - run.time[0])
+    return {f"tail_stress_{part}": float(run.stress[in_tail, i].max())
+            for i, part in enumerate(("casing", "disk"))
+            if np.isfinite(run.stress[in_tail, i]).all()}
 
 
 def settle(face: ModalInterface, plan: RunPlan, base: int):
@@ -130,6 +142,7 @@ def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
                  pulse_amplitude=float(plan.pulse_amplitude), modes=face.n_modes,
                  blade_duty_min=cls.blade_duty_min_max[0],
                  blade_duty_max=cls.blade_duty_min_max[1])
+    stats.update(_tail_stress(run))
     if isinstance(kick, KickEnsemble):
         reach = nominal_reach(face, settings)
         hits = [cls.motion != "damped"] + [

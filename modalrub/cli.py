@@ -111,7 +111,9 @@ _HZ = 1.0 / (2.0 * math.pi)  # Hz per rad/s
 _CSV_COLUMNS = ("omega", "motion", "tail_amplitude", "contact_fraction",
                 "max_amplitude_casing", "max_amplitude_disk", "confidence", "reason",
                 "revolutions", "kick_low", "kick_high", "rub_share", "rub_members",
-                "gap_harmonic", "gap_pattern", "force_pattern")
+                "gap_harmonic", "gap_pattern", "force_pattern", "max_stress_casing",
+                "max_stress_casing_at", "max_stress_disk", "max_stress_disk_at",
+                "tail_stress_casing", "tail_stress_disk")
 
 
 # doit's reasons that only say the set of a stage's input files changed: a run with
@@ -149,7 +151,9 @@ def _sweep_csv(case_name: str, summary: dict) -> str:
                 "contact_fraction", "max_amplitude_casing_m", "max_amplitude_disk_m",
                 "confidence", "reason", "revolutions", "kick_low_clearances",
                 "kick_high_clearances", "rub_share", "rub_members", "gap_harmonic",
-                "gap_pattern", "force_pattern"])
+                "gap_pattern", "force_pattern", "max_stress_casing_pa",
+                "max_stress_casing_at_deg", "max_stress_disk_pa", "max_stress_disk_at_deg",
+                "tail_stress_casing_pa", "tail_stress_disk_pa"])
     for r in summary.get("sweep", []):
         w.writerow([case_name, r["omega"], round(r["omega"] * _RPM, 3),
                     *("" if r.get(c) is None else r[c] for c in _CSV_COLUMNS[1:])])
@@ -172,7 +176,10 @@ _ROW_KEYS = {"omega": _NUMBER, "motion": _TEXT, "contact_fraction": _NUMBER,
              "kick_low": _MAYBE_NUMBER, "kick_high": _MAYBE_NUMBER,
              "rub_share": _MAYBE_NUMBER, "rub_members": _MAYBE_NUMBER,
              "gap_harmonic": _MAYBE_NUMBER, "gap_pattern": _MAYBE_TEXT,
-             "force_pattern": _MAYBE_TEXT}
+             "force_pattern": _MAYBE_TEXT, "max_stress_casing": _MAYBE_NUMBER,
+             "max_stress_casing_at": _MAYBE_NUMBER, "max_stress_disk": _MAYBE_NUMBER,
+             "max_stress_disk_at": _MAYBE_NUMBER, "tail_stress_casing": _MAYBE_NUMBER,
+             "tail_stress_disk": _MAYBE_NUMBER}
 _ROW_REQUIRED = ("omega", "motion", "contact_fraction", "confidence")
 _BASIS_KEYS = {"name": _TEXT, "modes": _NUMBER, "casing_modes": _NUMBER,
                "disk_modes": _NUMBER, "max_frequency": _MAYBE_NUMBER}
@@ -264,6 +271,15 @@ def _check_summary(path, s: dict) -> None:
     for k in ("stages", "provenance"):
         if k in s and not isinstance(s[k], dict):
             bad(k, "an object", s[k])
+    # a stage said up to date holds its part (a summary cut by hand would show nothing of it)
+    stages = s.get("stages", {})
+    for stage, k in (("simulate", "sweep"), ("study", "map"), ("study", "study")):
+        if stages.get(stage) == "up to date" and k not in s:
+            raise DamagedFileError(f"{path}: {k}: missing, while its stage {stage} is up to "
+                                   "date (modalrub run rewrites it)")
+    if "map" in s and "study" not in s:
+        raise DamagedFileError(f"{path}: study: missing beside the map (modalrub run "
+                               "rewrites it)")
     if "warnings" in s and not (isinstance(s["warnings"], list) and
                                 all(isinstance(x, str) for x in s["warnings"])):
         bad("warnings", "a list of text", s["warnings"])
@@ -306,6 +322,8 @@ def _cmd_show(args) -> int:
         stale = _stale_now(driver.status(case))
         if stale:
             s["stale"] = stale
+        if "sweep" in s:  # the linear range, by the case's limits as they are now
+            s["limits"] = _limits(s["sweep"], case)
         if args.json:  # one JSON object per case and line
             print(json.dumps(s))
             continue
@@ -402,6 +420,7 @@ def _cmd_show(args) -> int:
                 for r in rubbing:
                     print(f"    {r['omega']:13.2f}  {r['motion']:<10} gaps {r['gap_pattern']}; "
                           f"forces {r.get('force_pattern') or '-'}")
+            _show_stress(s["sweep"], case)
             v = s.get("verdicts")
             name = s.get("basis", {}).get("name")
             if not v and name not in (None, "full"):  # a summary written before "route"
@@ -435,6 +454,49 @@ def _cmd_show(args) -> int:
         if report.is_file() and s.get("stages", {}).get("report") == "up to date":
             print(f"  report: {report}" + (" (stale, as above)" if "report" in stale else ""))
     return code
+
+
+def _yields(case) -> dict:
+    return {"casing": case.limits.casing_yield_strength,
+            "disk": case.limits.disk_yield_strength}
+
+
+def _limits(rows, case) -> dict:
+    """show --json's "limits": the yield strengths applied and the warnings they give."""
+    from contact.limits import stress_warnings
+
+    return {"yield_strength": _yields(case), "warnings": stress_warnings(rows, _yields(case))}
+
+
+def _show_stress(rows, case) -> None:
+    """The peak fibre stress of each run and the yield warnings (contact.limits)."""
+    from contact.limits import mpa, stress_warnings
+
+    if not any(r.get("max_stress_casing") is not None for r in rows):
+        if case.model.type == "fem":
+            print("  peak stress: not computed for the 2D model")
+        return
+    y = _yields(case)
+    print(f"  fibre stress (MPa; yield strength: casing {mpa(y['casing'])}, disk "
+          f"{mpa(y['disk'])}, [limits]; * above it): the peak over each run, where, and the "
+          "peak over its tail:")
+    print("    Omega (rad/s)    casing  (ring node, deg)    tail      disk  (blade root, deg)"
+          "    tail")
+
+    def cell(r, key, part):
+        v = r.get(key)
+        return f"{'-' if v is None else mpa(v):>8}" + (
+            " *" if v is not None and v > y[part] else "  ")
+
+    for r in rows:
+        print(f"    {r['omega']:13.2f}  {cell(r, 'max_stress_casing', 'casing')} "
+              f"{_fmt(r.get('max_stress_casing_at'), '14.0f', '  -')}"
+              f"{cell(r, 'tail_stress_casing', 'casing')}  "
+              f"{cell(r, 'max_stress_disk', 'disk')} "
+              f"{_fmt(r.get('max_stress_disk_at'), '16.0f', '  -')}"
+              f"{cell(r, 'tail_stress_disk', 'disk')}")
+    for line in stress_warnings(rows, y):
+        print(f"  {line}")
 
 
 def _show_map(s: dict) -> None:

@@ -376,6 +376,23 @@ class Outputs:
     histories: int = key(3, "-", "how many speeds get time-history plots", low=0)
 
 
+@dataclass(frozen=True)
+class Limits:
+    """Where the linear elastic model stops describing the engine (docs/model.md 3.4): the
+    yield strengths that each run's peak fibre stress is held against. They judge results
+    and make none: changing them reruns nothing, and show and the report apply the values
+    the case has now. Table 1 gives only E and rho; the defaults are typical handbook values
+    of alloys with those properties: set the engine's own."""
+
+    casing_yield_strength: float = key(345e6, "Pa", "0.2% proof stress of the casing "
+                                       "(default: 2024-T3 aluminium alloy, E 70-73 GPa)",
+                                       low=0, low_open=True)
+    disk_yield_strength: float = key(550e6, "Pa", "0.2% proof stress of the blades (default: "
+                                     "a hardened and tempered 12% chromium martensitic "
+                                     "stainless blade steel, AISI 410 class)", low=0,
+                                     low_open=True)
+
+
 SECTIONS: dict[str, type] = {
     "model": Model,
     "disk": Disk,
@@ -388,6 +405,7 @@ SECTIONS: dict[str, type] = {
     "time": Time,
     "study": Study,
     "outputs": Outputs,
+    "limits": Limits,
 }
 
 
@@ -407,6 +425,7 @@ class Case:
     time: Time
     study: Study
     outputs: Outputs
+    limits: Limits
 
     @property
     def directory(self) -> Path:

@@ -23,7 +23,7 @@ from rom.interface import critical_speed
 __all__ = ["MOTION_COLORS", "campbell_lines", "figure_png", "plot_campbell",
            "plot_contact_forces", "plot_friction_forces", "plot_gap_heatmap", "plot_gaps",
            "plot_interaction_diagram", "plot_modal_coordinates", "plot_nodal_diameter_diagram",
-           "plot_study_map", "plot_sweep", "plot_zzenf", "zzenf_points"]
+           "plot_stress", "plot_study_map", "plot_sweep", "plot_zzenf", "zzenf_points"]
 
 #: one colour per motion class, used by every plot and the report's table
 MOTION_COLORS = {"damped": "#2c7bb6", "sustained": "#e69f00", "divergent": "#d7191c",
@@ -794,6 +794,48 @@ def plot_sweep(sweep: SweepResult, *, critical_speed_analytic: float | None = No
         handles += axes[0].get_legend_handles_labels()[0] + extra
         fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 4),
                    handlelength=1.6, columnspacing=1.2)
+    return fig
+
+
+def plot_stress(sweep: SweepResult, *, yields: dict) -> Figure:
+    """The largest axial fibre stress of the casing and of the blades (MPa) against the
+    speed, by motion class, over each run (top: mostly the starting pulse's) and over its
+    tail (bottom: the motion the verdict is about), with each structure's yield strength
+    (``yields``: Pa by part): above it, a linear elastic model does not describe the run."""
+    order = np.argsort(sweep.omega, kind="stable")
+    omega = sweep.omega[order]
+    motion = [sweep.motion[i] for i in order]
+    parts = (("casing", "o", "0.2", "--"), ("disk", "s", "0.55", ":"))
+    with mpl.rc_context(_STYLE):
+        fig = _figure(7.0, 5.0)
+        axes = fig.subplots(2, 1, sharex=True)
+        for ax, kind, label in ((axes[0], "max", "peak over the run (MPa)"),
+                                (axes[1], "tail", "peak over the tail (MPa)")):
+            for part, marker, color, ls in parts:
+                val = getattr(sweep, f"{kind}_stress_{part}")[order] / 1e6
+                ax.plot(omega, val, color=color, lw=0.8, zorder=1)
+                for m in MOTIONS:
+                    sel = np.array([x == m for x in motion])
+                    if sel.any():
+                        ax.scatter(omega[sel], val[sel], s=22, marker=marker,
+                                   color=MOTION_COLORS[m], edgecolors="k", linewidths=0.4,
+                                   zorder=3)
+                ax.axhline(yields[part] / 1e6, color=color, lw=0.9, ls=ls, zorder=2)
+            ax.set_ylabel(label)
+            ax.set_ylim(bottom=0)
+        axes[1].set_xlabel(r"rotation speed $\Omega$ (rad/s)")
+        fig.suptitle("fibre stress: casing at its ring nodes, blades at their roots")
+        handles = [mpl.lines.Line2D([], [], color=color, lw=0.8, marker=marker, ms=5,
+                                    mfc="white", mec="k", label=f"{part}")
+                   for part, marker, color, _ in parts]
+        handles += [mpl.lines.Line2D([], [], color=color, lw=0.9, ls=ls,
+                                     label=f"{part} yield {yields[part] / 1e6:.0f} MPa")
+                    for part, _, color, ls in parts]
+        handles += [mpl.lines.Line2D([], [], ls="none", marker="o", ms=5,
+                                     color=MOTION_COLORS[m], label=m.replace("_", " "))
+                    for m in MOTIONS if m in sweep.motion]
+        fig.legend(handles=handles, loc="outside lower center", ncols=4, handlelength=1.8,
+                   columnspacing=1.2)
     return fig
 
 

@@ -131,7 +131,10 @@ def _structure(modes: StructureModes, basis: Basis, flexibility: bool) -> Struct
         radial_slope=None if rad_s is None else rad_s @ phi,
         tangential_slope=None if tan_s is None else tan_s @ phi,
         flexibility=_flexibility(modes, sp.vstack(stacked, format="csr")) if flexibility
-        else None, gram=gram, labels=basis.labels)
+        else None, gram=gram, labels=basis.labels,
+        stress=None if modes.stress_op is None else np.asarray(modes.stress_op @ phi),
+        stress_angles=None if modes.stress_angles is None else
+        np.asarray(modes.stress_angles, dtype=float))
 
 
 def _check_structures(disk: StructureModes, casing: StructureModes):

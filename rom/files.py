@@ -77,6 +77,11 @@ def read_npz(path: str | Path, *, version: int, what: str) -> Iterator[tuple[dic
     """
     path = Path(path)
     try:
+        with open(path, "rb") as f:  # numpy would read anything else as a pickle, refused
+            # in words that change with its version
+            if f.read(4) != b"PK\x03\x04":
+                raise DamagedFileError(f"{path}: not a readable {what} file (not an .npz "
+                                       "archive)")
         with np.load(path, allow_pickle=False) as z:
             found = int(z["format_version"])
             if found != version:

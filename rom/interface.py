@@ -50,7 +50,7 @@ INTERFACE_FORMAT_VERSION = 2
 # tolerance of the orthonormality checks on read (mass Gram matrix of the retained modes)
 _GRAM_TOL = 1e-6
 _ARRAYS = ("omega", "damping", "angles", "radial", "tangential", "radial_slope",
-           "tangential_slope", "flexibility", "gram")
+           "tangential_slope", "flexibility", "gram", "stress", "stress_angles")
 _COUPLING = ("to_pair", "pulse", "pair_omega", "pair_alpha")
 
 
@@ -79,6 +79,10 @@ class StructureInterface:
         when the model does not give its mass matrix.
     gram : (m, m) P^T M P of the retained modes, where the mass is known (else None).
     labels : (m,) what each mode is (rom.bases.Basis.labels).
+    stress : (r, m) Pa per unit modal coordinate, the axial stress of the outer fibres at
+        the structure's stress points (two rows per point: blade roots, ring nodes), where
+        the model gives it (the beam model), else None; stress_angles : (r,) rad, their
+        angles (disk: rotating frame; casing: fixed frame).
     """
 
     name: str
@@ -93,6 +97,8 @@ class StructureInterface:
     flexibility: np.ndarray | None = None
     gram: np.ndarray | None = None
     labels: tuple = ()
+    stress: np.ndarray | None = None
+    stress_angles: np.ndarray | None = None
 
     def __post_init__(self):
         def fail(what):
@@ -140,6 +146,10 @@ class StructureInterface:
             if err > _GRAM_TOL:
                 fail(f"modes are not mass-orthonormal: |P^T M P - I| = {err:.2e} "
                      f"> {_GRAM_TOL:g}")
+        if (self.stress is None) != (self.stress_angles is None) or (
+                self.stress is not None and (self.stress_angles.ndim != 1 or self.stress.shape
+                                             != (self.stress_angles.size, m))):
+            fail(f"stress must be (r, {m}) with r stress_angles, or both absent")
         if not (self.radius > 0 and np.isfinite(self.radius)):
             fail("radius must be positive")
         if np.any(self.omega < 0) or np.any(self.damping < 0):

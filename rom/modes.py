@@ -36,7 +36,7 @@ __all__ = ["ModeSet", "StructureModes", "read_modes", "write_modes", "FORMAT_VER
 FORMAT_VERSION = 1
 _INTERPOLATIONS = ("points", "hermite", "fourier")
 _OPERATORS = ("radial_op", "tangential_op", "radial_slope_op", "tangential_slope_op",
-              "mass", "stiffness")
+              "mass", "stiffness", "stress_op")
 
 
 @dataclass(frozen=True)
@@ -91,6 +91,9 @@ class StructureModes:
     radial_slope_op, tangential_slope_op : (n, ndof) sparse or None; d/ds at the points
         ("hermite" only).
     mass, stiffness : (ndof, ndof) sparse or None; the structure's matrices.
+    stress_op : (r, ndof) sparse or None: dof vector -> the axial stress (Pa) of the outer
+        fibres at the structure's stress points, two rows per point; stress_angles : (r,)
+        rad, their angles (the beam model gives them, beam.structures).
     points : (p, 2) m, undeformed coordinates of the plot points.
     cells : (c, v) int, plot cells over ``points`` (v = 2 lines, v = 3 or 6 triangles).
     pair_displacement : (p, 2, 2) m, [point, x/y, mode] displacement of the pair.
@@ -122,6 +125,8 @@ class StructureModes:
     tangential_slope_op: sp.csr_matrix | None = None
     mass: sp.csr_matrix | None = None
     stiffness: sp.csr_matrix | None = None
+    stress_op: sp.csr_matrix | None = None
+    stress_angles: np.ndarray | None = None
     sectors: int = 0
     families: np.ndarray | None = None
     mode_sets: dict = field(default_factory=dict)
@@ -151,7 +156,11 @@ class StructureModes:
                 continue
             if op.shape != (n, ndof):
                 fail(f"{name} must be (n_points, ndof) = {(n, ndof)}, got {op.shape}")
-        for name in _OPERATORS[4:]:
+        if (self.stress_op is None) != (self.stress_angles is None) or (
+                self.stress_op is not None and self.stress_op.shape !=
+                (self.stress_angles.shape[0], ndof)):
+            fail("stress_op must be (r, ndof) with r stress_angles, or both None")
+        for name in _OPERATORS[4:6]:
             op = getattr(self, name)
             if op is not None and op.shape != (ndof, ndof):
                 fail(f"{name} must be (ndof, ndof), got {op.shape}")
@@ -210,6 +219,8 @@ def write_modes(path: str | Path, modes: StructureModes) -> None:
             data.update(_pack_sparse(name, op))
     if modes.families is not None:
         data["families"] = modes.families
+    if modes.stress_angles is not None:
+        data["stress_angles"] = modes.stress_angles
     for kind, mset in modes.mode_sets.items():
         data.update({f"set.{kind}.vectors": mset.vectors, f"set.{kind}.omega": mset.omega,
                      f"set.{kind}.nd": mset.nd, f"set.{kind}.top": np.array(mset.top),
@@ -236,4 +247,4 @@ def read_modes(path: str | Path) -> StructureModes:
             points=z["points"], cells=z["cells"], pair_displacement=z["pair_displacement"],
             sectors=int(z["sectors"]) if "sectors" in z else 0,
             families=z["families"] if "families" in z else None, mode_sets=sets, info=info,
-            **ops)
+            stress_angles=z["stress_angles"] if "stress_angles" in z else None, **ops)

@@ -132,7 +132,17 @@ def _map_image(case: Case, study_map: dict):
 
 def _image_count(case: Case, sweep, histories) -> int:
     o = case.outputs
-    return 4 + (sweep is not None) + 2 * o.mode_shapes + 2 * o.animations + 4 * len(histories)
+    return 4 + (sweep is not None) + _has_stress(sweep) + 2 * o.mode_shapes + \
+        2 * o.animations + 4 * len(histories)
+
+
+def _has_stress(sweep) -> bool:
+    return sweep is not None and bool(np.isfinite(sweep.max_stress_casing).any())
+
+
+def _yields(case: Case) -> dict:
+    return {"casing": case.limits.casing_yield_strength,
+            "disk": case.limits.disk_yield_strength}
 
 
 def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: None):
@@ -211,6 +221,14 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
             f"({1e3 * case.study.divergence_amplitude:g} mm) at which a run is stopped.",
             post.plot_sweep(sweep, critical_speed_analytic=ct, critical_speed_numerical=num,
                             divergence_amplitude=case.study.divergence_amplitude))
+    if _has_stress(sweep):
+        fig("Diagrams", "stress", "Peak stress",
+            "Largest axial fibre stress of each run, E (eps ± c kappa) from the beam elements' "
+            "strain and curvature: the casing at its ring nodes, the blades at their roots, "
+            "coloured by motion class, against each structure's yield strength ([limits]). "
+            "Above it the structure would have yielded: a linear elastic model does not "
+            "describe the run.",
+            post.plot_stress(sweep, yields=_yields(case)))
     if case.outputs.mode_shapes:
         magnify = 0.12  # largest displacement drawn, as a fraction of the outer radius
         for m in (disk, casing):
@@ -298,6 +316,10 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
         else guard.setup_of_case(case)
     notes[:0] = guard.warnings(setup) + ([] if sweep is None else guard.failure_warnings(
         sweep.omega, sweep.solver_failures, setup.method))
+    if sweep is not None:  # the linear range, by the case's [limits]
+        from contact.limits import stress_warnings
+
+        notes[:0] = stress_warnings([r.summary() for r in sweep.rows()], _yields(case))
     from tqdm import tqdm
 
     study_map, map_notes = _load_map(case)

@@ -52,6 +52,7 @@ from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
 from contact.engine import EngineError
+from modalrub.checks import check_map_size, check_run_size
 from modalrub.errors import CaseError
 from modalrub.grids import check_map, grid_points
 from modalrub.schema import SECTIONS, Case, format_value
@@ -341,6 +342,8 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
     pending: dict = {}  # future -> ("structure", key, case) or ("run", combo, speed, key)
     shared: dict[str, object] = {}  # structure key -> the face as the engine shares it
     faces: dict[str, object] = {}
+    critical = case.study.speed_unit == "critical"
+    waiting: list[_Combination] = []  # in fractions of Omega_ct: until every one is known
     try:
         def structure_ready(key: str, record: dict) -> None:
             face = read_interface(where / f"structure-{key}" / "rom.npz")
@@ -358,7 +361,18 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                     at = ", ".join(f"{k} = {format_value(v)}" for k, v in c.values.items())
                     raise CaseError(case.path, "study.grid",
                                     f"at {at}: {err.key}: {err.message}") from None
-                advance(c)
+                if critical:
+                    waiting.append(c)
+                else:
+                    advance(c)
+            if critical and len(faces) == len({c.structure for c in combos}):
+                # every Omega_ct known: the map in rad/s, bounded as a whole (grids.check_map
+                # bounds a map in rad/s before anything runs) before any run is sent
+                check_map_size(case.path, case, [check_run_size(
+                    case.path, c.case, speeds=[u * c.scale for u in coarse]) for c in combos])
+                for c in waiting:
+                    advance(c)
+                waiting.clear()
 
         def advance(c: _Combination) -> None:
             """Look up or submit the combination's next speeds (until none is cached)."""
@@ -400,12 +414,20 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                 structure_ready(c.structure, record)
             else:
                 pending[engine.submit(_structure_task, c.case)] = ("structure", c.structure,
-                                                                   c.case)
+                                                                   c.case, c)
         while pending:
             for fut in engine.wait_any(pending):
                 job = pending.pop(fut)
                 if job[0] == "structure":
-                    files, fragment, code = fut.result()
+                    try:
+                        files, fragment, code = fut.result()
+                    except CaseError as err:  # named by the grid's values, not the worker's
+                        # copy of the case (a temporary file)
+                        at = ", ".join(f"{k} = {format_value(v)}" for k, v in
+                                       job[3].values.items()
+                                       if k.partition(".")[0] in _STRUCTURE_SECTIONS)
+                        raise CaseError(case.path, "study.grid",
+                                        f"at {at}: {err.key}: {err.message}") from None
                     _same_code(engine, code, _structure_code(job[2], memo))
                     record = {"key": job[1], "fragment": fragment}
                     _store(where / f"structure-{job[1]}", files, record)
@@ -550,6 +572,6 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False,
 
 
 # every section but the outputs, and the map's keys ("study" alone leaves them out)
-STAGE = Stage(name="study", sections=tuple(n for n in SECTIONS if n != "outputs") +
+STAGE = Stage(name="study", sections=tuple(n for n in SECTIONS if n not in ("outputs", "limits")) +
               ("study.grid",), packages=("meshing", "beam", "fem", "rom", "contact"),
               inputs=lambda case: [], outputs=outputs, run=run, distributed=True)

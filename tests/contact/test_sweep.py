@@ -96,7 +96,15 @@ def test_paper_case_end_to_end(tmp_path):
         assert set(row) == {"omega", "motion", "max_amplitude_casing", "max_amplitude_disk",
                             "contact_fraction", "tail_amplitude", "confidence", "reason",
                             "solver_failures", "revolutions", "gap_harmonic", "gap_pattern",
-                            "force_pattern"}
+                            "force_pattern", "max_stress_casing", "max_stress_casing_at",
+                            "max_stress_disk", "max_stress_disk_at", "tail_stress_casing",
+                            "tail_stress_disk"}
+        # the beam model's stresses: where on the ring (a node's angle) and on which root
+        assert row["max_stress_casing"] > 0 and row["max_stress_disk"] > 0
+        assert 0 < row["tail_stress_casing"] <= row["max_stress_casing"]
+        assert 0 < row["tail_stress_disk"] <= row["max_stress_disk"]
+        assert row["max_stress_casing_at"] in {9.0 * i for i in range(40)}
+        assert any(abs(row["max_stress_disk_at"] - 360.0 * j / 22) < 1e-9 for j in range(22))
         # a rubbing pattern where the tail has contact, none where it does not
         assert bool(row["gap_pattern"]) == (row["motion"] != "damped")
         assert row["solver_failures"] == 0

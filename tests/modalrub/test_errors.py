@@ -107,8 +107,9 @@ def test_a_damaged_modes_file_read_by_the_command_line_exits_1(paper, capsys):
         path.write_bytes(b"junk")
     assert cli.main(["export", str(paper)]) == 1
     err = _stderr_lines(capsys)
-    assert err == [f"modalrub: {modes.outputs(case)[0]}: Cannot load file containing pickled "
-                   "data when allow_pickle=False"]  # numpy's word for it, behind the file
+    # the file's own words (numpy's, "pickled data", changed between its versions)
+    assert err == [f"modalrub: {modes.outputs(case)[0]}: not a readable modes file (not an "
+                   ".npz archive)"]
 
 
 def test_bad_export_arguments_exit_2(paper, capsys):

@@ -303,6 +303,10 @@ def test_a_summary_with_a_bad_key_is_one_line_and_the_other_cases_are_shown(tmp_
                    {k: v for k, v in point.items() if k != "contact.friction"}]),
                "study.runs: missing": dict(good, study={k: v for k, v in study.items()
                                                         if k != "runs"}, map=[point]),
+               # a stage said up to date without its part (a summary cut by hand)
+               "sweep: missing, while its stage simulate is up to date":
+                   {"stages": {"simulate": "up to date"}},
+               "study: missing beside the map": dict(good, map=[point]),
                'critical_speed_analytic: expected a number, got "a"':
                    {"frequencies": {"casing": {}, "disk": {}}, "critical_speed_analytic": "a",
                     "omega_c": 1.0, "omega_bd": 1.0}}

@@ -536,3 +536,34 @@ def test_a_failing_run_is_named_by_its_combination(tmp_path, monkeypatch, capsys
     again = _run(load_case(case.path))["study"]  # what finished is cached, the rest computed
     assert again["runs"] == 6 and again["computed"] >= 1 and \
         again["computed"] + again["cached"] == 6
+
+
+def test_a_structure_the_case_refuses_is_named_by_its_grid_values(tmp_path):
+    # a combination whose disk has a mechanism (modes refuses its k-pair): one line naming
+    # the case file, the grid key and the combination (it named the worker's temporary copy
+    # of the case)
+    case = _case(tmp_path, grid='"beam.root_tangential_stiffness" = [1e-30, 1.67e5]\n'
+                 '"beam.root_rotational_stiffness" = [1e-30]\n'
+                 '"contact.friction" = [0.1]\n')
+    with pytest.raises(CaseError) as err:
+        _run(case)
+    assert str(err.value).startswith(
+        f"{case.path}: study.grid: at beam.root_tangential_stiffness = 1e-30, "
+        "beam.root_rotational_stiffness = 1e-30: disk: the k = 4 pair's frequency is ")
+
+
+def test_a_map_in_critical_units_is_bounded_as_a_whole_before_any_run(tmp_path):
+    # its speeds are fractions of each combination's Omega_ct, known once its structure is:
+    # the whole map is estimated then, before any run is sent (it ran unbounded)
+    frictions = ", ".join(f"{i / 100:g}" for i in range(100))
+    case = _case(tmp_path, grid=f'"disk.curvature" = [0.5, 1.0]\n"contact.friction" = '
+                 f'[{frictions}]\n',
+                 text=CHEAP.replace("revolutions = 2.0", "revolutions = 200.0").replace(
+                     "[study]\n", '[study]\nspeed_unit = "critical"\n').replace(
+                     "speed_start = 320.0\nspeed_stop = 360.0", "speed_start = 0.9\n"
+                     "speed_stop = 1.1"))
+    with pytest.raises(CaseError, match=r"study.grid: the map would write .* GiB of results "
+                                        r"\(200 combinations of 3 speeds"):
+        _run(case)
+    points = case.out / "points"
+    assert len(list(points.glob("structure-*"))) == 2 and not list(points.glob("run-*"))

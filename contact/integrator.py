@@ -71,6 +71,12 @@ class Run:
             raise ValueError("Run: inconsistent output shapes")
 
 
+# Hz at which the fibre stresses are evaluated (every few outputs: their rows cost as much as
+# a step of the full order's no-contact loop); a sinusoid's peak sampled at this rate is
+# missed by at most 1 - cos(pi f / rate): 0.8% at the k = 4 casing pair's 140 Hz, 5% at
+# 500 Hz (docs/model.md 3.5)
+STRESS_RATE = 5000.0
+
 # the outputs of each stretch that a run keeps, in Run's order
 _KEPT = ("time", "q", "amplitude", "gap", "force", "energy", "mode_energy", "stress")
 
@@ -215,6 +221,7 @@ class Integration:
             gap=np.zeros((k, nb)), force=np.zeros((k, nb)),
             energy=np.zeros((k if keep else 0, len(kernel.ENERGY_NAMES))),
             mode_energy=np.zeros((k if plan.mode_energy else 0, m)), stress=np.zeros((k, 2)),
+            stress_every=max(1, round(1.0 / (plan.output_every * plan.step * STRESS_RATE))),
             stress_casing=self._stress[0], stress_disk=self._stress[1],
             stress_peak=self._stress_peak)
         schedule = self.schedule._replace(first=self.step, last=last, n_steps=self.end)

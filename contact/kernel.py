@@ -87,8 +87,8 @@ while g0 > bound[0] |q_c| + bound[1] |q_b|: the gaps are then not evaluated);
 divergence_amplitude : m, the radial amplitude at which the run stops (diverged)."""
 
 Output = namedtuple("Output", ("every", "to_pair", "time", "q", "amplitude", "gap", "force",
-                               "energy", "mode_energy", "stress", "stress_casing",
-                               "stress_disk", "stress_peak"))
+                               "energy", "mode_energy", "stress", "stress_every",
+                               "stress_casing", "stress_disk", "stress_peak"))
 """every : steps between outputs (at the run's steps 0, every, 2 every, ... and its last step,
 each in the call that reaches it first); to_pair : (4, m) projection to the pair coordinates;
 time (k,), q (k, 4), amplitude (k, 2), gap (k, N), force (k, N): this call's outputs, k at
@@ -102,7 +102,8 @@ contact forces, by friction and by the pulse, each step's generalised force time
 (q_{n+1} - q_{n-1}) / 2. The scheme conserves E exactly up to that work:
 E - E_0 = pulse + normal + friction - damping, to round-off. mode_energy : (k, m) J, each
 mode's E_{n-1/2} at the outputs, or (0, m). stress (k, 2): Pa, the largest |fibre stress| of
-the casing's and of the disk's stress points at each output (0 without stress rows);
+the casing's and of the disk's stress points at every ``stress_every``-th output of the call
+(NaN at the others; 0 without stress rows);
 stress_casing (r_c, m_c), stress_disk (r_d, m_d):
 Pa per unit modal coordinate, the fibre stresses at the structures' stress points
 (rom.interface.StructureInterface.stress; (0, m_c), (0, m_d) for none); stress_peak
@@ -149,6 +150,25 @@ def workspace(q0: np.ndarray, qm1: np.ndarray, n_casing: int, blades, n_points: 
                       gtall=gtall))
 
 
+@njit(cache=True, fastmath={"reassoc", "contract", "nsz"})
+def _stress_rows(rows, q, first, peak, at):
+    """The fibre stresses rows @ q[first:first + rows.shape[1]]: each |value| raises
+    peak[at + r]; returns the largest (0 without rows). Reassociated: the dot products
+    vectorise (what they feed is only these peaks, not the state)."""
+    top = 0.0
+    n = rows.shape[1]
+    for r in range(rows.shape[0]):
+        s = 0.0
+        for l in range(n):
+            s += rows[r, l] * q[first + l]
+        s = abs(s)
+        if s > peak[at + r]:
+            peak[at + r] = s
+        if s > top:
+            top = s
+    return top
+
+
 @njit(cache=True)
 def _record(k, t, window, modes, state, probe, output):
     """Output sample k of the state at time t from the probe's gaps and fields (the pair
@@ -166,26 +186,13 @@ def _record(k, t, window, modes, state, probe, output):
         for l in range(m):
             s += to_pair[r, l] * q[l]
         output.q[k, r] = s
-    peak, sc, sd = output.stress_peak, output.stress_casing, output.stress_disk
-    rc = sc.shape[0]
-    top = 0.0
-    for r in range(rc):
-        s = 0.0
-        for l in range(mc):
-            s += sc[r, l] * q[l]
-        s = abs(s)
-        peak[r] = max(peak[r], s)
-        top = max(top, s)
-    output.stress[k, 0] = top
-    top = 0.0
-    for r in range(sd.shape[0]):
-        s = 0.0
-        for l in range(m - mc):
-            s += sd[r, l] * q[mc + l]
-        s = abs(s)
-        peak[rc + r] = max(peak[rc + r], s)
-        top = max(top, s)
-    output.stress[k, 1] = top
+    if k % output.stress_every == 0:  # the rows cost (r_c m_c + r_d m_d): not every output
+        rc = output.stress_casing.shape[0]
+        output.stress[k, 0] = _stress_rows(output.stress_casing, q, 0, output.stress_peak, 0)
+        output.stress[k, 1] = _stress_rows(output.stress_disk, q, mc, output.stress_peak, rc)
+    else:
+        output.stress[k, 0] = np.nan
+        output.stress[k, 1] = np.nan
     amp_d = 0.0
     for j in range(g.shape[0]):
         output.gap[k, j] = g[j]

@@ -62,9 +62,11 @@ def _tail_stress(run) -> dict:
     if run.stress is None or not run.time.size:
         return {}
     in_tail = run.time >= run.time[-1] - TAIL * (run.time[-1] - run.time[0])
-    return {f"tail_stress_{part}": float(run.stress[in_tail, i].max())
+    # (NaN at the outputs the stresses skip, contact.integrator.STRESS_RATE, and for a
+    # structure without stress rows)
+    return {f"tail_stress_{part}": float(np.nanmax(run.stress[in_tail, i]))
             for i, part in enumerate(("casing", "disk"))
-            if np.isfinite(run.stress[in_tail, i]).all()}
+            if np.isfinite(run.stress[in_tail, i]).any()}
 
 
 def settle(face: ModalInterface, plan: RunPlan, base: int):

@@ -81,11 +81,13 @@ def test_a_free_pair_run_has_the_thin_ring_stress_and_the_limits_rerun_nothing(t
     case = load_case(tmp_path)
     c, k = case.casing, case.model.nodal_diameter
     # the pair's own stress per metre of radial displacement: peak over peak (the same nodes
-    # sample both, in the same phase), to round-off
+    # sample both, in the same phase), to the sampling: the stresses are evaluated at 5 kHz,
+    # the displacement at 20 kHz, and a 140 Hz peak is missed by at most 1 - cos(pi 140 /
+    # 5000) = 0.4%
     face = read_interface(case.out / "rom.npz")
     own = np.abs(face.casing.stress[:, 0]).max() / np.abs(face.casing.radial[:, 0]).max()
     measured = row["max_stress_casing"] / row["max_amplitude_casing"]
-    assert measured == pytest.approx(own, rel=1e-9)
+    assert own * (1 - 4e-3) <= measured <= own * (1 + 1e-9)
     # and the thin ring's, E c (k^2 - 1) / R^2, within the 40 elements' few per cent (the
     # inextensional mode's nodal curvature is 3.4% above it; the beam's pair, 4.7%)
     ring = c.young * (c.thickness / 2) * (k**2 - 1) / c.radius**2  # Pa per m

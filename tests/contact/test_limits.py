@@ -5,7 +5,6 @@ freely (no contact), where the stress is the k = 4 pair's, in closed form."""
 import json
 
 import numpy as np
-import pytest
 
 from contact.limits import speed_ranges, stress_warnings
 from modalrub import driver

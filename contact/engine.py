@@ -14,9 +14,10 @@ adaptive map) does not care where they go:
 A task keeps what it runs, so that an engine that loses a worker sends the worker's tasks
 again, elsewhere or to its replacement (and the shared objects the worker held, when no other
 worker has them): a local worker killed by the system, a Dask worker lost with the shared
-modal interface. ``RETRIES`` losses in a row end the run with :class:`EngineError`, as do a
-cluster left without a worker for ``WORKER_TIMEOUT`` seconds and a lost scheduler; what
-finished by then was handed back to the caller (and written: the run resumes from it).
+modal interface. A task lost more than ``RETRIES`` times ends the run with
+:class:`EngineError`, as do a cluster left without a worker for ``WORKER_TIMEOUT`` seconds and
+a lost scheduler; what finished by then was handed back to the caller (and written: the run
+resumes from it).
 
 :class:`LocalEngine` runs the tasks in this process (``jobs`` = 1) or in ``jobs`` worker
 processes (``concurrent.futures``, forkserver: forking a process that holds threads, numba's or
@@ -47,7 +48,7 @@ __all__ = ["DaskEngine", "EngineError", "Interrupted", "LocalEngine", "open_engi
 
 CONNECT_TIMEOUT = 5.0  # s to reach a scheduler
 WORKER_TIMEOUT = 10.0  # s for a reached scheduler to have a worker
-RETRIES = 3  # losses of workers in a row that a run survives
+RETRIES = 3  # times a task may be lost with its worker and sent again
 
 
 class EngineError(ValueError):
@@ -141,10 +142,16 @@ class _Task:
     """A task given to workers: what it runs, so that it can be sent again if its worker is
     lost, and the future of its latest try (whose ``result()`` is the task's)."""
 
-    __slots__ = ("args", "fn", "future")
+    __slots__ = ("args", "fn", "future", "tries")
 
     def __init__(self, fn, args, future):
-        self.fn, self.args, self.future = fn, args, future
+        self.fn, self.args, self.future, self.tries = fn, args, future, 1
+
+    def again(self, what: str) -> None:
+        """Count one more try, refused beyond ``RETRIES`` sendings again (:func:`_lost`)."""
+        self.tries += 1
+        if self.tries > RETRIES + 1:
+            raise _lost(what, RETRIES + 1)
 
     def result(self):
         return self.future.result()
@@ -153,8 +160,8 @@ class _Task:
         return self.future.done()
 
 
-def _lost(what: str, retries: int) -> EngineError:
-    return EngineError(f"{what} {retries} times in a row; what finished is kept (run again "
+def _lost(what: str, tries: int) -> EngineError:
+    return EngineError(f"{what} {tries} times over one task; what finished is kept (run again "
                        "to go on)")
 
 
@@ -186,7 +193,6 @@ class LocalEngine:
         self._pool = None  # started at the first task
         self._shared: dict[int, object] = {}
         self._order = 0
-        self._losses = 0  # worker losses since a task last finished
 
     @property
     def workers(self) -> int:
@@ -214,9 +220,14 @@ class LocalEngine:
             self._pool = cf.ProcessPoolExecutor(
                 max_workers=self.jobs, mp_context=multiprocessing.get_context("forkserver"),
                 initializer=_start_worker, initargs=(self._shared,))
-        if any(isinstance(a, _Shared) for a in args):
-            return self._pool.submit(_with_shared, fn, args)
-        return self._pool.submit(fn, *args)
+        try:
+            if any(isinstance(a, _Shared) for a in args):
+                return self._pool.submit(_with_shared, fn, args)
+            return self._pool.submit(fn, *args)
+        except BrokenProcessPool as err:  # it broke while idle: wait_any starts a new one
+            broken = cf.Future()
+            broken.set_exception(err)
+            return broken
 
     def wait_any(self, futures):
         futures = list(futures)
@@ -232,19 +243,17 @@ class LocalEngine:
             broken = any(not f.cancelled() and isinstance(f.exception(), BrokenProcessPool)
                          for f in done)
             if not broken:
-                self._losses = 0
                 return {t for t in futures if t.future in done}
             # a worker died (killed by the system: out of memory, a signal): the pool is
             # broken, every task it held fails; a new pool runs them again
-            self._losses += 1
-            if self._losses > RETRIES:
-                raise _lost("a local worker process died (killed by a signal or by the "
-                            "system, out of memory?)", RETRIES + 1)
-            self._pool.shutdown(wait=True, cancel_futures=True)
-            self._pool = None
+            if self._pool is not None:
+                self._pool.shutdown(wait=True, cancel_futures=True)
+                self._pool = None
             for t in futures:
                 f = t.future
                 if f.cancelled() or isinstance(f.exception(), BrokenProcessPool):
+                    t.again("a local worker process died (killed by a signal or by the "
+                            "system, out of memory?)")
                     t.future = self._send(t.fn, t.args)
 
     def close(self, *, abort: bool = False) -> None:
@@ -329,7 +338,6 @@ class DaskEngine:
         self.address = address
         self._cluster = None
         self._scattered: list[_Scattered] = []
-        self._losses = 0
         self.worker_timeout = worker_timeout
         # the cluster's and the client's own chatter (reconnection attempts, worker start-up,
         # lost workers and data) is not the run's: what ends a run reaches the caller as an
@@ -403,31 +411,52 @@ class DaskEngine:
         import distributed
 
         futures = list(futures)
+        alone = None  # since when the cluster has had no worker, while waiting
         while True:
-            with contextlib.suppress(distributed.client.FuturesCancelledError):
-                distributed.wait([t.future for t in futures], return_when="FIRST_COMPLETED")
+            with contextlib.suppress(distributed.client.FuturesCancelledError, TimeoutError):
+                distributed.wait([t.future for t in futures], return_when="FIRST_COMPLETED",
+                                 timeout=1.0)
             status = {t: t.future.status for t in futures}  # read once: it moves
             lost = [t for t in futures if status[t] == "cancelled"]
-            if not lost:
-                self._losses = 0
-                return {t for t in futures if status[t] != "pending"}
-            self._recover(lost)
+            if lost:
+                self._recover(lost)
+                continue
+            done = {t for t in futures if status[t] != "pending"}
+            if done:
+                return done
+            # nothing finished: a task that lost no input waits in the scheduler for a
+            # worker for ever, so the engine watches that there is one
+            if self.client.status != "running":
+                raise self._gone()
+            if self.client.scheduler_info().get("workers"):
+                alone = None
+            elif alone is None:
+                alone = time.monotonic()
+            elif time.monotonic() - alone > self.worker_timeout:
+                raise self._lonely()
+
+    def _where(self) -> str:
+        return f"the scheduler at {self.address}" if self.address else "the local cluster"
+
+    def _gone(self) -> EngineError:
+        return EngineError(f"{self._where()} stopped answering (the connection to it is "
+                           "lost); what finished is kept (run again to go on)")
+
+    def _lonely(self) -> EngineError:
+        return EngineError(f"{self._where()} has had no worker for {self.worker_timeout:g} s; "
+                           "what finished is kept (run again to go on)")
 
     def _recover(self, lost) -> None:
         """Send the tasks of lost workers again (Dask itself reruns those whose inputs
         survive: these are the ones whose shared input was lost with every copy of it)."""
-        where = f"the scheduler at {self.address}" if self.address else "the local cluster"
         if self.client.status != "running":
-            raise EngineError(f"{where} stopped answering (the connection to it is lost); "
-                              "what finished is kept (run again to go on)")
-        self._losses += 1
-        if self._losses > RETRIES:
-            raise _lost(f"{where} lost the workers running this run's tasks", RETRIES + 1)
+            raise self._gone()
+        for t in lost:
+            t.again(f"{self._where()} lost the workers running a task")
         try:
             self.client.wait_for_workers(1, timeout=self.worker_timeout)
         except (TimeoutError, OSError):
-            raise EngineError(f"{where} has had no worker for {self.worker_timeout:g} s; "
-                              "what finished is kept (run again to go on)") from None
+            raise self._lonely() from None
         for shared in self._scattered:
             if shared.future.status != "finished":
                 shared.future = self.client.scatter(shared.obj, broadcast=True, hash=False)

@@ -73,7 +73,7 @@ class Run:
 
 # Hz at which the fibre stresses are evaluated (every few outputs: their rows cost as much as
 # a step of the full order's no-contact loop); a sinusoid's peak sampled at this rate is
-# missed by at most 1 - cos(pi f / rate): 0.8% at the k = 4 casing pair's 140 Hz, 5% at
+# missed by at most 1 - cos(pi f / rate): 0.4% at the k = 4 casing pair's 140 Hz, 5% at
 # 500 Hz (docs/model.md 3.5)
 STRESS_RATE = 5000.0
 

@@ -6,7 +6,7 @@ The integrator records the largest axial fibre stress of each structure over a r
 elastic model describes: its amplitudes and its verdict are those of a structure that would
 have yielded. :func:`stress_warnings` gives ``modalrub show``'s and the report's lines for the
 rows of a sweep or a map; the yield strengths are the case's ``[limits]`` keys, applied when
-the results are read (changing them reruns nothing).
+the results are read (changing them reruns no run; the report is redrawn).
 """
 
 from __future__ import annotations

@@ -39,9 +39,10 @@ def check_grid_values(path, dotted, values, *, label: str | None = None) -> tupl
     if not isinstance(dotted, str) or dotted not in known:
         raise CaseError(path, label, "unknown key, expected a dotted name section.key"
                         + did_you_mean(str(dotted), known))
-    if dotted in _NOT_VARIED or dotted.startswith("outputs."):
-        raise CaseError(path, label, "cannot be varied in a study: " +
-                        _NOT_VARIED.get(dotted, "the outputs change no result"))
+    if dotted in _NOT_VARIED or dotted.startswith(("outputs.", "limits.")):
+        raise CaseError(path, label, "cannot be varied in a study: " + _NOT_VARIED.get(
+            dotted, "the outputs change no result" if dotted.startswith("outputs.") else
+            "the limits judge results and change none"))
     section, name = dotted.split(".")
     cls = SECTIONS[section]
     if not isinstance(values, list | tuple) or not values:

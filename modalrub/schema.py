@@ -378,9 +378,10 @@ class Outputs:
 
 @dataclass(frozen=True)
 class Limits:
-    """Where the linear elastic model stops describing the engine (docs/model.md 3.4): the
+    """Where the linear elastic model stops describing the engine (docs/model.md 3.5): the
     yield strengths that each run's peak fibre stress is held against. They judge results
-    and make none: changing them reruns nothing, and show and the report apply the values
+    and make none: changing them reruns no run (the report alone is redrawn), and show and
+    the report apply the values
     the case has now. Table 1 gives only E and rho; the defaults are typical handbook values
     of alloys with those properties: set the engine's own."""
 

@@ -60,7 +60,8 @@ def test_local_workers_survive_a_killed_worker(tmp_path):
 
 def test_local_workers_that_keep_dying_end_with_one_error():
     start = time.monotonic()
-    with pytest.raises(EngineError, match=r"a local worker process died .* 4 times in a row; "
+    with pytest.raises(EngineError, match=r"a local worker process died .* 4 times over one "
+                                          r"task; "
                                           r"what finished is kept \(run again to go on\)"):
         with LocalEngine(2) as engine:
             _results(engine, _always_dies, 3)
@@ -79,7 +80,8 @@ def test_a_local_cluster_survives_a_killed_worker(tmp_path, jobs):
 
 
 def test_a_local_cluster_whose_task_kills_every_worker_ends_with_one_error():
-    with pytest.raises(EngineError, match="4 times in a row|died each time"):
+    with pytest.raises(EngineError, match="lost the workers running a task 4 times over one "
+                                          "task|died each time"):
         with DaskEngine(None, 2) as engine:
             _results(engine, _always_dies, 3)
 
@@ -118,3 +120,47 @@ def test_a_lost_scheduler_or_its_last_worker_ends_with_one_error(lone_scheduler,
         assert time.monotonic() - start < 30
     finally:
         engine.close()
+
+
+def _alone(i):
+    time.sleep(1.0)
+    return i
+
+
+def test_a_task_without_shared_input_on_a_cluster_left_without_workers_ends(lone_scheduler):
+    # such a task (a map's structure) is not cancelled when the last worker goes: it waits
+    # in the scheduler for one, and the engine waited with it for ever
+    address, _, worker = lone_scheduler
+    engine = DaskEngine(address, worker_timeout=3)
+    try:
+        pending = {engine.submit(_alone, i): i for i in range(3)}
+        time.sleep(0.3)
+        worker.kill()
+        start = time.monotonic()
+        with pytest.raises(EngineError, match=re.escape(
+                f"the scheduler at {address} has had no worker for 3 s")):
+            while pending:
+                for fut in engine.wait_any(pending):
+                    pending.pop(fut).result()
+        assert time.monotonic() - start < 20
+    finally:
+        engine.close()
+
+
+def test_a_pool_broken_while_idle_is_replaced_at_the_next_task(tmp_path):
+    # a worker killed between two tasks (the caller writing a result): the next submit met
+    # the broken pool and raised BrokenProcessPool, an internal error
+    import concurrent.futures as cf
+
+    with LocalEngine(2) as engine:
+        first = engine.submit(_alone, 0)
+        assert engine.wait_any([first]) == {first} and first.result() == 0
+        for p in list(engine._pool._processes.values()):
+            os.kill(p.pid, signal.SIGKILL)
+        deadline = time.monotonic() + 10
+        while not engine._pool._broken and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert engine._pool._broken
+        fut = engine.submit(_alone, 1)
+        assert isinstance(fut.future, cf.Future)
+        assert {f.result() for f in engine.wait_any([fut])} == {1}

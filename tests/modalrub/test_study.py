@@ -70,6 +70,10 @@ def _run(case):
     ('"outputs.histories" = [1]',
      'study.grid."outputs.histories": cannot be varied in a study: the outputs change no '
      "result"),
+    # the same runs twice, stored twice under one address (they key no run)
+    ('"limits.casing_yield_strength" = [3e8, 4e8]',
+     'study.grid."limits.casing_yield_strength": cannot be varied in a study: the limits '
+     "judge results and change none"),
     # a combination is checked as a case file: the clearance must stay below the blade roots
     # (checks._check_geometry: casing.radius - root radius = 0.4895 - 0.2795 = 0.21 m)
     ('"contact.clearance" = [0.01, 0.3]',

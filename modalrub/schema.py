@@ -13,6 +13,7 @@ gives a value; the rest are ours and say where they come from.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import json
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -381,9 +382,9 @@ class Limits:
     """Where the linear elastic model stops describing the engine (docs/model.md 3.5): the
     yield strengths that each run's peak fibre stress is held against. They judge results
     and make none: changing them reruns no run (the report alone is redrawn), and show and
-    the report apply the values
-    the case has now. Table 1 gives only E and rho; the defaults are typical handbook values
-    of alloys with those properties: set the engine's own."""
+    the report apply the values the case has now. Table 1 gives only E and rho; the
+    defaults are typical handbook values of alloys with those properties: set the engine's
+    own."""
 
     casing_yield_strength: float = key(345e6, "Pa", "0.2% proof stress of the casing "
                                        "(default: 2024-T3 aluminium alloy, E 70-73 GPa)",
@@ -545,7 +546,7 @@ def reference_markdown() -> str:
              "that name the file and the key.", ""]
     for name, cls in SECTIONS.items():
         hints = get_type_hints(cls)
-        lines += [f"## [{name}]", "", (cls.__doc__ or "").strip(), "",
+        lines += [f"## [{name}]", "", inspect.cleandoc(cls.__doc__ or ""), "",
                   "| key | type | unit | default | allowed | meaning |",
                   "|---|---|---|---|---|---|"]
         for f in fields(cls):

@@ -190,6 +190,9 @@ _MAP_COUNTS = ("combinations", "runs", "equivalent_runs", "computed", "cached")
 _MAP_ROW_KEYS = {"omega": _NUMBER, "motion": _TEXT, "contact_fraction": _NUMBER,
                  "tail_amplitude": _NUMBER, "confidence": _TEXT,
                  "critical_speed_analytic": _MAYBE_NUMBER, "reason": _TEXT, "point": _TEXT}
+_MAP_ROW_OPTIONAL = {k: _MAYBE_NUMBER for k in (
+    "max_stress_casing", "max_stress_casing_at", "max_stress_disk", "max_stress_disk_at",
+    "tail_stress_casing", "tail_stress_disk")}
 _VERDICT_REQUIRED = {"unchecked": ("cheap", "reason"), "direct": ("cheap", "reference"),
                      "checked": ("cheap", "reference", "checked", "disagreed", "tolerance",
                                  "escalated")}
@@ -265,7 +268,7 @@ def _check_summary(path, s: dict) -> None:
         if not isinstance(s["map"], list):
             bad("map", "a list of rows", s["map"])
         for i, r in enumerate(s["map"]):
-            table(f"map[{i}]", r, _MAP_ROW_KEYS, (*_MAP_ROW_KEYS, *keys))
+            table(f"map[{i}]", r, _MAP_ROW_KEYS | _MAP_ROW_OPTIONAL, (*_MAP_ROW_KEYS, *keys))
             if r["motion"] not in MOTIONS:
                 bad(f"map[{i}].motion", "one of " + ", ".join(MOTIONS), r["motion"])
     for k in ("stages", "provenance"):
@@ -324,6 +327,8 @@ def _cmd_show(args) -> int:
             s["stale"] = stale
         if "sweep" in s:  # the linear range, by the case's limits as they are now
             s["limits"] = _limits(s["sweep"], case)
+        if "map" in s and "study" in s:
+            s.setdefault("limits", _limits([], case))["map_warnings"] = _map_limits(s, case)
         if args.json:  # one JSON object per case and line
             print(json.dumps(s))
             continue
@@ -439,6 +444,8 @@ def _cmd_show(args) -> int:
                   f"{'none' if crit is None else f'{crit:.2f} rad/s ({crit * _RPM:.0f} rpm)'}")
         if "map" in s and "study" in s:
             _show_map(s)
+            for line in _map_limits(s, case):
+                print(f"  {line}")
         # the atlas's failing regions: as the sweep ran, or from the case's keys before it
         for line in s["warnings"] if "warnings" in s else \
                 guard.warnings(guard.setup_of_case(case)):
@@ -497,6 +504,24 @@ def _show_stress(rows, case) -> None:
               f"{cell(r, 'tail_stress_disk', 'disk')}")
     for line in stress_warnings(rows, y):
         print(f"  {line}")
+
+
+def _map_limits(s: dict, case) -> list[str]:
+    """The linear range over a map: each combination's warnings (contact.limits), named by
+    its values."""
+    from contact.limits import stress_warnings
+    from modalrub.schema import format_value
+
+    keys = s["study"]["keys"]
+    groups: dict[tuple, list] = {}
+    for r in s["map"]:
+        groups.setdefault(tuple(r[k] for k in keys), []).append(r)
+    out = []
+    for values, runs in groups.items():
+        at = ", ".join(f"{k} = {format_value(v)}" for k, v in zip(keys, values, strict=True))
+        out += [line.replace("warning: ", f"warning: at {at}: ", 1) for line in
+                stress_warnings(sorted(runs, key=lambda r: r["omega"]), _yields(case))]
+    return out
 
 
 def _show_map(s: dict) -> None:

@@ -466,6 +466,8 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
             bar.close()
         if own:
             engine.close()
+    from contact.results import Row
+
     rows = []
     for c in combos:
         for u in sorted(c.known):
@@ -476,6 +478,7 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                          "critical_speed_analytic": c.critical, "reason": r.reason,
                          "solver_failures": r.solver_failures,
                          "gap_pattern": r.gap_pattern, "force_pattern": r.force_pattern,
+                         **{name: getattr(r, name) for name in Row.STRESS},
                          "point": point})
     s = case.study
     equivalent = len(combos) * (equivalent_count(coarse, s.refine_tolerance) if s.adaptive
@@ -529,12 +532,17 @@ def map_csv(case_name: str, fragment: dict, *, header: bool = True) -> str:
     if header:
         w.writerow(["case", *keys, "omega_rad_s", "omega_rpm", "motion", "contact_fraction",
                     "tail_amplitude_m", "confidence", "critical_speed_analytic_rad_s",
-                    "reason", "gap_pattern", "force_pattern", "point"])
+                    "reason", "gap_pattern", "force_pattern", "max_stress_casing_pa",
+                    "max_stress_disk_pa", "tail_stress_casing_pa", "tail_stress_disk_pa",
+                    "point"])
     for r in fragment["map"]:
         w.writerow([case_name, *(r[k] for k in keys), r["omega"], round(r["omega"] * _RPM, 3),
                     r["motion"], r["contact_fraction"], r["tail_amplitude"], r["confidence"],
                     r["critical_speed_analytic"], r["reason"], r.get("gap_pattern") or "",
-                    r.get("force_pattern") or "", r["point"]])
+                    r.get("force_pattern") or "",
+                    *("" if r.get(k) is None else r[k] for k in (
+                        "max_stress_casing", "max_stress_disk", "tail_stress_casing",
+                        "tail_stress_disk")), r["point"]])
     return buf.getvalue()
 
 

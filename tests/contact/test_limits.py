@@ -105,3 +105,29 @@ def test_a_free_pair_run_has_the_thin_ring_stress_and_the_limits_rerun_nothing(t
     assert row["tail_stress_casing"] < 80e6 < row["max_stress_casing"]
     assert "the tails stay below it" in out
     assert "STALE" not in out
+
+
+def test_a_map_carries_the_stresses_and_warns_per_combination(tmp_path, capsys):
+    import csv
+    import io
+
+    from tests.casefiles import CHEAP
+
+    (tmp_path / "case.toml").write_text(CHEAP + '\n[study.grid]\n"contact.friction" = [0.1, '
+                                        '0.5]\n\n[limits]\ncasing_yield_strength = 1e6\n')
+    assert main(["run", str(tmp_path), "--until", "study", "--jobs", "1"]) == 0
+    capsys.readouterr()
+    assert main(["show", str(tmp_path), "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert all(r["max_stress_casing"] > 1e6 and r["tail_stress_casing"] is not None
+               for r in s["map"])
+    assert [w.split(":")[1] for w in s["limits"]["map_warnings"]] == [
+        " at contact.friction = 0.1", " at contact.friction = 0.5"]
+    assert main(["show", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "warning: at contact.friction = 0.5: the casing's peak fibre stress passes its " \
+        "yield strength (1 MPa, limits.casing_yield_strength) at 3 of 3 speeds (320-360 " \
+        "rad/s)" in out
+    assert main(["show", str(tmp_path), "--csv"]) == 0
+    table = list(csv.DictReader(io.StringIO(capsys.readouterr().out)))
+    assert len(table) == 6 and all(float(r["max_stress_casing_pa"]) > 1e6 for r in table)

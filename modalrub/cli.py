@@ -16,6 +16,7 @@ reported in one line with where it was raised).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import io
 import json
@@ -729,5 +730,20 @@ def main(argv: list[str] | None = None) -> int:
         return 1
 
 
+def entry() -> None:
+    """The ``modalrub`` command: :func:`main`'s exit status. After Ctrl-C (130) the process
+    ends without the interpreter's exit handlers: they join the stopped worker pool's
+    threads, which could wait for ever on a pipe a stopped worker left half-read (about once
+    in a few dozen interrupts under load). By then what finished is written and the workers
+    are stopped."""
+    code = main()
+    if code == 130:
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(Exception):
+                stream.flush()
+        os._exit(130)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

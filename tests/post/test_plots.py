@@ -353,3 +353,22 @@ def test_critical_speed_label_stays_in_the_frame(omega_c, sweep):
     box, frame = label.get_window_extent(renderer), ax.get_window_extent(renderer)
     assert frame.x0 <= box.x0 and box.x1 <= frame.x1
     assert frame.y0 <= box.y0 and box.y1 <= frame.y1
+
+
+def test_stress_panels_draw_the_peaks_tails_and_yield_strengths(sweep):
+    # the peak over the run on top, over the tail below, in MPa, each structure's yield
+    # strength as a horizontal line at its value
+    import dataclasses
+
+    peak = 1e8 * (1 + np.arange(len(sweep)))
+    s = dataclasses.replace(sweep, max_stress_casing=peak, max_stress_disk=0.5 * peak,
+                            tail_stress_casing=0.3 * peak, tail_stress_disk=0.1 * peak)
+    fig = post.plot_stress(s, yields={"casing": 345e6, "disk": 550e6})
+    top, bottom = fig.axes[:2]
+    curves = [ln for ln in top.lines if len(ln.get_xdata()) == len(s)]
+    assert curves[0].get_ydata() == pytest.approx(peak / 1e6)
+    assert curves[1].get_ydata() == pytest.approx(0.5 * peak / 1e6)
+    tails = [ln for ln in bottom.lines if len(ln.get_xdata()) == len(s)]
+    assert tails[0].get_ydata() == pytest.approx(0.3 * peak / 1e6)
+    levels = sorted(ln.get_ydata()[0] for ln in top.lines if len(ln.get_xdata()) == 2)
+    assert levels == pytest.approx([345.0, 550.0])

@@ -417,7 +417,7 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                                                                    c.case, c)
         while pending:
             for fut in engine.wait_any(pending):
-                job = pending.pop(fut)
+                job = pending[fut]  # left once handled: a run in hand is one still to do
                 if job[0] == "structure":
                     try:
                         files, fragment, code = fut.result()
@@ -432,6 +432,7 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                     record = {"key": job[1], "fragment": fragment}
                     _store(where / f"structure-{job[1]}", files, record)
                     counts["structures_computed"] += 1
+                    del pending[fut]
                     structure_ready(job[1], record)
                     continue
                 _, c, u, key = job
@@ -450,17 +451,20 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                        {"key": key, "structure": c.structure, "omega": w,
                         "values": c.values, "settings": dataclasses.asdict(c.settings),
                         "row": row.as_dict()})
+                counts["computed"] += 1
+                del pending[fut]
                 c.pending.discard(u)
                 c.known[u], c.rows[u] = row.motion, (row, key)
-                counts["computed"] += 1
                 if bar is not None:
                     bar.update()
                 advance(c)
     except KeyboardInterrupt:  # Ctrl-C: what is stored stays, the next run goes on from it
         from contact.engine import Interrupted
 
-        raise Interrupted(counts["computed"], counts["computed"] + len(
-            [j for j in pending.values() if j[0] == "run"]), "runs under way") from None
+        # the runs known so far: stored (now or before) and still to do
+        done = counts["computed"] + counts["cached"]
+        raise Interrupted(done, done + len([j for j in pending.values() if j[0] == "run"]),
+                          "runs") from None
     finally:
         if bar is not None:
             bar.close()

@@ -571,3 +571,25 @@ def test_a_map_in_critical_units_is_bounded_as_a_whole_before_any_run(tmp_path):
         _run(case)
     points = case.out / "points"
     assert len(list(points.glob("structure-*"))) == 2 and not list(points.glob("run-*"))
+
+
+def test_ctrl_c_in_a_map_counts_every_run_known(tmp_path, monkeypatch):
+    # interrupted while the third run is being stored: 2 runs done of the 6 known (the one in
+    # hand is still to do); the line counted the one in hand nowhere ("2 of 5 runs under way")
+    from contact.engine import Interrupted
+
+    real, calls = study._store, []
+
+    def store(final, files, record):
+        if final.name.startswith("run-"):
+            calls.append(final)
+            if len(calls) == 3:
+                raise KeyboardInterrupt
+        return real(final, files, record)
+
+    monkeypatch.setattr(study, "_store", store)
+    with pytest.raises(Interrupted, match=r"^interrupted after 2 of 6 runs$"):
+        _run(_case(tmp_path))
+    monkeypatch.undo()
+    again = _run(load_case(tmp_path / "c" / "case.toml"))["study"]
+    assert (again["computed"], again["cached"]) == (4, 2)

@@ -32,7 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["TAIL", "Classification", "blade_harmonics", "classify", "envelope", "pattern"]
+__all__ = ["TAIL", "Classification", "blade_harmonics", "classify", "envelope", "pattern",
+           "tail_start"]
 
 TAIL = 0.3  # the fraction of a run, at its end, that its class and levels are judged on
 
@@ -85,7 +86,7 @@ def classify(*, time: np.ndarray, q: np.ndarray, amplitude: np.ndarray,
     any_touch = touching.any(axis=1)
     contact_fraction = float(any_touch.mean()) if any_touch.size else 0.0
     amp = np.asarray(amplitude, dtype=float)
-    start = time[-1] - tail * (time[-1] - time[0]) if time.size else 0.0
+    start = tail_start(time, tail)
     in_tail = time >= start
     tail_touch = float(any_touch[in_tail].mean()) if in_tail.any() else 0.0
     et, ea = envelope(time[in_tail], amp[in_tail], window)
@@ -131,6 +132,11 @@ def classify(*, time: np.ndarray, q: np.ndarray, amplitude: np.ndarray,
                           blade_duty_min_max=(float(duty.min()), float(duty.max())),
                           tail_amplitude=tail_amp, confidence="low" if reasons else "high",
                           reason="; ".join(reasons), near_threshold=near)
+
+
+def tail_start(time: np.ndarray, tail: float = TAIL) -> float:
+    """s, where a run's tail, the last ``tail`` of its duration, starts (0 for no outputs)."""
+    return float(time[-1] - tail * (time[-1] - time[0])) if len(time) else 0.0
 
 
 def blade_harmonics(values: np.ndarray, *, tail: float = TAIL, mean: bool = True) -> np.ndarray:

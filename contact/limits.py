@@ -13,9 +13,12 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-__all__ = ["PARTS", "mpa", "over_yield", "speed_ranges", "stress_warnings"]
+__all__ = ["PARTS", "STRESS_FIELDS", "mpa", "over_yield", "speed_ranges", "stress_warnings"]
 
 PARTS = ("casing", "disk")
+# a run's row's stress fields (contact.results.Row): Pa, and deg for the _at ones
+STRESS_FIELDS = ("max_stress_casing", "max_stress_casing_at", "max_stress_disk",
+                 "max_stress_disk_at", "tail_stress_casing", "tail_stress_disk")
 _WHERE = {"casing": "the ring node at {:.0f} deg", "disk": "the root of the blade at {:.0f} deg"}
 
 

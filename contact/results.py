@@ -54,6 +54,7 @@ from pathlib import Path
 import numpy as np
 
 from contact.classify import blade_harmonics, pattern
+from contact.limits import STRESS_FIELDS
 from rom.files import DamagedFileError, atomic_path, read_npz
 
 __all__ = ["MOTIONS", "READABLE_VERSIONS", "RESULT_FORMAT_VERSION", "RESUME_FILE", "Row",
@@ -360,14 +361,11 @@ class Row:
     tail_stress_casing: float | None = None
     tail_stress_disk: float | None = None
 
+    STRESS = STRESS_FIELDS
     # the fields summary.json's "sweep" rows hold, in their order
     SUMMARY = ("omega", "motion", "max_amplitude_casing", "max_amplitude_disk",
                "tail_amplitude", "contact_fraction", "confidence", "reason", "solver_failures",
-               "revolutions", "gap_harmonic", "gap_pattern", "force_pattern",
-               "max_stress_casing", "max_stress_casing_at", "max_stress_disk",
-               "max_stress_disk_at", "tail_stress_casing", "tail_stress_disk")
-    STRESS = ("max_stress_casing", "max_stress_casing_at", "max_stress_disk",
-              "max_stress_disk_at", "tail_stress_casing", "tail_stress_disk")
+               "revolutions", "gap_harmonic", "gap_pattern", "force_pattern", *STRESS)
 
     def __post_init__(self):
         if self.motion not in MOTIONS or self.confidence not in CONFIDENCES:

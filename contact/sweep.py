@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from contact.classify import TAIL, classify
+from contact.classify import classify, tail_start
 from contact.integrator import Integration
 from contact.plan import (
     ENSEMBLE_MEMBERS,
@@ -61,7 +61,7 @@ def _tail_stress(run) -> dict:
     run is mostly the starting pulse's (none for a structure without stress rows)."""
     if run.stress is None or not run.time.size:
         return {}
-    in_tail = run.time >= run.time[-1] - TAIL * (run.time[-1] - run.time[0])
+    in_tail = run.time >= tail_start(run.time)
     # (NaN at the outputs the stresses skip, contact.integrator.STRESS_RATE, and for a
     # structure without stress rows)
     return {f"tail_stress_{part}": float(np.nanmax(run.stress[in_tail, i]))

@@ -25,6 +25,7 @@ import os
 import sys
 from pathlib import Path
 
+from contact.limits import STRESS_FIELDS
 from modalrub.errors import CaseError, InputError, internal_error, wants_traceback
 from modalrub.loading import load_case
 from modalrub.pipeline import ORDER
@@ -112,9 +113,7 @@ _HZ = 1.0 / (2.0 * math.pi)  # Hz per rad/s
 _CSV_COLUMNS = ("omega", "motion", "tail_amplitude", "contact_fraction",
                 "max_amplitude_casing", "max_amplitude_disk", "confidence", "reason",
                 "revolutions", "kick_low", "kick_high", "rub_share", "rub_members",
-                "gap_harmonic", "gap_pattern", "force_pattern", "max_stress_casing",
-                "max_stress_casing_at", "max_stress_disk", "max_stress_disk_at",
-                "tail_stress_casing", "tail_stress_disk")
+                "gap_harmonic", "gap_pattern", "force_pattern", *STRESS_FIELDS)
 
 
 # doit's reasons that only say the set of a stage's input files changed: a run with
@@ -152,9 +151,8 @@ def _sweep_csv(case_name: str, summary: dict) -> str:
                 "contact_fraction", "max_amplitude_casing_m", "max_amplitude_disk_m",
                 "confidence", "reason", "revolutions", "kick_low_clearances",
                 "kick_high_clearances", "rub_share", "rub_members", "gap_harmonic",
-                "gap_pattern", "force_pattern", "max_stress_casing_pa",
-                "max_stress_casing_at_deg", "max_stress_disk_pa", "max_stress_disk_at_deg",
-                "tail_stress_casing_pa", "tail_stress_disk_pa"])
+                "gap_pattern", "force_pattern",
+                *(f"{k}_{'deg' if k.endswith('_at') else 'pa'}" for k in STRESS_FIELDS)])
     for r in summary.get("sweep", []):
         w.writerow([case_name, r["omega"], round(r["omega"] * _RPM, 3),
                     *("" if r.get(c) is None else r[c] for c in _CSV_COLUMNS[1:])])
@@ -177,10 +175,7 @@ _ROW_KEYS = {"omega": _NUMBER, "motion": _TEXT, "contact_fraction": _NUMBER,
              "kick_low": _MAYBE_NUMBER, "kick_high": _MAYBE_NUMBER,
              "rub_share": _MAYBE_NUMBER, "rub_members": _MAYBE_NUMBER,
              "gap_harmonic": _MAYBE_NUMBER, "gap_pattern": _MAYBE_TEXT,
-             "force_pattern": _MAYBE_TEXT, "max_stress_casing": _MAYBE_NUMBER,
-             "max_stress_casing_at": _MAYBE_NUMBER, "max_stress_disk": _MAYBE_NUMBER,
-             "max_stress_disk_at": _MAYBE_NUMBER, "tail_stress_casing": _MAYBE_NUMBER,
-             "tail_stress_disk": _MAYBE_NUMBER}
+             "force_pattern": _MAYBE_TEXT, **dict.fromkeys(STRESS_FIELDS, _MAYBE_NUMBER)}
 _ROW_REQUIRED = ("omega", "motion", "contact_fraction", "confidence")
 _BASIS_KEYS = {"name": _TEXT, "modes": _NUMBER, "casing_modes": _NUMBER,
                "disk_modes": _NUMBER, "max_frequency": _MAYBE_NUMBER}
@@ -191,9 +186,7 @@ _MAP_COUNTS = ("combinations", "runs", "equivalent_runs", "computed", "cached")
 _MAP_ROW_KEYS = {"omega": _NUMBER, "motion": _TEXT, "contact_fraction": _NUMBER,
                  "tail_amplitude": _NUMBER, "confidence": _TEXT,
                  "critical_speed_analytic": _MAYBE_NUMBER, "reason": _TEXT, "point": _TEXT}
-_MAP_ROW_OPTIONAL = {k: _MAYBE_NUMBER for k in (
-    "max_stress_casing", "max_stress_casing_at", "max_stress_disk", "max_stress_disk_at",
-    "tail_stress_casing", "tail_stress_disk")}
+_MAP_ROW_OPTIONAL = dict.fromkeys(STRESS_FIELDS, _MAYBE_NUMBER)
 _VERDICT_REQUIRED = {"unchecked": ("cheap", "reason"), "direct": ("cheap", "reference"),
                      "checked": ("cheap", "reference", "checked", "disagreed", "tolerance",
                                  "escalated")}
@@ -464,16 +457,12 @@ def _cmd_show(args) -> int:
     return code
 
 
-def _yields(case) -> dict:
-    return {"casing": case.limits.casing_yield_strength,
-            "disk": case.limits.disk_yield_strength}
-
-
 def _limits(rows, case) -> dict:
     """show --json's "limits": the yield strengths applied and the warnings they give."""
     from contact.limits import stress_warnings
 
-    return {"yield_strength": _yields(case), "warnings": stress_warnings(rows, _yields(case))}
+    return {"yield_strength": case.limits.yields,
+            "warnings": stress_warnings(rows, case.limits.yields)}
 
 
 def _show_stress(rows, case) -> None:
@@ -484,7 +473,7 @@ def _show_stress(rows, case) -> None:
         if case.model.type == "fem":
             print("  peak stress: not computed for the 2D model")
         return
-    y = _yields(case)
+    y = case.limits.yields
     print(f"  fibre stress (MPa; yield strength: casing {mpa(y['casing'])}, disk "
           f"{mpa(y['disk'])}, [limits]; * above it): the peak over each run, where, and the "
           "peak over its tail:")
@@ -507,41 +496,41 @@ def _show_stress(rows, case) -> None:
         print(f"  {line}")
 
 
+def _combinations(s: dict) -> dict[str, list]:
+    """A map summary's rows by combination of the grid's values, each named
+    ("contact.friction = 0.5"), in the map's order."""
+    from modalrub.schema import format_values
+
+    keys = s["study"]["keys"]
+    groups: dict[str, list] = {}
+    for r in s["map"]:
+        groups.setdefault(format_values((k, r[k]) for k in keys), []).append(r)
+    return groups
+
+
 def _map_limits(s: dict, case) -> list[str]:
     """The linear range over a map: each combination's warnings (contact.limits), named by
     its values."""
     from contact.limits import stress_warnings
-    from modalrub.schema import format_value
 
-    keys = s["study"]["keys"]
-    groups: dict[tuple, list] = {}
-    for r in s["map"]:
-        groups.setdefault(tuple(r[k] for k in keys), []).append(r)
-    out = []
-    for values, runs in groups.items():
-        at = ", ".join(f"{k} = {format_value(v)}" for k, v in zip(keys, values, strict=True))
-        out += [line.replace("warning: ", f"warning: at {at}: ", 1) for line in
-                stress_warnings(sorted(runs, key=lambda r: r["omega"]), _yields(case))]
-    return out
+    return [line.replace("warning: ", f"warning: at {at}: ", 1)
+            for at, runs in _combinations(s).items()
+            for line in stress_warnings(sorted(runs, key=lambda r: r["omega"]),
+                                        case.limits.yields)]
 
 
 def _show_map(s: dict) -> None:
     """The map in words: one line per combination of the grid's values, the intervals of
     each motion over the speeds, then what was computed against the full grid."""
-    from modalrub.schema import format_value
     from modalrub.stages.study import motion_intervals
 
-    info, rows = s["study"], s["map"]
+    info = s["study"]
     keys = info["keys"]
     how = (f"adaptive, intervals refined to {info['refine_tolerance']:g} "
            + ("rad/s" if info["speed_unit"] == "rad/s" else "Omega_ct")
            if info.get("adaptive") else "full grid")
     print(f"  map over {', '.join(keys)} ({info['combinations']} combinations, {how}):")
-    groups: dict[tuple, list] = {}
-    for r in rows:
-        groups.setdefault(tuple(r[k] for k in keys), []).append(r)
-    for values, runs in groups.items():
-        label = ", ".join(f"{k} = {format_value(v)}" for k, v in zip(keys, values, strict=True))
+    for label, runs in _combinations(s).items():
         ct = runs[0].get("critical_speed_analytic")
         parts = [f"{m.replace('_', ' ')} {a:.1f}" + ("" if a == b else f"-{b:.1f}")
                  for m, a, b in motion_intervals(runs)]

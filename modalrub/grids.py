@@ -18,7 +18,7 @@ from modalrub.checks import (
     did_you_mean,
 )
 from modalrub.errors import CaseError
-from modalrub.schema import MAP_KEYS, SECTIONS, Case, dotted_keys, format_value
+from modalrub.schema import MAP_KEYS, SECTIONS, Case, dotted_keys, format_value, format_values
 
 __all__ = ["MAX_GRID_POINTS", "check_grid_values", "check_map", "grid_points", "override",
            "with_grid"]
@@ -88,8 +88,8 @@ def grid_points(case: Case, *, path=None) -> list[tuple[dict, Case]]:
         try:
             check_consistency(where, point)
         except CaseError as err:
-            at = ", ".join(f"{k} = {format_value(v)}" for k, v in values.items())
-            raise CaseError(where, "study.grid", f"at {at}: {err.key}: {err.message}") from None
+            raise CaseError(where, "study.grid",
+                            f"at {format_values(values)}: {err.key}: {err.message}") from None
         points.append((values, point))
     return points
 

@@ -24,7 +24,7 @@ from rom.bases import BASIS_KINDS
 from rom.files import content_digest
 
 __all__ = ["LINKED_KEYS", "MAP_KEYS", "SECTIONS", "Case", "dotted_keys", "expected",
-           "format_value", "key", "reference_markdown"]
+           "format_value", "format_values", "key", "reference_markdown"]
 
 # the study keys that make a map (not read by the stages of the case's own sweep)
 MAP_KEYS = ("grid", "adaptive", "refine_tolerance")
@@ -394,6 +394,11 @@ class Limits:
                                      "stainless blade steel, AISI 410 class)", low=0,
                                      low_open=True)
 
+    @property
+    def yields(self) -> dict[str, float]:
+        """The yield strengths by structure, Pa (contact.limits)."""
+        return {"casing": self.casing_yield_strength, "disk": self.disk_yield_strength}
+
 
 SECTIONS: dict[str, type] = {
     "model": Model,
@@ -534,6 +539,13 @@ def format_value(value) -> str:
     if isinstance(value, float):
         return f"{value:g}"
     return str(value)
+
+
+def format_values(values) -> str:
+    """Keys and values (a mapping, or (key, value) pairs) as a case's grid names a
+    combination: "contact.friction = 0.5, disk.curvature = 1"."""
+    items = values.items() if hasattr(values, "items") else values
+    return ", ".join(f"{k} = {format_value(v)}" for k, v in items)
 
 
 def reference_markdown() -> str:

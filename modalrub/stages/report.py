@@ -140,10 +140,6 @@ def _has_stress(sweep) -> bool:
     return sweep is not None and bool(np.isfinite(sweep.max_stress_casing).any())
 
 
-def _yields(case: Case) -> dict:
-    return {"casing": case.limits.casing_yield_strength,
-            "disk": case.limits.disk_yield_strength}
-
 
 def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: None):
     """Every figure of the report, in order; ``tick()`` is called after each one."""
@@ -228,7 +224,7 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
             "coloured by motion class, against each structure's yield strength ([limits]). "
             "Above it the structure would have yielded: a linear elastic model does not "
             "describe the run.",
-            post.plot_stress(sweep, yields=_yields(case)))
+            post.plot_stress(sweep, yields=case.limits.yields))
     if case.outputs.mode_shapes:
         magnify = 0.12  # largest displacement drawn, as a fraction of the outer radius
         for m in (disk, casing):
@@ -319,7 +315,8 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     if sweep is not None:  # the linear range, by the case's [limits]
         from contact.limits import stress_warnings
 
-        notes[:0] = stress_warnings([r.summary() for r in sweep.rows()], _yields(case))
+        notes[:0] = stress_warnings([r.summary() for r in sweep.rows()],
+                                     case.limits.yields)
     from tqdm import tqdm
 
     study_map, map_notes = _load_map(case)

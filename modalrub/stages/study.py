@@ -55,7 +55,7 @@ from contact.engine import EngineError
 from modalrub.checks import check_map_size, check_run_size
 from modalrub.errors import CaseError
 from modalrub.grids import check_map, grid_points
-from modalrub.schema import SECTIONS, Case, format_value
+from modalrub.schema import SECTIONS, Case, format_value, format_values
 from modalrub.stages import Stage, mesh, modes, rom, simulate
 from rom import atomic_path
 from rom.files import content_digest
@@ -358,9 +358,8 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                 try:  # absurd runs refused up front, naming the combination
                     simulate.check(c.case, face, c.settings)
                 except CaseError as err:
-                    at = ", ".join(f"{k} = {format_value(v)}" for k, v in c.values.items())
-                    raise CaseError(case.path, "study.grid",
-                                    f"at {at}: {err.key}: {err.message}") from None
+                    raise CaseError(case.path, "study.grid", f"at {format_values(c.values)}: "
+                                    f"{err.key}: {err.message}") from None
                 if critical:
                     waiting.append(c)
                 else:
@@ -423,9 +422,8 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                         files, fragment, code = fut.result()
                     except CaseError as err:  # named by the grid's values, not the worker's
                         # copy of the case (a temporary file)
-                        at = ", ".join(f"{k} = {format_value(v)}" for k, v in
-                                       job[3].values.items()
-                                       if k.partition(".")[0] in _STRUCTURE_SECTIONS)
+                        at = format_values((k, v) for k, v in job[3].values.items()
+                                           if k.partition(".")[0] in _STRUCTURE_SECTIONS)
                         raise CaseError(case.path, "study.grid",
                                         f"at {at}: {err.key}: {err.message}") from None
                     _same_code(engine, code, _structure_code(job[2], memo))
@@ -441,8 +439,8 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                 except EngineError:  # the engine's (lost workers), not the run's
                     raise
                 except Exception as err:  # the run's own failure, named by its combination
-                    at = ", ".join(f"{k} = {format_value(v)}" for k, v in c.values.items())
-                    raise RunFailed(f"the run at {at}, {u * c.scale:g} rad/s failed: "
+                    raise RunFailed(f"the run at {format_values(c.values)}, "
+                                    f"{u * c.scale:g} rad/s failed: "
                                     f"{type(err).__name__}: {err}") from err
                 _same_code(engine, code, _digest([_code(simulate.STAGE, memo),
                                                   _task_code(memo)]))
@@ -508,7 +506,7 @@ def study_warnings(combos, rows: list[dict]) -> list[str]:
 
     where: dict[str, list[str]] = {}
     for c in combos:
-        at = ", ".join(f"{k} = {format_value(v)}" for k, v in c.values.items())
+        at = format_values(c.values)
         for line in guard.warnings(guard.setup_of_case(c.case, map_point=True)):
             where.setdefault(line, []).append(at)
     lines = [f"{line} (at {'; '.join(ats)})" for line, ats in where.items()]

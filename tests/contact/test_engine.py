@@ -40,14 +40,18 @@ def _slow(shared, i):
     return float(shared.sum()) + i
 
 
-def _results(engine, fn, n, *more):
-    shared = engine.share(np.ones(100))
-    pending = {engine.submit(fn, shared, i, *more): i for i in range(n)}
+def _drain(engine, pending: dict) -> dict:
+    """{label: result} of every task of ``pending`` ({task: label}), as they finish."""
     out = {}
     while pending:
         for fut in engine.wait_any(pending):
             out[pending.pop(fut)] = fut.result()
     return out
+
+
+def _results(engine, fn, n, *more):
+    shared = engine.share(np.ones(100))
+    return _drain(engine, {engine.submit(fn, shared, i, *more): i for i in range(n)})
 
 
 def test_local_workers_survive_a_killed_worker(tmp_path):
@@ -114,9 +118,7 @@ def test_a_lost_scheduler_or_its_last_worker_ends_with_one_error(lone_scheduler,
         with pytest.raises(EngineError, match=re.escape(
                 f"the scheduler at {address} {words}; what finished is kept (run again to "
                 "go on)")):
-            while pending:
-                for fut in engine.wait_any(pending):
-                    pending.pop(fut).result()
+            _drain(engine, pending)
         assert time.monotonic() - start < 30
     finally:
         engine.close()
@@ -139,9 +141,7 @@ def test_a_task_without_shared_input_on_a_cluster_left_without_workers_ends(lone
         start = time.monotonic()
         with pytest.raises(EngineError, match=re.escape(
                 f"the scheduler at {address} has had no worker for 3 s")):
-            while pending:
-                for fut in engine.wait_any(pending):
-                    pending.pop(fut).result()
+            _drain(engine, pending)
         assert time.monotonic() - start < 20
     finally:
         engine.close()

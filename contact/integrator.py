@@ -50,7 +50,10 @@ class Run:
     as floats plus ``step`` and ``stability_limit`` (s); energy : (n, 6) J, the energy audit
     (columns ``kernel.ENERGY_NAMES``) when asked for; mode_energy : (n, m) J, each mode's
     energy when asked for; stress : (n, 2) Pa, the casing's and the disk's largest fibre
-    stress at each output (NaN for a structure without stress rows).
+    stress at each output (NaN for a structure without stress rows); block_time (B,) s and
+    block_energy (B, m) J: each mode's mean energy over the run's blocks of a revolution
+    (sampled at :data:`STRESS_RATE`), block_time the start of each block, in the interface's
+    order of modes (contact.energy groups them by nodal diameter).
     """
 
     time: np.ndarray
@@ -63,6 +66,8 @@ class Run:
     energy: np.ndarray | None = None
     mode_energy: np.ndarray | None = None
     stress: np.ndarray | None = None
+    block_time: np.ndarray | None = None
+    block_energy: np.ndarray | None = None
 
     def __post_init__(self):
         n = self.time.shape[0]
@@ -173,6 +178,12 @@ class Integration:
             s.stress if s.stress is not None else np.zeros((0, s.n_modes)), dtype=float)
             for s in (face.casing, face.disk))
         self._stress_peak = np.zeros(sum(a.shape[0] for a in self._stress))
+        # each mode's energy by blocks of a revolution (whole outputs), for the run's pattern
+        revolution = 2 * np.pi / plan.speed if plan.speed > 0 else plan.n_steps * h / 100
+        self._block_outputs = max(1, round(revolution / (plan.output_every * h)))
+        blocks = plan.n_steps // plan.output_every // self._block_outputs + 2
+        self._blocks = np.zeros((blocks, m))
+        self._block_samples = np.zeros(blocks, dtype=np.int64)
 
     def _law(self, a: np.ndarray) -> Law:
         face, plan = self.face, self.plan
@@ -223,7 +234,8 @@ class Integration:
             mode_energy=np.zeros((k if plan.mode_energy else 0, m)), stress=np.zeros((k, 2)),
             stress_every=max(1, round(1.0 / (plan.output_every * plan.step * STRESS_RATE))),
             stress_casing=self._stress[0], stress_disk=self._stress[1],
-            stress_peak=self._stress_peak)
+            stress_peak=self._stress_peak, energy_blocks=self._blocks,
+            block_samples=self._block_samples, block_outputs=self._block_outputs)
         schedule = self.schedule._replace(first=self.step, last=last, n_steps=self.end)
         status, n_out, reached = kernel.integrate(self.modes, self.blades, self.casing,
                                                   self.law, schedule, output, self.work)
@@ -255,11 +267,17 @@ class Integration:
             back = np.empty_like(mode_energy)
             back[:, self.order] = mode_energy
             mode_energy = back
+        done = self._block_samples > 0
+        blocks = np.empty((int(done.sum()), self.face.n_modes))
+        blocks[:, self.order] = self._blocks[done] / self._block_samples[done, None]
+        block_time = np.flatnonzero(done) * (self._block_outputs * plan.output_every *
+                                             plan.step)
         return Run(time=time, q=q, amplitude=amplitude, gap=gap, normal_force=force,
                    status=_STATUS[self.status], stats=info,
                    energy=energy if keep else None,
                    mode_energy=mode_energy if plan.mode_energy else None,
-                   stress=np.where([a.shape[0] > 0 for a in self._stress], stress, np.nan))
+                   stress=np.where([a.shape[0] > 0 for a in self._stress], stress, np.nan),
+                   block_time=block_time, block_energy=blocks)
 
     def _stress_stats(self) -> dict:
         """The largest fibre stress of each structure at the outputs (Pa) and where: the

@@ -88,7 +88,8 @@ divergence_amplitude : m, the radial amplitude at which the run stops (diverged)
 
 Output = namedtuple("Output", ("every", "to_pair", "time", "q", "amplitude", "gap", "force",
                                "energy", "mode_energy", "stress", "stress_every",
-                               "stress_casing", "stress_disk", "stress_peak"))
+                               "stress_casing", "stress_disk", "stress_peak",
+                               "energy_blocks", "block_samples", "block_outputs"))
 """every : steps between outputs (at the run's steps 0, every, 2 every, ... and its last step,
 each in the call that reaches it first); to_pair : (4, m) projection to the pair coordinates;
 time (k,), q (k, 4), amplitude (k, 2), gap (k, N), force (k, N): this call's outputs, k at
@@ -108,7 +109,11 @@ stress_casing (r_c, m_c), stress_disk (r_d, m_d):
 Pa per unit modal coordinate, the fibre stresses at the structures' stress points
 (rom.interface.StructureInterface.stress; (0, m_c), (0, m_d) for none); stress_peak
 (r_c + r_d,): the largest |stress| of each row at the outputs so far, raised in place (the
-run's, across calls)."""
+run's, across calls). energy_blocks (B, m) J, block_samples (B,): each mode's energy
+E_{n-1/2} summed, and the samples counted, over the run's blocks of ``block_outputs``
+outputs (block b holds the run's outputs b * block_outputs .. (b + 1) * block_outputs - 1,
+sampled at every ``stress_every``-th output of the run), added to in place across calls;
+(0, m) and (0,) not to keep them."""
 
 State = namedtuple("State", ("q", "qp", "qn", "fsum", "work", "counts", "peaks"))
 """q, qp, qn (m,): q_n, q_{n-1} and the next state; fsum (N,) the contact forces summed over
@@ -170,11 +175,11 @@ def _stress_rows(rows, q, first, peak, at):
 
 
 @njit(cache=True)
-def _record(k, t, window, modes, state, probe, output):
-    """Output sample k of the state at time t from the probe's gaps and fields (the pair
-    coordinates, the largest radial displacements, the force averaged over the last
-    ``window`` steps, the energy audit, the stress peaks); returns the (casing, disk)
-    amplitudes."""
+def _record(k, index, t, window, modes, state, probe, output):
+    """Output sample k of the call, the run's output ``index``, of the state at time t from
+    the probe's gaps and fields (the pair coordinates, the largest radial displacements, the
+    force averaged over the last ``window`` steps, the energy audit, the stress peaks, the
+    modes' energy by block); returns the (casing, disk) amplitudes."""
     q, qp, fsum = state.q, state.qp, state.fsum
     g, ub, vn = probe.g, probe.ub, probe.vn
     omega, kx, mc = modes.omega, modes.kx, modes.n_casing
@@ -193,6 +198,13 @@ def _record(k, t, window, modes, state, probe, output):
     else:
         output.stress[k, 0] = np.nan
         output.stress[k, 1] = np.nan
+    blocks = output.energy_blocks
+    b = index // output.block_outputs
+    if index % output.stress_every == 0 and b < blocks.shape[0]:  # the run's, not the call's
+        for l in range(m):
+            d = q[l] - qp[l]
+            blocks[b, l] += 0.5 * (kx[l] * d * d + omega[l] * omega[l] * q[l] * qp[l])
+        output.block_samples[b] += 1
     amp_d = 0.0
     for j in range(g.shape[0]):
         output.gap[k, j] = g[j]
@@ -286,7 +298,9 @@ def integrate(modes, blades, casing, law, schedule, output, work):
                 status = STATUS_NONFINITE
                 break
             gaps(q, t, mc, g0, speed, theta, rtip, ang0, dfields, cfields, probe)
-            amp_c, amp_d = _record(n_out, t, window, modes, state, probe, output)
+            # the run's output index: steps 0, every, 2 every, ..., then the last step
+            amp_c, amp_d = _record(n_out, (step + out_every - 1) // out_every, t, window,
+                                   modes, state, probe, output)
             window = 0
             n_out += 1
             if amp_c > max_cas:

@@ -94,7 +94,13 @@ class SimulationResult:
     motion : one of MOTIONS.
     status : one of STATUSES.
     stats : numbers of the run (steps, contact_steps, contact_fraction, max_penetration,
-        max_amplitude_casing, max_amplitude_disk, growth_rate, ...), floats.
+        max_amplitude_casing, max_amplitude_disk, growth_rate, ...), floats; and the tail's
+        energy by structure and nodal diameter (tail_energy_nd, J, [casing, disk] lists by
+        diameter) with its leading groups in words (energy_pattern, family_pattern;
+        contact.energy).
+    block_time : (B,) s, block_energy : (B, 2, D + 1) J: the mean modal energy of the casing
+        and the disk by nodal diameter 0 .. D over blocks of a revolution starting at
+        block_time (contact.energy); None in files written before they were kept.
     """
 
     omega: float
@@ -110,9 +116,17 @@ class SimulationResult:
     motion: str
     status: str
     stats: dict = field(default_factory=dict)
+    block_time: np.ndarray | None = None
+    block_energy: np.ndarray | None = None
 
     def __post_init__(self):
         n, nb = self.time.shape[0], self.blade_angles.shape[0]
+        if (self.block_time is None) != (self.block_energy is None) or (
+                self.block_time is not None and (
+                    self.block_energy.ndim != 3 or self.block_energy.shape[:2] !=
+                    (self.block_time.shape[0], 2))):
+            raise ValueError("SimulationResult: block_time (B,) and block_energy (B, 2, D + 1) "
+                             "go together")
         if self.time.ndim != 1 or self.q.shape != (n, 4):
             raise ValueError(f"SimulationResult: time must be (n,) and q (n, 4), got "
                              f"{self.time.shape} and {self.q.shape}")
@@ -224,6 +238,9 @@ def write_simulation(path: str | Path, r: SimulationResult) -> None:
             "step": np.array(r.step), "method": np.array(r.method),
             "model": np.array(r.model), "motion": np.array(r.motion),
             "status": np.array(r.status), "stats": np.array(json.dumps(r.stats))}
+    if r.block_time is not None:
+        data.update(block_time=np.asarray(r.block_time, dtype=np.float64),
+                    block_energy=_compact(np.asarray(r.block_energy, dtype=float)))
     _write_zip(path, data, version=RESULT_FORMAT_VERSION)
 
 
@@ -248,7 +265,10 @@ def read_simulation(path: str | Path) -> SimulationResult:
             blade_angles=z["blade_angles"], friction=float(z["friction"]),
             step=float(z["step"]), method=str(z["method"]), model=str(z["model"]),
             motion=str(z["motion"]), status=str(z["status"]),
-            stats=json.loads(str(z["stats"])))
+            stats=json.loads(str(z["stats"])),
+            block_time=z["block_time"].astype(float) if "block_time" in z.files else None,
+            block_energy=z["block_energy"].astype(float) if "block_energy" in z.files
+            else None)
 
 
 def _maybe(value) -> float | None:
@@ -332,7 +352,11 @@ class Row:
     blade's angle, rotating frame); tail_stress_casing, tail_stress_disk : Pa, the largest
     over the run's tail (the rubbing motion's, where the peak is mostly the starting
     pulse's); None where the model gives no stress (the 2D model) and in records written
-    before.
+    before; energy_pattern, family_pattern : the leading groups of the tail's modal energy
+    by structure and nodal diameter, and by family ("casing ND 2 (61%), casing ND 4 (20%)";
+    contact.energy), tail_energy_nd : J, the tail's mean modal energy of the casing and of
+    the disk by nodal diameter ([casing, disk], each by diameter 0 .. D); None in records
+    written before.
     """
 
     omega: float
@@ -360,12 +384,17 @@ class Row:
     max_stress_disk_at: float | None = None
     tail_stress_casing: float | None = None
     tail_stress_disk: float | None = None
+    energy_pattern: str | None = None
+    family_pattern: str | None = None
+    tail_energy_nd: tuple | None = None
 
     STRESS = STRESS_FIELDS
+    # the patterns in words ("" where none, or not recorded, in a sweep.npz)
+    PATTERNS = ("gap_pattern", "force_pattern", "energy_pattern", "family_pattern")
     # the fields summary.json's "sweep" rows hold, in their order
     SUMMARY = ("omega", "motion", "max_amplitude_casing", "max_amplitude_disk",
                "tail_amplitude", "contact_fraction", "confidence", "reason", "solver_failures",
-               "revolutions", "gap_harmonic", "gap_pattern", "force_pattern", *STRESS)
+               "revolutions", "gap_harmonic", *PATTERNS, *STRESS, "tail_energy_nd")
 
     def __post_init__(self):
         if self.motion not in MOTIONS or self.confidence not in CONFIDENCES:
@@ -394,16 +423,23 @@ class Row:
                    rub_share=_maybe(s.get("rub_share")),
                    rub_members=None if s.get("rub_members") is None else
                    int(s["rub_members"]),
-                   **{name: _maybe(s.get(name)) for name in cls.STRESS})
+                   **{name: _maybe(s.get(name)) for name in cls.STRESS},
+                   energy_pattern=s.get("energy_pattern"),
+                   family_pattern=s.get("family_pattern"),
+                   tail_energy_nd=None if s.get("tail_energy_nd") is None else
+                   tuple(tuple(float(v) for v in part) for part in s["tail_energy_nd"]))
 
     def as_dict(self) -> dict:
         """Every field, as JSON values."""
-        return {f: getattr(self, f) for f in self.__dataclass_fields__}
+        out = {f: getattr(self, f) for f in self.__dataclass_fields__}
+        if self.tail_energy_nd is not None:
+            out["tail_energy_nd"] = [list(part) for part in self.tail_energy_nd]
+        return out
 
     def summary(self) -> dict:
         """The summary.json "sweep" row (:attr:`SUMMARY`, and the kick threshold's bracket
         where it was searched)."""
-        row = {f: getattr(self, f) for f in self.SUMMARY}
+        row = {f: self.as_dict()[f] for f in self.SUMMARY}
         if self.kick_low is not None or self.kick_high is not None:
             row.update(kick_low=self.kick_low, kick_high=self.kick_high)
         if self.rub_share is not None:
@@ -426,6 +462,15 @@ class Row:
             v = data[name]
             if optional and v is None:
                 values[name] = None
+                continue
+            if f.type.startswith("tuple"):  # tail_energy_nd: two lists of numbers
+                if not (isinstance(v, list) and len(v) == 2 and all(
+                        isinstance(p, list) and all(isinstance(x, int | float) and
+                                                    not isinstance(x, bool) for x in p)
+                        for p in v)):
+                    raise ValueError(f"{where}: {name!r} is {v!r}, expected two lists of "
+                                     "numbers")
+                values[name] = tuple(tuple(float(x) for x in p) for p in v)
                 continue
             kind = {"float": float, "int": int, "str": str}[f.type.split(" |")[0]]
             ok = isinstance(v, str) if kind is str else \
@@ -471,8 +516,11 @@ class SweepResult:
     max_stress_casing, max_stress_casing_at, max_stress_disk, max_stress_disk_at,
     tail_stress_casing, tail_stress_disk : (s,) Pa and deg (Row); NaN where not computed.
     gap_harmonic : (s,) the tail gaps' leading blade harmonic (Row; -1 where none or not
-        recorded); gap_pattern, force_pattern : (s,) the leading harmonics in words (Row;
-        "" where none or not recorded).
+        recorded); gap_pattern, force_pattern, energy_pattern, family_pattern : (s,) the
+        leading harmonics and modal-energy groups in words (Row; "" where none or not
+        recorded).
+    tail_energy_nd : (s, 2, D + 1) J, the tail's modal energy of the casing and the disk by
+        nodal diameter (Row; NaN where not recorded).
     """
 
     directory: Path
@@ -495,6 +543,9 @@ class SweepResult:
     gap_harmonic: np.ndarray | None = None
     gap_pattern: tuple | None = None
     force_pattern: tuple | None = None
+    energy_pattern: tuple | None = None
+    family_pattern: tuple | None = None
+    tail_energy_nd: np.ndarray | None = None
     rub_share: np.ndarray | None = None
     rub_members: np.ndarray | None = None
     max_stress_casing: np.ndarray | None = None
@@ -510,9 +561,13 @@ class SweepResult:
             object.__setattr__(self, "rub_members", np.zeros(s, dtype=np.int64))
         if self.gap_harmonic is None:
             object.__setattr__(self, "gap_harmonic", np.full(s, -1, dtype=np.int64))
-        for name in ("gap_pattern", "force_pattern"):
+        for name in Row.PATTERNS:
             if getattr(self, name) is None:
                 object.__setattr__(self, name, ("",) * s)
+        if self.tail_energy_nd is None:
+            object.__setattr__(self, "tail_energy_nd", np.full((s, 2, 1), np.nan))
+        if self.tail_energy_nd.ndim != 3 or self.tail_energy_nd.shape[:2] != (s, 2):
+            raise ValueError(f"SweepResult: tail_energy_nd must be ({s}, 2, D + 1)")
         if self.solver_failures is None:
             object.__setattr__(self, "solver_failures", np.zeros(s, dtype=np.int64))
         for name in ("revolutions", "kick_low", "kick_high", "rub_share", *Row.STRESS):
@@ -525,7 +580,7 @@ class SweepResult:
             if getattr(self, name).shape != (s,):
                 raise ValueError(f"SweepResult: {name} must be ({s},)")
         if not len(self.motion) == len(self.files) == len(self.confidence) == \
-                len(self.reason) == len(self.gap_pattern) == len(self.force_pattern) == s:
+                len(self.reason) == s or any(len(getattr(self, n)) != s for n in Row.PATTERNS):
             raise ValueError("SweepResult: one motion, confidence, reason and file per speed")
         if any(m not in MOTIONS for m in self.motion):
             raise ValueError(f"SweepResult: unknown motion in {self.motion}")
@@ -579,8 +634,9 @@ class SweepResult:
                                        for r in rows]),
                    gap_harmonic=np.array([-1 if r.gap_harmonic is None else r.gap_harmonic
                                           for r in rows], dtype=np.int64),
-                   gap_pattern=tuple(r.gap_pattern or "" for r in rows),
-                   force_pattern=tuple(r.force_pattern or "" for r in rows),
+                   **{name: tuple(getattr(r, name) or "" for r in rows)
+                      for name in Row.PATTERNS},
+                   tail_energy_nd=_energy_table([r.tail_energy_nd for r in rows]),
                    rub_share=np.array([np.nan if r.rub_share is None else r.rub_share
                                        for r in rows]),
                    rub_members=np.array([r.rub_members or 0 for r in rows],
@@ -603,11 +659,24 @@ class SweepResult:
                     kick_low=_maybe(self.kick_low[i]), kick_high=_maybe(self.kick_high[i]),
                     gap_harmonic=None if self.gap_harmonic[i] < 0 else
                     int(self.gap_harmonic[i]),
-                    gap_pattern=self.gap_pattern[i], force_pattern=self.force_pattern[i],
+                    **{name: getattr(self, name)[i] for name in Row.PATTERNS},
+                    tail_energy_nd=None if np.isnan(self.tail_energy_nd[i]).all() else
+                    tuple(tuple(float(v) for v in part) for part in self.tail_energy_nd[i]),
                     rub_share=_maybe(self.rub_share[i]),
                     rub_members=int(self.rub_members[i]) if self.rub_members[i] > 0 else None,
                     **{name: _maybe(getattr(self, name)[i]) for name in Row.STRESS})
                 for i in range(len(self))]
+
+
+def _energy_table(parts) -> np.ndarray:
+    """(s, 2, D + 1) the rows' tail_energy_nd, NaN for a row without and beyond a row's D."""
+    top = max((len(p[0]) for p in parts if p is not None), default=1)
+    out = np.full((len(parts), 2, top), np.nan)
+    for i, p in enumerate(parts):
+        if p is not None:
+            for j in range(2):
+                out[i, j, :len(p[j])] = p[j]
+    return out
 
 
 def write_sweep(path: str | Path, sweep: SweepResult) -> None:
@@ -626,8 +695,8 @@ def write_sweep(path: str | Path, sweep: SweepResult) -> None:
             "kick_low": np.asarray(sweep.kick_low, dtype=float),
             "kick_high": np.asarray(sweep.kick_high, dtype=float),
             "gap_harmonic": np.asarray(sweep.gap_harmonic, dtype=np.int64),
-            "gap_pattern": np.array(sweep.gap_pattern, dtype=str),
-            "force_pattern": np.array(sweep.force_pattern, dtype=str),
+            **{name: np.array(getattr(sweep, name), dtype=str) for name in Row.PATTERNS},
+            "tail_energy_nd": np.asarray(sweep.tail_energy_nd, dtype=float),
             "rub_share": np.asarray(sweep.rub_share, dtype=float),
             "rub_members": np.asarray(sweep.rub_members, dtype=np.int64),
             **{name: np.asarray(getattr(sweep, name), dtype=float) for name in Row.STRESS},
@@ -661,9 +730,8 @@ def read_sweep(out_dir: str | Path) -> SweepResult:
             kick_high=z["kick_high"].astype(float) if "kick_high" in z.files else None,
             gap_harmonic=z["gap_harmonic"].astype(np.int64)
             if "gap_harmonic" in z.files else None,
-            gap_pattern=tuple(z["gap_pattern"].tolist()) if "gap_pattern" in z.files
-            else None,
-            force_pattern=tuple(z["force_pattern"].tolist()) if "force_pattern" in z.files
+            **{name: tuple(z[name].tolist()) for name in Row.PATTERNS if name in z.files},
+            tail_energy_nd=z["tail_energy_nd"].astype(float) if "tail_energy_nd" in z.files
             else None,
             rub_share=z["rub_share"].astype(float) if "rub_share" in z.files else None,
             rub_members=z["rub_members"].astype(np.int64) if "rub_members" in z.files

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from contact.classify import classify, tail_start
+from contact.energy import by_diameter, energy_pattern, mode_groups, tail_energy
 from contact.integrator import Integration
 from contact.plan import (
     ENSEMBLE_MEMBERS,
@@ -145,6 +146,10 @@ def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
                  blade_duty_min=cls.blade_duty_min_max[0],
                  blade_duty_max=cls.blade_duty_min_max[1])
     stats.update(_tail_stress(run))
+    groups = mode_groups(face)
+    tail = tail_energy(run.block_time, run.block_energy, run.time, groups)
+    stats.update(tail_energy_nd=tail.by_nd.tolist(), energy_pattern=energy_pattern(tail),
+                 family_pattern=energy_pattern(tail, families=True))
     if isinstance(kick, KickEnsemble):
         reach = nominal_reach(face, settings)
         hits = [cls.motion != "damped"] + [
@@ -163,7 +168,8 @@ def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
                             blade_angles=np.asarray(face.disk.angles, dtype=float),
                             friction=settings.friction, step=float(plan.step),
                             method=settings.method, model=settings.model, motion=cls.motion,
-                            status=run.status, stats=stats)
+                            status=run.status, stats=stats, block_time=run.block_time,
+                            block_energy=by_diameter(run.block_energy, groups))
 
 
 def interacts_at(face: ModalInterface, settings: RunSettings, speed: float, reach: float, *,

@@ -98,7 +98,18 @@ def test_paper_case_end_to_end(tmp_path):
                             "solver_failures", "revolutions", "gap_harmonic", "gap_pattern",
                             "force_pattern", "max_stress_casing", "max_stress_casing_at",
                             "max_stress_disk", "max_stress_disk_at", "tail_stress_casing",
-                            "tail_stress_disk"}
+                            "tail_stress_disk", "energy_pattern", "family_pattern",
+                            "tail_energy_nd"}
+        # the tail's modal energy by structure and nodal diameter: the pattern names the
+        # leading groups ("casing ND 2 (61%), ..."), each a share of the table's total
+        casing, disk = row["tail_energy_nd"]
+        total = sum(casing) + sum(disk)
+        assert total > 0 and min(casing + disk) >= 0
+        first = row["energy_pattern"].split(", ")[0]
+        part, _, nd, share = first.replace("(", "").replace("%)", "").split()
+        table = casing if part == "casing" else disk
+        assert int(share) == round(100 * table[int(nd)] / total)
+        assert table[int(nd)] == max(casing + disk)
         # the beam model's stresses: where on the ring (a node's angle) and on which root
         assert row["max_stress_casing"] > 0 and row["max_stress_disk"] > 0
         assert 0 < row["tail_stress_casing"] <= row["max_stress_casing"]

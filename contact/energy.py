@@ -20,8 +20,8 @@ import numpy as np
 from contact.classify import tail_start
 from rom.interface import ModalInterface
 
-__all__ = ["Diameters", "ModeGroups", "by_diameter", "energy_pattern", "mode_groups",
-           "tail_energy"]
+__all__ = ["Diameters", "ModeGroups", "by_diameter", "energy_pattern", "group_frequencies",
+           "mode_groups", "tail_energy", "zone_leaders"]
 
 PARTS = ("casing", "disk")
 _SAME = 1e-6  # relative frequency difference below which two modes are one family
@@ -76,6 +76,21 @@ def mode_groups(face: ModalInterface) -> ModeGroups:
         family.append(f)
     return ModeGroups(part=np.concatenate(part), nd=np.concatenate(nd),
                       family=np.concatenate(family))
+
+
+def group_frequencies(face: ModalInterface) -> dict:
+    """{"casing": [[nd, family, omega], ...], "disk": [...]}: each group's frequency (rad/s,
+    the mean of its modes'), as JSON lists (a sweep's info; rom.coincidence reads them as
+    {(nd, family): omega})."""
+    g = mode_groups(face)
+    omega = np.concatenate([face.casing.omega, face.disk.omega])
+    out = {}
+    for i, part in enumerate(PARTS):
+        keys = sorted(set(zip(g.nd[g.part == i].tolist(), g.family[g.part == i].tolist(),
+                              strict=True)))
+        out[part] = [[nd, fam, float(omega[(g.part == i) & (g.nd == nd) &
+                                            (g.family == fam)].mean())] for nd, fam in keys]
+    return out
 
 
 def by_diameter(energy: np.ndarray, groups: ModeGroups, top: int | None = None) -> np.ndarray:
@@ -145,3 +160,26 @@ def energy_pattern(d: Diameters, *, families: bool = False, top: int = 3,
 
     return ", ".join(f"{name(key)} ({100 * e / total:.0f}%)" for key, e in items
                      if e >= floor * total)
+
+
+def zone_leaders(motion, tables, *, top: int = 3) -> list[tuple[list[int], list[tuple]]]:
+    """The interacting zones of a sweep (runs of neighbouring speeds whose motion is not
+    damped and whose tail table is known) with their leading groups: [(the zone's indices,
+    [(part name, nd, mean share over the zone's speeds), ...] at most ``top``)].
+    ``tables``: each speed's tail_energy_nd ((2, D + 1), None or NaN where not recorded)."""
+    out, zone = [], []
+    for i in [*range(len(motion)), None]:
+        known = i is not None and tables[i] is not None and np.isfinite(tables[i]).all()
+        if known and motion[i] != "damped":
+            zone.append(i)
+            continue
+        if zone:
+            mean = np.zeros_like(np.asarray(tables[zone[0]], dtype=float))
+            for j in zone:
+                t = np.asarray(tables[j], dtype=float)
+                mean += t / (t.sum() or 1.0) / len(zone)
+            best = np.argsort(-mean, axis=None, kind="stable")[:top]
+            out.append((zone, [(PARTS[p], int(n), float(mean[p, n])) for p, n in
+                               zip(*np.unravel_index(best, mean.shape), strict=True)]))
+            zone = []
+    return out

@@ -20,7 +20,13 @@ from pathlib import Path
 import numpy as np
 
 from contact.classify import classify, tail_start
-from contact.energy import by_diameter, energy_pattern, mode_groups, tail_energy
+from contact.energy import (
+    by_diameter,
+    energy_pattern,
+    group_frequencies,
+    mode_groups,
+    tail_energy,
+)
 from contact.integrator import Integration
 from contact.plan import (
     ENSEMBLE_MEMBERS,
@@ -384,7 +390,8 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
             engine.close(abort=interrupted)
     info = asdict(settings)
     info.update(steps=[r.step for r in rows], k=face.k, n_blades=face.n_blades,
-                basis=face.basis, modes=face.n_modes, resumed=len(done))
+                basis=face.basis, modes=face.n_modes, resumed=len(done),
+                frequencies=group_frequencies(face))
     sweep = SweepResult.from_rows(directory, rows, files, info)
     write_sweep(directory / "sweep.npz", sweep)
     return sweep

@@ -113,7 +113,8 @@ _HZ = 1.0 / (2.0 * math.pi)  # Hz per rad/s
 _CSV_COLUMNS = ("omega", "motion", "tail_amplitude", "contact_fraction",
                 "max_amplitude_casing", "max_amplitude_disk", "confidence", "reason",
                 "revolutions", "kick_low", "kick_high", "rub_share", "rub_members",
-                "gap_harmonic", "gap_pattern", "force_pattern", *STRESS_FIELDS)
+                "gap_harmonic", "gap_pattern", "force_pattern", "energy_pattern",
+                "family_pattern", *STRESS_FIELDS)
 
 
 # doit's reasons that only say the set of a stage's input files changed: a run with
@@ -151,7 +152,7 @@ def _sweep_csv(case_name: str, summary: dict) -> str:
                 "contact_fraction", "max_amplitude_casing_m", "max_amplitude_disk_m",
                 "confidence", "reason", "revolutions", "kick_low_clearances",
                 "kick_high_clearances", "rub_share", "rub_members", "gap_harmonic",
-                "gap_pattern", "force_pattern",
+                "gap_pattern", "force_pattern", "energy_pattern", "family_pattern",
                 *(f"{k}_{'deg' if k.endswith('_at') else 'pa'}" for k in STRESS_FIELDS)])
     for r in summary.get("sweep", []):
         w.writerow([case_name, r["omega"], round(r["omega"] * _RPM, 3),
@@ -167,6 +168,9 @@ _NUMBER, _TEXT, _FLAG = ("a number", _is_number), ("text", lambda v: isinstance(
     ("true or false", lambda v: isinstance(v, bool))
 _MAYBE_NUMBER = ("a number or null", lambda v: v is None or _is_number(v))
 _MAYBE_TEXT = ("text or null", lambda v: v is None or isinstance(v, str))
+_MAYBE_TABLE = ("two lists of numbers or null", lambda v: v is None or (
+    isinstance(v, list) and len(v) == 2 and
+    all(isinstance(p, list) and all(_is_number(x) for x in p) for p in v)))
 # what show and show --csv read of summary.json, by key (sweep rows, "basis", "verdicts")
 _SUMMARY_NUMBERS = ("critical_speed_analytic", "omega_c", "omega_bd")
 _ROW_KEYS = {"omega": _NUMBER, "motion": _TEXT, "contact_fraction": _NUMBER,
@@ -175,13 +179,17 @@ _ROW_KEYS = {"omega": _NUMBER, "motion": _TEXT, "contact_fraction": _NUMBER,
              "kick_low": _MAYBE_NUMBER, "kick_high": _MAYBE_NUMBER,
              "rub_share": _MAYBE_NUMBER, "rub_members": _MAYBE_NUMBER,
              "gap_harmonic": _MAYBE_NUMBER, "gap_pattern": _MAYBE_TEXT,
-             "force_pattern": _MAYBE_TEXT, **dict.fromkeys(STRESS_FIELDS, _MAYBE_NUMBER)}
+             "force_pattern": _MAYBE_TEXT, "energy_pattern": _MAYBE_TEXT,
+             "family_pattern": _MAYBE_TEXT, "tail_energy_nd": _MAYBE_TABLE,
+             **dict.fromkeys(STRESS_FIELDS, _MAYBE_NUMBER)}
 _ROW_REQUIRED = ("omega", "motion", "contact_fraction", "confidence")
 _BASIS_KEYS = {"name": _TEXT, "modes": _NUMBER, "casing_modes": _NUMBER,
                "disk_modes": _NUMBER, "max_frequency": _MAYBE_NUMBER}
 _VERDICT_KEYS = {"route": _TEXT, "cheap": _TEXT, "reference": _TEXT, "reason": _TEXT,
                  "checked": _NUMBER, "disagreed": _NUMBER, "tolerance": _MAYBE_NUMBER,
                  "escalated": _FLAG, "step_ratio": _NUMBER, "direct_ratio": _NUMBER}
+_COINCIDENCE_KEYS = {"speed": _NUMBER, "casing_nd": _NUMBER, "casing_family": _NUMBER,
+                     "disk_nd": _NUMBER, "disk_family": _NUMBER, "kind": _TEXT}
 _MAP_COUNTS = ("combinations", "runs", "equivalent_runs", "computed", "cached")
 _MAP_ROW_KEYS = {"omega": _NUMBER, "motion": _TEXT, "contact_fraction": _NUMBER,
                  "tail_amplitude": _NUMBER, "confidence": _TEXT,
@@ -247,6 +255,11 @@ def _check_summary(path, s: dict) -> None:
                 bad(f"sweep[{i}].motion", "one of " + ", ".join(MOTIONS), r["motion"])
         if not _MAYBE_NUMBER[1](s.get("critical_speed_numerical")):
             bad("critical_speed_numerical", _MAYBE_NUMBER[0], s.get("critical_speed_numerical"))
+    if "coincidences" in s:
+        if not isinstance(s["coincidences"], list):
+            bad("coincidences", "a list", s["coincidences"])
+        for i, c in enumerate(s["coincidences"]):
+            table(f"coincidences[{i}]", c, _COINCIDENCE_KEYS, tuple(_COINCIDENCE_KEYS))
     if "run_settings" in s:
         table("run_settings", s["run_settings"], {"method": _TEXT, "friction": _NUMBER},
               ("method", "friction"))
@@ -419,6 +432,14 @@ def _cmd_show(args) -> int:
                 for r in rubbing:
                     print(f"    {r['omega']:13.2f}  {r['motion']:<10} gaps {r['gap_pattern']}; "
                           f"forces {r.get('force_pattern') or '-'}")
+                energetic = [r for r in rubbing if r.get("energy_pattern")]
+                if energetic:
+                    print("  rubbing pattern by modal energy over the tail (structure, nodal "
+                          "diameter, share of the total; disk in the rotating frame):")
+                    for r in energetic:
+                        print(f"    {r['omega']:13.2f}  {r['motion']:<10} "
+                              f"{r['energy_pattern']}")
+            _show_coincidences(s)
             _show_stress(s["sweep"], case)
             v = s.get("verdicts")
             name = s.get("basis", {}).get("name")
@@ -463,6 +484,29 @@ def _limits(rows, case) -> dict:
 
     return {"yield_strength": case.limits.yields,
             "warnings": stress_warnings(rows, case.limits.yields)}
+
+
+def _show_coincidences(s: dict) -> None:
+    """The structures' coincidences around the swept speeds (rom.coincidence), and each
+    interacting zone's leading modal-energy groups (the shares summed over its speeds)."""
+    from contact.energy import zone_leaders
+    from contact.limits import speed_ranges
+    from rom.coincidence import Coincidence
+
+    found = [Coincidence(**c) for c in s.get("coincidences", [])]
+    if found:
+        print("  coincidences of the structures' waves around the swept speeds (casing wave "
+              "on a disk family; rom.coincidence):")
+        for c in found:
+            print(f"    {c.speed:13.2f}  {c.kind:<12} {c.label()}"
+                  + ("" if c.first_order else " (aliased by the blade tips)"))
+    rows = s["sweep"]
+    for zone, lead in zone_leaders([r["motion"] for r in rows],
+                                   [r.get("tail_energy_nd") for r in rows]):
+        speeds = speed_ranges([rows[i]["omega"] for i in zone], [True] * len(zone))
+        print(f"  interacting zone {speeds}: led by " + ", ".join(
+            f"{part} ND {nd} ({100 * share:.0f}%)" for part, nd, share in lead)
+            + " of the tail's modal energy (mean share over its speeds)")
 
 
 def _show_stress(rows, case) -> None:

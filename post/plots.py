@@ -17,11 +17,13 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from contact import MOTIONS, SimulationResult, SweepResult
+from contact.energy import zone_leaders
 from rom.bases import fold
 from rom.interface import critical_speed
 
 __all__ = ["MOTION_COLORS", "campbell_lines", "figure_png", "plot_campbell",
-           "plot_contact_forces", "plot_friction_forces", "plot_gap_heatmap", "plot_gaps",
+           "plot_contact_forces", "plot_energy_by_diameter", "plot_friction_forces",
+           "plot_gap_heatmap", "plot_gaps",
            "plot_interaction_diagram", "plot_modal_coordinates", "plot_nodal_diameter_diagram",
            "plot_stress", "plot_study_map", "plot_sweep", "plot_zzenf", "zzenf_points"]
 
@@ -365,7 +367,8 @@ def plot_gap_heatmap(history: SimulationResult, *, clearance: float | None = Non
 def plot_interaction_diagram(*, omega_c: float, omega_bd: float, k: int,
                              sweep: SweepResult | None = None,
                              critical_speed_numerical: float | None = None,
-                             speed_range: tuple[float, float] | None = None) -> Figure:
+                             speed_range: tuple[float, float] | None = None,
+                             coincidences: Sequence = ()) -> Figure:
     """Wave speeds in the fixed frame vs rotation speed Omega (docs/model.md 1).
 
     Casing waves +- omega_c / k (horizontal), disk waves Omega +- omega_bd / k (slope 1), the
@@ -379,6 +382,9 @@ def plot_interaction_diagram(*, omega_c: float, omega_bd: float, k: int,
     sweep : the swept speeds and their motions.
     critical_speed_numerical : rad/s, the simulated critical speed, drawn when given.
     speed_range : (low, high) rad/s of the Omega axis; default: around Omega_ct and the sweep.
+    coincidences : the structures' coincidences (rom.coincidence.Coincidence); those of the
+        kind (wc + wd)/h other than k's are marked where the casing's h-wave, at wc/h, meets
+        the disk's counter-rotating wave, labelled casing/disk nodal diameters.
     """
     ct = critical_speed(omega_c, omega_bd, k)
     if speed_range is None:
@@ -413,6 +419,18 @@ def plot_interaction_diagram(*, omega_c: float, omega_bd: float, k: int,
         if critical_speed_numerical is not None:
             ax.axvline(critical_speed_numerical, color=MOTION_COLORS["divergent"], lw=0.8,
                        ls="--", label=f"simulated critical speed {critical_speed_numerical:.1f}")
+        others = [c for c in coincidences if c.kind == "(wc + wd)/h" and
+                  not (c.casing_nd == k and c.disk_nd == k and c.disk_family == 1) and
+                  speed_range[0] <= c.speed <= speed_range[1]]
+        for c in others:
+            y = c.casing_frequency / c.casing_nd
+            ax.plot([c.speed], [y], marker="D", ms=4, mfc="white", mec="0.3", ls="none",
+                    zorder=4)
+            ax.annotate(f"{c.casing_nd}/{c.disk_nd}", xy=(c.speed, y), xytext=(0, 4),
+                        textcoords="offset points", fontsize=6.5, ha="center", va="bottom")
+        if others:
+            ax.plot([], [], marker="D", ms=4, mfc="white", mec="0.3", ls="none",
+                    label="other coincidences, casing/disk ND")
         if sweep is not None:
             for m in MOTIONS:
                 sel = np.array([s == m for s in sweep.motion])
@@ -471,7 +489,7 @@ def plot_campbell(*, casing_ks: np.ndarray, casing_frequencies: np.ndarray,
                   n_blades: int | None = None, speed_range: tuple[float, float] | None = None,
                   sweep_range: tuple[float, float] | None = None,
                   critical_speed_numerical: float | None = None, neighbours: int = 1,
-                  engine_orders: int | None = None) -> Figure:
+                  engine_orders: int | None = None, coincidences: Sequence = ()) -> Figure:
     """Campbell diagram: frequencies (rad/s, Hz on the right) against the rotation speed, in
     the fixed frame (left) and in the disk's rotating frame (right), lines of
     :func:`campbell_lines`.
@@ -563,6 +581,16 @@ def plot_campbell(*, casing_ks: np.ndarray, casing_frequencies: np.ndarray,
                             lw=1.2, zorder=3, label=names[name])
                 else:
                     ax.plot(w, values, color=color, ls=ls, lw=1.2, zorder=3, label=names[name])
+            # the structures' other coincidences (rom.coincidence): the casing's wave at wc in
+            # the fixed frame, the disk's family at wd in the rotating one
+            marks = [(c.speed, c.casing_frequency if frame == "fixed" else c.disk_frequency)
+                     for c in coincidences if not (c.first_order and c.disk_family == 1 and
+                                                   c.kind == "(wc + wd)/h")]
+            marks = [(x, y) for x, y in marks if y <= top and
+                     speed_range[0] <= x <= speed_range[1]]
+            if marks:
+                ax.plot(*np.array(marks).T, marker="x", ms=4, color="0.25", mew=0.8, ls="none",
+                        zorder=4, label="other coincidences (families, aliased diameters)")
             y = omega_c if frame == "fixed" else omega_bd
             ax.plot([ct], [y], marker="o", ms=9, mfc="none", mec="k", mew=1.4, ls="none",
                     zorder=5, label=rf"$\Omega_{{ct}}$ = {ct:.1f} rad/s")
@@ -739,13 +767,17 @@ def plot_nodal_diameter_diagram(*, casing_ks: np.ndarray, casing_frequencies: np
 
 def plot_sweep(sweep: SweepResult, *, critical_speed_analytic: float | None = None,
                critical_speed_numerical: float | None = None,
-               divergence_amplitude: float | None = None) -> Figure:
+               divergence_amplitude: float | None = None,
+               coincidences: Sequence = ()) -> Figure:
     """The motion level and the rubbing vs Omega, by motion class: the largest radial
     amplitude over each run's tail (not the maximum, which the starting pulse sets) and the
     contact fraction. Verdicts flagged near a threshold are drawn hollow.
 
     The critical speeds (rad/s) and the divergence threshold (m) are drawn when given (the
-    threshold as a line when the amplitudes come within a tenth of it, else as a note).
+    threshold as a line when the amplitudes come within a tenth of it, else as a note); so
+    are the structures' ``coincidences`` (rom.coincidence.Coincidence: dotted lines labelled
+    casing/disk nodal diameters) and each interacting zone's leading modal-energy group
+    (``sweep.energy_pattern``).
     """
     order = np.argsort(sweep.omega, kind="stable")
     omega = sweep.omega[order]
@@ -776,6 +808,24 @@ def plot_sweep(sweep: SweepResult, *, critical_speed_analytic: float | None = No
             if positive.size and positive.max() / positive.min() > 100:
                 ax.set_yscale("log")
             ax.set_ylabel(label)
+        lo, hi = float(omega.min()), float(omega.max())
+        pad = 0.02 * (hi - lo)
+        for c in coincidences:
+            if lo - pad <= c.speed <= hi + pad:
+                for ax in axes:
+                    ax.axvline(c.speed, color="0.5", lw=0.5, ls=":", zorder=0)
+                axes[0].annotate(f"{c.casing_nd}/{c.disk_nd}", xy=(c.speed, 1.0),
+                                 xycoords=("data", "axes fraction"), xytext=(0, 2),
+                                 textcoords="offset points", ha="center", va="bottom",
+                                 fontsize=6.5, color="0.3")
+        # each interacting zone: its leading modal-energy group, over its first speed
+        for zone, lead in zone_leaders(motion, list(sweep.tail_energy_nd[order])):
+            part, nd, share = lead[0]
+            axes[1].annotate(f"{part} ND {nd} ({100 * share:.0f}%)",
+                             xy=(omega[zone[0]], 0.04), xycoords=("data", "axes fraction"),
+                             fontsize=7, ha="left", va="bottom", color="0.15",
+                             bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none",
+                                   "alpha": 0.8})
         amp = sweep.tail_amplitude
         extra = []
         if divergence_amplitude is not None and amp.max() > 0.1 * divergence_amplitude:
@@ -794,6 +844,65 @@ def plot_sweep(sweep: SweepResult, *, critical_speed_analytic: float | None = No
         handles += axes[0].get_legend_handles_labels()[0] + extra
         fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 4),
                    handlelength=1.6, columnspacing=1.2)
+    return fig
+
+
+def plot_energy_by_diameter(sweep: SweepResult, *, coincidences: Sequence = (),
+                            floor: float = 0.03) -> Figure:
+    """The tail's modal energy by structure and nodal diameter against the speed: one
+    stacked bar per speed of each group's share of the run's total (casing above, disk
+    below; contact.energy), the total (J) on top coloured by motion, and the structures'
+    coincidences (rom.coincidence.Coincidence, ``coincidences``) marked on the speed axis.
+    A diameter under ``floor`` of the total at every speed goes into "other"."""
+    order = np.argsort(sweep.omega, kind="stable")
+    omega = sweep.omega[order]
+    table = np.nan_to_num(sweep.tail_energy_nd[order])  # (s, 2, D + 1)
+    total = table.sum(axis=(1, 2))
+    share = table / np.where(total > 0, total, 1.0)[:, None, None]
+    width = 0.8 * (np.min(np.diff(omega)) if omega.size > 1 else 1.0)
+    cmap = mpl.colormaps["tab20"]
+    with mpl.rc_context(_STYLE):
+        fig = _figure(7.0, 6.2)
+        top, *panels = fig.subplots(3, 1, sharex=True, height_ratios=(1, 2, 2))
+        for m in MOTIONS:
+            sel = np.array([sweep.motion[i] == m for i in order])
+            if sel.any():
+                top.scatter(omega[sel], total[sel], s=20, color=MOTION_COLORS[m],
+                            edgecolors="k", linewidths=0.4, zorder=3,
+                            label=m.replace("_", " "))
+        top.plot(omega, total, color="0.6", lw=0.7, zorder=1)
+        if (total > 0).any() and total.max() / total[total > 0].min() > 100:
+            top.set_yscale("log")
+        top.set_ylabel("tail energy (J)")
+        top.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=7,
+                   handletextpad=0.2)
+        for part, ax in enumerate(panels):
+            keep = [nd for nd in range(share.shape[2]) if share[:, part, nd].max() >= floor]
+            bottom = np.zeros(omega.size)
+            for j, nd in enumerate(keep):
+                ax.bar(omega, 100 * share[:, part, nd], width, bottom=bottom,
+                       color=cmap(nd % 20), edgecolor="k", linewidth=0.3, label=f"ND {nd}")
+                bottom += 100 * share[:, part, nd]
+            rest = 100 * share[:, part].sum(axis=1) - bottom
+            if (rest > 0.05).any():
+                ax.bar(omega, rest, width, bottom=bottom, color="0.85", edgecolor="k",
+                       linewidth=0.3, label="other")
+            ax.set_ylim(0, 100)
+            ax.set_ylabel(f"{('casing', 'disk')[part]} (% of the total)")
+            ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=7,
+                      handlelength=1.0)
+        for c in coincidences:
+            first = c.kind == "(wc + wd)/h"
+            for ax in (top, *panels):
+                ax.axvline(c.speed, color="k" if first else "0.55", lw=0.6,
+                           ls="-." if first else ":", zorder=0)
+            if first:
+                top.annotate(f"{c.casing_nd}/{c.disk_nd}", xy=(c.speed, 1.0),
+                             xycoords=("data", "axes fraction"), xytext=(0, 2),
+                             textcoords="offset points", ha="center", va="bottom",
+                             fontsize=7)
+        panels[-1].set_xlabel(r"rotation speed $\Omega$ (rad/s)")
+        fig.suptitle("modal energy over each run's tail, by nodal diameter")
     return fig
 
 

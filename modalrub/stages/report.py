@@ -132,8 +132,26 @@ def _map_image(case: Case, study_map: dict):
 
 def _image_count(case: Case, sweep, histories) -> int:
     o = case.outputs
-    return 4 + (sweep is not None) + _has_stress(sweep) + 2 * o.mode_shapes + \
+    return 4 + (sweep is not None) + _has_stress(sweep) + _has_energy(sweep) + \
+        2 * o.mode_shapes + \
         2 * o.animations + 4 * len(histories)
+
+
+def _has_energy(sweep) -> bool:
+    return sweep is not None and bool(np.isfinite(sweep.tail_energy_nd).any())
+
+
+def _coincidences(sweep, speed_range) -> list:
+    """The structures' coincidences over the diagrams' speeds, from the frequencies of the
+    model the sweep integrated (none without a sweep that recorded them)."""
+    if sweep is None or "frequencies" not in sweep.info:
+        return []
+    from rom.coincidence import KINDS, in_range
+    freq, n = sweep.info["frequencies"], int(sweep.info["n_blades"])
+    # the paper's kind over the diagrams, every kind around the swept speeds only
+    wide = in_range(freq, n, speed_range, margin=0.0, kinds=KINDS[:1])
+    near = in_range(freq, n, sweep.omega.tolist(), kinds=KINDS[1:])
+    return sorted(wide + near, key=lambda c: c.speed)
 
 
 def _has_stress(sweep) -> bool:
@@ -172,6 +190,7 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
         swept = (min(planned), max(planned))
     hi = swept[1]
     speed_range = (0.0, max(1.25 * hi, 1.25 * ct))
+    found = _coincidences(sweep, speed_range)
     fig("Diagrams", "campbell", "Campbell diagram",
         "Frequencies of the k-nodal-diameter waves against the rotation speed Ω (counter-"
         "clockwise positive; forward: in the rotation's direction), in the fixed frame (left: "
@@ -180,11 +199,16 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
         "waves at ωc + kΩ and |ωc − kΩ|). The disk's backward wave meets the casing's "
         f"forward wave at Ωct = {ct:.2f} rad/s (circle) in both frames; lighter lines are the "
         "neighbouring nodal diameters with their own crossings, grey lines the engine orders "
-        "nΩ (numbered), the shaded band the swept speeds. No centrifugal stiffening.",
+        "nΩ (numbered), the shaded band the swept speeds"
+        + ("; crosses: the structures' other coincidences (higher families, diameters "
+           "aliased by the blade tips, both wave directions; rom.coincidence), at the "
+           "casing's frequency (left) and the disk family's (right)" if found else "")
+        + ". No centrifugal stiffening.",
         post.plot_campbell(casing_ks=casing.ks, casing_frequencies=casing.frequencies,
                            disk_ks=disk.ks, disk_frequencies=disk.frequencies, k=k,
                            n_blades=case.disk.n_blades, speed_range=speed_range,
-                           sweep_range=swept, critical_speed_numerical=num))
+                           sweep_range=swept, critical_speed_numerical=num,
+                           coincidences=found))
     families = disk.families if disk.families is not None else disk.frequencies
     count = 1 if disk.families is None else disk.families.shape[1]
     fig("Diagrams", "zzenf", "ZZENF (SAFE) diagram",
@@ -206,17 +230,34 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
         "Wave speeds in the fixed frame against the rotation speed: the casing's waves "
         "±ωc/k and the disk's Ω ± ωbd/k. The casing's forward wave meets "
         f"the disk's counter-rotating wave at Ωct = {ct:.2f} rad/s (circle); dots are the "
-        "swept speeds coloured by the simulated motion.",
+        "swept speeds coloured by the simulated motion"
+        + ("; diamonds: the same meeting for the other casing/disk nodal diameters that the "
+           "blade tips couple (h, fold(h, N)), at the casing wave's speed ωc(h)/h"
+           if found else "") + ".",
         post.plot_interaction_diagram(omega_c=results["omega_c"], omega_bd=results["omega_bd"],
                                       k=k, sweep=sweep, critical_speed_numerical=num,
-                                      speed_range=speed_range))
+                                      speed_range=speed_range, coincidences=found))
     if sweep is not None:
         fig("Diagrams", "sweep", "Sweep summary",
             "Largest radial displacement of the casing and of the disk at each swept speed, "
             "coloured by motion class, against the divergence threshold "
-            f"({1e3 * case.study.divergence_amplitude:g} mm) at which a run is stopped.",
+            f"({1e3 * case.study.divergence_amplitude:g} mm) at which a run is stopped; "
+            "dotted lines: the coincidences (ωc + ωd)/h of the casing/disk nodal diameters "
+            "marked; each interacting zone is labelled with the group holding most of its "
+            "tail's modal energy.",
             post.plot_sweep(sweep, critical_speed_analytic=ct, critical_speed_numerical=num,
-                            divergence_amplitude=case.study.divergence_amplitude))
+                            divergence_amplitude=case.study.divergence_amplitude,
+                            coincidences=[c for c in found if c.kind == "(wc + wd)/h"]))
+        if _has_energy(sweep):
+            fig("Diagrams", "energy", "Modal energy by nodal diameter",
+                "Mean modal energy over each run's tail (the part its class is judged on): "
+                "the total (top, J, coloured by motion) and each nodal diameter's share of it, "
+                "casing and disk (the disk's diameters in its rotating frame); one stacked bar "
+                "per speed, diameters under 3% everywhere as 'other'. Dash-dot lines: the "
+                "coincidences (ωc + ωd)/h labelled casing/disk nodal diameter; dotted: the "
+                "other kinds and families (rom.coincidence). The retained k frames the "
+                "verdict; these bars say which waves carry the motion.",
+                post.plot_energy_by_diameter(sweep, coincidences=found))
     if _has_stress(sweep):
         fig("Diagrams", "stress", "Peak stress",
             "Largest axial fibre stress of each run, E (eps ± c kappa) from the beam elements' "

@@ -879,7 +879,7 @@ def plot_energy_by_diameter(sweep: SweepResult, *, coincidences: Sequence = (),
         for part, ax in enumerate(panels):
             keep = [nd for nd in range(share.shape[2]) if share[:, part, nd].max() >= floor]
             bottom = np.zeros(omega.size)
-            for j, nd in enumerate(keep):
+            for nd in keep:
                 ax.bar(omega, 100 * share[:, part, nd], width, bottom=bottom,
                        color=cmap(nd % 20), edgecolor="k", linewidth=0.3, label=f"ND {nd}")
                 bottom += 100 * share[:, part, nd]

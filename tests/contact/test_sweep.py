@@ -81,8 +81,12 @@ def test_paper_case_end_to_end(tmp_path):
     assert face.k == 4 and face.n_blades == 22 and face.model == "beam"
     assert face.info["casing.oriented_by"] == "radial"
     out = simulate.run(case, jobs=1)
-    assert sorted(out) == ["critical_speed_numerical", "run_settings", "sweep", "verdicts",
-                           "warnings"]
+    assert sorted(out) == ["coincidences", "critical_speed_numerical", "run_settings", "sweep",
+                           "verdicts", "warnings"]
+    # the k = 4 pair's own coincidence, Omega_ct, is among those listed around 300-345 rad/s
+    assert any(c["casing_nd"] == c["disk_nd"] == 4 and c["kind"] == "(wc + wd)/h" and
+               c["disk_family"] == 1 and abs(c["speed"] - 343.6) < 1.0
+               for c in out["coincidences"])
     # its verdicts said to be its own, unchecked, in summary.json and in sweep.npz (the
     # report's)
     assert out["verdicts"]["route"] == "unchecked" and "not checked" in \

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from contact import kernel
+from contact._compile import ensure_cached
 from contact.fields import blade_group, casing_group, fourier_synthesis
 from contact.laws import LAW_CODES, Law
 from contact.plan import RunPlan, contact_bounds, scheme_coefficients, start_state
@@ -142,6 +143,7 @@ class Integration:
     """A run of ``plan`` on ``face`` in progress (module docstring)."""
 
     def __init__(self, face: ModalInterface, plan: RunPlan):
+        ensure_cached(face, plan)  # the loop numba caches, in every process alike
         mc = face.casing.n_modes
         order_c = harmonic_order([face.casing.radial, face.casing.radial_slope])
         order_d = harmonic_order([face.disk.radial, face.disk.tangential])

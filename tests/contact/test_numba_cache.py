@@ -38,3 +38,38 @@ def test_a_change_to_any_kernel_source_is_a_new_cache(tmp_path, monkeypatch):
     # a parent process of other sources exported its own version's directory: its sibling
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "mine" / ("modalrub-" + before)))
     assert nc.use_writable_numba_cache() == str(tmp_path / "mine" / ("modalrub-" + after))
+
+
+def test_every_process_runs_the_cached_loop(tmp_path):
+    # numba's compiled loop differs at round-off from the same loop loaded from its cache, so
+    # the first process compiles it in a child (contact._compile) and loads it like every
+    # later one: with an empty cache, the process's own loop is a cache hit, not a compile
+    import os
+    import subprocess
+    import sys
+    script = (
+        "import numpy as np\n"
+        "from contact import kernel\n"
+        "from contact.integrator import simulate\n"
+        "from contact.plan import make_plan\n"
+        "from rom import reduced_interface\n"
+        "from tests.rom.synthetic import casing_modes, disk_modes\n"
+        "face = reduced_interface(disk_modes(), casing_modes())\n"
+        "plan = make_plan(face, speed=340.0, clearance=0.01, friction=0.3, method='lagrange',"
+        " step=1e-5, duration=0.01, output_rate=1e4, pulse_amplitude=0.0,"
+        " pulse_duration=1e-4, divergence_amplitude=0.05,"
+        " initial_velocity=np.array([0.0, 0.0, 20.0, 5.0]))\n"
+        "run = simulate(face, plan)\n"
+        "s = kernel.integrate.stats\n"
+        "print(sum(s.cache_hits.values()), sum(s.cache_misses.values()),"
+        " run.q[-1].tobytes().hex())\n")
+    root = Path(contact.__file__).resolve().parents[1]
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path), PYTHONPATH=str(root))
+    env.pop("MODALRUB_COMPILING", None)
+    runs = [subprocess.run([sys.executable, "-c", script], env=env, cwd=root, check=True,
+                           capture_output=True, text=True, timeout=900).stdout.split()
+            for _ in range(2)]
+    for hits, misses, _ in runs:
+        assert (int(hits), int(misses)) == (1, 0)
+    assert runs[0][2] == runs[1][2]  # the same loop: the same run, bit for bit
+    assert list(tmp_path.rglob("kernel.integrate-*.nbi"))

@@ -852,7 +852,8 @@ def plot_energy_by_diameter(sweep: SweepResult, *, coincidences: Sequence = (),
     """The tail's modal energy by structure and nodal diameter against the speed: one
     stacked bar per speed of each group's share of the run's total (casing above, disk
     below; contact.energy), the total (J) on top coloured by motion, and the structures'
-    coincidences (rom.coincidence.Coincidence, ``coincidences``) marked on the speed axis.
+    coincidences (rom.coincidence.Coincidence, ``coincidences``) within the swept speeds
+    marked on the speed axis.
     A diameter under ``floor`` of the total at every speed goes into "other"."""
     order = np.argsort(sweep.omega, kind="stable")
     omega = sweep.omega[order]
@@ -891,7 +892,10 @@ def plot_energy_by_diameter(sweep: SweepResult, *, coincidences: Sequence = (),
             ax.set_ylabel(f"{('casing', 'disk')[part]} (% of the total)")
             ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=7,
                       handlelength=1.0)
+        pad = 0.6 * width
         for c in coincidences:
+            if not omega.min() - pad <= c.speed <= omega.max() + pad:
+                continue
             first = c.kind == "(wc + wd)/h"
             for ax in (top, *panels):
                 ax.axvline(c.speed, color="k" if first else "0.55", lw=0.6,

@@ -5,9 +5,11 @@ Reads the default case's sweep (cases/paper-n22-k4/out, as docs/scripts/paper_sw
 `modalrub run` leaves it), draws docs/report-energy.png (the report's figure) and, for each
 interacting speed, integrates the same run again (the full order with the sweep's settings,
 for the revolutions the sweep's run lasted) with the four recorded coordinates pointed at the
-lowest family of the two groups that hold most of the tail's energy, to give each group's
+lowest family of the four groups that hold most of the tail's energy, to give each group's
 dominant frequency over the tail (the casing's in the fixed frame, the disk's in its rotating
-frame) against the group's natural frequency and the rotation frequency. Writes
+frame) against the group's natural frequency and the rotation frequency, and the speed at
+which its wave travels in the fixed frame (the casing's h-diameter wave at 2 pi f / h; the
+disk's p-diameter counter-rotating wave at Omega - 2 pi f / p). Writes
 docs/data/what-rubs.json.
 
     .venv/bin/python docs/scripts/what_rubs.py
@@ -56,15 +58,15 @@ def main() -> int:
     groups = mode_groups(face)
     omega = np.concatenate([face.casing.omega, face.disk.omega])
     out = []
-    for i, row in enumerate(sweep.rows()):
+    for row in sweep.rows():
         if row.motion == "damped" or row.tail_energy_nd is None:
             continue
         table = np.array(row.tail_energy_nd)
-        lead = np.argsort(-table, axis=None, kind="stable")[:2]
-        picks = []  # (part, nd, the modes of its lowest family)
+        lead = np.argsort(-table, axis=None, kind="stable")[:4]
+        picks = []  # (part, nd, a mode of its lowest family)
         for p, nd in zip(*np.unravel_index(lead, table.shape), strict=True):
             sel = np.flatnonzero((groups.part == p) & (groups.nd == nd) & (groups.family == 1))
-            picks.append((int(p), int(nd), sel[:2]))
+            picks.append((int(p), int(nd), sel[:1]))
         rows = np.zeros((4, face.n_modes))
         col = 0
         for _, _, sel in picks:
@@ -85,15 +87,18 @@ def main() -> int:
         col = 0
         for p, nd, sel in picks:
             f = dominant(run.q[tail, col], dt)
+            speed = math.nan if nd == 0 else 2 * math.pi * f / nd if PARTS[p] == "casing" \
+                else row.omega - 2 * math.pi * f / nd
             entry["groups"].append({
                 "part": PARTS[p], "nd": nd, "share": float(table[p, nd] / table.sum()),
                 "natural_hz": float(omega[sel[0]] / (2 * math.pi)), "dominant_hz": f,
-                "engine_orders": f / rotation})
+                "engine_orders": f / rotation, "wave_speed": speed})
             col += len(sel)
         out.append(entry)
         print(f"{row.omega:g} rad/s {row.motion}: " + "; ".join(
             f"{g['part']} ND {g['nd']} ({100 * g['share']:.0f}%) at {g['dominant_hz']:.1f} Hz "
-            f"(natural {g['natural_hz']:.1f}, {g['engine_orders']:.2f} EO)"
+            f"(natural {g['natural_hz']:.1f}, {g['engine_orders']:.2f} EO), wave at "
+            f"{g['wave_speed']:.1f} rad/s"
             for g in entry["groups"]))
     data = {"case": "paper-n22-k4", "coincidences": [dataclasses.asdict(c) for c in found],
             "speeds": out}

@@ -54,7 +54,9 @@ class Run:
     stress at each output (NaN for a structure without stress rows); block_time (B,) s and
     block_energy (B, m) J: each mode's mean energy over the run's blocks of a revolution
     (sampled at :data:`STRESS_RATE`), block_time the start of each block, in the interface's
-    order of modes (contact.energy groups them by nodal diameter).
+    order of modes (contact.energy groups them by nodal diameter); casing_point (n,) m: the
+    radial displacement of the casing's first interface point (fixed frame, at
+    ``face.casing.angles[0]``) at each output.
     """
 
     time: np.ndarray
@@ -69,6 +71,7 @@ class Run:
     stress: np.ndarray | None = None
     block_time: np.ndarray | None = None
     block_energy: np.ndarray | None = None
+    casing_point: np.ndarray | None = None
 
     def __post_init__(self):
         n = self.time.shape[0]
@@ -84,7 +87,8 @@ class Run:
 STRESS_RATE = 5000.0
 
 # the outputs of each stretch that a run keeps, in Run's order
-_KEPT = ("time", "q", "amplitude", "gap", "force", "energy", "mode_energy", "stress")
+_KEPT = ("time", "q", "amplitude", "gap", "force", "energy", "mode_energy", "stress",
+         "casing_point")
 
 
 def harmonic_order(values: list[np.ndarray]) -> np.ndarray:
@@ -237,7 +241,8 @@ class Integration:
             stress_every=max(1, round(1.0 / (plan.output_every * plan.step * STRESS_RATE))),
             stress_casing=self._stress[0], stress_disk=self._stress[1],
             stress_peak=self._stress_peak, energy_blocks=self._blocks,
-            block_samples=self._block_samples, block_outputs=self._block_outputs)
+            block_samples=self._block_samples, block_outputs=self._block_outputs,
+            casing_point=np.zeros(k))
         schedule = self.schedule._replace(first=self.step, last=last, n_steps=self.end)
         status, n_out, reached = kernel.integrate(self.modes, self.blades, self.casing,
                                                   self.law, schedule, output, self.work)
@@ -251,7 +256,7 @@ class Integration:
             self._outputs else [np.zeros((0,) + a.shape[1:]) for a in self._empty()]
         self._outputs = [tuple(cols)] if self._outputs else []  # joined once: a run judged
         # as it goes (contact.sweep.settle) copies each stretch's outputs once, not per call
-        time, q, amplitude, gap, force, energy, mode_energy, stress = cols
+        time, q, amplitude, gap, force, energy, mode_energy, stress, casing_point = cols
         st = self.work.state
         info = {"steps": float(self.step), "status": float(self.status),
                 "outputs": float(time.shape[0])}
@@ -279,7 +284,7 @@ class Integration:
                    energy=energy if keep else None,
                    mode_energy=mode_energy if plan.mode_energy else None,
                    stress=np.where([a.shape[0] > 0 for a in self._stress], stress, np.nan),
-                   block_time=block_time, block_energy=blocks)
+                   block_time=block_time, block_energy=blocks, casing_point=casing_point)
 
     def _stress_stats(self) -> dict:
         """The largest fibre stress of each structure at the outputs (Pa) and where: the
@@ -300,7 +305,7 @@ class Integration:
         m, nb = self.face.n_modes, self.face.n_blades
         return (np.zeros(0), np.zeros((0, 4)), np.zeros((0, 2)), np.zeros((0, nb)),
                 np.zeros((0, nb)), np.zeros((0, len(kernel.ENERGY_NAMES))), np.zeros((0, m)),
-                np.zeros((0, 2)))
+                np.zeros((0, 2)), np.zeros(0))
 
 
 def simulate(face: ModalInterface, plan: RunPlan) -> Run:

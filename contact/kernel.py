@@ -89,7 +89,8 @@ divergence_amplitude : m, the radial amplitude at which the run stops (diverged)
 Output = namedtuple("Output", ("every", "to_pair", "time", "q", "amplitude", "gap", "force",
                                "energy", "mode_energy", "stress", "stress_every",
                                "stress_casing", "stress_disk", "stress_peak",
-                               "energy_blocks", "block_samples", "block_outputs"))
+                               "energy_blocks", "block_samples", "block_outputs",
+                               "casing_point"))
 """every : steps between outputs (at the run's steps 0, every, 2 every, ... and its last step,
 each in the call that reaches it first); to_pair : (4, m) projection to the pair coordinates;
 time (k,), q (k, 4), amplitude (k, 2), gap (k, N), force (k, N): this call's outputs, k at
@@ -113,7 +114,8 @@ run's, across calls). energy_blocks (B, m) J, block_samples (B,): each mode's en
 E_{n-1/2} summed, and the samples counted, over the run's blocks of ``block_outputs``
 outputs (block b holds the run's outputs b * block_outputs .. (b + 1) * block_outputs - 1,
 sampled at every ``stress_every``-th output of the run), added to in place across calls;
-(0, m) and (0,) not to keep them."""
+(0, m) and (0,) not to keep them. casing_point (k,) m: the radial displacement of the
+casing's first interface point (at casing.angle0, fixed frame) at the outputs."""
 
 State = namedtuple("State", ("q", "qp", "qn", "fsum", "work", "counts", "peaks"))
 """q, qp, qn (m,): q_n, q_{n-1} and the next state; fsum (N,) the contact forces summed over
@@ -212,6 +214,7 @@ def _record(k, index, t, window, modes, state, probe, output):
         fsum[j] = 0.0
         if abs(ub[j]) > amp_d:
             amp_d = abs(ub[j])
+    output.casing_point[k] = vn[0]
     amp_c = 0.0
     for i in range(vn.shape[0]):
         if abs(vn[i]) > amp_c:

@@ -101,6 +101,8 @@ class SimulationResult:
     block_time : (B,) s, block_energy : (B, 2, D + 1) J: the mean modal energy of the casing
         and the disk by nodal diameter 0 .. D over blocks of a revolution starting at
         block_time (contact.energy); None in files written before they were kept.
+    casing_point : (n,) m, the radial displacement of the casing's first interface point at
+        casing_point_angle (rad, fixed frame) at each output; None in files written before.
     """
 
     omega: float
@@ -118,9 +120,13 @@ class SimulationResult:
     stats: dict = field(default_factory=dict)
     block_time: np.ndarray | None = None
     block_energy: np.ndarray | None = None
+    casing_point: np.ndarray | None = None
+    casing_point_angle: float = 0.0
 
     def __post_init__(self):
         n, nb = self.time.shape[0], self.blade_angles.shape[0]
+        if self.casing_point is not None and self.casing_point.shape != (n,):
+            raise ValueError(f"SimulationResult: casing_point must be ({n},)")
         if (self.block_time is None) != (self.block_energy is None) or (
                 self.block_time is not None and (
                     self.block_energy.ndim != 3 or self.block_energy.shape[:2] !=
@@ -238,6 +244,9 @@ def write_simulation(path: str | Path, r: SimulationResult) -> None:
             "step": np.array(r.step), "method": np.array(r.method),
             "model": np.array(r.model), "motion": np.array(r.motion),
             "status": np.array(r.status), "stats": np.array(json.dumps(r.stats))}
+    if r.casing_point is not None:
+        data.update(casing_point=_compact(np.asarray(r.casing_point, dtype=float)),
+                    casing_point_angle=np.array(r.casing_point_angle))
     if r.block_time is not None:
         data.update(block_time=np.asarray(r.block_time, dtype=np.float64),
                     block_energy=_compact(np.asarray(r.block_energy, dtype=float)))
@@ -268,7 +277,11 @@ def read_simulation(path: str | Path) -> SimulationResult:
             stats=json.loads(str(z["stats"])),
             block_time=z["block_time"].astype(float) if "block_time" in z.files else None,
             block_energy=z["block_energy"].astype(float) if "block_energy" in z.files
-            else None)
+            else None,
+            casing_point=z["casing_point"].astype(float) if "casing_point" in z.files
+            else None,
+            casing_point_angle=float(z["casing_point_angle"])
+            if "casing_point_angle" in z.files else 0.0)
 
 
 def _maybe(value) -> float | None:

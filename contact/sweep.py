@@ -175,7 +175,9 @@ def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
                             friction=settings.friction, step=float(plan.step),
                             method=settings.method, model=settings.model, motion=cls.motion,
                             status=run.status, stats=stats, block_time=run.block_time,
-                            block_energy=by_diameter(run.block_energy, groups))
+                            block_energy=by_diameter(run.block_energy, groups),
+                            casing_point=run.casing_point,
+                            casing_point_angle=float(face.casing.angles[0]))
 
 
 def interacts_at(face: ModalInterface, settings: RunSettings, speed: float, reach: float, *,

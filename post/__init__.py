@@ -16,6 +16,7 @@ from post.plots import (
     plot_interaction_diagram,
     plot_modal_coordinates,
     plot_nodal_diameter_diagram,
+    plot_spectrogram,
     plot_stress,
     plot_study_map,
     plot_sweep,
@@ -31,6 +32,6 @@ __all__ = [
     "nodal_diameter_angles",
     "plot_campbell", "plot_contact_forces", "plot_energy_by_diameter", "plot_friction_forces",
     "plot_gap_heatmap", "plot_gaps", "plot_interaction_diagram", "plot_modal_coordinates",
-    "plot_nodal_diameter_diagram", "plot_stress", "plot_study_map", "plot_sweep",
-    "plot_zzenf", "render_pair", "render_travelling_wave", "zzenf_points",
+    "plot_nodal_diameter_diagram", "plot_spectrogram", "plot_stress", "plot_study_map",
+    "plot_sweep", "plot_zzenf", "render_pair", "render_travelling_wave", "zzenf_points",
 ]

@@ -72,6 +72,80 @@ def _motion_legend(ax, motions: Sequence[str], **kw) -> None:
         ax.legend(handles=handles, **kw)
 
 
+def _stft(x: np.ndarray, dt: float, segment: float):
+    """(times s, frequencies Hz, power dB) of ``x`` sampled every ``dt``: Hann-windowed
+    segments of ``segment`` seconds, overlapping by three quarters."""
+    n = max(16, int(round(segment / dt)))
+    hop = max(1, n // 4)
+    starts = np.arange(0, max(x.size - n, 0) + 1, hop)
+    window = np.hanning(n)
+    frames = np.stack([(x[i:i + n] - x[i:i + n].mean()) * window for i in starts])
+    power = np.abs(np.fft.rfft(frames, axis=1)) ** 2
+    db = 10 * np.log10(power + power.max() * 1e-12 + 1e-300)
+    return (starts + n / 2) * dt, np.fft.rfftfreq(n, dt), db
+
+
+def plot_spectrogram(history: SimulationResult, *, frequencies: dict | None = None,
+                     n_blades: int | None = None, max_frequency: float | None = None,
+                     orders: int = 12) -> Figure:
+    """Spectrograms of a casing point (its first interface point, fixed frame; top) and of the
+    first blade's gap (rotating frame; bottom) over the run, with the engine orders
+    n Omega / 2 pi (grey) and, given ``frequencies`` (a sweep's info: contact.energy's
+    group_frequencies), the lowest family of each nodal diameter drawn over them: the
+    casing's diameters at their frequencies on top, the disk's at theirs below (labels: the
+    diameter; the disk's only where they clear each other). Power in dB relative to each
+    panel's peak."""
+    dt = float(np.median(np.diff(history.time)))
+    span = float(history.time[-1] - history.time[0])
+    rotation = history.omega / (2 * np.pi)
+    segment = min(0.5, span / 4)
+    series = []
+    if history.casing_point is not None:
+        series.append(("casing point (fixed frame)", history.casing_point, "casing"))
+    series.append(("blade 1 gap (rotating frame)", history.gap[:, 0], "disk"))
+    with mpl.rc_context(_STYLE):
+        fig = _figure(7.0, 2.6 * len(series) + 0.6)
+        axes = np.atleast_1d(fig.subplots(len(series), 1, sharex=True))
+        mesh = None
+        for ax, (title, x, part) in zip(axes, series, strict=True):
+            lines = [] if frequencies is None else [
+                (nd, w / (2 * np.pi)) for nd, fam, w in frequencies[part] if fam == 1 and
+                (nd > 0 if part == "casing" else n_blades is None or nd <= n_blades // 2)]
+            # the casing up to the 8th engine order; the disk's band (its lowest families
+            # crowd below the first few orders) with room above it
+            top = max_frequency or (8.5 * rotation if part == "casing" else max(
+                3.5 * rotation, 1.6 * max((hz for _, hz in lines), default=0.0)))
+            t, f, db = _stft(np.asarray(x, dtype=float), dt, segment)
+            keep = f <= top
+            mesh = ax.pcolormesh(t, f[keep], (db[:, keep] - db.max()).T, shading="nearest",
+                                 cmap="Greys", vmin=-60, vmax=0, rasterized=True)
+            for n in range(1, orders + 1):
+                if n * rotation <= top:
+                    ax.axhline(n * rotation, color="0.55", lw=0.5, ls="-")
+                    ax.annotate(f"{n}EO", xy=(1.0, n * rotation), xycoords=("axes fraction",
+                                "data"), xytext=(2, 0), textcoords="offset points",
+                                fontsize=6, color="0.4", va="center")
+            color = _CASING_COLOR if part == "casing" else _DISK_COLOR
+            labelled = -np.inf
+            for nd, hz in sorted(lines, key=lambda x: x[1]):
+                if hz > top:
+                    continue
+                ax.axhline(hz, color=color, lw=0.6, ls="--")
+                if hz - labelled > 0.035 * top:  # a label where it clears the last one
+                    labelled = hz
+                    ax.annotate(f"{nd}", xy=(0.0, hz), xycoords=("axes fraction", "data"),
+                                xytext=(-2, 0), textcoords="offset points", fontsize=6,
+                                color=color, ha="right", va="center")
+            ax.set_ylim(0, top)
+            ax.set_ylabel("frequency (Hz)")
+            ax.set_title(title)
+        axes[-1].set_xlabel("time (s)")
+        fig.colorbar(mesh, ax=list(axes), label="power (dB)", shrink=0.8, pad=0.06)
+        fig.suptitle(_history_title(history) + ": grey lines the engine orders; dashed the "
+                     "lowest family by nodal diameter", fontsize=8)
+    return fig
+
+
 def plot_modal_coordinates(history: SimulationResult, *, title: str = "") -> Figure:
     """The four modal coordinates vs time: casing q_c1, q_c2 (top), disk q_b1, q_b2 (bottom).
 

@@ -134,7 +134,7 @@ def _image_count(case: Case, sweep, histories) -> int:
     o = case.outputs
     return 4 + (sweep is not None) + _has_stress(sweep) + _has_energy(sweep) + \
         2 * o.mode_shapes + \
-        2 * o.animations + 4 * len(histories)
+        2 * o.animations + 5 * len(histories)
 
 
 def _has_energy(sweep) -> bool:
@@ -301,6 +301,16 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
             "blade most often in contact over the detail, with the clearance at rest. Stripes "
             "slanting across the blades are a travelling pattern.",
             post.plot_gap_heatmap(h, clearance=case.contact.clearance))
+        fig(group, f"spectrogram-{omega:.2f}", f"Spectrograms, {label}",
+            "Power against time and frequency (Hann windows of half a second or a quarter of "
+            "the run, three-quarter overlap; dB below each panel's peak) of the radial "
+            "displacement of a casing point (fixed frame) and of the first blade's gap "
+            "(rotating frame). Grey lines: the engine orders nΩ/2π; dashed: the lowest family "
+            "of each nodal diameter, the casing's on top and the disk's below, labelled by "
+            "diameter (docs/model.md 3.6). A response on a dashed line rings at its own "
+            "frequency; one between them is forced.",
+            post.plot_spectrogram(h, frequencies=sweep.info.get("frequencies"),
+                                  n_blades=case.disk.n_blades))
         fig(group, f"forces-{omega:.2f}", f"Contact forces, {label}",
             "Total normal contact force and the force on each blade over time.",
             post.plot_contact_forces(h))

@@ -10,7 +10,7 @@ import pytest
 from PIL import Image
 
 import post
-from tests.post.synthetic import OMEGA_BD, OMEGA_C, K, N
+from tests.post.synthetic import OMEGA_BD, OMEGA_C, K, N, make_history
 
 DPI = 80
 
@@ -372,3 +372,38 @@ def test_stress_panels_draw_the_peaks_tails_and_yield_strengths(sweep):
     assert tails[0].get_ydata() == pytest.approx(0.3 * peak / 1e6)
     levels = sorted(ln.get_ydata()[0] for ln in top.lines if len(ln.get_xdata()) == 2)
     assert levels == pytest.approx([345.0, 550.0])
+
+
+def test_spectrogram_finds_the_tones_and_draws_the_families():
+    # a casing point ringing at 140 Hz and a blade gap at 80 Hz: each panel's loudest
+    # frequency is its tone (to the window's resolution), with the engine orders and the
+    # lowest family of each diameter drawn as horizontal lines at their frequencies
+    import dataclasses
+
+    from post.plots import _stft
+    h = make_history()
+    t = np.linspace(0.0, 2.0, 40001)
+    h = dataclasses.replace(h, time=t, q=np.zeros((t.size, 4)),
+                            gap=np.tile(0.01 + 1e-3 * np.sin(2 * np.pi * 80.0 * t)[:, None],
+                                        (1, N)),
+                            normal_force=np.zeros((t.size, N)),
+                            casing_point=2e-3 * np.sin(2 * np.pi * 140.0 * t))
+    times, f, db = _stft(h.casing_point, t[1] - t[0], 0.5)
+    assert f[np.argmax(db.mean(axis=0))] == pytest.approx(140.0, abs=2.0)
+    assert times[0] == pytest.approx(0.25, abs=1e-3) and times[-1] <= 2.0
+    freq = {"casing": [[2, 1, 2 * np.pi * 25.7], [4, 1, 2 * np.pi * 139.5]],
+            "disk": [[4, 1, 2 * np.pi * 79.2], [4, 2, 2 * np.pi * 240.0]]}
+    fig = post.plot_spectrogram(h, frequencies=freq, n_blades=N)
+    casing, disk = fig.axes[:2]
+
+    def levels(ax, color):
+        return sorted(round(ln.get_ydata()[0], 1) for ln in ax.lines
+                      if ln.get_linestyle() == "--" and ln.get_color() == color)
+
+    from post.plots import _CASING_COLOR, _DISK_COLOR
+    assert levels(casing, _CASING_COLOR) == [25.7, 139.5]
+    assert levels(disk, _DISK_COLOR) == [79.2]  # the lowest family only
+    rotation = h.omega / (2 * np.pi)
+    orders = [ln.get_ydata()[0] for ln in casing.lines if ln.get_linestyle() == "-"]
+    assert orders == pytest.approx([n * rotation for n in range(1, 9)])
+    _check_image(fig, (7.0, 2.6 * 2 + 0.6))

@@ -6,10 +6,11 @@ the default case's full order gives another tail amplitude at 325 rad/s, and oth
 340 and 380 rad/s, where its verdicts are chaotic). A sweep's first run and its reruns would
 then disagree, and so would a run on a fresh checkout and the documented one. So, before a
 process first integrates and when the cache holds no compiled loop, :func:`ensure_cached`
-compiles it in a child process (``python -m contact._compile FILE``, on the run's own
+compiles it in a child process (``python -m contact._compile_child FILE``, on the run's own
 interface and plan, so that the argument types are the run's); the parent then loads it from
 the cache, like every later process. Where the child cannot run or the cache cannot be
-written, the parent compiles the loop itself, as numba does by default.
+written, the parent compiles the loop itself, as numba does by default, and says so on
+stderr. With numba's JIT disabled (NUMBA_DISABLE_JIT) nothing is compiled.
 """
 
 from __future__ import annotations
@@ -33,16 +34,27 @@ def _index(dispatcher) -> Path | None:
     return Path(path) if path else None
 
 
-def ensure_cached(face, plan) -> None:
-    """Compile :func:`contact.kernel.integrate` in a child process for ``face`` and ``plan``
-    when this process has not compiled or loaded it yet and numba's cache has no index for
-    it (module docstring)."""
+def _cached(dispatcher, args) -> bool:
+    """Whether numba's cache holds ``dispatcher`` compiled for ``args``'s types."""
+    from numba import typeof
+
+    try:
+        sig = tuple(typeof(a) for a in args)
+        return dispatcher._cache.load_overload(sig, dispatcher.targetctx) is not None
+    except Exception:  # noqa: BLE001 - a private API: unknown means "let numba decide"
+        return True
+
+
+def ensure_cached(face, plan, args) -> None:
+    """Compile :func:`contact.kernel.integrate` for the arguments ``args`` (the loop's groups)
+    in a child process, on ``face`` and ``plan``, when this process has not compiled or
+    loaded it yet and numba's cache does not hold it for their types (module docstring)."""
     from contact import kernel
 
-    index = _index(kernel.integrate)
-    if kernel.integrate.overloads or os.environ.get(_CHILD) or index is None or \
-            index.exists():
-        return
+    loop = kernel.integrate
+    if getattr(loop, "overloads", None) is None or loop.overloads or os.environ.get(_CHILD) \
+            or _cached(loop, args):
+        return  # JIT disabled, already in this process, in a child, or cached
     root = Path(__file__).resolve().parents[1]
     env = dict(os.environ, **{_CHILD: "1"})
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(root), env.get("PYTHONPATH")]))
@@ -50,21 +62,17 @@ def ensure_cached(face, plan) -> None:
         path = Path(tmp) / "run.pickle"
         try:
             path.write_bytes(pickle.dumps((face, plan)))
-            subprocess.run([sys.executable, "-m", "contact._compile", str(path)], env=env,
-                           stdin=subprocess.DEVNULL, capture_output=True, timeout=900,
-                           check=False)
-        except (OSError, subprocess.SubprocessError, pickle.PicklingError):
-            return  # the parent compiles it
+            done = subprocess.run([sys.executable, "-m", "contact._compile_child", str(path)],
+                                  env=env, cwd=root, stdin=subprocess.DEVNULL,
+                                  capture_output=True, text=True, timeout=900, check=False)
+        except Exception as err:  # noqa: BLE001 - the parent compiles it (numba's default)
+            _warn(f"{type(err).__name__}: {err}")
+            return
+    if done.returncode != 0 or not _cached(loop, args):
+        tail = (done.stderr or "").strip().splitlines()[-1:] or ["no cache entry written"]
+        _warn(tail[0])
 
 
-def main(argv=None) -> int:
-    from contact.integrator import Integration
-
-    (path,) = sys.argv[1:] if argv is None else argv
-    face, plan = pickle.loads(Path(path).read_bytes())
-    Integration(face, plan).advance(1)  # compiles the loop, which numba caches
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
+def _warn(why: str) -> None:
+    print(f"modalrub: the time loop is compiled in this process ({why[:200]}): its round-off "
+          "may differ from the cached loop's (docs/contact.md 5)", file=sys.stderr)

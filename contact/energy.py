@@ -121,16 +121,18 @@ class Diameters:
 
 
 def tail_energy(block_time: np.ndarray, block_energy: np.ndarray, time: np.ndarray,
-                groups: ModeGroups) -> Diameters:
+                groups: ModeGroups, samples: np.ndarray | None = None) -> Diameters:
     """The mean energy of each group over the run's tail: the blocks (``block_time`` their
-    starts, ``block_energy`` (B, m) each mode's mean) that start in the tail of the outputs
-    ``time`` (the last block where none does)."""
+    starts, ``block_energy`` (B, m) each mode's mean over its ``samples`` (B,), default
+    equal) that start in the tail of the outputs ``time`` (the last block where none does),
+    each weighted by its samples (a run's last block is in general a partial one)."""
     if not len(block_time):
         return Diameters(np.zeros((2, groups.top + 1)), {})
     inside = block_time >= tail_start(time)
     if not inside.any():
         inside[-1] = True
-    mean = block_energy[inside].mean(axis=0)
+    weight = np.ones(len(block_time)) if samples is None else np.asarray(samples, float)
+    mean = np.average(block_energy[inside], axis=0, weights=weight[inside])
     fam = {}
     for key in sorted(set(zip(groups.part.tolist(), groups.nd.tolist(),
                               groups.family.tolist(), strict=True))):

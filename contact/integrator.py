@@ -54,9 +54,10 @@ class Run:
     stress at each output (NaN for a structure without stress rows); block_time (B,) s and
     block_energy (B, m) J: each mode's mean energy over the run's blocks of a revolution
     (sampled at :data:`STRESS_RATE`), block_time the start of each block, in the interface's
-    order of modes (contact.energy groups them by nodal diameter); casing_point (n,) m: the
-    radial displacement of the casing's first interface point (fixed frame, at
-    ``face.casing.angles[0]``) at each output.
+    order of modes (contact.energy groups them by nodal diameter), block_samples (B,) the
+    samples each holds (the last block of a run is in general a partial one);
+    casing_point (n,) m: the radial displacement of the casing's first interface point
+    (fixed frame, at ``face.casing.angles[0]``) at each output.
     """
 
     time: np.ndarray
@@ -71,6 +72,7 @@ class Run:
     stress: np.ndarray | None = None
     block_time: np.ndarray | None = None
     block_energy: np.ndarray | None = None
+    block_samples: np.ndarray | None = None
     casing_point: np.ndarray | None = None
 
     def __post_init__(self):
@@ -147,7 +149,7 @@ class Integration:
     """A run of ``plan`` on ``face`` in progress (module docstring)."""
 
     def __init__(self, face: ModalInterface, plan: RunPlan):
-        ensure_cached(face, plan)  # the loop numba caches, in every process alike
+        self._given = (face, plan)  # for contact._compile, before the first stretch
         mc = face.casing.n_modes
         order_c = harmonic_order([face.casing.radial, face.casing.radial_slope])
         order_d = harmonic_order([face.disk.radial, face.disk.tangential])
@@ -244,8 +246,11 @@ class Integration:
             block_samples=self._block_samples, block_outputs=self._block_outputs,
             casing_point=np.zeros(k))
         schedule = self.schedule._replace(first=self.step, last=last, n_steps=self.end)
-        status, n_out, reached = kernel.integrate(self.modes, self.blades, self.casing,
-                                                  self.law, schedule, output, self.work)
+        args = (self.modes, self.blades, self.casing, self.law, schedule, output, self.work)
+        if self._given is not None:  # the loop numba caches, in every process alike
+            ensure_cached(*self._given, args)
+            self._given = None
+        status, n_out, reached = kernel.integrate(*args)
         self.status, self.step = int(status), int(reached)
         self._outputs.append(tuple(getattr(output, name)[:n_out] for name in _KEPT))
 
@@ -284,7 +289,8 @@ class Integration:
                    energy=energy if keep else None,
                    mode_energy=mode_energy if plan.mode_energy else None,
                    stress=np.where([a.shape[0] > 0 for a in self._stress], stress, np.nan),
-                   block_time=block_time, block_energy=blocks, casing_point=casing_point)
+                   block_time=block_time, block_energy=blocks,
+                   block_samples=self._block_samples[done].copy(), casing_point=casing_point)
 
     def _stress_stats(self) -> dict:
         """The largest fibre stress of each structure at the outputs (Pa) and where: the

@@ -452,7 +452,8 @@ class Row:
     def summary(self) -> dict:
         """The summary.json "sweep" row (:attr:`SUMMARY`, and the kick threshold's bracket
         where it was searched)."""
-        row = {f: self.as_dict()[f] for f in self.SUMMARY}
+        every = self.as_dict()
+        row = {f: every[f] for f in self.SUMMARY}
         if self.kick_low is not None or self.kick_high is not None:
             row.update(kick_low=self.kick_low, kick_high=self.kick_high)
         if self.rub_share is not None:
@@ -682,11 +683,13 @@ class SweepResult:
 
 
 def _energy_table(parts) -> np.ndarray:
-    """(s, 2, D + 1) the rows' tail_energy_nd, NaN for a row without and beyond a row's D."""
-    top = max((len(p[0]) for p in parts if p is not None), default=1)
+    """(s, 2, D + 1) the rows' tail_energy_nd: zero beyond a row's own diameters (a model
+    with fewer: no energy there), NaN for a row without a table."""
+    top = max((len(p[j]) for p in parts if p is not None for j in range(2)), default=1)
     out = np.full((len(parts), 2, top), np.nan)
     for i, p in enumerate(parts):
         if p is not None:
+            out[i] = 0.0
             for j in range(2):
                 out[i, j, :len(p[j])] = p[j]
     return out

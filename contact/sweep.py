@@ -153,7 +153,8 @@ def run_speed(face: ModalInterface, settings: RunSettings, speed: float, *,
                  blade_duty_max=cls.blade_duty_min_max[1])
     stats.update(_tail_stress(run))
     groups = mode_groups(face)
-    tail = tail_energy(run.block_time, run.block_energy, run.time, groups)
+    tail = tail_energy(run.block_time, run.block_energy, run.time, groups,
+                       run.block_samples)
     stats.update(tail_energy_nd=tail.by_nd.tolist(), energy_pattern=energy_pattern(tail),
                  family_pattern=energy_pattern(tail, families=True))
     if isinstance(kick, KickEnsemble):
@@ -393,7 +394,7 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
     info = asdict(settings)
     info.update(steps=[r.step for r in rows], k=face.k, n_blades=face.n_blades,
                 basis=face.basis, modes=face.n_modes, resumed=len(done),
-                frequencies=group_frequencies(face))
+                group_frequencies=group_frequencies(face))
     sweep = SweepResult.from_rows(directory, rows, files, info)
     write_sweep(directory / "sweep.npz", sweep)
     return sweep

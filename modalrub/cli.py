@@ -168,9 +168,10 @@ _NUMBER, _TEXT, _FLAG = ("a number", _is_number), ("text", lambda v: isinstance(
     ("true or false", lambda v: isinstance(v, bool))
 _MAYBE_NUMBER = ("a number or null", lambda v: v is None or _is_number(v))
 _MAYBE_TEXT = ("text or null", lambda v: v is None or isinstance(v, str))
-_MAYBE_TABLE = ("two lists of numbers or null", lambda v: v is None or (
+_MAYBE_TABLE = ("two lists of numbers of one length, or null", lambda v: v is None or (
     isinstance(v, list) and len(v) == 2 and
-    all(isinstance(p, list) and all(_is_number(x) for x in p) for p in v)))
+    all(isinstance(p, list) and all(_is_number(x) for x in p) for p in v) and
+    len(v[0]) == len(v[1])))
 # what show and show --csv read of summary.json, by key (sweep rows, "basis", "verdicts")
 _SUMMARY_NUMBERS = ("critical_speed_analytic", "omega_c", "omega_bd")
 _ROW_KEYS = {"omega": _NUMBER, "motion": _TEXT, "contact_fraction": _NUMBER,
@@ -258,8 +259,11 @@ def _check_summary(path, s: dict) -> None:
     if "coincidences" in s:
         if not isinstance(s["coincidences"], list):
             bad("coincidences", "a list", s["coincidences"])
+        from rom.coincidence import KINDS
         for i, c in enumerate(s["coincidences"]):
             table(f"coincidences[{i}]", c, _COINCIDENCE_KEYS, tuple(_COINCIDENCE_KEYS))
+            if c["kind"] not in KINDS:
+                bad(f"coincidences[{i}].kind", "one of " + ", ".join(KINDS), c["kind"])
     if "run_settings" in s:
         table("run_settings", s["run_settings"], {"method": _TEXT, "friction": _NUMBER},
               ("method", "friction"))
@@ -493,14 +497,15 @@ def _show_coincidences(s: dict) -> None:
     from contact.limits import speed_ranges
     from rom.coincidence import Coincidence
 
-    found = [Coincidence(**c) for c in s.get("coincidences", [])]
+    found = [Coincidence(**{k: c[k] for k in _COINCIDENCE_KEYS})
+             for c in s.get("coincidences", [])]
     if found:
         print("  coincidences of the structures' waves around the swept speeds (casing wave "
               "on a disk family; rom.coincidence):")
         for c in found:
             print(f"    {c.speed:13.2f}  {c.kind:<12} {c.label()}"
                   + ("" if c.first_order else " (aliased by the blade tips)"))
-    rows = s["sweep"]
+    rows = sorted(s["sweep"], key=lambda r: r["omega"])
     for zone, lead in zone_leaders([r["motion"] for r in rows],
                                    [r.get("tail_energy_nd") for r in rows]):
         speeds = speed_ranges([rows[i]["omega"] for i in zone], [True] * len(zone))

@@ -19,6 +19,7 @@ from matplotlib.figure import Figure
 from contact import MOTIONS, SimulationResult, SweepResult
 from contact.energy import zone_leaders
 from rom.bases import fold
+from rom.coincidence import KINDS
 from rom.interface import critical_speed
 
 __all__ = ["MOTION_COLORS", "campbell_lines", "figure_png", "plot_campbell",
@@ -493,7 +494,7 @@ def plot_interaction_diagram(*, omega_c: float, omega_bd: float, k: int,
         if critical_speed_numerical is not None:
             ax.axvline(critical_speed_numerical, color=MOTION_COLORS["divergent"], lw=0.8,
                        ls="--", label=f"simulated critical speed {critical_speed_numerical:.1f}")
-        others = [c for c in coincidences if c.kind == "(wc + wd)/h" and
+        others = [c for c in coincidences if c.kind == KINDS[0] and
                   not (c.casing_nd == k and c.disk_nd == k and c.disk_family == 1) and
                   speed_range[0] <= c.speed <= speed_range[1]]
         for c in others:
@@ -657,9 +658,11 @@ def plot_campbell(*, casing_ks: np.ndarray, casing_frequencies: np.ndarray,
                     ax.plot(w, values, color=color, ls=ls, lw=1.2, zorder=3, label=names[name])
             # the structures' other coincidences (rom.coincidence): the casing's wave at wc in
             # the fixed frame, the disk's family at wd in the rotating one
+            # (those of the lowest families at k and its drawn neighbours are the circles)
             marks = [(c.speed, c.casing_frequency if frame == "fixed" else c.disk_frequency)
-                     for c in coincidences if not (c.first_order and c.disk_family == 1 and
-                                                   c.kind == "(wc + wd)/h")]
+                     for c in coincidences if not (
+                         c.first_order and c.disk_family == c.casing_family == 1 and
+                         c.kind == KINDS[0] and c.casing_nd in (k, *others))]
             marks = [(x, y) for x, y in marks if y <= top and
                      speed_range[0] <= x <= speed_range[1]]
             if marks:
@@ -851,7 +854,7 @@ def plot_sweep(sweep: SweepResult, *, critical_speed_analytic: float | None = No
     threshold as a line when the amplitudes come within a tenth of it, else as a note); so
     are the structures' ``coincidences`` (rom.coincidence.Coincidence: dotted lines labelled
     casing/disk nodal diameters) and each interacting zone's leading modal-energy group
-    (``sweep.energy_pattern``).
+    (from ``sweep.tail_energy_nd``, contact.energy.zone_leaders).
     """
     order = np.argsort(sweep.omega, kind="stable")
     omega = sweep.omega[order]
@@ -934,7 +937,8 @@ def plot_energy_by_diameter(sweep: SweepResult, *, coincidences: Sequence = (),
     table = np.nan_to_num(sweep.tail_energy_nd[order])  # (s, 2, D + 1)
     total = table.sum(axis=(1, 2))
     share = table / np.where(total > 0, total, 1.0)[:, None, None]
-    width = 0.8 * (np.min(np.diff(omega)) if omega.size > 1 else 1.0)
+    steps = np.diff(np.unique(omega))
+    width = 0.8 * (steps.min() if steps.size else max(1.0, 0.02 * float(omega.max())))
     cmap = mpl.colormaps["tab20"]
     with mpl.rc_context(_STYLE):
         fig = _figure(7.0, 6.2)
@@ -970,7 +974,7 @@ def plot_energy_by_diameter(sweep: SweepResult, *, coincidences: Sequence = (),
         for c in coincidences:
             if not omega.min() - pad <= c.speed <= omega.max() + pad:
                 continue
-            first = c.kind == "(wc + wd)/h"
+            first = c.kind == KINDS[0]
             for ax in (top, *panels):
                 ax.axvline(c.speed, color="k" if first else "0.55", lw=0.6,
                            ls="-." if first else ":", zorder=0)

@@ -50,7 +50,7 @@ def dominant(x: np.ndarray, dt: float) -> float:
 def main() -> int:
     case = load_case(ROOT / "cases" / "paper-n22-k4")
     sweep = read_sweep(case.out)
-    found = in_range(sweep.info["frequencies"], int(sweep.info["n_blades"]),
+    found = in_range(sweep.info["group_frequencies"], int(sweep.info["n_blades"]),
                      sweep.omega.tolist())
     post.plot_energy_by_diameter(sweep, coincidences=found).savefig(
         ROOT / "docs" / "report-energy.png", dpi=100)

@@ -16,6 +16,7 @@ import numpy as np
 from modalrub.schema import SECTIONS, Case, format_value
 from modalrub.stages import Stage, modes, simulate
 from rom import StructureModes, atomic_path, critical_speed, read_modes
+from rom.coincidence import KINDS
 from rom.files import DamagedFileError
 
 
@@ -144,10 +145,10 @@ def _has_energy(sweep) -> bool:
 def _coincidences(sweep, speed_range) -> list:
     """The structures' coincidences over the diagrams' speeds, from the frequencies of the
     model the sweep integrated (none without a sweep that recorded them)."""
-    if sweep is None or "frequencies" not in sweep.info:
+    if sweep is None or "group_frequencies" not in sweep.info:
         return []
-    from rom.coincidence import KINDS, in_range
-    freq, n = sweep.info["frequencies"], int(sweep.info["n_blades"])
+    from rom.coincidence import in_range
+    freq, n = sweep.info["group_frequencies"], int(sweep.info["n_blades"])
     # the paper's kind over the diagrams, every kind around the swept speeds only
     wide = in_range(freq, n, speed_range, margin=0.0, kinds=KINDS[:1])
     near = in_range(freq, n, sweep.omega.tolist(), kinds=KINDS[1:])
@@ -247,7 +248,7 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
             "tail's modal energy.",
             post.plot_sweep(sweep, critical_speed_analytic=ct, critical_speed_numerical=num,
                             divergence_amplitude=case.study.divergence_amplitude,
-                            coincidences=[c for c in found if c.kind == "(wc + wd)/h"]))
+                            coincidences=[c for c in found if c.kind == KINDS[0]]))
         if _has_energy(sweep):
             fig("Diagrams", "energy", "Modal energy by nodal diameter",
                 "Mean modal energy over each run's tail (the part its class is judged on): "
@@ -309,7 +310,7 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
             "of each nodal diameter, the casing's on top and the disk's below, labelled by "
             "diameter (docs/model.md 3.6). A response on a dashed line rings at its own "
             "frequency; one between them is forced.",
-            post.plot_spectrogram(h, frequencies=sweep.info.get("frequencies"),
+            post.plot_spectrogram(h, frequencies=sweep.info.get("group_frequencies"),
                                   n_blades=case.disk.n_blades))
         fig(group, f"forces-{omega:.2f}", f"Contact forces, {label}",
             "Total normal contact force and the force on each blade over time.",

@@ -178,10 +178,10 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False,
            "run_settings": {"method": case.contact.method, "friction": case.contact.friction,
                             "revolutions": case.time.revolutions,
                             "pulse_reach": case.excitation.pulse_reach}}
-    if "frequencies" in sweep.info:  # the structures' coincidences around the swept speeds
+    if "group_frequencies" in sweep.info:  # the coincidences around the swept speeds
         from rom.coincidence import in_range
         out["coincidences"] = [dataclasses.asdict(c) for c in in_range(
-            sweep.info["frequencies"], face.n_blades, sweep.omega.tolist())]
+            sweep.info["group_frequencies"], face.n_blades, sweep.omega.tolist())]
     if "verdicts" not in sweep.info and (why := unchecked_reason(case)) is not None:
         # said in sweep.npz too, which the report reads
         sweep.info["verdicts"] = {"route": "unchecked", "cheap": face.basis, "reason": why}

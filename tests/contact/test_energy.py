@@ -115,3 +115,33 @@ def test_blocks_are_the_mean_of_the_sampled_mode_energies():
         parts.advance(last)
     cut = parts.run()
     np.testing.assert_array_equal(cut.block_energy, whole.block_energy)
+
+
+def test_a_partial_block_counts_by_its_samples():
+    # the tail's mean weights each block by the samples it holds: a run's last block, cut
+    # short, does not count as a whole revolution
+    face = _labelled(["nd 2"], [30.0], ["nd 4"], [400.0])
+    g = mode_groups(face)
+    blocks = np.array([[1.0, 1.0], [3.0, 1.0], [100.0, 1.0]])
+    time = np.linspace(0.0, 1.0, 11)
+    d = tail_energy(np.array([0.7, 0.8, 0.9]), blocks, time, g, np.array([90, 90, 2]))
+    assert d.by_nd[0, 2] == pytest.approx((90 * 1.0 + 90 * 3.0 + 2 * 100.0) / 182)
+    assert d.by_nd[1, 4] == pytest.approx(1.0)
+
+
+def test_tables_of_other_widths_join_a_sweep():
+    # rows whose models carry different top diameters (a checked sweep: the basis's and the
+    # full order's) are padded with zeros, not NaN; a row without a table stays unknown
+    from contact.energy import zone_leaders
+    from contact.results import _energy_table
+    table = _energy_table([((1.0, 2.0), (3.0, 4.0)), ((1.0, 2.0, 5.0), (0.0, 1.0, 2.0)), None])
+    assert table.shape == (3, 2, 3)
+    np.testing.assert_array_equal(table[0], [[1.0, 2.0, 0.0], [3.0, 4.0, 0.0]])
+    assert np.isnan(table[2]).all()
+    zones = zone_leaders(["sustained", "sustained", "damped"], list(table))
+    assert [z for z, _ in zones] == [[0, 1]]
+    # the leaders: the mean shares over the zone's speeds (the disk's ND 1: 4/10 and 1/11)
+    lead = zones[0][1]
+    assert [(p, n) for p, n, _ in lead] == [("disk", 1), ("casing", 2), ("casing", 1)]
+    assert [v for _, _, v in lead] == pytest.approx(
+        [(0.4 + 1 / 11) / 2, (0.0 + 5 / 11) / 2, (0.2 + 2 / 11) / 2])

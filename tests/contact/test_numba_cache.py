@@ -73,3 +73,19 @@ def test_every_process_runs_the_cached_loop(tmp_path):
         assert (int(hits), int(misses)) == (1, 0)
     assert runs[0][2] == runs[1][2]  # the same loop: the same run, bit for bit
     assert list(tmp_path.rglob("kernel.integrate-*.nbi"))
+
+
+def test_no_child_without_the_jit(monkeypatch):
+    # with numba's JIT disabled the loop is a plain function (no overloads): nothing to
+    # compile, no child started
+    import subprocess
+
+    from contact import _compile, kernel
+
+    def plain(*args):
+        return args
+
+    monkeypatch.setattr(kernel, "integrate", plain)
+    monkeypatch.setattr(subprocess, "run", lambda *a, **k: (_ for _ in ()).throw(
+        AssertionError("a child was started")))
+    _compile.ensure_cached(None, None, ())

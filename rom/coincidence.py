@@ -7,14 +7,18 @@ nodal diameter p = fold(h, N) round the disk (rom.bases.fold: h = s N +- p, alia
 blade tips): the casing's h = k, N - k, N + k, ... all drive the disk's k-family. It drives
 a disk family of p diameters at its frequency wd (rotating frame) when |h Omega -+ wc| = wd:
 
-- Omega = (wc + wd) / h: the casing's forward wave and the disk's counter-rotating one
-  travel together in the fixed frame; at h = p = k it is the paper's Omega_ct
-  (rom.interface.critical_speed);
-- Omega = (wc - wd) / h (wc > wd): the casing's forward wave on a wave the disk carries
-  forward;
+- Omega = (wc + wd) / h: the casing's forward wave; at h = p = k it is the paper's
+  Omega_ct (rom.interface.critical_speed), where the casing's forward wave and the disk's
+  counter-rotating one travel together in the fixed frame;
+- Omega = (wc - wd) / h (wc > wd): the casing's forward wave, above its speed;
 - Omega = (wd - wc) / h (wd > wc): the casing's backward wave.
 
-A coincidence is first-order when h = p (no aliasing). These are the linear structures'
+Which of the disk's two waves is driven depends on the aliasing: with h = s N + p, the
+first and third kinds drive its counter-rotating wave and the second its forward one; with
+h = s N - p the blade tips reverse the pattern (cos(h theta_j + x) = cos(-p theta_j + x)),
+and each kind drives the other wave. Only at h = p do the two driven waves travel at one
+speed in the fixed frame (wc / h = Omega - wd / p), the paper's picture. A coincidence is
+first-order when h = p (no aliasing). These are the linear structures'
 coincidences; which of them a rub feeds is what a run's modal energy by nodal diameter tells
 (contact.energy).
 """

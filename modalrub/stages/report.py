@@ -232,8 +232,9 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
         "±ωc/k and the disk's Ω ± ωbd/k. The casing's forward wave meets "
         f"the disk's counter-rotating wave at Ωct = {ct:.2f} rad/s (circle); dots are the "
         "swept speeds coloured by the simulated motion"
-        + ("; diamonds: the same meeting for the other casing/disk nodal diameters that the "
-           "blade tips couple (h, fold(h, N)), at the casing wave's speed ωc(h)/h"
+        + ("; diamonds: the other coincidences (ωc + ωd)/h of the casing/disk nodal "
+           "diameters that the blade tips couple (h, fold(h, N)), at the casing wave's speed "
+           "ωc(h)/h (which the disk's counter-rotating wave shares only where h = fold(h, N))"
            if found else "") + ".",
         post.plot_interaction_diagram(omega_c=results["omega_c"], omega_bd=results["omega_bd"],
                                       k=k, sweep=sweep, critical_speed_numerical=num,

@@ -773,9 +773,14 @@ def entry() -> None:
     ends without the interpreter's exit handlers: they join the stopped worker pool's
     threads, which could wait for ever on a pipe a stopped worker left half-read (about once
     in a few dozen interrupts under load). By then what finished is written and the workers
-    are stopped."""
+    are stopped. multiprocessing's own finalizers that do not join (exit priority 0 and
+    above) still run: they unlink the pool's semaphores, which the resource tracker would
+    otherwise report as leaked, in three more lines after the one."""
     code = main()
     if code == 130:
+        import multiprocessing.util
+        with contextlib.suppress(Exception):
+            multiprocessing.util._run_finalizers(0)
         for stream in (sys.stdout, sys.stderr):
             with contextlib.suppress(Exception):
                 stream.flush()

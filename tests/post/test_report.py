@@ -81,8 +81,8 @@ def test_report_stage_writes_one_self_contained_page(stage_reports):
     assert sorted(p.name for p in out.iterdir()) == ["index.html"]  # no temporaries left
     page = (out / "index.html").read_text()
     srcs = re.findall(r'<img src="([^"]+)"', page)
-    # 5 diagrams + 2 pair images + 2 GIFs + 4 figures for each of outputs.histories runs
-    assert len(srcs) == 5 + 2 + 2 + 4 * case.outputs.histories
+    # 5 diagrams + 2 pair images + 2 GIFs + 5 figures for each of outputs.histories runs
+    assert len(srcs) == 5 + 2 + 2 + 5 * case.outputs.histories
     assert all(s.startswith(("data:image/png;base64,", "data:image/gif;base64,")) for s in srcs)
     assert sum(s.startswith("data:image/gif") for s in srcs) == 2
     assert "lies outside the swept range" not in page  # 343.65 in [300, 400]
@@ -181,7 +181,7 @@ def test_report_stage_notes_a_missing_run(tmp_path, capsys):
     report.run(case, progress=True)
     page = (case.out / "report" / "index.html").read_text()
     assert f"time history at {sweep.omega[shown[0]]:.2f} rad/s not shown" in page
-    assert len(re.findall(r"<img ", page)) == 5 + 4 * 2  # diagrams, two runs left
+    assert len(re.findall(r"<img ", page)) == 5 + 5 * 2  # diagrams, two runs left
     assert "Mode shapes" not in page
     assert "lies outside the swept range" not in page
     assert "report" in capsys.readouterr().err  # the progress bar

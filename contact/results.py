@@ -440,7 +440,7 @@ class Row:
                    energy_pattern=s.get("energy_pattern"),
                    family_pattern=s.get("family_pattern"),
                    tail_energy_nd=None if s.get("tail_energy_nd") is None else
-                   tuple(tuple(float(v) for v in part) for part in s["tail_energy_nd"]))
+                   _table(s["tail_energy_nd"]))
 
     def as_dict(self) -> dict:
         """Every field, as JSON values."""
@@ -484,7 +484,7 @@ class Row:
                         for p in v)):
                     raise ValueError(f"{where}: {name!r} is {v!r}, expected two lists of "
                                      "numbers")
-                values[name] = tuple(tuple(float(x) for x in p) for p in v)
+                values[name] = _table(v)
                 continue
             kind = {"float": float, "int": int, "str": str}[f.type.split(" |")[0]]
             ok = isinstance(v, str) if kind is str else \
@@ -675,11 +675,16 @@ class SweepResult:
                     int(self.gap_harmonic[i]),
                     **{name: getattr(self, name)[i] for name in Row.PATTERNS},
                     tail_energy_nd=None if np.isnan(self.tail_energy_nd[i]).all() else
-                    tuple(tuple(float(v) for v in part) for part in self.tail_energy_nd[i]),
+                    _table(self.tail_energy_nd[i]),
                     rub_share=_maybe(self.rub_share[i]),
                     rub_members=int(self.rub_members[i]) if self.rub_members[i] > 0 else None,
                     **{name: _maybe(getattr(self, name)[i]) for name in Row.STRESS})
                 for i in range(len(self))]
+
+
+def _table(parts) -> tuple:
+    """A row's tail_energy_nd as floats: ([casing by diameter], [disk by diameter])."""
+    return tuple(tuple(float(v) for v in part) for part in parts)
 
 
 def _energy_table(parts) -> np.ndarray:

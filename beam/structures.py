@@ -55,7 +55,10 @@ class BeamStructure:
         used to orient mode pairs.
     stress_op : (r, ndof) sparse, dof -> axial fibre stress (Pa) at the stress points, two
         rows per point (fibres +c and -c); stress_angles : (r,) rad, the points' angles
-        (blade j's root: theta_j, rotating frame; ring node i: its angle, fixed frame).
+        (blade j's root: theta_j, rotating frame; ring node i: its angle, fixed frame);
+        stress_radii : (r,) m, their radii at rest.
+    rotation_op : (r', ndof) sparse, dof -> the rotation of the section (rad) at every node
+        (blades: gamma; ring: dv/dxi - u/R); rotation_angles : (r',) rad, as stress_angles.
     points : (p, 2) m, plot points at rest; cells : (c, 2) int, plot line cells.
     displacement_op : (2 p, ndof) sparse, dof -> x, y displacement of the plot points
         (rows 2i, 2i + 1).
@@ -78,6 +81,9 @@ class BeamStructure:
     tangential_slope_op: sp.csr_matrix | None = None
     stress_op: sp.csr_matrix | None = None
     stress_angles: np.ndarray | None = None
+    stress_radii: np.ndarray | None = None
+    rotation_op: sp.csr_matrix | None = None
+    rotation_angles: np.ndarray | None = None
     info: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -93,10 +99,16 @@ class BeamStructure:
                 raise ValueError(f"interface operators must be {(n, ndof)}, got {op.shape}")
         if self.displacement_op.shape != (2 * self.points.shape[0], ndof):
             raise ValueError("displacement_op must be (2 n_points, ndof)")
-        if (self.stress_op is None) != (self.stress_angles is None) or (
-                self.stress_op is not None and self.stress_op.shape !=
-                (self.stress_angles.shape[0], ndof)):
-            raise ValueError("stress_op must be (r, ndof) with r stress_angles, or both None")
+        for what in ("stress", "rotation"):
+            op, angles = getattr(self, f"{what}_op"), getattr(self, f"{what}_angles")
+            if (op is None) != (angles is None) or (
+                    op is not None and op.shape != (angles.shape[0], ndof)):
+                raise ValueError(f"{what}_op must be (r, ndof) with r {what}_angles, or both "
+                                 "None")
+        if self.stress_radii is not None and (self.stress_angles is None or
+                                              self.stress_radii.shape !=
+                                              self.stress_angles.shape):
+            raise ValueError("stress_radii must be shaped as stress_angles")
 
     @property
     def ndof(self) -> int:
@@ -248,7 +260,15 @@ def bladed_disk(disk: BladedDisk, *, n_nodes: int, young: float, density: float,
                          angles=theta, radius=disk.tip_radius, radial_op=radial,
                          tangential_op=tangential, reference_dofs=(tip, tip + 1),
                          points=points, cells=cells, displacement_op=disp,
-                         stress_op=stress, stress_angles=np.repeat(theta, 2), info=info)
+                         stress_op=stress, stress_angles=np.repeat(theta, 2),
+                         stress_radii=np.full(2 * nblades, float(np.hypot(*nodes[0]))),
+                         rotation_op=sp.csr_matrix(
+                             (np.ones(nblades * n_nodes),
+                              (np.arange(nblades * n_nodes),
+                               (np.arange(nblades)[:, None] * nb
+                                + 3 * np.arange(n_nodes) + 2).ravel())),
+                             shape=(nblades * n_nodes, ndof)),
+                         rotation_angles=np.repeat(theta, n_nodes), info=info)
 
 
 def ring(casing: Casing, *, n_elements: int, young: float, density: float,
@@ -327,7 +347,10 @@ def ring(casing: Casing, *, n_elements: int, young: float, density: float,
                          tangential_op=pick(0), radial_slope_op=pick(3, lo),
                          tangential_slope_op=pick(1, lo), reference_dofs=(2, 0),
                          points=points, cells=cells, displacement_op=disp,
-                         stress_op=stress, stress_angles=np.repeat(angles, 2), info=info)
+                         stress_op=stress, stress_angles=np.repeat(angles, 2),
+                         stress_radii=np.full(2 * n_elements, radius),
+                         rotation_op=(pick(3) - pick(0, 1.0 / radius)).tocsr(),
+                         rotation_angles=angles, info=info)
 
 
 def ring_stress(radius: float, angle: float, n_elements: int, *, young: float,

@@ -50,12 +50,13 @@ class Run:
     (n, N) m, N; status : "completed", "diverged" or "nonfinite"; stats : :data:`STAT_NAMES`
     as floats plus ``step`` and ``stability_limit`` (s); energy : (n, 6) J, the energy audit
     (columns ``kernel.ENERGY_NAMES``) when asked for; mode_energy : (n, m) J, each mode's
-    energy when asked for; stress : (n, 2) Pa, the casing's and the disk's largest fibre
-    stress at each output (NaN for a structure without stress rows); block_time (B,) s and
-    block_energy (B, m) J: each mode's mean energy over the run's blocks of a revolution
-    (sampled at :data:`STRESS_RATE`), block_time the start of each block, in the interface's
-    order of modes (contact.energy groups them by nodal diameter), block_samples (B,) the
-    samples each holds (the last block of a run is in general a partial one);
+    energy when asked for; stress : (n, 2) Pa, the casing's and the disk's largest von
+    Mises stress at each output, rotation : (n, 2) rad, their largest rotation (NaN at the
+    outputs the rows skip, :data:`STRESS_RATE`, and for a structure without rows);
+    block_time (B,) s and block_energy (B, m) J: each mode's mean energy over the run's
+    blocks of a revolution (sampled at :data:`STRESS_RATE`), block_time the start of each
+    block, in the interface's order of modes (contact.energy groups them by nodal diameter),
+    block_samples (B,) the samples each holds (the last block of a run is in general a partial one);
     casing_point (n,) m: the radial displacement of the casing's first interface point
     (fixed frame, at ``face.casing.angles[0]``) at each output.
     """
@@ -70,6 +71,7 @@ class Run:
     energy: np.ndarray | None = None
     mode_energy: np.ndarray | None = None
     stress: np.ndarray | None = None
+    rotation: np.ndarray | None = None
     block_time: np.ndarray | None = None
     block_energy: np.ndarray | None = None
     block_samples: np.ndarray | None = None
@@ -82,15 +84,15 @@ class Run:
             raise ValueError("Run: inconsistent output shapes")
 
 
-# Hz at which the fibre stresses are evaluated (every few outputs: their rows cost as much as
-# a step of the full order's no-contact loop); a sinusoid's peak sampled at this rate is
-# missed by at most 1 - cos(pi f / rate): 0.4% at the k = 4 casing pair's 140 Hz, 5% at
+# Hz at which the stresses and rotations are evaluated (every few outputs: the rows cost as
+# much as a step of the full order's no-contact loop); a sinusoid's peak sampled at this rate
+# is missed by at most 1 - cos(pi f / rate): 0.4% at the k = 4 casing pair's 140 Hz, 5% at
 # 500 Hz (docs/model.md 3.5)
 STRESS_RATE = 5000.0
 
 # the outputs of each stretch that a run keeps, in Run's order
 _KEPT = ("time", "q", "amplitude", "gap", "force", "energy", "mode_energy", "stress",
-         "casing_point")
+         "rotation", "casing_point")
 
 
 def harmonic_order(values: list[np.ndarray]) -> np.ndarray:
@@ -103,10 +105,16 @@ def harmonic_order(values: list[np.ndarray]) -> np.ndarray:
     return np.argsort(harmonic, kind="stable")
 
 
+def _rows(rows: np.ndarray | None, m: int) -> np.ndarray:
+    """The kernel's copy of recovery rows: (r, m) contiguous, (0, m) for none."""
+    return np.ascontiguousarray(rows if rows is not None else np.zeros((0, m)), dtype=float)
+
+
 def _taken(s: StructureInterface, order: np.ndarray) -> StructureInterface:
     """The structure with its modes in ``order``."""
     cols = {name: getattr(s, name)[:, order] for name in
-            ("radial", "tangential", "radial_slope", "tangential_slope", "stress")
+            ("radial", "tangential", "radial_slope", "tangential_slope", "stress",
+             "rotation")
             if getattr(s, name) is not None}
     return replace(s, omega=s.omega[order], damping=s.damping[order],
                    gram=None if s.gram is None else s.gram[np.ix_(order, order)],
@@ -181,11 +189,15 @@ class Integration:
         self.end = plan.n_steps  # the run's last step (close() may bring it forward)
         self.status = kernel.STATUS_COMPLETED
         self._outputs: list[tuple] = []
-        # the fibre stresses at the outputs: each structure's rows, their running peaks
-        self._stress = tuple(np.ascontiguousarray(
-            s.stress if s.stress is not None else np.zeros((0, s.n_modes)), dtype=float)
-            for s in (face.casing, face.disk))
-        self._stress_peak = np.zeros(sum(a.shape[0] for a in self._stress))
+        # the stresses and rotations at the outputs: each structure's rows, each point's
+        # running peak
+        structures = (face.casing, face.disk)
+        self._stress = tuple(_rows(s.stress, s.n_modes) for s in structures)
+        self._components = np.array([s.stress_components for s in structures], dtype=np.int64)
+        self._stress_peak = np.zeros(sum(0 if s.stress is None else s.stress_angles.size
+                                         for s in structures))
+        self._rotation = tuple(_rows(s.rotation, s.n_modes) for s in structures)
+        self._rotation_peak = np.zeros(sum(a.shape[0] for a in self._rotation))
         # each mode's energy by blocks of a revolution (whole outputs), for the run's pattern
         revolution = 2 * np.pi / plan.speed if plan.speed > 0 else plan.n_steps * h / 100
         self._block_outputs = max(1, round(revolution / (plan.output_every * h)))
@@ -242,7 +254,10 @@ class Integration:
             mode_energy=np.zeros((k if plan.mode_energy else 0, m)), stress=np.zeros((k, 2)),
             stress_every=max(1, round(1.0 / (plan.output_every * plan.step * STRESS_RATE))),
             stress_casing=self._stress[0], stress_disk=self._stress[1],
-            stress_peak=self._stress_peak, energy_blocks=self._blocks,
+            stress_components=self._components, stress_peak=self._stress_peak,
+            rotation=np.zeros((k, 2)), rotation_casing=self._rotation[0],
+            rotation_disk=self._rotation[1], rotation_peak=self._rotation_peak,
+            energy_blocks=self._blocks,
             block_samples=self._block_samples, block_outputs=self._block_outputs,
             casing_point=np.zeros(k))
         schedule = self.schedule._replace(first=self.step, last=last, n_steps=self.end)
@@ -261,7 +276,8 @@ class Integration:
             self._outputs else [np.zeros((0,) + a.shape[1:]) for a in self._empty()]
         self._outputs = [tuple(cols)] if self._outputs else []  # joined once: a run judged
         # as it goes (contact.sweep.settle) copies each stretch's outputs once, not per call
-        time, q, amplitude, gap, force, energy, mode_energy, stress, casing_point = cols
+        time, q, amplitude, gap, force, energy, mode_energy, stress, rotation, casing_point = \
+            cols
         st = self.work.state
         info = {"steps": float(self.step), "status": float(self.status),
                 "outputs": float(time.shape[0])}
@@ -289,29 +305,38 @@ class Integration:
                    energy=energy if keep else None,
                    mode_energy=mode_energy if plan.mode_energy else None,
                    stress=np.where([a.shape[0] > 0 for a in self._stress], stress, np.nan),
+                   rotation=np.where([a.shape[0] > 0 for a in self._rotation], rotation,
+                                     np.nan),
                    block_time=block_time, block_energy=blocks,
                    block_samples=self._block_samples[done].copy(), casing_point=casing_point)
 
     def _stress_stats(self) -> dict:
-        """The largest fibre stress of each structure at the outputs (Pa) and where: the
-        angle (deg) of the ring node, or the blade whose root it is (no entry for a
-        structure without stress rows)."""
-        out, first = {}, 0
-        for s, rows in zip((self.face.casing, self.face.disk), self._stress, strict=True):
-            r = rows.shape[0]
-            if r:
-                peak = self._stress_peak[first:first + r]
-                at = int(np.argmax(peak))
-                out[f"max_stress_{s.name}"] = float(peak[at])
-                out[f"max_stress_{s.name}_at"] = float(np.degrees(s.stress_angles[at]))
-            first += r
+        """The largest von Mises stress (Pa) and rotation (rad) of each structure at the
+        outputs and where: the point's angle (deg; the casing's fixed frame, the disk's
+        rotating frame) and, for the stress, its radius (m) where the model gives it (no
+        entry for a structure without rows)."""
+        out = {}
+        for what, peaks in (("stress", self._stress_peak), ("rotation", self._rotation_peak)):
+            first = 0
+            for s in (self.face.casing, self.face.disk):
+                angles = getattr(s, f"{what}_angles")
+                p = 0 if angles is None else angles.size
+                if p:
+                    peak = peaks[first:first + p]
+                    at = int(np.argmax(peak))
+                    out[f"max_{what}_{s.name}"] = float(peak[at])
+                    out[f"max_{what}_{s.name}_at"] = float(np.degrees(angles[at]))
+                    radii = getattr(s, f"{what}_radii", None)
+                    if radii is not None:
+                        out[f"max_{what}_{s.name}_radius"] = float(radii[at])
+                first += p
         return out
 
     def _empty(self):
         m, nb = self.face.n_modes, self.face.n_blades
         return (np.zeros(0), np.zeros((0, 4)), np.zeros((0, 2)), np.zeros((0, nb)),
                 np.zeros((0, nb)), np.zeros((0, len(kernel.ENERGY_NAMES))), np.zeros((0, m)),
-                np.zeros((0, 2)), np.zeros(0))
+                np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0))
 
 
 def simulate(face: ModalInterface, plan: RunPlan) -> Run:

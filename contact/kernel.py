@@ -88,7 +88,9 @@ divergence_amplitude : m, the radial amplitude at which the run stops (diverged)
 
 Output = namedtuple("Output", ("every", "to_pair", "time", "q", "amplitude", "gap", "force",
                                "energy", "mode_energy", "stress", "stress_every",
-                               "stress_casing", "stress_disk", "stress_peak",
+                               "stress_casing", "stress_disk", "stress_components",
+                               "stress_peak", "rotation", "rotation_casing",
+                               "rotation_disk", "rotation_peak",
                                "energy_blocks", "block_samples", "block_outputs",
                                "casing_point"))
 """every : steps between outputs (at the run's steps 0, every, 2 every, ... and its last step,
@@ -103,14 +105,17 @@ steps 0 .. n-1 by damping (a loss, 2 ky ((q_{n+1} - q_{n-1}) / 2)^2 per step), b
 contact forces, by friction and by the pulse, each step's generalised force times
 (q_{n+1} - q_{n-1}) / 2. The scheme conserves E exactly up to that work:
 E - E_0 = pulse + normal + friction - damping, to round-off. mode_energy : (k, m) J, each
-mode's E_{n-1/2} at the outputs, or (0, m). stress (k, 2): Pa, the largest |fibre stress| of
-the casing's and of the disk's stress points at every ``stress_every``-th output of the call
-(NaN at the others; 0 without stress rows);
-stress_casing (r_c, m_c), stress_disk (r_d, m_d):
-Pa per unit modal coordinate, the fibre stresses at the structures' stress points
-(rom.interface.StructureInterface.stress; (0, m_c), (0, m_d) for none); stress_peak
-(r_c + r_d,): the largest |stress| of each row at the outputs so far, raised in place (the
-run's, across calls). energy_blocks (B, m) J, block_samples (B,): each mode's energy
+mode's E_{n-1/2} at the outputs, or (0, m). stress (k, 2): Pa, the largest von Mises stress
+of the casing's and of the disk's stress points at every ``stress_every``-th output of the
+call (NaN at the others; 0 without stress rows); stress_casing (r_c, m_c), stress_disk (r_d,
+m_d): Pa per unit modal coordinate, the stress rows of the structures' P_c and P_d points
+(rom.interface.StructureInterface.stress; (0, m_c), (0, m_d) for none), stress_components
+(2,) int: the rows per point of each (1: uniaxial, its von Mises stress |s|; 3: plane stress,
+sqrt(s_xx^2 - s_xx s_yy + s_yy^2 + 3 s_xy^2)); stress_peak (P_c + P_d,): the largest von
+Mises stress of each point at the outputs so far, raised in place (the run's, across calls).
+rotation (k, 2), rotation_casing (p_c, m_c), rotation_disk (p_d, m_d), rotation_peak
+(p_c + p_d,): the same for the rotation rows (rad; one row per point, |value|).
+energy_blocks (B, m) J, block_samples (B,): each mode's energy
 E_{n-1/2} summed, and the samples counted, over the run's blocks of ``block_outputs``
 outputs (block b holds the run's outputs b * block_outputs .. (b + 1) * block_outputs - 1,
 sampled at every ``stress_every``-th output of the run), added to in place across calls;
@@ -158,19 +163,30 @@ def workspace(q0: np.ndarray, qm1: np.ndarray, n_casing: int, blades, n_points: 
 
 
 @njit(cache=True, fastmath={"reassoc", "contract", "nsz"})
-def _stress_rows(rows, q, first, peak, at):
-    """The fibre stresses rows @ q[first:first + rows.shape[1]]: each |value| raises
-    peak[at + r]; returns the largest (0 without rows). Reassociated: the dot products
+def _dot(rows, r, q, first):
+    s = 0.0
+    for l in range(rows.shape[1]):
+        s += rows[r, l] * q[first + l]
+    return s
+
+
+@njit(cache=True, fastmath={"reassoc", "contract", "nsz"})
+def _stress_rows(rows, components, q, first, peak, at):
+    """The von Mises values of the points whose ``components`` rows each (1: |s|; 3: plane
+    stress s_xx, s_yy, s_xy) are rows @ q[first:first + rows.shape[1]]: each raises
+    peak[at + p]; returns the largest (0 without rows). Reassociated: the dot products
     vectorise (what they feed is only these peaks, not the state)."""
     top = 0.0
-    n = rows.shape[1]
-    for r in range(rows.shape[0]):
-        s = 0.0
-        for l in range(n):
-            s += rows[r, l] * q[first + l]
-        s = abs(s)
-        if s > peak[at + r]:
-            peak[at + r] = s
+    for p in range(rows.shape[0] // max(components, 1)):
+        if components == 3:
+            sxx = _dot(rows, 3 * p, q, first)
+            syy = _dot(rows, 3 * p + 1, q, first)
+            sxy = _dot(rows, 3 * p + 2, q, first)
+            s = np.sqrt(sxx * sxx - sxx * syy + syy * syy + 3.0 * sxy * sxy)
+        else:
+            s = abs(_dot(rows, p, q, first))
+        if s > peak[at + p]:
+            peak[at + p] = s
         if s > top:
             top = s
     return top
@@ -194,12 +210,21 @@ def _record(k, index, t, window, modes, state, probe, output):
             s += to_pair[r, l] * q[l]
         output.q[k, r] = s
     if k % output.stress_every == 0:  # the rows cost (r_c m_c + r_d m_d): not every output
-        rc = output.stress_casing.shape[0]
-        output.stress[k, 0] = _stress_rows(output.stress_casing, q, 0, output.stress_peak, 0)
-        output.stress[k, 1] = _stress_rows(output.stress_disk, q, mc, output.stress_peak, rc)
+        cc, cd = output.stress_components[0], output.stress_components[1]
+        pc = output.stress_casing.shape[0] // max(cc, 1)
+        output.stress[k, 0] = _stress_rows(output.stress_casing, cc, q, 0,
+                                           output.stress_peak, 0)
+        output.stress[k, 1] = _stress_rows(output.stress_disk, cd, q, mc,
+                                           output.stress_peak, pc)
+        rc = output.rotation_casing.shape[0]
+        output.rotation[k, 0] = _stress_rows(output.rotation_casing, 1, q, 0,
+                                             output.rotation_peak, 0)
+        output.rotation[k, 1] = _stress_rows(output.rotation_disk, 1, q, mc,
+                                             output.rotation_peak, rc)
     else:
-        output.stress[k, 0] = np.nan
-        output.stress[k, 1] = np.nan
+        for i in range(2):
+            output.stress[k, i] = np.nan
+            output.rotation[k, i] = np.nan
     blocks = output.energy_blocks
     b = index // output.block_outputs
     if index % output.stress_every == 0 and b < blocks.shape[0]:  # the run's, not the call's

@@ -54,7 +54,7 @@ from pathlib import Path
 import numpy as np
 
 from contact.classify import blade_harmonics, pattern
-from contact.limits import STRESS_FIELDS
+from contact.limits import LIMIT_FIELDS
 from rom.files import DamagedFileError, atomic_path, read_npz
 
 __all__ = ["MOTIONS", "READABLE_VERSIONS", "RESULT_FORMAT_VERSION", "RESUME_FILE", "Row",
@@ -359,17 +359,21 @@ class Row:
     records written before they were ("" and no harmonic from a sweep.npz written before);
     rub_share, rub_members : the share of the kick ensemble's runs that interact and their
     number (study.kick = "ensemble", contact.sweep.KickEnsemble; None where not run);
-    max_stress_casing, max_stress_disk : Pa, the largest axial fibre stress of the casing (at
-    its nodes) and of the blades (at their roots) over the run's outputs, and
-    max_stress_casing_at, max_stress_disk_at : deg, where (the node's angle, fixed frame; the
-    blade's angle, rotating frame); tail_stress_casing, tail_stress_disk : Pa, the largest
-    over the run's tail (the rubbing motion's, where the peak is mostly the starting
-    pulse's); None where the model gives no stress (the 2D model) and in records written
-    before; energy_pattern, family_pattern : the leading groups of the tail's modal energy
-    by structure and nodal diameter, and by family ("casing ND 2 (61%), casing ND 4 (20%)";
-    contact.energy), tail_energy_nd : J, the tail's mean modal energy of the casing and of
-    the disk by nodal diameter ([casing, disk], each by diameter 0 .. D); None in records
-    written before.
+    max_stress_casing, max_stress_disk : Pa, the largest von Mises stress of the casing and of
+    the disk over the run's outputs (the beam model: the outer fibres of the ring nodes and
+    of the blade roots; the 2D model: the boundary vertices; contact.limits), and
+    max_stress_casing_at, max_stress_disk_at : deg, where (the point's angle: fixed frame for
+    the casing, rotating frame for the disk), max_stress_casing_radius,
+    max_stress_disk_radius : m, its radius; tail_stress_casing, tail_stress_disk : Pa, the
+    largest over the run's tail (the rubbing motion's, where the peak is mostly the starting
+    pulse's); max_rotation_casing, max_rotation_casing_at, max_rotation_disk,
+    max_rotation_disk_at, tail_rotation_casing, tail_rotation_disk : rad and deg, the same
+    for the rotation of the material (the beam sections', the 2D model's infinitesimal
+    rotation); None in records written before; energy_pattern, family_pattern : the leading
+    groups of the tail's modal energy by structure and nodal diameter, and by family
+    ("casing ND 2 (61%), casing ND 4 (20%)"; contact.energy), tail_energy_nd : J, the
+    tail's mean modal energy of the casing and of the disk by nodal diameter ([casing,
+    disk], each by diameter 0 .. D); None in records written before.
     """
 
     omega: float
@@ -393,21 +397,29 @@ class Row:
     rub_members: int | None = None
     max_stress_casing: float | None = None
     max_stress_casing_at: float | None = None
+    max_stress_casing_radius: float | None = None
     max_stress_disk: float | None = None
     max_stress_disk_at: float | None = None
+    max_stress_disk_radius: float | None = None
     tail_stress_casing: float | None = None
     tail_stress_disk: float | None = None
+    max_rotation_casing: float | None = None
+    max_rotation_casing_at: float | None = None
+    max_rotation_disk: float | None = None
+    max_rotation_disk_at: float | None = None
+    tail_rotation_casing: float | None = None
+    tail_rotation_disk: float | None = None
     energy_pattern: str | None = None
     family_pattern: str | None = None
     tail_energy_nd: tuple | None = None
 
-    STRESS = STRESS_FIELDS
+    LIMITS = LIMIT_FIELDS
     # the patterns in words ("" where none, or not recorded, in a sweep.npz)
     PATTERNS = ("gap_pattern", "force_pattern", "energy_pattern", "family_pattern")
     # the fields summary.json's "sweep" rows hold, in their order
     SUMMARY = ("omega", "motion", "max_amplitude_casing", "max_amplitude_disk",
                "tail_amplitude", "contact_fraction", "confidence", "reason", "solver_failures",
-               "revolutions", "gap_harmonic", *PATTERNS, *STRESS, "tail_energy_nd")
+               "revolutions", "gap_harmonic", *PATTERNS, *LIMITS, "tail_energy_nd")
 
     def __post_init__(self):
         if self.motion not in MOTIONS or self.confidence not in CONFIDENCES:
@@ -436,7 +448,7 @@ class Row:
                    rub_share=_maybe(s.get("rub_share")),
                    rub_members=None if s.get("rub_members") is None else
                    int(s["rub_members"]),
-                   **{name: _maybe(s.get(name)) for name in cls.STRESS},
+                   **{name: _maybe(s.get(name)) for name in cls.LIMITS},
                    energy_pattern=s.get("energy_pattern"),
                    family_pattern=s.get("family_pattern"),
                    tail_energy_nd=None if s.get("tail_energy_nd") is None else
@@ -527,8 +539,8 @@ class SweepResult:
         where not searched or not found.
     rub_share, rub_members : (s,) the kick ensemble's share that interacts and its size (Row;
         NaN and 0 where not run).
-    max_stress_casing, max_stress_casing_at, max_stress_disk, max_stress_disk_at,
-    tail_stress_casing, tail_stress_disk : (s,) Pa and deg (Row); NaN where not computed.
+    max_stress_casing, ..., tail_rotation_disk : (s,) the linear range's fields
+    (contact.limits.LIMIT_FIELDS: Pa, deg, m, rad; Row); NaN where not computed.
     gap_harmonic : (s,) the tail gaps' leading blade harmonic (Row; -1 where none or not
         recorded); gap_pattern, force_pattern, energy_pattern, family_pattern : (s,) the
         leading harmonics and modal-energy groups in words (Row; "" where none or not
@@ -564,10 +576,18 @@ class SweepResult:
     rub_members: np.ndarray | None = None
     max_stress_casing: np.ndarray | None = None
     max_stress_casing_at: np.ndarray | None = None
+    max_stress_casing_radius: np.ndarray | None = None
     max_stress_disk: np.ndarray | None = None
     max_stress_disk_at: np.ndarray | None = None
+    max_stress_disk_radius: np.ndarray | None = None
     tail_stress_casing: np.ndarray | None = None
     tail_stress_disk: np.ndarray | None = None
+    max_rotation_casing: np.ndarray | None = None
+    max_rotation_casing_at: np.ndarray | None = None
+    max_rotation_disk: np.ndarray | None = None
+    max_rotation_disk_at: np.ndarray | None = None
+    tail_rotation_casing: np.ndarray | None = None
+    tail_rotation_disk: np.ndarray | None = None
 
     def __post_init__(self):
         s = self.omega.shape[0]
@@ -584,13 +604,13 @@ class SweepResult:
             raise ValueError(f"SweepResult: tail_energy_nd must be ({s}, 2, D + 1)")
         if self.solver_failures is None:
             object.__setattr__(self, "solver_failures", np.zeros(s, dtype=np.int64))
-        for name in ("revolutions", "kick_low", "kick_high", "rub_share", *Row.STRESS):
+        for name in ("revolutions", "kick_low", "kick_high", "rub_share", *Row.LIMITS):
             if getattr(self, name) is None:
                 object.__setattr__(self, name, np.full(s, np.nan))
         for name in ("max_amplitude_casing", "max_amplitude_disk", "contact_fraction",
                      "growth_rate", "tail_amplitude", "solver_failures", "revolutions",
                      "kick_low", "kick_high", "gap_harmonic", "rub_share", "rub_members",
-                     *Row.STRESS):
+                     *Row.LIMITS):
             if getattr(self, name).shape != (s,):
                 raise ValueError(f"SweepResult: {name} must be ({s},)")
         if not len(self.motion) == len(self.files) == len(self.confidence) == \
@@ -656,7 +676,7 @@ class SweepResult:
                    rub_members=np.array([r.rub_members or 0 for r in rows],
                                         dtype=np.int64),
                    **{name: np.array([np.nan if getattr(r, name) is None else getattr(r, name)
-                                      for r in rows], dtype=float) for name in Row.STRESS})
+                                      for r in rows], dtype=float) for name in Row.LIMITS})
 
     def rows(self) -> list[Row]:
         """One :class:`Row` per speed; the step of each is in ``info["steps"]``."""
@@ -678,7 +698,7 @@ class SweepResult:
                     _table(self.tail_energy_nd[i]),
                     rub_share=_maybe(self.rub_share[i]),
                     rub_members=int(self.rub_members[i]) if self.rub_members[i] > 0 else None,
-                    **{name: _maybe(getattr(self, name)[i]) for name in Row.STRESS})
+                    **{name: _maybe(getattr(self, name)[i]) for name in Row.LIMITS})
                 for i in range(len(self))]
 
 
@@ -720,7 +740,7 @@ def write_sweep(path: str | Path, sweep: SweepResult) -> None:
             "tail_energy_nd": np.asarray(sweep.tail_energy_nd, dtype=float),
             "rub_share": np.asarray(sweep.rub_share, dtype=float),
             "rub_members": np.asarray(sweep.rub_members, dtype=np.int64),
-            **{name: np.asarray(getattr(sweep, name), dtype=float) for name in Row.STRESS},
+            **{name: np.asarray(getattr(sweep, name), dtype=float) for name in Row.LIMITS},
             "files": np.array(sweep.files, dtype=str),
             "critical_speed_numerical": np.array(np.nan if crit is None else crit),
             "info": np.array(json.dumps(sweep.info))}
@@ -757,4 +777,4 @@ def read_sweep(out_dir: str | Path) -> SweepResult:
             rub_share=z["rub_share"].astype(float) if "rub_share" in z.files else None,
             rub_members=z["rub_members"].astype(np.int64) if "rub_members" in z.files
             else None,
-            **{name: z[name].astype(float) for name in Row.STRESS if name in z.files})
+            **{name: z[name].astype(float) for name in Row.LIMITS if name in z.files})

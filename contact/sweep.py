@@ -63,17 +63,24 @@ def _judged(face: ModalInterface, run, speed: float):
 
 
 def _tail_stress(run) -> dict:
-    """The largest fibre stress of each structure over the run's tail (the part its class is
-    judged on, contact.classify.TAIL), Pa: the rubbing motion's own, where the peak over the
-    run is mostly the starting pulse's (none for a structure without stress rows)."""
-    if run.stress is None or not run.time.size:
+    """The largest von Mises stress (Pa) and rotation (rad) of each structure over the run's
+    tail (the part its class is judged on, contact.classify.TAIL): the rubbing motion's own,
+    where the peak over the run is mostly the starting pulse's (none for a structure without
+    rows)."""
+    if not run.time.size:
         return {}
     in_tail = run.time >= tail_start(run.time)
-    # (NaN at the outputs the stresses skip, contact.integrator.STRESS_RATE, and for a
-    # structure without stress rows)
-    return {f"tail_stress_{part}": float(np.nanmax(run.stress[in_tail, i]))
-            for i, part in enumerate(("casing", "disk"))
-            if np.isfinite(run.stress[in_tail, i]).any()}
+    out = {}
+    for what in ("stress", "rotation"):
+        values = getattr(run, what)
+        if values is None:
+            continue
+        # (NaN at the outputs the rows skip, contact.integrator.STRESS_RATE, and for a
+        # structure without rows)
+        out.update({f"tail_{what}_{part}": float(np.nanmax(values[in_tail, i]))
+                    for i, part in enumerate(("casing", "disk"))
+                    if np.isfinite(values[in_tail, i]).any()})
+    return out
 
 
 def settle(face: ModalInterface, plan: RunPlan, base: int):

@@ -25,7 +25,7 @@ import os
 import sys
 from pathlib import Path
 
-from contact.limits import STRESS_FIELDS
+from contact.limits import LIMIT_FIELDS, field_unit
 from modalrub.errors import CaseError, InputError, internal_error, wants_traceback
 from modalrub.loading import load_case
 from modalrub.pipeline import ORDER
@@ -114,7 +114,7 @@ _CSV_COLUMNS = ("omega", "motion", "tail_amplitude", "contact_fraction",
                 "max_amplitude_casing", "max_amplitude_disk", "confidence", "reason",
                 "revolutions", "kick_low", "kick_high", "rub_share", "rub_members",
                 "gap_harmonic", "gap_pattern", "force_pattern", "energy_pattern",
-                "family_pattern", *STRESS_FIELDS)
+                "family_pattern", *LIMIT_FIELDS)
 
 
 # doit's reasons that only say the set of a stage's input files changed: a run with
@@ -153,7 +153,7 @@ def _sweep_csv(case_name: str, summary: dict) -> str:
                 "confidence", "reason", "revolutions", "kick_low_clearances",
                 "kick_high_clearances", "rub_share", "rub_members", "gap_harmonic",
                 "gap_pattern", "force_pattern", "energy_pattern", "family_pattern",
-                *(f"{k}_{'deg' if k.endswith('_at') else 'pa'}" for k in STRESS_FIELDS)])
+                *(f"{k}_{field_unit(k)}" for k in LIMIT_FIELDS)])
     for r in summary.get("sweep", []):
         w.writerow([case_name, r["omega"], round(r["omega"] * _RPM, 3),
                     *("" if r.get(c) is None else r[c] for c in _CSV_COLUMNS[1:])])
@@ -182,7 +182,7 @@ _ROW_KEYS = {"omega": _NUMBER, "motion": _TEXT, "contact_fraction": _NUMBER,
              "gap_harmonic": _MAYBE_NUMBER, "gap_pattern": _MAYBE_TEXT,
              "force_pattern": _MAYBE_TEXT, "energy_pattern": _MAYBE_TEXT,
              "family_pattern": _MAYBE_TEXT, "tail_energy_nd": _MAYBE_TABLE,
-             **dict.fromkeys(STRESS_FIELDS, _MAYBE_NUMBER)}
+             **dict.fromkeys(LIMIT_FIELDS, _MAYBE_NUMBER)}
 _ROW_REQUIRED = ("omega", "motion", "contact_fraction", "confidence")
 _BASIS_KEYS = {"name": _TEXT, "modes": _NUMBER, "casing_modes": _NUMBER,
                "disk_modes": _NUMBER, "max_frequency": _MAYBE_NUMBER}
@@ -195,7 +195,7 @@ _MAP_COUNTS = ("combinations", "runs", "equivalent_runs", "computed", "cached")
 _MAP_ROW_KEYS = {"omega": _NUMBER, "motion": _TEXT, "contact_fraction": _NUMBER,
                  "tail_amplitude": _NUMBER, "confidence": _TEXT,
                  "critical_speed_analytic": _MAYBE_NUMBER, "reason": _TEXT, "point": _TEXT}
-_MAP_ROW_OPTIONAL = dict.fromkeys(STRESS_FIELDS, _MAYBE_NUMBER)
+_MAP_ROW_OPTIONAL = dict.fromkeys(LIMIT_FIELDS, _MAYBE_NUMBER)
 _VERDICT_REQUIRED = {"unchecked": ("cheap", "reason"), "direct": ("cheap", "reference"),
                      "checked": ("cheap", "reference", "checked", "disagreed", "tolerance",
                                  "escalated")}
@@ -483,11 +483,12 @@ def _cmd_show(args) -> int:
 
 
 def _limits(rows, case) -> dict:
-    """show --json's "limits": the yield strengths applied and the warnings they give."""
-    from contact.limits import stress_warnings
+    """show --json's "limits": the limits applied and the warnings they give."""
+    from contact.limits import linear_range_warnings
 
-    return {"yield_strength": case.limits.yields,
-            "warnings": stress_warnings(rows, case.limits.yields)}
+    lim = case.limits
+    return {"yield_strength": lim.yields, "max_rotation": lim.max_rotation,
+            "warnings": linear_range_warnings(rows, lim.yields, lim.max_rotation)}
 
 
 def _show_coincidences(s: dict) -> None:
@@ -515,33 +516,43 @@ def _show_coincidences(s: dict) -> None:
 
 
 def _show_stress(rows, case) -> None:
-    """The peak fibre stress of each run and the yield warnings (contact.limits)."""
-    from contact.limits import mpa, stress_warnings
+    """The peak stress and rotation of each run and the warnings of the linear range
+    (contact.limits)."""
+    from contact.limits import linear_range_warnings, mpa
 
     if not any(r.get("max_stress_casing") is not None for r in rows):
-        if case.model.type == "fem":
-            print("  peak stress: not computed for the 2D model")
         return
-    y = case.limits.yields
-    print(f"  fibre stress (MPa; yield strength: casing {mpa(y['casing'])}, disk "
-          f"{mpa(y['disk'])}, [limits]; * above it): the peak over each run, where, and the "
-          "peak over its tail:")
-    print("    Omega (rad/s)    casing  (ring node, deg)    tail      disk  (blade root, deg)"
-          "    tail")
+    y, turn = case.limits.yields, case.limits.max_rotation
 
-    def cell(r, key, part):
+    def cell(r, key, limit, show):
         v = r.get(key)
-        return f"{'-' if v is None else mpa(v):>8}" + (
-            " *" if v is not None and v > y[part] else "  ")
+        return f"{'-' if v is None else show(v):>8}" + (
+            " *" if v is not None and v > limit else "  ")
 
+    def where(r, part):
+        at, radius = r.get(f"max_stress_{part}_at"), r.get(f"max_stress_{part}_radius")
+        mm = None if radius is None else 1e3 * radius
+        return f"{_fmt(at, '5.0f', '    -')} {_fmt(mm, '4.0f', '   -')}"
+
+    print(f"  von Mises stress (MPa; yield strength: casing {mpa(y['casing'])}, disk "
+          f"{mpa(y['disk'])}, [limits]; * above it): the peak over each run, where (deg, mm; "
+          "the casing's fixed frame, the disk's rotating one), and the peak over its tail:")
+    print("    Omega (rad/s)    casing   deg    r    tail        disk   deg    r    tail")
     for r in rows:
-        print(f"    {r['omega']:13.2f}  {cell(r, 'max_stress_casing', 'casing')} "
-              f"{_fmt(r.get('max_stress_casing_at'), '14.0f', '  -')}"
-              f"{cell(r, 'tail_stress_casing', 'casing')}  "
-              f"{cell(r, 'max_stress_disk', 'disk')} "
-              f"{_fmt(r.get('max_stress_disk_at'), '16.0f', '  -')}"
-              f"{cell(r, 'tail_stress_disk', 'disk')}")
-    for line in stress_warnings(rows, y):
+        print(f"    {r['omega']:13.2f}  "
+              + "  ".join(f"{cell(r, f'max_stress_{p}', y[p], mpa)} {where(r, p)} "
+                          f"{cell(r, f'tail_stress_{p}', y[p], mpa)}" for p in ("casing", "disk")))
+    if any(r.get("max_rotation_casing") is not None for r in rows):
+        print(f"  rotation (mrad; limit {1e3 * turn:.0f}, limits.max_rotation; * above it): "
+              "the peak over each run, where (deg), and the peak over its tail:")
+        print("    Omega (rad/s)    casing   deg    tail        disk   deg    tail")
+        milli = lambda v: f"{1e3 * v:.0f}"  # noqa: E731
+        for r in rows:
+            print(f"    {r['omega']:13.2f}  " + "  ".join(
+                f"{cell(r, f'max_rotation_{p}', turn, milli)} "
+                f"{_fmt(r.get(f'max_rotation_{p}_at'), '5.0f', '    -')} "
+                f"{cell(r, f'tail_rotation_{p}', turn, milli)}" for p in ("casing", "disk")))
+    for line in linear_range_warnings(rows, y, turn):
         print(f"  {line}")
 
 
@@ -560,12 +571,13 @@ def _combinations(s: dict) -> dict[str, list]:
 def _map_limits(s: dict, case) -> list[str]:
     """The linear range over a map: each combination's warnings (contact.limits), named by
     its values."""
-    from contact.limits import stress_warnings
+    from contact.limits import linear_range_warnings
 
+    lim = case.limits
     return [line.replace("warning: ", f"warning: at {at}: ", 1)
             for at, runs in _combinations(s).items()
-            for line in stress_warnings(sorted(runs, key=lambda r: r["omega"]),
-                                        case.limits.yields)]
+            for line in linear_range_warnings(sorted(runs, key=lambda r: r["omega"]),
+                                              lim.yields, lim.max_rotation)]
 
 
 def _show_map(s: dict) -> None:

@@ -380,11 +380,11 @@ class Outputs:
 @dataclass(frozen=True)
 class Limits:
     """Where the linear elastic model stops describing the engine (docs/model.md 3.5): the
-    yield strengths that each run's peak fibre stress is held against. They judge results
-    and make none: changing them reruns no run (the report alone is redrawn), and show and
-    the report apply the values the case has now. Table 1 gives only E and rho; the
-    defaults are typical handbook values of alloys with those properties: set the engine's
-    own."""
+    yield strengths that each run's peak von Mises stress is held against, and the rotation
+    its linear kinematics allow. They judge results and make none: changing them reruns no
+    run (the report alone is redrawn), and show and the report apply the values the case has
+    now. Table 1 gives only E and rho; the yield strengths' defaults are typical handbook
+    values of alloys with those properties: set the engine's own."""
 
     casing_yield_strength: float = key(345e6, "Pa", "0.2% proof stress of the casing "
                                        "(default: 2024-T3 aluminium alloy, E 70-73 GPa)",
@@ -393,6 +393,12 @@ class Limits:
                                      "a hardened and tempered 12% chromium martensitic "
                                      "stainless blade steel, AISI 410 class)", low=0,
                                      low_open=True)
+
+    max_rotation: float = key(0.1, "rad", "largest rotation of the material that the linear "
+                              "kinematics describe (default 0.1 rad: sin and cos are then "
+                              "within 0.17% and 0.5% of theta and 1, and the strain's neglected "
+                              "theta^2 / 2 is 0.5%, the aluminium's elastic range)", low=0,
+                              low_open=True)
 
     @property
     def yields(self) -> dict[str, float]:

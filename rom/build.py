@@ -132,9 +132,15 @@ def _structure(modes: StructureModes, basis: Basis, flexibility: bool) -> Struct
         tangential_slope=None if tan_s is None else tan_s @ phi,
         flexibility=_flexibility(modes, sp.vstack(stacked, format="csr")) if flexibility
         else None, gram=gram, labels=basis.labels,
-        stress=None if modes.stress_op is None else np.asarray(modes.stress_op @ phi),
-        stress_angles=None if modes.stress_angles is None else
-        np.asarray(modes.stress_angles, dtype=float))
+        stress=_project(modes.stress_op, phi), rotation=_project(modes.rotation_op, phi),
+        **{name: None if getattr(modes, name) is None else
+           np.asarray(getattr(modes, name), dtype=float)
+           for name in ("stress_angles", "stress_radii", "rotation_angles")})
+
+
+def _project(rows: sp.csr_matrix | None, phi: np.ndarray) -> np.ndarray | None:
+    """(r, m) recovery rows on the basis (None without rows)."""
+    return None if rows is None else np.ascontiguousarray(rows @ phi)
 
 
 def _check_structures(disk: StructureModes, casing: StructureModes):

@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from rom.files import read_npz, write_npz
+from rom.modes import check_recovery
 
 __all__ = ["INTERFACE_FORMAT_VERSION", "ModalInterface", "StructureInterface",
            "critical_speed", "read_interface", "write_interface"]
@@ -50,7 +51,8 @@ INTERFACE_FORMAT_VERSION = 2
 # tolerance of the orthonormality checks on read (mass Gram matrix of the retained modes)
 _GRAM_TOL = 1e-6
 _ARRAYS = ("omega", "damping", "angles", "radial", "tangential", "radial_slope",
-           "tangential_slope", "flexibility", "gram", "stress", "stress_angles")
+           "tangential_slope", "flexibility", "gram", "stress", "stress_angles",
+           "stress_radii", "rotation", "rotation_angles")
 _COUPLING = ("to_pair", "pulse", "pair_omega", "pair_alpha")
 
 
@@ -79,10 +81,14 @@ class StructureInterface:
         when the model does not give its mass matrix.
     gram : (m, m) P^T M P of the retained modes, where the mass is known (else None).
     labels : (m,) what each mode is (rom.bases.Basis.labels).
-    stress : (r, m) Pa per unit modal coordinate, the axial stress of the outer fibres at
-        the structure's stress points (two rows per point: blade roots, ring nodes), where
-        the model gives it (the beam model), else None; stress_angles : (r,) rad, their
-        angles (disk: rotating frame; casing: fixed frame).
+    stress : (r, m) Pa per unit modal coordinate, the stress at the structure's P stress
+        points (rom.StructureModes.stress_op): r = P uniaxial rows (the beam model's outer
+        fibres at the blade roots and the ring nodes) or 3 P plane-stress rows (s_xx, s_yy,
+        s_xy point by point, the 2D model's boundary vertices), else None; stress_angles :
+        (P,) rad, the points' angles (disk: rotating frame; casing: fixed frame);
+        stress_radii : (P,) m, their radii, or None.
+    rotation : (P', m) rad per unit modal coordinate, the rotation of the material at P'
+        points, else None; rotation_angles : (P',) rad, their angles.
     """
 
     name: str
@@ -99,6 +105,9 @@ class StructureInterface:
     labels: tuple = ()
     stress: np.ndarray | None = None
     stress_angles: np.ndarray | None = None
+    stress_radii: np.ndarray | None = None
+    rotation: np.ndarray | None = None
+    rotation_angles: np.ndarray | None = None
 
     def __post_init__(self):
         def fail(what):
@@ -146,10 +155,12 @@ class StructureInterface:
             if err > _GRAM_TOL:
                 fail(f"modes are not mass-orthonormal: |P^T M P - I| = {err:.2e} "
                      f"> {_GRAM_TOL:g}")
-        if (self.stress is None) != (self.stress_angles is None) or (
-                self.stress is not None and (self.stress_angles.ndim != 1 or self.stress.shape
-                                             != (self.stress_angles.size, m))):
-            fail(f"stress must be (r, {m}) with r stress_angles, or both absent")
+        for what, rows, angles, radii in (
+                ("stress", self.stress, self.stress_angles, self.stress_radii),
+                ("rotation", self.rotation, self.rotation_angles, None)):
+            wrong = check_recovery(rows, angles, radii, m, what)
+            if wrong:
+                fail(wrong)
         if not (self.radius > 0 and np.isfinite(self.radius)):
             fail("radius must be positive")
         if np.any(self.omega < 0) or np.any(self.damping < 0):
@@ -166,6 +177,12 @@ class StructureInterface:
     @property
     def n_points(self) -> int:
         return self.angles.size
+
+    @property
+    def stress_components(self) -> int:
+        """Rows per stress point: 1 (uniaxial: the beam's fibres), 3 (plane stress), 0 (no
+        stress rows)."""
+        return 0 if self.stress is None else self.stress.shape[0] // self.stress_angles.size
 
     def sampling(self) -> np.ndarray:
         """(p, m): the stacked interface rows, in the order of ``flexibility``."""

@@ -31,12 +31,32 @@ import scipy.sparse as sp
 
 from rom.files import read_npz, write_npz
 
-__all__ = ["ModeSet", "StructureModes", "read_modes", "write_modes", "FORMAT_VERSION"]
+__all__ = ["ModeSet", "StructureModes", "check_recovery", "read_modes", "write_modes",
+           "FORMAT_VERSION"]
 
 FORMAT_VERSION = 1
 _INTERPOLATIONS = ("points", "hermite", "fourier")
 _OPERATORS = ("radial_op", "tangential_op", "radial_slope_op", "tangential_slope_op",
-              "mass", "stiffness", "stress_op")
+              "mass", "stiffness", "stress_op", "rotation_op")
+# the recovery points' arrays (each (P,) or None)
+_RECOVERY = ("stress_angles", "stress_radii", "rotation_angles")
+
+
+def check_recovery(rows, angles, radii, columns: int, what: str) -> str | None:
+    """What is wrong with recovery rows (r, columns) at P points of ``angles`` (and
+    ``radii``), or None: r = P (one row per point: a beam's fibre stress, a rotation) or
+    r = 3 P for a stress (s_xx, s_yy, s_xy per point, plane stress); both or neither given."""
+    if rows is None or angles is None:
+        return None if rows is None and angles is None and radii is None else \
+            f"{what} and {what}_angles must be given together"
+    p = np.shape(angles)[0] if np.ndim(angles) == 1 else -1
+    allowed = (p, 3 * p) if what == "stress" else (p,)
+    if p < 1 or rows.shape[0] not in allowed or rows.shape[1] != columns:
+        return (f"{what} must be ({' or '.join(f'{a}' for a in allowed)}, {columns}) rows "
+                f"for {p} {what}_angles, got {rows.shape}")
+    if radii is not None and np.shape(radii) != (p,):
+        return f"{what}_radii must be ({p},), got {np.shape(radii)}"
+    return None
 
 
 @dataclass(frozen=True)
@@ -91,9 +111,14 @@ class StructureModes:
     radial_slope_op, tangential_slope_op : (n, ndof) sparse or None; d/ds at the points
         ("hermite" only).
     mass, stiffness : (ndof, ndof) sparse or None; the structure's matrices.
-    stress_op : (r, ndof) sparse or None: dof vector -> the axial stress (Pa) of the outer
-        fibres at the structure's stress points, two rows per point; stress_angles : (r,)
-        rad, their angles (the beam model gives them, beam.structures).
+    stress_op : (r, ndof) sparse or None: dof vector -> the stress (Pa) at the structure's
+        P stress points: r = P uniaxial rows (the beam model's outer fibres, two points per
+        section, beam.structures) or r = 3 P plane-stress rows (s_xx, s_yy, s_xy point by
+        point: the 2D model's boundary vertices, fem.stress); stress_angles : (P,) rad, the
+        points' angles; stress_radii : (P,) m, their radii (or None).
+    rotation_op : (P', ndof) sparse or None: dof vector -> the rotation (rad) of the
+        material at P' points (the beam sections', the 2D model's infinitesimal rotation);
+        rotation_angles : (P',) rad, their angles.
     points : (p, 2) m, undeformed coordinates of the plot points.
     cells : (c, v) int, plot cells over ``points`` (v = 2 lines, v = 3 or 6 triangles).
     pair_displacement : (p, 2, 2) m, [point, x/y, mode] displacement of the pair.
@@ -127,6 +152,9 @@ class StructureModes:
     stiffness: sp.csr_matrix | None = None
     stress_op: sp.csr_matrix | None = None
     stress_angles: np.ndarray | None = None
+    stress_radii: np.ndarray | None = None
+    rotation_op: sp.csr_matrix | None = None
+    rotation_angles: np.ndarray | None = None
     sectors: int = 0
     families: np.ndarray | None = None
     mode_sets: dict = field(default_factory=dict)
@@ -156,10 +184,12 @@ class StructureModes:
                 continue
             if op.shape != (n, ndof):
                 fail(f"{name} must be (n_points, ndof) = {(n, ndof)}, got {op.shape}")
-        if (self.stress_op is None) != (self.stress_angles is None) or (
-                self.stress_op is not None and self.stress_op.shape !=
-                (self.stress_angles.shape[0], ndof)):
-            fail("stress_op must be (r, ndof) with r stress_angles, or both None")
+        for what, rows, angles, radii in (
+                ("stress", self.stress_op, self.stress_angles, self.stress_radii),
+                ("rotation", self.rotation_op, self.rotation_angles, None)):
+            wrong = check_recovery(rows, angles, radii, ndof, what)
+            if wrong:
+                fail(wrong.replace(f"{what} ", f"{what}_op ", 1))
         for name in _OPERATORS[4:6]:
             op = getattr(self, name)
             if op is not None and op.shape != (ndof, ndof):
@@ -219,8 +249,8 @@ def write_modes(path: str | Path, modes: StructureModes) -> None:
             data.update(_pack_sparse(name, op))
     if modes.families is not None:
         data["families"] = modes.families
-    if modes.stress_angles is not None:
-        data["stress_angles"] = modes.stress_angles
+    data.update({name: getattr(modes, name) for name in _RECOVERY
+                 if getattr(modes, name) is not None})
     for kind, mset in modes.mode_sets.items():
         data.update({f"set.{kind}.vectors": mset.vectors, f"set.{kind}.omega": mset.omega,
                      f"set.{kind}.nd": mset.nd, f"set.{kind}.top": np.array(mset.top),
@@ -247,4 +277,4 @@ def read_modes(path: str | Path) -> StructureModes:
             points=z["points"], cells=z["cells"], pair_displacement=z["pair_displacement"],
             sectors=int(z["sectors"]) if "sectors" in z else 0,
             families=z["families"] if "families" in z else None, mode_sets=sets, info=info,
-            stress_angles=z["stress_angles"] if "stress_angles" in z else None, **ops)
+            **{name: z[name] if name in z else None for name in _RECOVERY}, **ops)

@@ -44,7 +44,8 @@ def _structure_modes(s: BeamStructure, m: BeamModes, damping: float, interpolati
         radius=float(s.radius), interpolation=interpolation, radial_op=s.radial_op,
         tangential_op=s.tangential_op, radial_slope_op=s.radial_slope_op,
         tangential_slope_op=s.tangential_slope_op, mass=s.mass, stiffness=s.stiffness,
-        stress_op=s.stress_op, stress_angles=s.stress_angles,
+        stress_op=s.stress_op, stress_angles=s.stress_angles, stress_radii=s.stress_radii,
+        rotation_op=s.rotation_op, rotation_angles=s.rotation_angles,
         points=s.points, cells=s.cells, pair_displacement=disp, sectors=s.n_sectors,
         info=info)
 

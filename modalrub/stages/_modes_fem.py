@@ -10,7 +10,9 @@ dolfinx + SLEPc (``fem``: one cyclic sector per k, or the full annulus when
   (the contact surface, radius R_c - h_c / 2, starting at theta = 0), where the FE field is
   interpolated by the face edges' shape functions; "fourier" interpolation between them.
 Mass and stiffness are the full-mesh matrices, clamped dofs decoupled (unit mass, zero
-stiffness), so that physical-coordinate corrections and full-order runs can use them.
+stiffness), so that physical-coordinate corrections and full-order runs can use them. The
+stress and rotation rows are those of ``fem.stress`` at the boundary vertices of the full mesh
+(their angles in each structure's own frame: the disk's rotating, the casing's fixed).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import scipy.sparse as sp
 
 from fem import Material, cyclic_modes, full_annulus_modes
 from fem.bases import craig_bampton, diameter_frequencies, diameter_modes
+from fem.stress import boundary_vertices, recovery
 from meshing.mesh import full_mesh, read_msh
 from modalrub.errors import CaseError
 from modalrub.schema import Case
@@ -117,6 +120,11 @@ def _structure(name, case, full, result, *, angles, nodes, radius, interpolation
                extra, families, mode_sets) -> StructureModes:
     ndof = 2 * len(full.points)
     radial, tangential = interface_operators(nodes, angles, ndof)
+    material = case.disk if name == "disk" else case.casing
+    rec = recovery(full.points, full.cells, young=material.young, poisson=material.poisson,
+                   nodes=_stress_points(name, case, full))
+    at = full.points[rec.nodes]
+    where = np.mod(np.arctan2(at[:, 1], at[:, 0]), 2 * np.pi)
     disp = result.pair.reshape(-1, 2, 2)
     i_k = int(np.flatnonzero(result.ks == result.k)[0])
     info = dict(result.info, element_order=full.order, nodes=len(full.points),
@@ -127,7 +135,24 @@ def _structure(name, case, full, result, *, angles, nodes, radius, interpolation
         angles=angles, radius=float(radius), interpolation=interpolation, radial_op=radial,
         tangential_op=tangential, mass=result.mass, stiffness=result.stiffness,
         points=full.points, cells=full.cells[:, :3].copy(), pair_displacement=disp,
+        stress_op=rec.stress, stress_angles=where, stress_radii=np.hypot(at[:, 0], at[:, 1]),
+        rotation_op=rec.rotation, rotation_angles=where,
         families=families, mode_sets=mode_sets, info=info)
+
+
+def _stress_points(name: str, case: Case, full) -> np.ndarray:
+    """The structure's recovery points: the casing's boundary vertices; the disk's on the
+    blades, from one blade element above the root. The disk's hub clamp, shanks and links
+    are the fitted stand-in for the beam model's root springs (docs/fem.md): their stresses
+    are no part's of an engine, and the clamp's corners, like the blade roots' sharp corners,
+    are singular (the value there grows without bound as the mesh is refined; a real root's
+    fillet sets its concentration)."""
+    nodes = boundary_vertices(full.cells)
+    if name == "casing":
+        return nodes
+    d = case.disk
+    radius = np.hypot(*full.points[nodes].T)
+    return nodes[radius >= d.tip_radius - d.blade_length + case.fem.blade_mesh_size]
 
 
 def _families(sector, material, clamp, ks, count, progress) -> np.ndarray:

@@ -480,7 +480,7 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                          "critical_speed_analytic": c.critical, "reason": r.reason,
                          "solver_failures": r.solver_failures,
                          "gap_pattern": r.gap_pattern, "force_pattern": r.force_pattern,
-                         **{name: getattr(r, name) for name in Row.STRESS},
+                         **{name: getattr(r, name) for name in Row.LIMITS},
                          "point": point})
     s = case.study
     equivalent = len(combos) * (equivalent_count(coarse, s.refine_tolerance) if s.adaptive

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from contact import read_simulation, read_sweep
+from contact.limits import LIMIT_FIELDS
 from contact.plan import pulse_amplitude, time_step
 from contact.sweep import run_speed, run_sweep
 from modalrub.loading import load_case
@@ -100,9 +101,8 @@ def test_paper_case_end_to_end(tmp_path):
         assert set(row) == {"omega", "motion", "max_amplitude_casing", "max_amplitude_disk",
                             "contact_fraction", "tail_amplitude", "confidence", "reason",
                             "solver_failures", "revolutions", "gap_harmonic", "gap_pattern",
-                            "force_pattern", "max_stress_casing", "max_stress_casing_at",
-                            "max_stress_disk", "max_stress_disk_at", "tail_stress_casing",
-                            "tail_stress_disk", "energy_pattern", "family_pattern",
+                            "force_pattern", *LIMIT_FIELDS, "energy_pattern",
+                            "family_pattern",
                             "tail_energy_nd"}
         # the tail's modal energy by structure and nodal diameter: the pattern names the
         # leading groups ("casing ND 2 (61%), ..."), each a share of the table's total
@@ -120,6 +120,9 @@ def test_paper_case_end_to_end(tmp_path):
         assert 0 < row["tail_stress_disk"] <= row["max_stress_disk"]
         assert row["max_stress_casing_at"] in {9.0 * i for i in range(40)}
         assert any(abs(row["max_stress_disk_at"] - 360.0 * j / 22) < 1e-9 for j in range(22))
+        assert 0 < row["tail_rotation_casing"] <= row["max_rotation_casing"]
+        assert 0 < row["tail_rotation_disk"] <= row["max_rotation_disk"]
+        assert row["max_stress_casing_radius"] == case.casing.radius
         # a rubbing pattern where the tail has contact, none where it does not
         assert bool(row["gap_pattern"]) == (row["motion"] != "damped")
         assert row["solver_failures"] == 0

@@ -7,8 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from contact.limits import linear_range_warnings, rotation_warnings, speed_ranges, \
-    stress_warnings
+from contact.limits import linear_range_warnings, rotation_warnings, speed_ranges, stress_warnings
 from modalrub import driver
 from modalrub.cli import main
 from modalrub.loading import load_case

@@ -1,6 +1,7 @@
 """The linear range (contact.limits): each run's peak stress against the yield strengths
-and its peak rotation against the small-rotation limit of [limits], on synthetic rows and on a run of the pair basis whose casing moves
-freely (no contact), where the stress is the k = 4 pair's, in closed form."""
+and its peak rotation against the small-rotation limit of [limits], on synthetic rows and on
+a run of the pair basis whose casing moves freely (no contact), where the stress and the
+rotation are the k = 4 pair's, in closed form."""
 
 import json
 

@@ -988,40 +988,55 @@ def plot_energy_by_diameter(sweep: SweepResult, *, coincidences: Sequence = (),
     return fig
 
 
-def plot_stress(sweep: SweepResult, *, yields: dict) -> Figure:
-    """The largest axial fibre stress of the casing and of the blades (MPa) against the
-    speed, by motion class, over each run (top: mostly the starting pulse's) and over its
-    tail (bottom: the motion the verdict is about), with each structure's yield strength
-    (``yields``: Pa by part): above it, a linear elastic model does not describe the run."""
+def plot_stress(sweep: SweepResult, *, yields: dict, max_rotation: float | None = None
+                ) -> Figure:
+    """The linear range against the speed, by motion class: the largest von Mises stress of
+    the casing and of the disk (MPa) over each run (top left: mostly the starting pulse's)
+    and over its tail (top right: the motion the verdict is about), with each structure's
+    yield strength (``yields``: Pa by part); below, the same for the largest rotation (mrad)
+    against ``max_rotation`` (rad) where the sweep has rotations. Above a limit, a linear
+    elastic model with linear kinematics does not describe the run."""
     order = np.argsort(sweep.omega, kind="stable")
     omega = sweep.omega[order]
     motion = [sweep.motion[i] for i in order]
     parts = (("casing", "o", "0.2", "--"), ("disk", "s", "0.55", ":"))
+    rows = [("stress", 1e-6, "MPa", yields)]
+    if max_rotation is not None and np.isfinite(sweep.max_rotation_casing).any():
+        rows.append(("rotation", 1e3, "mrad", dict.fromkeys(("casing", "disk"),
+                                                            max_rotation)))
     with mpl.rc_context(_STYLE):
-        fig = _figure(7.0, 5.0)
-        axes = fig.subplots(2, 1, sharex=True)
-        for ax, kind, label in ((axes[0], "max", "peak over the run (MPa)"),
-                                (axes[1], "tail", "peak over the tail (MPa)")):
-            for part, marker, color, ls in parts:
-                val = getattr(sweep, f"{kind}_stress_{part}")[order] / 1e6
-                ax.plot(omega, val, color=color, lw=0.8, zorder=1)
-                for m in MOTIONS:
-                    sel = np.array([x == m for x in motion])
-                    if sel.any():
-                        ax.scatter(omega[sel], val[sel], s=22, marker=marker,
-                                   color=MOTION_COLORS[m], edgecolors="k", linewidths=0.4,
-                                   zorder=3)
-                ax.axhline(yields[part] / 1e6, color=color, lw=0.9, ls=ls, zorder=2)
-            ax.set_ylabel(label)
-            ax.set_ylim(bottom=0)
-        axes[1].set_xlabel(r"rotation speed $\Omega$ (rad/s)")
-        fig.suptitle("fibre stress: casing at its ring nodes, blades at their roots")
+        fig = _figure(7.5, 2.6 + 2.4 * len(rows))
+        axes = np.atleast_2d(fig.subplots(len(rows), 2, sharex=True))
+        for (what, scale, unit, limits), pair in zip(rows, axes, strict=True):
+            for ax, kind, label in ((pair[0], "max", "peak over the run"),
+                                    (pair[1], "tail", "peak over the tail")):
+                for part, marker, color, ls in parts:
+                    val = getattr(sweep, f"{kind}_{what}_{part}")[order] * scale
+                    ax.plot(omega, val, color=color, lw=0.8, zorder=1)
+                    for m in MOTIONS:
+                        sel = np.array([x == m for x in motion])
+                        if sel.any():
+                            ax.scatter(omega[sel], val[sel], s=22, marker=marker,
+                                       color=MOTION_COLORS[m], edgecolors="k",
+                                       linewidths=0.4, zorder=3)
+                    ax.axhline(limits[part] * scale, color=color, lw=0.9, ls=ls, zorder=2)
+                ax.set_title(f"{what}: {label}", fontsize=9)
+                ax.set_ylim(bottom=0)
+            pair[0].set_ylabel(f"{what} ({unit})")
+        for ax in axes[-1]:
+            ax.set_xlabel(r"rotation speed $\Omega$ (rad/s)")
+        fig.suptitle("the linear range: von Mises stress and rotation of each structure")
         handles = [mpl.lines.Line2D([], [], color=color, lw=0.8, marker=marker, ms=5,
                                     mfc="white", mec="k", label=f"{part}")
                    for part, marker, color, _ in parts]
         handles += [mpl.lines.Line2D([], [], color=color, lw=0.9, ls=ls,
                                      label=f"{part} yield {yields[part] / 1e6:.0f} MPa")
                     for part, _, color, ls in parts]
+        if len(rows) > 1:
+            handles[-2:] = [mpl.lines.Line2D(
+                [], [], color=color, lw=0.9, ls=ls, label=f"{part}: yield "
+                f"{yields[part] / 1e6:.0f} MPa, rotation {1e3 * max_rotation:.0f} mrad")
+                for part, _, color, ls in parts]
         handles += [mpl.lines.Line2D([], [], ls="none", marker="o", ms=5,
                                      color=MOTION_COLORS[m], label=m.replace("_", " "))
                     for m in MOTIONS if m in sweep.motion]

@@ -261,13 +261,20 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
                 "verdict; these bars say which waves carry the motion.",
                 post.plot_energy_by_diameter(sweep, coincidences=found))
     if _has_stress(sweep):
-        fig("Diagrams", "stress", "Peak stress",
-            "Largest axial fibre stress of each run, E (eps ± c kappa) from the beam elements' "
-            "strain and curvature: the casing at its ring nodes, the blades at their roots, "
-            "coloured by motion class, against each structure's yield strength ([limits]). "
-            "Above it the structure would have yielded: a linear elastic model does not "
-            "describe the run.",
-            post.plot_stress(sweep, yields=case.limits.yields))
+        beam = case.model.type != "fem"
+        fig("Diagrams", "stress", "The linear range: peak stress and rotation",
+            "Largest von Mises stress of each run ("
+            + ("the axial fibre stress E (eps ± c kappa) of the beam elements: the casing at "
+               "its ring nodes, the blades at their roots" if beam else
+               "plane stress at the boundary vertices: the casing's faces, the blades from "
+               "one element above the root") + ") and largest rotation of the material ("
+            + ("the sections'" if beam else "the infinitesimal rotation") + "), over the run "
+            "and over its tail, coloured by motion class, against each structure's yield "
+            "strength and the small-rotation limit ([limits]). Above them the structure "
+            "would have yielded, or its kinematics stopped being linear: the linear model "
+            "does not describe the run.",
+            post.plot_stress(sweep, yields=case.limits.yields,
+                             max_rotation=case.limits.max_rotation))
     if case.outputs.mode_shapes:
         magnify = 0.12  # largest displacement drawn, as a fraction of the outer radius
         for m in (disk, casing):
@@ -366,10 +373,10 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     notes[:0] = guard.warnings(setup) + ([] if sweep is None else guard.failure_warnings(
         sweep.omega, sweep.solver_failures, setup.method))
     if sweep is not None:  # the linear range, by the case's [limits]
-        from contact.limits import stress_warnings
+        from contact.limits import linear_range_warnings
 
-        notes[:0] = stress_warnings([r.summary() for r in sweep.rows()],
-                                     case.limits.yields)
+        notes[:0] = linear_range_warnings([r.summary() for r in sweep.rows()],
+                                          case.limits.yields, case.limits.max_rotation)
     from tqdm import tqdm
 
     study_map, map_notes = _load_map(case)

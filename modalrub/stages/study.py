@@ -52,6 +52,7 @@ from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
 from contact.engine import EngineError
+from contact.limits import LIMIT_FIELDS, field_unit
 from modalrub.checks import check_map_size, check_run_size
 from modalrub.errors import CaseError
 from modalrub.grids import check_map, grid_points
@@ -534,17 +535,14 @@ def map_csv(case_name: str, fragment: dict, *, header: bool = True) -> str:
     if header:
         w.writerow(["case", *keys, "omega_rad_s", "omega_rpm", "motion", "contact_fraction",
                     "tail_amplitude_m", "confidence", "critical_speed_analytic_rad_s",
-                    "reason", "gap_pattern", "force_pattern", "max_stress_casing_pa",
-                    "max_stress_disk_pa", "tail_stress_casing_pa", "tail_stress_disk_pa",
-                    "point"])
+                    "reason", "gap_pattern", "force_pattern",
+                    *(f"{k}_{field_unit(k)}" for k in LIMIT_FIELDS), "point"])
     for r in fragment["map"]:
         w.writerow([case_name, *(r[k] for k in keys), r["omega"], round(r["omega"] * _RPM, 3),
                     r["motion"], r["contact_fraction"], r["tail_amplitude"], r["confidence"],
                     r["critical_speed_analytic"], r["reason"], r.get("gap_pattern") or "",
                     r.get("force_pattern") or "",
-                    *("" if r.get(k) is None else r[k] for k in (
-                        "max_stress_casing", "max_stress_disk", "tail_stress_casing",
-                        "tail_stress_disk")), r["point"]])
+                    *("" if r.get(k) is None else r[k] for k in LIMIT_FIELDS), r["point"]])
     return buf.getvalue()
 
 

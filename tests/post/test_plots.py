@@ -372,6 +372,16 @@ def test_stress_panels_draw_the_peaks_tails_and_yield_strengths(sweep):
     assert tails[0].get_ydata() == pytest.approx(0.3 * peak / 1e6)
     levels = sorted(ln.get_ydata()[0] for ln in top.lines if len(ln.get_xdata()) == 2)
     assert levels == pytest.approx([345.0, 550.0])
+    assert len(fig.axes) == 2  # no rotations in the sweep: no rotation panels
+    # with rotations: a second row in mrad, the limit at its value
+    s = dataclasses.replace(s, max_rotation_casing=peak * 1e-9, max_rotation_disk=peak * 2e-9,
+                            tail_rotation_casing=peak * 5e-10, tail_rotation_disk=peak * 1e-10)
+    fig = post.plot_stress(s, yields={"casing": 345e6, "disk": 550e6}, max_rotation=0.1)
+    assert len(fig.axes) == 4
+    curves = [ln for ln in fig.axes[2].lines if len(ln.get_xdata()) == len(s)]
+    assert curves[1].get_ydata() == pytest.approx(peak * 2e-6)
+    levels = [ln.get_ydata()[0] for ln in fig.axes[3].lines if len(ln.get_xdata()) == 2]
+    assert levels == pytest.approx([100.0, 100.0])
 
 
 def test_spectrogram_finds_the_tones_and_draws_the_families():

@@ -72,6 +72,35 @@ def test_modes_files_feed_the_rom(coarse_case, summary):
     assert rom.info["casing.fit_residual"] < 1e-5  # interpolated between P2 face nodes
 
 
+def test_the_casing_pair_carries_the_thin_ring_stress_and_rotation(coarse_case, summary):
+    # the k-diameter ring mode v = A cos k theta is inextensional: its outer fibres carry
+    # sigma = E c (k^2 - 1) A / R^2 and its sections turn by psi = (k - 1/k) A / R
+    # (docs/model.md 3.5); the 2D model's von Mises stress and rotation at the boundary
+    # vertices, per metre of the pair's largest radial displacement at the contact face
+    from fem.stress import von_mises
+
+    disk, casing = (read_modes(p) for p in modes_stage.outputs(coarse_case))
+    c, k = coarse_case.casing, coarse_case.model.nodal_diameter
+    for m in (disk, casing):
+        assert m.stress_op.shape == (3 * m.stress_angles.size, m.ndof)
+        assert m.rotation_op.shape == (m.rotation_angles.size, m.ndof)
+    amplitude = np.abs(casing.radial_op @ casing.pair[:, 0]).max()
+    stress = von_mises(casing.stress_op @ casing.pair[:, 0]).max() / amplitude
+    rotation = np.abs(casing.rotation_op @ casing.pair[:, 0]).max() / amplitude
+    ring = c.young * (c.thickness / 2) * (k**2 - 1) / c.radius**2
+    assert stress / ring == pytest.approx(1.0, abs=0.02)
+    assert rotation * c.radius / (k - 1 / k) == pytest.approx(1.0, abs=0.02)
+    # the disk's points are on its blades, one element above the root and out to the tip
+    d = coarse_case.disk
+    r = disk.stress_radii
+    root = d.tip_radius - d.blade_length
+    assert r.min() >= root + coarse_case.fem.blade_mesh_size - 1e-12
+    assert r.max() > d.tip_radius - 0.01
+    # the blades' bending: the disk pair's largest stress is near their roots
+    vm = von_mises(disk.stress_op @ disk.pair[:, 0])
+    assert r[np.argmax(vm)] < root + 0.25 * d.blade_length
+
+
 def test_face_interpolation_reproduces_quadratics():
     """Edge shape functions reproduce polynomials of their degree in the edge coordinate."""
     n = 12

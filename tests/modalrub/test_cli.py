@@ -82,7 +82,8 @@ def test_show_json_and_csv(tmp_path, capsys):
     # the summary, and the linear range by the case's limits (none of these rows has a
     # stress: a summary written before they were)
     assert json.loads(capsys.readouterr().out) == {**summary, "limits": {
-        "yield_strength": {"casing": 345e6, "disk": 550e6}, "warnings": []}}
+        "yield_strength": {"casing": 345e6, "disk": 550e6}, "max_rotation": 0.1,
+        "warnings": []}}
     assert main(["show", "--csv", str(case), str(case)]) == 0
     table = list(csv.DictReader(io.StringIO(capsys.readouterr().out)))
     assert len(table) == 4  # two cases, one header

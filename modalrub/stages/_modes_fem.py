@@ -152,7 +152,13 @@ def _stress_points(name: str, case: Case, full) -> np.ndarray:
         return nodes
     d = case.disk
     radius = np.hypot(*full.points[nodes].T)
-    return nodes[radius >= d.tip_radius - d.blade_length + case.fem.blade_mesh_size]
+    on_blades = nodes[radius >= d.tip_radius - d.blade_length + case.fem.blade_mesh_size]
+    if not on_blades.size:
+        raise CaseError(case.path, "fem.blade_mesh_size", "expected less than "
+                        f"disk.blade_length = {d.blade_length:g} m (the blades' stress points "
+                        f"start one blade element above the root), got "
+                        f"{case.fem.blade_mesh_size:g}")
+    return on_blades
 
 
 def _families(sector, material, clamp, ks, count, progress) -> np.ndarray:

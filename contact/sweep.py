@@ -13,7 +13,9 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 import tempfile
+import time
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
@@ -334,10 +336,42 @@ def _finished(directory: Path, files, keys) -> tuple[dict[int, Row], dict]:
     return done, kept
 
 
+class _Lines:
+    """One line on stderr per finished speed, with the time so far and an estimate of the
+    time left (the mean of this run's speeds so far; the speeds kept from an interrupted run
+    cost nothing): the progress of a sweep where stderr is not a terminal."""
+
+    def __init__(self, total: int, kept: int):
+        self.total, self.done, self.kept = total, kept, kept
+        self.start = time.perf_counter()
+
+    def finished(self, omega: float, motion: str) -> None:
+        self.done += 1
+        elapsed = time.perf_counter() - self.start
+        left = self.total - self.done
+        estimate = f", about {_duration(elapsed / (self.done - self.kept) * left)} left" \
+            if left else ""
+        print(f"  simulate: {self.done}/{self.total} speeds, {omega:g} rad/s {motion} "
+              f"({_duration(elapsed)}{estimate})", file=sys.stderr, flush=True)
+
+
+def _duration(seconds: float) -> str:
+    """"42 s", "3 min 20 s", "1 h 05 min"."""
+    s = round(seconds)
+    if s < 60:
+        return f"{s} s"
+    if s < 3600:
+        return f"{s // 60} min {s % 60:02d} s"
+    return f"{s // 3600} h {s % 3600 // 60:02d} min"
+
+
 def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory: str | Path,
-              jobs: int = 1, progress: bool = False, engine=None, resume: str | None = None,
-              **extra) -> SweepResult:
+              jobs: int = 1, progress: bool | str = False, engine=None,
+              resume: str | None = None, **extra) -> SweepResult:
     """Run every speed, write the files into ``directory``, return the sweep.
+
+    ``progress``: True, a progress bar; "lines", a line on stderr per finished speed with an
+    estimate of the time left (where stderr is not a terminal); False, nothing.
 
     The runs go to ``engine`` (``contact.engine``; the results come back and are written
     here), by default a :class:`~contact.engine.LocalEngine` of ``jobs`` processes.
@@ -355,9 +389,10 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
     keys = _resume_keys(resume, face, settings, speeds, extra) if resume is not None else None
     done, record = _finished(directory, files, keys) if keys is not None else ({}, {})
     bar = None
-    if progress:
+    if progress is True:
         from tqdm import tqdm
         bar = tqdm(total=len(speeds), desc="simulate", unit="speed")
+    lines = _Lines(len(speeds), len(done)) if progress == "lines" else None
     own = engine is None
     if own:
         engine = LocalEngine(min(jobs, len(speeds)))
@@ -390,6 +425,8 @@ def run_sweep(face: ModalInterface, settings: RunSettings, speeds, *, directory:
                 rows[i] = row  # finished: written (and recorded), counted by Interrupted
                 if bar is not None:
                     bar.update()
+                if lines is not None:
+                    lines.finished(speeds[i], row.motion)
     except KeyboardInterrupt:  # Ctrl-C: the workers stopped, no sweep.npz written
         interrupted = True
         raise Interrupted(sum(r is not None for r in rows), len(speeds)) from None

@@ -20,7 +20,8 @@ What a run prints, on stdout: the case's name, then a line as each stage starts 
 ends (``modalrub.console``); a failure's message goes to stderr. When several cases run
 (``run_cases``), every line of a case, its stages' included, starts with the case's name
 instead (``paper-n22-k4:   run  simulate``), so that the lines of cases run side by side can be
-told apart; progress bars are then off, as they are when stderr is not a terminal.
+told apart; progress bars are then off. Where stderr is not a terminal, a sweep prints a
+line per finished speed instead, with an estimate of the time left.
 
 A failing stage is one line on stderr, and its class gives the run's exit status: an
 ``InputError`` (the stage refused its input) 2; a fault of the environment or of a stored file
@@ -159,7 +160,7 @@ def _uptodate(case: Case, stage: Stage, fingerprint: dict):
     return check
 
 
-def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: dict,
+def _action(case: Case, stage: Stage, jobs: int, progress: bool | str, fingerprint: dict,
             stderr, named: bool = True, scheduler: str | None = None):
     who = f"{case.name}: {stage.name}" if named else stage.name
     hook = sys.unraisablehook
@@ -202,7 +203,7 @@ def _action(case: Case, stage: Stage, jobs: int, progress: bool, fingerprint: di
         return TaskFailed(f"{who}: {err}")
 
 
-def _tasks(case: Case, *, jobs: int = 1, progress: bool = False,
+def _tasks(case: Case, *, jobs: int = 1, progress: bool | str = False,
            named: bool = True, scheduler: str | None = None) -> list[Task]:
     """The case's stages as doit tasks; ``named``: failure messages start with the case's
     name (not when every line already does); ``scheduler``: the Dask scheduler of the
@@ -379,12 +380,13 @@ def _selected(case: Case, until: str | None) -> list[str]:
 
 
 def run_case(case: Case, *, until: str | None = None, jobs: int = 1, force: bool = False,
-             progress: bool | None = None, prefix: str | None = None,
+             progress: bool | str | None = None, prefix: str | None = None,
              scheduler: str | None = None) -> int:
     """Bring one case up to date (to ``until``); returns 0 on success, 2 when a stage refused
     its input (an InputError), 1 on any other failure.
 
-    ``progress`` shows progress bars for long stages; by default when stderr is a terminal.
+    ``progress``: True, progress bars for long stages; "lines", a line per finished speed
+    of a sweep; False, neither; by default bars when stderr is a terminal, else lines.
     ``prefix`` starts every line the case's run prints, its stages' included, in place of
     the line with the case's name (module docstring). ``scheduler``: the address of a Dask
     scheduler for the sweep's and the study's runs (``contact.engine``).
@@ -398,10 +400,10 @@ def run_case(case: Case, *, until: str | None = None, jobs: int = 1, force: bool
 
 
 def _run_case(case: Case, *, until: str | None, jobs: int, force: bool,
-              progress: bool | None, named: bool = True,
+              progress: bool | str | None, named: bool = True,
               scheduler: str | None = None) -> int:
-    if progress is None:
-        progress = sys.stderr.isatty()
+    if progress is None:  # bars on a terminal, else a line per finished speed
+        progress = True if sys.stderr.isatty() else "lines"
     selected = _selected(case, until)
     if named:
         print(f"{case.name}:", flush=True)

@@ -1,13 +1,14 @@
 """Reading a case: a case.toml file (:func:`load_case`) or its text (:func:`parse_case`) into a
 validated :class:`~modalrub.schema.Case`, every problem a ``modalrub.errors.CaseError`` that
-names the file, the key and what was expected.
+names the file, the key and what was expected; and writing one (:func:`case_text`).
 """
 
 from __future__ import annotations
 
+import json
 import stat
 import tomllib
-from dataclasses import fields
+from dataclasses import MISSING, fields
 from pathlib import Path
 from typing import Any, get_type_hints
 
@@ -16,7 +17,7 @@ from modalrub.errors import CaseError
 from modalrub.grids import check_grid_values, grid_points
 from modalrub.schema import SECTIONS, Case, expected
 
-__all__ = ["MAX_CASE_FILE", "load_case", "parse_case"]
+__all__ = ["MAX_CASE_FILE", "case_text", "load_case", "parse_case"]
 
 
 def _grid_table(path, dotted: str, value: Any, meta: dict) -> tuple:
@@ -110,3 +111,38 @@ def load_case(path: str | Path) -> Case:
         raise CaseError(path, "", f"cannot read: {err}") from None
     return parse_case(text, path)
 
+
+def _toml(value) -> str:
+    """A checked value as TOML: floats to the last digit (repr), so that the file reads back
+    to the same case."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return json.dumps(value)  # a TOML basic string
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, tuple):
+        return "[" + ", ".join(_toml(v) for v in value) + "]"
+    return str(value)
+
+
+def case_text(case: Case, *, header: str = "") -> str:
+    """The case as case.toml text: every key that differs from its default, section by
+    section (:func:`parse_case` reads it back to the same case). ``header``: comment lines
+    to put first."""
+    lines = [f"# {line}" if line else "#" for line in header.splitlines()]
+    for name, cls in SECTIONS.items():
+        section = getattr(case, name)
+        changed = [(f.name, getattr(section, f.name)) for f in fields(cls)
+                   if getattr(section, f.name) != _default(f)]
+        table = [(k, v) for k, v in changed if k != "grid"]
+        if table:
+            lines += ["", f"[{name}]"] + [f"{k} = {_toml(v)}" for k, v in table]
+        if name == "study" and case.study.grid:
+            lines += ["", "[study.grid]"] + [f"{json.dumps(k)} = {_toml(tuple(v))}"
+                                             for k, v in case.study.grid]
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def _default(f):
+    return f.default_factory() if f.default is MISSING else f.default

@@ -245,7 +245,7 @@ def compute(case: Case, *, progress: bool = False) -> tuple[StructureModes, Stru
 def _bar(progress: bool):
     """desc -> a progress wrapper of an iterable of nodal diameters (or None)."""
     def make(desc):
-        if not progress:
+        if progress is not True:  # bars on a terminal only
             return None
         from tqdm import tqdm
         return lambda it: tqdm(it, desc=desc, unit="k")

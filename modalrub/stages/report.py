@@ -383,7 +383,7 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     notes += map_notes
     total = _image_count(case, sweep, histories)
     with tqdm(total=total + (study_map is not None), desc="report", unit="figure",
-              disable=not progress) as bar:
+              disable=progress is not True) as bar:
         images = _images(case, disk, casing, results, sweep, histories, tick=bar.update)
         assert len(images) == total, "_image_count is out of step with _images"
         if study_map is not None:  # after the diagrams and the sweep

@@ -337,7 +337,7 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
         engine = open_engine(scheduler=scheduler, jobs=jobs)
     engine_name = _engine_name(engine, scheduler)
     bar = None
-    if progress:
+    if progress is True:  # a bar on a terminal (a map's runs are too many for a line each)
         from tqdm import tqdm
         bar = tqdm(total=0, desc="study", unit="run")
     pending: dict = {}  # future -> ("structure", key, case) or ("run", combo, speed, key)

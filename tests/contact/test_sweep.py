@@ -345,3 +345,21 @@ def test_an_interrupted_sweep_goes_on_where_it_stopped(tmp_path, face):
     damaged = Counting()
     assert run(damaged).rows() == whole.rows()
     assert damaged.submitted == [speeds[3]]
+
+
+def test_progress_lines_estimate_the_time_left_from_this_runs_speeds(monkeypatch, capsys):
+    # four speeds, one kept from an interrupted run (free): after 10 s for one speed, two
+    # are left, 20 s; the last line has no estimate
+    from contact import sweep as sw
+
+    clock = iter([0.0, 10.0, 16.0, 30.0])
+    monkeypatch.setattr(sw.time, "perf_counter", lambda: next(clock))
+    lines = sw._Lines(total=4, kept=1)
+    lines.finished(330.0, "sustained")
+    lines.finished(335.0, "damped")
+    lines.finished(340.0, "divergent")
+    assert capsys.readouterr().err.splitlines() == [
+        "  simulate: 2/4 speeds, 330 rad/s sustained (10 s, about 20 s left)",
+        "  simulate: 3/4 speeds, 335 rad/s damped (16 s, about 8 s left)",
+        "  simulate: 4/4 speeds, 340 rad/s divergent (30 s)"]
+    assert [sw._duration(s) for s in (42, 200, 3900)] == ["42 s", "3 min 20 s", "1 h 05 min"]

@@ -336,10 +336,14 @@ def test_ctrl_c_stops_the_workers_and_exits_130_in_one_line(tmp_path):
             os.killpg(proc.pid, signal.SIGKILL)
     assert time.monotonic() - sent < 15
     assert proc.returncode == 130
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("modalrub: interrupted after "), lines
-    done = int(lines[0].split("after ")[1].split(" of ")[0])
-    assert 1 <= done < 6 and " of 6 speeds;" in lines[0]
+    # stderr is not a terminal: a line per finished speed, then the one line of the stop
+    *finished, last = [line.strip() for line in err.strip().splitlines()]
+    assert last.startswith("modalrub: interrupted after "), last
+    done = int(last.split("after ")[1].split(" of ")[0])
+    assert 1 <= done < 6 and " of 6 speeds;" in last
+    # (the stop may fall between a speed's record and its line)
+    assert done - 1 <= len(finished) <= done and all(
+        line.startswith(f"simulate: {n}/6 speeds, ") for n, line in enumerate(finished, 1))
     assert not (sim / "sweep.npz").exists()
     # nothing of the group runs on (a stopped worker may stay a zombie until it is reaped)
     def alive():

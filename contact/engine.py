@@ -40,6 +40,7 @@ import logging
 import multiprocessing
 import os
 import signal
+import sys
 import time
 import warnings
 from concurrent.futures.process import BrokenProcessPool
@@ -183,6 +184,27 @@ class _Deferred(cf.Future):
             self.set_exception(err)
 
 
+@contextlib.contextmanager
+def _main_not_rerun():
+    """Workers that start meanwhile do not run the main script again. multiprocessing runs a
+    script's top level in every worker it starts (as ``__mp_main__``): a script that calls
+    ``modalrub.Case.run`` without an ``if __name__ == "__main__":`` guard would run again in
+    each, and code read from stdin cannot be found there. The tasks need only the package's
+    modules. A main module run with ``-m`` (``__spec__`` set) is imported by name and
+    left as it is."""
+    main = sys.modules.get("__main__")
+    path = None if main is None or getattr(main, "__spec__", None) is not None else \
+        getattr(main, "__file__", None)
+    if path is None:
+        yield
+        return
+    del main.__file__
+    try:
+        yield
+    finally:
+        main.__file__ = path
+
+
 class LocalEngine:
     """Tasks in this process (``jobs`` = 1) or in ``jobs`` worker processes of this machine."""
 
@@ -221,9 +243,10 @@ class LocalEngine:
                 max_workers=self.jobs, mp_context=multiprocessing.get_context("forkserver"),
                 initializer=_start_worker, initargs=(self._shared,))
         try:
-            if any(isinstance(a, _Shared) for a in args):
-                return self._pool.submit(_with_shared, fn, args)
-            return self._pool.submit(fn, *args)
+            with _main_not_rerun():  # a submit may start a worker
+                if any(isinstance(a, _Shared) for a in args):
+                    return self._pool.submit(_with_shared, fn, args)
+                return self._pool.submit(fn, *args)
         except BrokenProcessPool as err:  # it broke while idle: wait_any starts a new one
             broken = cf.Future()
             broken.set_exception(err)
@@ -357,12 +380,13 @@ class DaskEngine:
                 previous = signal.signal(signal.SIGINT, signal.SIG_IGN) \
                     if _main_thread() else None
                 try:
-                    self._cluster = distributed.LocalCluster(
-                        n_workers=max(1, int(jobs)), threads_per_worker=1, processes=True,
-                        host="127.0.0.1", dashboard_address=None,
-                        # a task's error reaches the caller, which names it: not the
-                        # workers' dumps of it too
-                        silence_logs=logging.CRITICAL, memory_limit=0)
+                    with _main_not_rerun():  # the nannies start their workers here
+                        self._cluster = distributed.LocalCluster(
+                            n_workers=max(1, int(jobs)), threads_per_worker=1,
+                            processes=True, host="127.0.0.1", dashboard_address=None,
+                            # a task's error reaches the caller, which names it: not the
+                            # workers' dumps of it too
+                            silence_logs=logging.CRITICAL, memory_limit=0)
                 finally:
                     if previous is not None:
                         signal.signal(signal.SIGINT, previous)

@@ -77,3 +77,29 @@ def test_run_then_results_and_stale_results_refused(tmp_path):
         stale.results()
     assert stale.results(allow_stale=True).rows == res.rows
     assert isinstance(case.spec, Spec)
+
+
+def test_a_script_without_a_main_guard_runs_once_with_workers(tmp_path):
+    # multiprocessing runs a script's top level again in every worker it starts; the
+    # engines start theirs without it (contact.engine._main_not_rerun), so a script that
+    # calls run(jobs=2) unguarded runs once, with the local pool and with Dask's
+    import subprocess
+    import sys
+
+    (tmp_path / "base").mkdir()
+    (tmp_path / "base" / "case.toml").write_text(CHEAP)
+    script = tmp_path / "script.py"
+    script.write_text(
+        "import modalrub\n"
+        "print('top level', flush=True)\n"
+        "case = modalrub.Case.load('base')\n"
+        "case.run(until='simulate', jobs=2)\n"
+        "study = case.with_values({}, 'study', grid={'contact.friction': [0.0, 0.5]})\n"
+        "study.run(until='study', jobs=2)\n"
+        "print(len(case.results().rows), len(study.results().map), flush=True)\n")
+    done = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert lines.count("top level") == 1
+    assert lines[-1] == "3 6"

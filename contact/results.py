@@ -418,8 +418,9 @@ class Row:
     PATTERNS = ("gap_pattern", "force_pattern", "energy_pattern", "family_pattern")
     # the fields summary.json's "sweep" rows hold, in their order
     SUMMARY = ("omega", "motion", "max_amplitude_casing", "max_amplitude_disk",
-               "tail_amplitude", "contact_fraction", "confidence", "reason", "solver_failures",
-               "revolutions", "gap_harmonic", *PATTERNS, *LIMITS, "tail_energy_nd")
+               "tail_amplitude", "growth_rate", "contact_fraction", "confidence", "reason",
+               "solver_failures", "revolutions", "gap_harmonic", *PATTERNS, *LIMITS,
+               "tail_energy_nd")
 
     def __post_init__(self):
         if self.motion not in MOTIONS or self.confidence not in CONFIDENCES:

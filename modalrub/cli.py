@@ -110,8 +110,9 @@ def _fmt(value, spec=".2f", missing="-"):
 
 _RPM = 60.0 / (2.0 * math.pi)  # rpm per rad/s
 _HZ = 1.0 / (2.0 * math.pi)  # Hz per rad/s
-_CSV_COLUMNS = ("omega", "motion", "tail_amplitude", "contact_fraction",
-                "max_amplitude_casing", "max_amplitude_disk", "confidence", "reason",
+_CSV_COLUMNS = ("omega", "omega_ratio", "motion", "tail_amplitude", "growth_rate",
+                "contact_fraction", "max_amplitude_casing", "max_amplitude_disk", "confidence",
+                "reason",
                 "revolutions", "kick_low", "kick_high", "rub_share", "rub_members",
                 "gap_harmonic", "gap_pattern", "force_pattern", "energy_pattern",
                 "family_pattern", *LIMIT_FIELDS)
@@ -148,8 +149,9 @@ def _sweep_csv(case_name: str, summary: dict) -> str:
     """The sweep rows as CSV: the case, the speed in rad/s and rpm, then _CSV_COLUMNS (SI)."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["case", "omega_rad_s", "omega_rpm", "motion", "tail_amplitude_m",
-                "contact_fraction", "max_amplitude_casing_m", "max_amplitude_disk_m",
+    w.writerow(["case", "omega_rad_s", "omega_rpm", "omega_ratio", "motion",
+                "tail_amplitude_m", "growth_rate_1_s", "contact_fraction",
+                "max_amplitude_casing_m", "max_amplitude_disk_m",
                 "confidence", "reason", "revolutions", "kick_low_clearances",
                 "kick_high_clearances", "rub_share", "rub_members", "gap_harmonic",
                 "gap_pattern", "force_pattern", "energy_pattern", "family_pattern",
@@ -174,7 +176,8 @@ _MAYBE_TABLE = ("two lists of numbers of one length, or null", lambda v: v is No
     len(v[0]) == len(v[1])))
 # what show and show --csv read of summary.json, by key (sweep rows, "basis", "verdicts")
 _SUMMARY_NUMBERS = ("critical_speed_analytic", "omega_c", "omega_bd")
-_ROW_KEYS = {"omega": _NUMBER, "motion": _TEXT, "contact_fraction": _NUMBER,
+_ROW_KEYS = {"omega": _NUMBER, "omega_ratio": _MAYBE_NUMBER, "growth_rate": _MAYBE_NUMBER,
+             "motion": _TEXT, "contact_fraction": _NUMBER,
              "confidence": _TEXT, "tail_amplitude": _NUMBER, "max_amplitude_casing": _NUMBER,
              "max_amplitude_disk": _NUMBER, "reason": _TEXT, "revolutions": _NUMBER,
              "kick_low": _MAYBE_NUMBER, "kick_high": _MAYBE_NUMBER,
@@ -195,7 +198,8 @@ _MAP_COUNTS = ("combinations", "runs", "equivalent_runs", "computed", "cached")
 _MAP_ROW_KEYS = {"omega": _NUMBER, "motion": _TEXT, "contact_fraction": _NUMBER,
                  "tail_amplitude": _NUMBER, "confidence": _TEXT,
                  "critical_speed_analytic": _MAYBE_NUMBER, "reason": _TEXT, "point": _TEXT}
-_MAP_ROW_OPTIONAL = dict.fromkeys(LIMIT_FIELDS, _MAYBE_NUMBER)
+_MAP_ROW_OPTIONAL = dict.fromkeys(("omega_ratio", "growth_rate", *LIMIT_FIELDS),
+                                  _MAYBE_NUMBER)
 _VERDICT_REQUIRED = {"unchecked": ("cheap", "reason"), "direct": ("cheap", "reference"),
                      "checked": ("cheap", "reference", "checked", "disagreed", "tolerance",
                                  "escalated")}

@@ -171,7 +171,9 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False,
     lines = guard.sweep_warnings(sweep.omega, sweep.solver_failures, sweep.info)
     for line in lines:  # the atlas's failing regions, and the solver's failures
         print(line, file=sys.stderr)
-    out = {"sweep": [r.summary() for r in sweep.rows()],
+    # each row's speed in critical units too, Omega / Omega_ct (the k pair's, analytic)
+    rows = [dict(r.summary(), omega_ratio=r.omega / face.critical_speed) for r in sweep.rows()]
+    out = {"sweep": rows,
            "critical_speed_numerical": sweep.critical_speed_numerical,
            "warnings": lines,
            # what the sweep was computed with, for show (the case may change after)

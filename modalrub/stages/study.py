@@ -475,9 +475,11 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
     for c in combos:
         for u in sorted(c.known):
             r, point = c.rows[u]
-            rows.append({**c.values, "omega": u * c.scale, "motion": r.motion,
+            rows.append({**c.values, "omega": u * c.scale,
+                         "omega_ratio": u * c.scale / c.critical, "motion": r.motion,
                          "contact_fraction": r.contact_fraction,
-                         "tail_amplitude": r.tail_amplitude, "confidence": r.confidence,
+                         "tail_amplitude": r.tail_amplitude, "growth_rate": r.growth_rate,
+                         "confidence": r.confidence,
                          "critical_speed_analytic": c.critical, "reason": r.reason,
                          "solver_failures": r.solver_failures,
                          "gap_pattern": r.gap_pattern, "force_pattern": r.force_pattern,
@@ -526,6 +528,11 @@ def _engine_name(engine, scheduler) -> str:
     return f"local ({getattr(engine, 'workers', 1)} processes)"
 
 
+def _maybe(value):
+    """A CSV cell: the value, or empty where a record written before it lacks it."""
+    return "" if value is None else value
+
+
 def map_csv(case_name: str, fragment: dict, *, header: bool = True) -> str:
     """The map rows as CSV: the case, the varied keys, the speed in rad/s and rpm, then the
     motion and the run's numbers (SI)."""
@@ -533,13 +540,15 @@ def map_csv(case_name: str, fragment: dict, *, header: bool = True) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     if header:
-        w.writerow(["case", *keys, "omega_rad_s", "omega_rpm", "motion", "contact_fraction",
-                    "tail_amplitude_m", "confidence", "critical_speed_analytic_rad_s",
+        w.writerow(["case", *keys, "omega_rad_s", "omega_rpm", "omega_ratio", "motion",
+                    "contact_fraction", "tail_amplitude_m", "growth_rate_1_s", "confidence",
+                    "critical_speed_analytic_rad_s",
                     "reason", "gap_pattern", "force_pattern",
                     *(f"{k}_{field_unit(k)}" for k in LIMIT_FIELDS), "point"])
     for r in fragment["map"]:
         w.writerow([case_name, *(r[k] for k in keys), r["omega"], round(r["omega"] * _RPM, 3),
-                    r["motion"], r["contact_fraction"], r["tail_amplitude"], r["confidence"],
+                    _maybe(r.get("omega_ratio")), r["motion"], r["contact_fraction"],
+                    r["tail_amplitude"], _maybe(r.get("growth_rate")), r["confidence"],
                     r["critical_speed_analytic"], r["reason"], r.get("gap_pattern") or "",
                     r.get("force_pattern") or "",
                     *("" if r.get(k) is None else r[k] for k in LIMIT_FIELDS), r["point"]])

@@ -165,3 +165,7 @@ def test_a_map_carries_the_stresses_and_warns_per_combination(tmp_path, capsys):
     assert main(["show", str(tmp_path), "--csv"]) == 0
     table = list(csv.DictReader(io.StringIO(capsys.readouterr().out)))
     assert len(table) == 6 and all(float(r["max_stress_casing_pa"]) > 1e6 for r in table)
+    # the speed in critical units and the envelope's growth rate, per run
+    assert all(float(r["omega_ratio"]) == pytest.approx(
+        float(r["omega_rad_s"]) / float(r["critical_speed_analytic_rad_s"])) and
+        r["growth_rate_1_s"] != "" for r in table)

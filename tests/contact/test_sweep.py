@@ -98,12 +98,16 @@ def test_paper_case_end_to_end(tmp_path):
     json.dumps(out)
     assert [row["omega"] for row in out["sweep"]] == [300.0, 345.0]
     for row in out["sweep"]:
-        assert set(row) == {"omega", "motion", "max_amplitude_casing", "max_amplitude_disk",
+        assert set(row) == {"omega", "omega_ratio", "growth_rate", "motion",
+                            "max_amplitude_casing", "max_amplitude_disk",
                             "contact_fraction", "tail_amplitude", "confidence", "reason",
                             "solver_failures", "revolutions", "gap_harmonic", "gap_pattern",
                             "force_pattern", *LIMIT_FIELDS, "energy_pattern",
-                            "family_pattern",
-                            "tail_energy_nd"}
+                            "family_pattern", "tail_energy_nd"}
+        # the speed in critical units: Omega / Omega_ct of the k pairs, (omega_c + omega_bd) / k
+        # (docs/model.md 1), 343.6 rad/s
+        ct = (face.pair_omega.sum()) / face.k
+        assert row["omega_ratio"] == pytest.approx(row["omega"] / ct, rel=1e-12)
         # the tail's modal energy by structure and nodal diameter: the pattern names the
         # leading groups ("casing ND 2 (61%), ..."), each a share of the table's total
         casing, disk = row["tail_energy_nd"]

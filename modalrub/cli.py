@@ -310,10 +310,12 @@ def _cmd_show(args) -> int:
     from rom.files import DamagedFileError
 
     header, code = True, 0
+    data = args.json or args.csv or args.map_csv  # stdout is data
+    maps: list = []  # --map-csv: (case, summary), written once all are read (one header)
     for case in _load_all(args.case):
         path = driver.summary_path(case)
         if not path.is_file():
-            if args.json or args.csv:  # stdout is data: say it on stderr, and fail
+            if data:  # stdout is data: say it on stderr, and fail
                 print(f"modalrub: {case.name}: no results yet (run: modalrub run "
                       f"{case.directory})", file=sys.stderr)
                 code = 1
@@ -350,14 +352,17 @@ def _cmd_show(args) -> int:
         if stale:
             note = f"{case.name}: stale results, computed before the case or the code changed " \
                 f"({_stale_text(stale)}); modalrub run {case.directory} brings them up to date"
-            if args.csv:  # stdout is the table
+            if data:  # stdout is the table
                 print(f"modalrub: warning: {note}", file=sys.stderr)
+        if args.map_csv:
+            if "map" in s and "study" in s:
+                maps.append((case, s))
+            else:
+                print(f"modalrub: {case.name}: no study map (run: modalrub run "
+                      f"{case.directory} --set KEY=V1,V2 or a [study.grid])", file=sys.stderr)
+                code = 1
+            continue
         if args.csv:
-            if "map" in s and "study" in s:  # a map: its own columns, a header per case
-                from modalrub.stages.study import map_csv
-
-                print(map_csv(case.name, s), end="")
-                continue
             if "sweep" not in s:  # modes only (run --until rom): no rows to give
                 print(f"modalrub: {case.name}: no sweep yet (run: modalrub run "
                       f"{case.directory})", file=sys.stderr)
@@ -483,6 +488,12 @@ def _cmd_show(args) -> int:
         report = case.out / "report" / "index.html"
         if report.is_file() and s.get("stages", {}).get("report") == "up to date":
             print(f"  report: {report}" + (" (stale, as above)" if "report" in stale else ""))
+    if maps:  # one header: the keys of every map, in the order met
+        from modalrub.stages.study import map_csv
+
+        keys = list(dict.fromkeys(k for _, s in maps for k in s["study"]["keys"]))
+        for n, (case, s) in enumerate(maps):
+            print(map_csv(case.name, s, header=n == 0, keys=keys), end="")
     return code
 
 
@@ -726,8 +737,11 @@ def _parser() -> argparse.ArgumentParser:
     form.add_argument("--json", action="store_true",
                       help="the summary as JSON, one object per case and line")
     form.add_argument("--csv", action="store_true",
-                      help="the speed sweeps as CSV (SI units, speeds also in rpm); for a case "
-                           "with a study, its map (out/map.csv)")
+                      help="the speed sweeps as CSV, one header for every case (SI units, "
+                           "speeds also in rpm and in Omega/Omega_ct)")
+    form.add_argument("--map-csv", action="store_true",
+                      help="the studies' maps as CSV, one header for every case (a column "
+                           "per key any of them varies; out/map.csv is a case's own)")
     w.set_defaults(func=_cmd_show)
 
     e = sub.add_parser("export", help="ParaView files of the results",

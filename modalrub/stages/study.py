@@ -533,10 +533,12 @@ def _maybe(value):
     return "" if value is None else value
 
 
-def map_csv(case_name: str, fragment: dict, *, header: bool = True) -> str:
+def map_csv(case_name: str, fragment: dict, *, header: bool = True,
+            keys: list[str] | None = None) -> str:
     """The map rows as CSV: the case, the varied keys, the speed in rad/s and rpm, then the
-    motion and the run's numbers (SI)."""
-    keys = fragment["study"]["keys"]
+    motion and the run's numbers (SI). ``keys``: the key columns (default: the map's own;
+    a key the map does not vary is an empty cell), so that several maps share one header."""
+    keys = fragment["study"]["keys"] if keys is None else keys
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     if header:
@@ -546,7 +548,8 @@ def map_csv(case_name: str, fragment: dict, *, header: bool = True) -> str:
                     "reason", "gap_pattern", "force_pattern",
                     *(f"{k}_{field_unit(k)}" for k in LIMIT_FIELDS), "point"])
     for r in fragment["map"]:
-        w.writerow([case_name, *(r[k] for k in keys), r["omega"], round(r["omega"] * _RPM, 3),
+        w.writerow([case_name, *(_maybe(r.get(k)) for k in keys), r["omega"],
+                    round(r["omega"] * _RPM, 3),
                     _maybe(r.get("omega_ratio")), r["motion"], r["contact_fraction"],
                     r["tail_amplitude"], _maybe(r.get("growth_rate")), r["confidence"],
                     r["critical_speed_analytic"], r["reason"], r.get("gap_pattern") or "",

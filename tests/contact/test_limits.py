@@ -162,7 +162,7 @@ def test_a_map_carries_the_stresses_and_warns_per_combination(tmp_path, capsys):
     assert "warning: at contact.friction = 0.5: the casing's peak stress passes its " \
         "yield strength (1 MPa, limits.casing_yield_strength) at 3 of 3 speeds (320-360 " \
         "rad/s)" in out
-    assert main(["show", str(tmp_path), "--csv"]) == 0
+    assert main(["show", str(tmp_path), "--map-csv"]) == 0
     table = list(csv.DictReader(io.StringIO(capsys.readouterr().out)))
     assert len(table) == 6 and all(float(r["max_stress_casing_pa"]) > 1e6 for r in table)
     # the speed in critical units and the envelope's growth rate, per run

@@ -265,6 +265,53 @@ def test_show_after_a_run_with_a_grid_set_on_the_command_line_is_not_stale(tmp_p
     assert "stale" not in capsys.readouterr().err
 
 
+def test_csv_streams_have_one_header_each_sweeps_and_maps_apart(tmp_path, capsys):
+    # --csv: every case's sweep under one header; --map-csv: every map under one header
+    # whose key columns are those of all the maps (a key one map does not vary: empty)
+    import csv
+    import io
+    import json
+
+    row = {"omega": 330.0, "motion": "sustained", "contact_fraction": 0.5,
+           "confidence": "high", "tail_amplitude": 0.01, "max_amplitude_casing": 0.02,
+           "max_amplitude_disk": 0.003, "reason": "", "revolutions": 200.0}
+
+    def summary(keys, values):
+        study = {"keys": keys, "combinations": 1, "runs": 1, "equivalent_runs": 1,
+                 "computed": 1, "cached": 0, "engine": "local", "speed_unit": "rad/s",
+                 "adaptive": False, "refine_tolerance": 1.0}
+        point = {**dict(zip(keys, values, strict=True)), "omega": 330.0, "motion": "damped",
+                 "contact_fraction": 0.0, "tail_amplitude": 1e-6, "confidence": "high",
+                 "critical_speed_analytic": 343.6, "reason": "", "point": "p"}
+        return {"sweep": [row], "study": study, "map": [point]}
+
+    cases = []
+    for name, keys, values in (("a", ["contact.friction"], [0.5]),
+                               ("b", ["disk.curvature", "contact.friction"], [0.8, 0.1])):
+        d = tmp_path / name
+        (d / "out").mkdir(parents=True)
+        (d / "case.toml").write_text("")
+        (d / "out" / "summary.json").write_text(json.dumps(summary(keys, values)))
+        cases.append(str(d))
+    assert main(["show", "--csv", *cases]) == 0
+    text = capsys.readouterr().out
+    assert text.count("omega_rad_s") == 1
+    assert [r["case"] for r in csv.DictReader(io.StringIO(text))] == ["a", "b"]
+    assert main(["show", "--map-csv", *cases]) == 0
+    text = capsys.readouterr().out
+    assert text.splitlines()[0].startswith("case,contact.friction,disk.curvature,omega_rad_s,")
+    table = list(csv.DictReader(io.StringIO(text)))
+    assert [(r["case"], r["contact.friction"], r["disk.curvature"]) for r in table] == [
+        ("a", "0.5", ""), ("b", "0.1", "0.8")]
+    # a case without a map: named on stderr, exit 1, the others given
+    (tmp_path / "c" / "out").mkdir(parents=True)
+    (tmp_path / "c" / "case.toml").write_text("")
+    (tmp_path / "c" / "out" / "summary.json").write_text(json.dumps({"sweep": [row]}))
+    assert main(["show", "--map-csv", cases[0], str(tmp_path / "c")]) == 1
+    out, err = capsys.readouterr()
+    assert "c: no study map" in err and out.count("\na,") == 1
+
+
 def test_kick_ensemble_in_summary_show_csv_and_refused_with_a_grid(tmp_path):
     # study.kick = "ensemble": each speed's row carries the share of its five kicks that
     # interact (contact.sweep.KickEnsemble), which show and show --csv print; a map refuses it

@@ -332,7 +332,8 @@ def test_a_summary_with_a_bad_key_is_one_line_and_the_other_cases_are_shown(tmp_
     (d / "out").mkdir(parents=True)
     (d / "case.toml").write_text("")
     (d / "out" / "summary.json").write_text(json.dumps(dict(good, study=study, map=[point])))
-    assert main(["show", str(d)]) == 0 and main(["show", "--csv", str(d)]) == 0
+    assert main(["show", str(d)]) == 0 and main(["show", "--csv", str(d)]) == 0 and \
+        main(["show", "--map-csv", str(d)]) == 0
     assert "map over contact.friction (1 combinations" in capsys.readouterr().out
 
 

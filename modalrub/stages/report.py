@@ -278,7 +278,8 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
     if case.outputs.mode_shapes:
         magnify = 0.12  # largest displacement drawn, as a fraction of the outer radius
         for m in (disk, casing):
-            img = post.render_pair(m, amplification=magnify)
+            png = _rendered(case, m, f"pair-{magnify!r}",
+                            lambda m=m: _png(post.render_pair(m, amplification=magnify)))
             add(post.ReportImage(
                 group="Mode shapes", key=f"shape-{m.name}",
                 title=f"{'Bladed disk' if m.name == 'disk' else 'Casing'}, k = {m.k} pair",
@@ -286,7 +287,7 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
                         "displacement magnitude over its maximum) over the undeformed outline "
                         "(grey); thin lines are the k nodal diameters. The displacement is "
                         f"magnified to {magnify:.0%} of the outer radius.",
-                data=_png(img)))
+                data=png))
     if case.outputs.animations:
         for m in (disk, casing):
             add(post.ReportImage(
@@ -295,7 +296,7 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
                 caption="Mode 1 cos(ωt) + mode 2 sin(ωt) over one period "
                         f"({2 * np.pi / m.omega[0] * 1e3:.2f} ms); the pattern turns by "
                         "one wavelength, 2π/k.",
-                data=post.render_travelling_wave(m)))
+                data=_rendered(case, m, "wave", lambda m=m: post.render_travelling_wave(m))))
     for h, tag, _why in histories:
         omega = h.omega
         group = _history_group(h, tag)
@@ -334,6 +335,34 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
 
 def _history_group(h, tag: str) -> str:
     return f"Time histories at Ω = {h.omega:.2f} rad/s ({tag})"
+
+
+# the 3D renders of the mode shapes, kept between runs: they cost most of the report and
+# change only with the modes and the code that draws them
+_RENDERS = ".renders"
+
+
+def _rendered(case: Case, m: StructureModes, what: str, make) -> bytes:
+    """``make()``'s image bytes for the structure ``m``, from out/report/.renders/ when the
+    same modes file was drawn by the same code (post/shapes.py) before, else drawn and kept
+    (the oldest kept renders of other modes are dropped)."""
+    from rom.files import content_digest, file_digest
+
+    source = Path(__file__).resolve().parents[2] / "post" / "shapes.py"
+    modes_file = next(p for p in modes.outputs(case) if p.stem == m.name)
+    key = content_digest(file_digest(modes_file).encode(), source.read_bytes(),
+                         what.encode())
+    where = case.out / "report" / _RENDERS
+    path = where / f"{m.name}-{what}-{key}.bin"
+    if path.is_file():
+        return path.read_bytes()
+    data = make()
+    where.mkdir(parents=True, exist_ok=True)
+    for old in where.glob(f"{m.name}-{what}-*.bin"):  # other modes' renders of this image
+        old.unlink(missing_ok=True)
+    with atomic_path(path) as tmp:
+        Path(tmp).write_bytes(data)
+    return data
 
 
 def _png(image) -> bytes:

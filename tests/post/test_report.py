@@ -254,3 +254,39 @@ def test_history_speeds_pick_the_onset_and_the_worst():
     chosen = post.history_speeds(still, 3, critical_speed=300.0)
     assert [still.omega[i] for i, _, _ in chosen] == [300, 310, 370]
     assert [tag for _, tag, _ in chosen] == ["nearest Ωct", "near Ωct", "worst"]
+
+
+@pytest.mark.slow
+def test_the_mode_shape_renders_are_kept_until_the_modes_change(tmp_path, monkeypatch):
+    # the report draws the 3D mode shapes once per modes file (and drawing code): a second
+    # report with the same modes takes them from out/report/.renders and embeds the same
+    # bytes; new modes are drawn again
+    from tests.post.synthetic import make_casing
+
+    case = load_case(write_case(tmp_path, sweep=False))
+    report.run(case)
+    first = (case.out / "report" / "index.html").read_text()
+    kept = sorted(p.name for p in (case.out / "report" / ".renders").iterdir())
+    assert len(kept) == 4  # the pair and the wave of each structure
+
+    def drawn(*args, **kwargs):
+        raise AssertionError("drawn again")
+
+    monkeypatch.setattr(post, "render_pair", drawn)
+    monkeypatch.setattr(post, "render_travelling_wave", drawn)
+    report.run(case)
+    images = re.findall(r'<img src="([^"]+)"', (case.out / "report" / "index.html").read_text())
+    assert set(re.findall(r'<img src="([^"]+)"', first)) == set(images)
+    # other casing modes: the casing's shapes are drawn again, the disk's kept
+    casing = make_casing()
+    write_modes(case.out / "modes" / "casing.npz",
+                dataclasses.replace(casing, pair_displacement=2 * casing.pair_displacement))
+    with pytest.raises(AssertionError, match="drawn again"):
+        report.run(case)
+    monkeypatch.undo()
+    report.run(case)
+    now = sorted(p.name for p in (case.out / "report" / ".renders").iterdir())
+    assert len(now) == 4 and [n for n in now if n.startswith("disk")] == \
+        [n for n in kept if n.startswith("disk")]
+    assert [n for n in now if n.startswith("casing")] != \
+        [n for n in kept if n.startswith("casing")]

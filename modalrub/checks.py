@@ -146,8 +146,9 @@ def check_rim_speed(path, case: Case, speeds) -> None:
     top = max(speeds)
     rim = top * case.disk.tip_radius
     if rim > MAX_TIP_SPEED:
-        given = (f"{max(case.speed_values()):g} Omega_ct = "
-                 if case.study.speed_unit == "critical" else "")
+        unit = case.study.speed_unit
+        given = "" if unit == "rad/s" else \
+            f"{max(case.speed_values()):g} {'Omega_ct' if unit == 'critical' else unit} = "
         raise CaseError(path, _top_speed_key(case), "expected a rim speed Omega "
                         f"disk.tip_radius of at most {MAX_TIP_SPEED:g} m/s (no blade survives "
                         f"more), got {given}{top:g} rad/s ({rim:.3g} m/s)")

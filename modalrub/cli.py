@@ -603,7 +603,7 @@ def _show_map(s: dict) -> None:
     info = s["study"]
     keys = info["keys"]
     how = (f"adaptive, intervals refined to {info['refine_tolerance']:g} "
-           + ("rad/s" if info["speed_unit"] == "rad/s" else "Omega_ct")
+           + {"critical": "Omega_ct"}.get(info["speed_unit"], info["speed_unit"])
            if info.get("adaptive") else "full grid")
     print(f"  map over {', '.join(keys)} ({info['combinations']} combinations, {how}):")
     for label, runs in _combinations(s).items():

@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import json
+import math
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import get_type_hints
@@ -317,13 +318,15 @@ class Study:
     """The speed sweep."""
 
     speed_unit: str = key("rad/s", "-", "unit of speeds, speed_start and speed_stop: 'rad/s', "
+                          "'rpm' (revolutions per minute, as an engine's speeds are given), "
                           "or 'critical' for fractions of the analytic critical speed "
                           "Omega_ct = (omega_c + omega_bd) / k of the case's own modes (the "
-                          "sweep then follows Omega_ct when the structure changes)",
-                          choices=("rad/s", "critical"))
-    speeds: list = key([], "rad/s", "explicit list of rotation speeds; overrides the range")
-    speed_start: float = key(300.0, "rad/s", "first speed of the range", low=0, low_open=True)
-    speed_stop: float = key(400.0, "rad/s", "last speed of the range", low=0, low_open=True)
+                          "sweep then follows Omega_ct when the structure changes); results "
+                          "are in rad/s, with rpm and Omega/Omega_ct beside them",
+                          choices=("rad/s", "rpm", "critical"))
+    speeds: list = key([], "speed_unit", "explicit list of rotation speeds; overrides the range")
+    speed_start: float = key(300.0, "speed_unit", "first speed of the range", low=0, low_open=True)
+    speed_stop: float = key(400.0, "speed_unit", "last speed of the range", low=0, low_open=True)
     speed_count: int = key(21, "-", "number of speeds in the range", low=1, high=10000)
     divergence_amplitude: float = key(0.05, "m", "radial displacement above which a run is "
                                       "stopped and classified divergent", low=0,
@@ -458,14 +461,19 @@ class Case:
         With ``study.speed_unit = "critical"`` the case gives fractions of Omega_ct, and
         ``critical_speed`` (rad/s, from the case's modes) is required.
         """
-        s = self.study
-        scale = 1.0
-        if s.speed_unit == "critical":
+        scale = self.speed_scale(critical_speed)
+        return tuple(scale * v for v in self.speed_values())
+
+    def speed_scale(self, critical_speed: float | None = None) -> float:
+        """rad/s per unit of ``study.speed_unit``: 1, 2 pi / 60 for rpm, or ``critical_speed``
+        (rad/s, required) for fractions of Omega_ct."""
+        unit = self.study.speed_unit
+        if unit == "critical":
             if critical_speed is None:
                 raise ValueError("study.speed_unit = 'critical': the speeds need the case's "
                                  "critical speed (its modes)")
-            scale = float(critical_speed)
-        return tuple(scale * v for v in self.speed_values())
+            return float(critical_speed)
+        return 2 * math.pi / 60 if unit == "rpm" else 1.0
 
     def speed_values(self) -> tuple[float, ...]:
         """The sweep as the case file gives it, in ``study.speed_unit``."""

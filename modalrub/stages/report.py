@@ -117,7 +117,7 @@ def _map_image(case: Case, study_map: dict):
     keys = info["keys"]
     how = (f"adaptive: the {info['coarse_speeds']} speeds of [study] refined where the motion "
            f"changes between neighbours, to {info['refine_tolerance']:g} "
-           + ("rad/s" if info["speed_unit"] == "rad/s" else "Ωct")
+           + {"critical": "Ωct"}.get(info["speed_unit"], info["speed_unit"])
            if info["adaptive"] else "every speed of [study]")
     caption = (f"Motion at each run of the study over {', '.join(keys)} ({how}): "
                f"{info['runs']} runs, against {info['equivalent_runs']} for the full grid of "

@@ -354,8 +354,7 @@ def run_study(case: Case, *, engine=None, jobs: int = 1, scheduler: str | None =
                     continue
                 c.critical = float(record["fragment"]["critical_speed_analytic"])
                 # relative speeds as the simulate stage scales them (simulate.speeds)
-                c.scale = face.critical_speed \
-                    if case.study.speed_unit == "critical" else 1.0
+                c.scale = case.speed_scale(face.critical_speed)
                 try:  # absurd runs refused up front, naming the combination
                     simulate.check(c.case, face, c.settings)
                 except CaseError as err:

@@ -103,3 +103,22 @@ def test_a_script_without_a_main_guard_runs_once_with_workers(tmp_path):
     lines = done.stdout.splitlines()
     assert lines.count("top level") == 1
     assert lines[-1] == "3 6"
+
+
+def test_a_sweep_and_a_map_given_in_rpm_run_in_rad_per_second(tmp_path):
+    # study.speed_unit = "rpm": 3150 and 3250 rpm are 105 pi and 325 pi / 3 rad/s, in the
+    # sweep's rows and in the map's (the study scales its speeds as the sweep does)
+    import math
+
+    (tmp_path / "base").mkdir()
+    (tmp_path / "base" / "case.toml").write_text(CHEAP)
+    base = modalrub.Case.load(tmp_path / "base")
+    rpm = base.with_values({"study.speed_unit": "rpm", "study.speeds": [3150, 3250]},
+                           tmp_path / "rpm", grid={"contact.friction": [0.0, 0.5]})
+    rpm.run(until="study")
+    res = rpm.results()
+    expect = [3150 * math.pi / 30, 3250 * math.pi / 30]
+    assert [r.omega for r in res.rows] == pytest.approx(expect, rel=1e-14)
+    assert sorted({r["omega"] for r in res.map}) == pytest.approx(expect, rel=1e-14)
+    assert all(r["omega_ratio"] == pytest.approx(r["omega"] / r["critical_speed_analytic"])
+               for r in res.map)

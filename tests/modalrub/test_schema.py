@@ -124,7 +124,7 @@ def test_documented_ranges_are_the_enforced_ones():
     text = reference_markdown()
     assert "| `nodal_diameter` | int | - | `4` | an integer >= 2 |" in text
     assert "| `n_blades` | int | - | `22` | an integer in [5, 400] |" in text
-    assert "| `speeds` | list | rad/s | `[]` | a list of numbers > 0 |" in text
+    assert "| `speeds` | list | speed_unit | `[]` | a list of numbers > 0 |" in text
     parse_case("[disk]\nn_blades = 5\n[model]\nnodal_diameter = 2\n")  # the smallest
 
 
@@ -162,6 +162,19 @@ def test_speeds_as_fractions_of_the_critical_speed():
     # refused at load: fractions beyond the bound (the rim speed is checked once known)
     with pytest.raises(CaseError) as info:
         parse_case('[study]\nspeed_unit = "critical"\nspeeds = [0.5, 1e3]\n')
+    assert info.value.key == "study.speeds"
+
+
+def test_speeds_in_rpm_are_swept_in_rad_per_second():
+    # 1 rpm = 2 pi / 60 rad/s: the paper's Omega_ct = 343.58 rad/s is 3281 rpm
+    case = parse_case('[study]\nspeed_unit = "rpm"\nspeed_start = 3000\nspeed_stop = 3600\n'
+                      "speed_count = 3\n")
+    assert case.speed_values() == (3000.0, 3300.0, 3600.0)
+    assert case.speeds() == pytest.approx((100 * math.pi, 110 * math.pi, 120 * math.pi),
+                                          rel=1e-15)
+    # the rim speed bound is in rad/s, and the message says the rpm it came from
+    with pytest.raises(CaseError, match=r"got 5e\+06 rpm = 523599 rad/s") as info:
+        parse_case('[study]\nspeed_unit = "rpm"\nspeeds = [3000, 5e6]\n')
     assert info.value.key == "study.speeds"
 
 

@@ -530,6 +530,15 @@ def _lookup(ks: np.ndarray, values: np.ndarray, k: int) -> float | None:
     return float(np.asarray(values)[hit[0]]) if hit.size else None
 
 
+def _rpm_axis(ax) -> None:
+    """rpm along the top of ``ax`` (whose x is the rotation speed in rad/s)."""
+    ax.tick_params(axis="x", top=False)
+    sec = ax.secondary_xaxis("top", functions=(lambda w: w * 30 / np.pi,
+                                               lambda r: r * np.pi / 30))
+    sec.set_xlabel("rotation speed (rpm)")
+    sec.tick_params(direction="in")
+
+
 def _hz_axis(ax) -> None:
     """Hz on the right of ``ax`` (whose y is rad/s)."""
     ax.tick_params(axis="y", right=False)
@@ -686,6 +695,8 @@ def plot_campbell(*, casing_ks: np.ndarray, casing_frequencies: np.ndarray,
         axes[1].set_title("rotating frame (disk at rest)")
         axes[1].tick_params(axis="y", labelleft=False)
         _hz_axis(axes[1])
+        for ax in axes:
+            _rpm_axis(ax)
         fig.suptitle(f"Campbell diagram, k = {k}" + (f" (light: k = "
                      f"{', '.join(map(str, others))}; grey: engine orders)" if others else ""))
         found = {}
@@ -912,6 +923,7 @@ def plot_sweep(sweep: SweepResult, *, critical_speed_analytic: float | None = No
             extra.append(mpl.lines.Line2D([], [], ls="none", label=(
                 f"divergence threshold {1e3 * divergence_amplitude:g} mm (off scale)")))
         axes[1].set_xlabel(r"rotation speed $\Omega$ (rad/s)")
+        _rpm_axis(axes[0])
         fig.suptitle(f"speed sweep, {len(sweep)} speeds"
                      + (" (hollow: near a threshold)" if low.any() else ""))
         # one legend below the panels, clear of the markers and of the threshold line

@@ -78,7 +78,9 @@ def stage_reports():
 def test_report_stage_writes_one_self_contained_page(stage_reports):
     case = stage_reports["sweep"]
     out = case.out / "report"
-    assert sorted(p.name for p in out.iterdir()) == ["index.html"]  # no temporaries left
+    # no temporaries left; the kept renders (report._RENDERS) beside the page
+    assert sorted(p.name for p in out.iterdir()) == [report._RENDERS, "index.html"]
+    assert not [p for p in (out / report._RENDERS).iterdir() if p.suffix != ".bin"]
     page = (out / "index.html").read_text()
     srcs = re.findall(r'<img src="([^"]+)"', page)
     # 5 diagrams + 2 pair images + 2 GIFs + 5 figures for each of outputs.histories runs

@@ -309,10 +309,10 @@ def test_map_rows_csv_and_show(tmp_path, capsys):
         json.loads((case.out / "points" / f"run-{r['point']}" / "point.json").read_text())
         ["row"]["gap_pattern"] for r in rows]
     assert all(bool(t["gap_pattern"]) == (t["motion"] != "damped") for t in table)
-    # through the summary: show --csv prints the map, show a line per friction value
+    # through the summary: show --map-csv prints the map, show a line per friction value
     summary = {"case": "c", "stages": {}, **fragment}
     (case.out / "summary.json").write_text(json.dumps(summary))
-    assert main(["show", "--csv", str(case.directory)]) == 0
+    assert main(["show", "--map-csv", str(case.directory)]) == 0
     assert capsys.readouterr().out == study.map_csv("c", fragment)
     assert main(["show", str(case.directory)]) == 0
     out = capsys.readouterr().out

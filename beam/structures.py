@@ -58,7 +58,8 @@ class BeamStructure:
         (blade j's root: theta_j, rotating frame; ring node i: its angle, fixed frame);
         stress_radii : (r,) m, their radii at rest.
     rotation_op : (r', ndof) sparse, dof -> the rotation of the section (rad) at every node
-        (blades: gamma; ring: dv/dxi - u/R); rotation_angles : (r',) rad, as stress_angles.
+        (blades: gamma; ring: u/R - dv/dxi, counter-clockwise positive, kappa = d/dxi of it);
+        rotation_angles : (r',) rad, as stress_angles.
     points : (p, 2) m, plot points at rest; cells : (c, 2) int, plot line cells.
     displacement_op : (2 p, ndof) sparse, dof -> x, y displacement of the plot points
         (rows 2i, 2i + 1).
@@ -349,7 +350,7 @@ def ring(casing: Casing, *, n_elements: int, young: float, density: float,
                          points=points, cells=cells, displacement_op=disp,
                          stress_op=stress, stress_angles=np.repeat(angles, 2),
                          stress_radii=np.full(2 * n_elements, radius),
-                         rotation_op=(pick(3) - pick(0, 1.0 / radius)).tocsr(),
+                         rotation_op=(pick(0, 1.0 / radius) - pick(3)).tocsr(),
                          rotation_angles=angles, info=info)
 
 

@@ -41,6 +41,7 @@ import multiprocessing
 import os
 import signal
 import sys
+import threading
 import time
 import warnings
 from concurrent.futures.process import BrokenProcessPool
@@ -184,25 +185,43 @@ class _Deferred(cf.Future):
             self.set_exception(err)
 
 
+_MAIN_LOCK = threading.Lock()
+_MAIN_HIDDEN = [0, None]  # how many callers are inside _main_not_rerun, and what they hid
+_MISSING = object()
+
+
 @contextlib.contextmanager
 def _main_not_rerun():
-    """Workers that start meanwhile do not run the main script again. multiprocessing runs a
-    script's top level in every worker it starts (as ``__mp_main__``): a script that calls
-    ``modalrub.Case.run`` without an ``if __name__ == "__main__":`` guard would run again in
-    each, and code read from stdin cannot be found there. The tasks need only the package's
-    modules. A main module run with ``-m`` (``__spec__`` set) is imported by name and
-    left as it is."""
+    """Workers that start meanwhile do not run the main script again. multiprocessing runs
+    the main module's top level in every worker it starts (as ``__mp_main__``, by its path,
+    or by its name when it was run with ``-m``): a script that calls ``modalrub.Case.run``
+    without an ``if __name__ == "__main__":`` guard would run again in each, and code read
+    from stdin cannot be found there. The tasks need only the package's modules, so the main
+    module's ``__file__`` and ``__spec__`` are hidden meanwhile (once for every thread inside,
+    restored when the last leaves). A worker that a Dask nanny restarts later, after a crash,
+    still runs it: guard a script that starts a study."""
     main = sys.modules.get("__main__")
-    path = None if main is None or getattr(main, "__spec__", None) is not None else \
-        getattr(main, "__file__", None)
-    if path is None:
+    if main is None:
         yield
         return
-    del main.__file__
+    with _MAIN_LOCK:
+        if _MAIN_HIDDEN[0] == 0:
+            hidden = {k: main.__dict__.pop(k, _MISSING) for k in ("__file__", "__spec__")}
+            main.__spec__ = None  # multiprocessing reads it; None: no module name
+            _MAIN_HIDDEN[1] = hidden
+        _MAIN_HIDDEN[0] += 1
     try:
         yield
     finally:
-        main.__file__ = path
+        with _MAIN_LOCK:
+            _MAIN_HIDDEN[0] -= 1
+            if _MAIN_HIDDEN[0] == 0:
+                for k, v in _MAIN_HIDDEN[1].items():
+                    if v is _MISSING:
+                        main.__dict__.pop(k, None)
+                    else:
+                        main.__dict__[k] = v
+                _MAIN_HIDDEN[1] = None
 
 
 class LocalEngine:

@@ -7,7 +7,8 @@ For a displacement u of the mesh's nodes (dof 2 i + c, the order of ``fem.assemb
     omega = 1/2 (du_y/dx - du_x/dy)   (the infinitesimal rotation, rad).
 
 Each element gives its own value at its corners (the isoparametric gradient of its P1 or P2
-shape functions there: a P2 element's strain is linear, so its extremes are at the corners);
+shape functions there: a straight-sided P2 element's strain is linear, and nearly so in a
+curved one, so its extremes are at the corners);
 a vertex takes the mean of the elements that meet at it (the usual nodal averaging). The
 points are the vertices on the mesh's boundary: the free faces, the clamped hub, the blade
 roots' corners, where a structure in bending carries its largest stress (docs/model.md 3.5).

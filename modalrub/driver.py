@@ -20,8 +20,8 @@ What a run prints, on stdout: the case's name, then a line as each stage starts 
 ends (``modalrub.console``); a failure's message goes to stderr. When several cases run
 (``run_cases``), every line of a case, its stages' included, starts with the case's name
 instead (``paper-n22-k4:   run  simulate``), so that the lines of cases run side by side can be
-told apart; progress bars are then off. Where stderr is not a terminal, a sweep prints a
-line per finished speed instead, with an estimate of the time left.
+told apart; progress bars are then off. Where stderr is not a terminal, the sweep of a case
+run alone prints a line per finished speed instead, with an estimate of the time left.
 
 A failing stage is one line on stderr, and its class gives the run's exit status: an
 ``InputError`` (the stage refused its input) 2; a fault of the environment or of a stored file

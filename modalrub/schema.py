@@ -364,8 +364,8 @@ class Study:
                          "changes: the speeds above are the coarse grid, and every interval "
                          "whose two ends differ in motion is bisected until it is at most "
                          "refine_tolerance wide")
-    refine_tolerance: float = key(1.0, "-", "width (in speed_unit: rad/s, or a fraction of "
-                                  "Omega_ct such as 0.01) below which an interval of an "
+    refine_tolerance: float = key(1.0, "-", "width (in speed_unit: rad/s, rpm, or a fraction "
+                                  "of Omega_ct such as 0.01) below which an interval of an "
                                   "adaptive map is not bisected further: less than the widest "
                                   "coarse interval and at least that interval over 2^20",
                                   low=0, low_open=True)

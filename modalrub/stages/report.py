@@ -344,13 +344,24 @@ _RENDERS = ".renders"
 
 def _rendered(case: Case, m: StructureModes, what: str, make) -> bytes:
     """``make()``'s image bytes for the structure ``m``, from out/report/.renders/ when the
-    same modes file was drawn by the same code (post/shapes.py) before, else drawn and kept
-    (the oldest kept renders of other modes are dropped)."""
+    same modes file was drawn by the same code (post/shapes.py, this module, and the
+    versions of pyvista, VTK and imageio) before, else drawn and kept (the renders of other
+    modes are dropped)."""
+    import importlib.metadata as meta
+
+    import post.shapes
     from rom.files import content_digest, file_digest
 
-    source = Path(__file__).resolve().parents[2] / "post" / "shapes.py"
     modes_file = next(p for p in modes.outputs(case) if p.stem == m.name)
-    key = content_digest(file_digest(modes_file).encode(), source.read_bytes(),
+    versions = []
+    for lib in ("pyvista", "vtk", "imageio"):
+        try:
+            versions.append(f"{lib} {meta.version(lib)}")
+        except meta.PackageNotFoundError:
+            versions.append(f"{lib} -")
+    key = content_digest(file_digest(modes_file).encode(),
+                         Path(post.shapes.__file__).read_bytes(),
+                         Path(__file__).read_bytes(), ", ".join(versions).encode(),
                          what.encode())
     where = case.out / "report" / _RENDERS
     path = where / f"{m.name}-{what}-{key}.bin"

@@ -99,3 +99,22 @@ def test_the_structures_carry_their_stress_operators():
     u = spla.spsolve(d.stiffness.tocsc(), f)
     sigma = np.abs(d.stress_op @ u).reshape(22, 2).max(axis=1)
     assert int(np.argmax(sigma)) == 5
+
+
+def test_the_ring_sections_turn_with_a_rigid_rotation_and_not_with_a_translation():
+    # psi = u/R - dv/dxi (beam.structures): a rigid counter-clockwise rotation alpha
+    # (u = R alpha, v = 0) turns every section by +alpha, as the blades' gamma and the 2D
+    # model's rotation do; a rigid translation (v = a cos theta, u = -a sin theta) turns none
+    from beam.structures import ring
+    from meshing.geometry import Casing
+
+    c = ring(Casing(radius=R_C, thickness=H_C, width=W), n_elements=40, young=E_C,
+             density=2800.0)
+    n, b, a = c.n_sectors, c.angles, 1e-3
+    rotation = np.zeros(4 * n)
+    rotation[0::4] = R_C * a
+    np.testing.assert_allclose(c.rotation_op @ rotation, a, rtol=1e-12)
+    shift = np.zeros(4 * n)
+    shift[0::4], shift[1::4] = -a * np.sin(b), -(a / R_C) * np.cos(b)
+    shift[2::4], shift[3::4] = a * np.cos(b), -(a / R_C) * np.sin(b)
+    assert np.abs(c.rotation_op @ shift).max() < 1e-15

@@ -117,7 +117,7 @@ def test_a_free_pair_run_has_the_thin_ring_stress_and_the_limits_rerun_nothing(t
     assert 100e6 < row["max_stress_casing"] < 345e6  # about 5 mm: below the default yield
     assert s["limits"] == {"yield_strength": YIELDS, "max_rotation": 0.1, "warnings": []}
     # the rotation: the pair's own per metre of radial displacement, and the inextensional
-    # ring's, psi = (1/R)(dv/dtheta - u) = -(k - 1/k) (A/R) sin k theta for v = A cos k
+    # ring's, psi = (1/R)(u - dv/dtheta) = (k - 1/k) (A/R) sin k theta for v = A cos k
     # theta, u = -(A/k) sin k theta (the section's rotation; beam.structures), at the ring
     # nodes (the pulse rings the cos mode, which peaks at node 0; its rotation, a quarter
     # wave on, peaks between nodes: sin 72 deg of it at 40 nodes and k = 4)

@@ -22,12 +22,12 @@ from __future__ import annotations
 import dataclasses
 import json
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, get_type_hints
+from typing import Any
 
 from modalrub import schema
-from modalrub.checks import check_consistency, check_value, did_you_mean
+from modalrub.checks import check_consistency, check_value
 from modalrub.errors import CaseError, InputError
 
 __all__ = ["Case", "Results", "RunFailed", "StaleResults"]
@@ -85,7 +85,9 @@ class Case:
 
     def value(self, dotted: str) -> Any:
         """A key's value ("contact.friction"), the default where the file leaves it out."""
-        section, key = _split(self.spec.path, dotted)
+        from modalrub.grids import key_field
+
+        section, key, _, _ = key_field(self.spec.path, dotted)
         return getattr(getattr(self.spec, section), key)
 
     def with_values(self, values: Mapping[str, Any], directory: str | Path, *,
@@ -95,7 +97,7 @@ class Case:
         ({dotted key: [values]}), a study grid, each checked as case.toml would be. Its
         case.toml is written in ``directory`` (created); a different case already there is
         refused unless ``overwrite`` (its out/ is then stale and rerun by :meth:`run`)."""
-        from modalrub.grids import check_grid_values, grid_points
+        from modalrub.grids import check_grid_values, grid_points, key_field
         from modalrub.loading import case_text, parse_case
 
         directory = Path(directory).resolve()
@@ -106,15 +108,13 @@ class Case:
         spec = self.spec
         by_section: dict[str, dict] = {}
         for dotted, value in values.items():
-            section, key = _split(target, dotted)
+            section, key, typ, meta = key_field(target, dotted)
             if key == "grid":
                 raise CaseError(target, dotted, "give a study grid as grid=")
-            f = next(f for f in fields(schema.SECTIONS[section]) if f.name == key)
-            typ = get_type_hints(schema.SECTIONS[section])[key]
             if typ is list and isinstance(value, tuple):  # as a case spells a list
                 value = list(value)
             by_section.setdefault(section, {})[key] = check_value(target, dotted, value, typ,
-                                                                  f.metadata)
+                                                                  meta)
         spec = spec.replace(path=target, **{
             s: dataclasses.replace(getattr(spec, s), **kv) for s, kv in by_section.items()})
         if grid is not None:
@@ -179,12 +179,3 @@ class Case:
         rows = () if sweep is None else tuple(sorted(sweep.rows(), key=lambda r: r.omega))
         return Results(summary=summary, sweep=sweep, rows=rows, map=summary.get("map"))
 
-
-def _split(path, dotted: str) -> tuple[str, str]:
-    """(section, key) of a dotted case key; CaseError naming it if unknown."""
-    known = schema.dotted_keys()
-    if not isinstance(dotted, str) or dotted not in known:
-        raise CaseError(path, str(dotted), "unknown key, expected a dotted name section.key"
-                        + did_you_mean(str(dotted), known))
-    section, key = dotted.split(".")
-    return section, key

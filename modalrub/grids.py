@@ -20,8 +20,8 @@ from modalrub.checks import (
 from modalrub.errors import CaseError
 from modalrub.schema import MAP_KEYS, SECTIONS, Case, dotted_keys, format_value, format_values
 
-__all__ = ["MAX_GRID_POINTS", "check_grid_values", "check_map", "grid_points", "override",
-           "with_grid"]
+__all__ = ["MAX_GRID_POINTS", "check_grid_values", "check_map", "grid_points", "key_field",
+           "override", "with_grid"]
 
 # keys a study grid may not vary: the speed axis and the map itself; the outputs change no result
 _NOT_VARIED = {f"study.{k}": "it sets the speed axis of the map (vary the speeds with "
@@ -31,27 +31,33 @@ _NOT_VARIED.update({f"study.{k}": "it defines the map itself" for k in MAP_KEYS}
 MAX_GRID_POINTS = 10000  # combinations of a study grid's values
 
 
+def key_field(path, dotted, *, label: str | None = None) -> tuple[str, str, type, dict]:
+    """(section, key, type, schema entry) of a dotted case key ("contact.friction");
+    CaseError naming ``label`` (by default the key) if there is no such key."""
+    known = dotted_keys()
+    if not isinstance(dotted, str) or dotted not in known:
+        raise CaseError(path, label or str(dotted), "unknown key, expected a dotted name "
+                        "section.key" + did_you_mean(str(dotted), known))
+    section, name = dotted.split(".")
+    cls = SECTIONS[section]
+    f = next(f for f in fields(cls) if f.name == name)
+    return section, name, get_type_hints(cls)[name], f.metadata
+
+
 def check_grid_values(path, dotted, values, *, label: str | None = None) -> tuple:
     """The values of one grid key, validated as case.toml values of that key (CaseError
     naming ``label``, by default ``study.grid."KEY"``, and what was expected)."""
     label = label or f'study.grid."{dotted}"'
-    known = dotted_keys()
-    if not isinstance(dotted, str) or dotted not in known:
-        raise CaseError(path, label, "unknown key, expected a dotted name section.key"
-                        + did_you_mean(str(dotted), known))
+    _, _, typ, meta = key_field(path, dotted, label=label)
     if dotted in _NOT_VARIED or dotted.startswith(("outputs.", "limits.")):
         raise CaseError(path, label, "cannot be varied in a study: " + _NOT_VARIED.get(
             dotted, "the outputs change no result" if dotted.startswith("outputs.") else
             "the limits judge results and change none"))
-    section, name = dotted.split(".")
-    cls = SECTIONS[section]
     if not isinstance(values, list | tuple) or not values:
         raise CaseError(path, label, f"expected a non-empty list of values, got {values!r}")
-    f = next(f for f in fields(cls) if f.name == name)
-    typ = get_type_hints(cls)[name]
     checked = []
     for v in values:
-        v = check_value(path, label, v, typ, f.metadata)
+        v = check_value(path, label, v, typ, meta)
         if v in checked:
             raise CaseError(path, label, f"the value {format_value(v)} is given twice")
         checked.append(v)

@@ -9,6 +9,7 @@ rewritten after the run, so the report reads the stage files themselves, not the
 from __future__ import annotations
 
 import dataclasses
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -347,21 +348,10 @@ def _rendered(case: Case, m: StructureModes, what: str, make) -> bytes:
     same modes file was drawn by the same code (post/shapes.py, this module, and the
     versions of pyvista, VTK and imageio) before, else drawn and kept (the renders of other
     modes are dropped)."""
-    import importlib.metadata as meta
-
-    import post.shapes
     from rom.files import content_digest, file_digest
 
     modes_file = next(p for p in modes.outputs(case) if p.stem == m.name)
-    versions = []
-    for lib in ("pyvista", "vtk", "imageio"):
-        try:
-            versions.append(f"{lib} {meta.version(lib)}")
-        except meta.PackageNotFoundError:
-            versions.append(f"{lib} -")
-    key = content_digest(file_digest(modes_file).encode(),
-                         Path(post.shapes.__file__).read_bytes(),
-                         Path(__file__).read_bytes(), ", ".join(versions).encode(),
+    key = content_digest(file_digest(modes_file).encode(), _render_code().encode(),
                          what.encode())
     where = case.out / "report" / _RENDERS
     path = where / f"{m.name}-{what}-{key}.bin"
@@ -374,6 +364,25 @@ def _rendered(case: Case, m: StructureModes, what: str, make) -> bytes:
     with atomic_path(path) as tmp:
         Path(tmp).write_bytes(data)
     return data
+
+
+@functools.cache
+def _render_code() -> str:
+    """The digest of what draws the renders: post/shapes.py, this module, and the versions of
+    pyvista, VTK and imageio (read once per process)."""
+    import importlib.metadata as meta
+
+    import post.shapes
+    from rom.files import content_digest
+
+    versions = []
+    for lib in ("pyvista", "vtk", "imageio"):
+        try:
+            versions.append(f"{lib} {meta.version(lib)}")
+        except meta.PackageNotFoundError:
+            versions.append(f"{lib} -")
+    return content_digest(Path(post.shapes.__file__).read_bytes(), Path(__file__).read_bytes(),
+                          ", ".join(versions).encode())
 
 
 def _png(image) -> bytes:

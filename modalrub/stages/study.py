@@ -553,7 +553,7 @@ def map_csv(case_name: str, fragment: dict, *, header: bool = True,
                     r["tail_amplitude"], _maybe(r.get("growth_rate")), r["confidence"],
                     r["critical_speed_analytic"], r["reason"], r.get("gap_pattern") or "",
                     r.get("force_pattern") or "",
-                    *("" if r.get(k) is None else r[k] for k in LIMIT_FIELDS), r["point"]])
+                    *(_maybe(r.get(k)) for k in LIMIT_FIELDS), r["point"]])
     return buf.getvalue()
 
 

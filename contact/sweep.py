@@ -5,7 +5,7 @@ on until its class settles (:func:`settle`);
 :func:`speed_task` is that run on an engine's worker, returning its :class:`~contact.results.Row`
 and its file's bytes; :func:`run_sweep` sends every speed of a list through an engine
 (contact.engine: this process, local worker processes or Dask), writes ``speed-XXX.npz`` per
-speed and ``sweep.npz`` (:mod:`contact.results`) and returns the
+speed (:mod:`contact.encoding`) and ``sweep.npz`` (:mod:`contact.results`) and returns the
 :class:`~contact.results.SweepResult`.
 """
 
@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from contact.classify import classify, tail_start
+from contact.encoding import SimulationResult, write_simulation
 from contact.energy import (
     by_diameter,
     energy_pattern,
@@ -38,15 +39,7 @@ from contact.plan import (
     plan_run,
     pulse_amplitude,
 )
-from contact.results import (
-    RESUME_FILE,
-    Row,
-    SimulationResult,
-    SweepResult,
-    simulation_filename,
-    write_simulation,
-    write_sweep,
-)
+from contact.results import RESUME_FILE, Row, SweepResult, simulation_filename, write_sweep
 from rom.files import atomic_path, content_digest, file_digest
 from rom.interface import ModalInterface
 

@@ -3,10 +3,10 @@
 A stage is up to date when the case sections it reads, the source of the packages it runs, the
 files it reads and the files it wrote are all unchanged since it last succeeded (content
 hashes, not timestamps: doit's MD5 checker for the inputs, a hash of each output recorded by
-the task itself). The task database lives in the case's ``out/`` (``out/.doit.sqlite``), so
-deleting ``out/`` starts afresh. Stages write to temporary names and rename when complete, and
-doit records a task only after it succeeded, so an interrupted run leaves nothing that is
-taken as finished.
+the task itself). The task database lives in the case's ``out/`` (``out/.doit.sqlite``;
+``modalrub.taskdb``), so deleting ``out/`` starts afresh. Stages write to temporary names and
+rename when complete, and doit records a task only after it succeeded, so an interrupted run
+leaves nothing that is taken as finished.
 
 The bookkeeping names files relative to the case directory, so a case can be copied or moved
 with its ``out/``. Damaged bookkeeping is never trusted: a task database that cannot be read
@@ -36,7 +36,6 @@ import fcntl
 import json
 import multiprocessing
 import os
-import sqlite3
 import sys
 import time
 from collections.abc import Iterator
@@ -45,7 +44,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from doit.cmd_base import TaskLoader2
-from doit.dependency import Dependency, MD5Checker, SqliteDB
+from doit.dependency import Dependency, MD5Checker
 from doit.doit_cmd import DoitMain
 from doit.exceptions import TaskFailed
 from doit.task import Task
@@ -57,6 +56,7 @@ from modalrub.errors import InputError, internal_error, wants_traceback
 from modalrub.pipeline import ORDER, stages_for
 from modalrub.schema import Case
 from modalrub.stages import Stage, StageNotImplemented
+from modalrub.taskdb import ReadOnlyDB, TaskDB, damaged_db
 from rom.files import DamagedFileError, atomic_path, file_digest
 
 __all__ = ["FAULTS", "CaseBusy", "InputFailed", "RequestRefused", "StageStatus", "clean",
@@ -228,115 +228,6 @@ def _tasks(case: Case, *, jobs: int = 1, progress: bool | str = False,
     return tasks
 
 
-class _RelativeDB(SqliteDB):
-    """doit's SQLite task database with the files keyed relative to the case directory (the
-    database's grandparent), so that a copied or moved case keeps its records."""
-
-    def __init__(self, name, codec, *, module_name=None):
-        self._case_dir = Path(name).resolve().parent.parent
-        super().__init__(name, codec, module_name=module_name)
-
-    def _key(self, dep):
-        if isinstance(dep, str) and os.path.isabs(dep):
-            with contextlib.suppress(ValueError):
-                return "case:" + Path(dep).relative_to(self._case_dir).as_posix()
-        return dep
-
-    def _path(self, key):
-        if isinstance(key, str) and key.startswith("case:"):
-            return str(self._case_dir / key[len("case:"):])
-        return key
-
-    def get(self, task_id, dependency):
-        value = super().get(task_id, self._key(dependency))
-        if dependency == "deps:" and isinstance(value, list | tuple):
-            value = tuple(self._path(d) for d in value)
-        return value
-
-    def set(self, task_id, dependency, value):
-        if dependency == "deps:":
-            value = tuple(self._key(d) for d in value)
-        super().set(task_id, self._key(dependency), value)
-
-
-class TaskDB(_RelativeDB):
-    """The task database of a run, committed at every write (doit's own commits once, at
-    the end of a run): a run killed after a stage succeeded keeps that stage up to date.
-    Entries are written in the order doit saves them, the input states after the stage's
-    own values, so a run killed in between leaves the stage stale, never falsely current."""
-
-    # the database path -> why it could not be written (a full disk), for the run to say in
-    # one line (doit prints a traceback for an error of its backend)
-    unsaved: dict[str, str] = {}
-
-    def set(self, task_id, dependency, value):
-        super().set(task_id, dependency, value)
-        try:
-            self._conn.execute("insert or replace into doit values (?,?)",
-                               (task_id, self.codec.encode(self._cache[task_id])))
-            self._conn.commit()
-        except (sqlite3.Error, OSError) as err:  # not recorded: the stage reruns next time
-            self._unsaved(err)
-
-    def remove(self, task_id):
-        try:
-            super().remove(task_id)
-        except (sqlite3.Error, OSError) as err:
-            self._unsaved(err)
-
-    def dump(self):
-        try:
-            super().dump()
-        except (sqlite3.Error, OSError) as err:
-            self._unsaved(err)
-            with contextlib.suppress(sqlite3.Error):
-                self._conn.close()
-
-    def _unsaved(self, err) -> None:
-        self.unsaved.setdefault(str(Path(self.name).resolve()), str(err))
-
-
-class _ReadOnlyDB(_RelativeDB):
-    """The task database opened read-only (``status`` of a case nobody may write)."""
-
-    def _sqlite3(self, name):
-        conn = sqlite3.connect(f"{Path(name).resolve().as_uri()}?mode=ro", uri=True)
-
-        def row(cursor, values):
-            return {c[0]: v for c, v in zip(cursor.description, values, strict=True)}
-
-        conn.row_factory = row
-        return conn
-
-    def _get_task_data(self, task_id):
-        data = self._conn.execute("select task_data from doit where task_id=?",
-                                  (task_id,)).fetchone()
-        return self.codec.decode(data["task_data"]) if data else {}
-
-    def dump(self):
-        self._conn.close()
-
-
-def _damaged_db(path: Path) -> str | None:
-    """Why the task database at ``path`` cannot be trusted, or None (also when absent)."""
-    if not path.exists():
-        return None
-    try:
-        conn = sqlite3.connect(f"{path.resolve().as_uri()}?mode=ro", uri=True)
-        try:
-            rows = conn.execute("select task_id, task_data from doit").fetchall()
-        finally:
-            conn.close()
-        for task_id, data in rows:
-            record = json.loads(data)
-            if not isinstance(task_id, str) or not isinstance(record, dict) or \
-                    not isinstance(record.get("_values_:", {}), dict):
-                return f"a malformed record for {task_id!r}"
-    except (sqlite3.Error, json.JSONDecodeError, TypeError, UnicodeDecodeError) as err:
-        return str(err)
-    return None
-
-
 class _Loader(TaskLoader2):
     def __init__(self, case: Case, tasks: list[Task], reporter: Reporter):
         super().__init__()
@@ -423,7 +314,7 @@ def _run_case(case: Case, *, until: str | None, jobs: int, force: bool,
         for tmp in case.out.rglob(".*.tmp"):
             tmp.unlink()
         db = case.out / _DB
-        why = _damaged_db(db)
+        why = damaged_db(db)
         if why is not None:  # nothing in it can be trusted: every stage reruns
             print(f"  {db.relative_to(case.directory)} is damaged ({why}): rebuilt, every "
                   "stage reruns", flush=True)
@@ -438,7 +329,7 @@ def _run_case(case: Case, *, until: str | None, jobs: int, force: bool,
         tasks = _tasks(case, jobs=jobs, progress=progress, named=named, scheduler=scheduler)
         args = ["run", *(["--always-execute"] if force else []), *selected]
         main = DoitMain(_Loader(case, tasks, reporter), config_filenames=(),
-                        extra_config={"BACKEND": {"modalrub": "modalrub.driver:TaskDB"}})
+                        extra_config={"BACKEND": {"modalrub": "modalrub.taskdb:TaskDB"}})
         code = main.run(args)
         # the bookkeeping that could not be written (a full disk): one line; what the stages
         # wrote stays, and what is not recorded runs again next time
@@ -528,11 +419,11 @@ def status(case: Case) -> list[StageStatus]:
     db = case.out / _DB
     if not db.exists():
         return [StageStatus(t.name, "missing", ("never run",)) for t in tasks]
-    why = _damaged_db(db)
+    why = damaged_db(db)
     if why is not None:
         return [StageStatus(t.name, "stale", (f"{_DB} damaged ({why}); run rebuilds it",))
                 for t in tasks]
-    dep = Dependency(_ReadOnlyDB, str(db), checker_cls=MD5Checker)
+    dep = Dependency(ReadOnlyDB, str(db), checker_cls=MD5Checker)
     try:
         by_name = {t.name: t for t in tasks}
         result, upstream_stale = [], False

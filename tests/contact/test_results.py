@@ -1,5 +1,6 @@
-"""The per-speed result files (contact/results.py): the format-3 round trip, its size against
-the uncompressed layout, the version-2 files still read and other versions refused."""
+"""The per-speed result files (contact/encoding.py) and sweep.npz (contact/results.py): the
+format-3 round trip, its size against the uncompressed layout, the version-2 files still read
+and other versions refused."""
 
 import json
 import os
@@ -7,7 +8,7 @@ import os
 import numpy as np
 import pytest
 
-from contact.results import (
+from contact.encoding import (
     READABLE_VERSIONS,
     RESULT_FORMAT_VERSION,
     SimulationResult,

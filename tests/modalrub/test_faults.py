@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 from contact.engine import EngineError
-from modalrub import driver
+from modalrub import driver, taskdb
 from modalrub.errors import CaseError
 from modalrub.loading import load_case
 from rom.files import DamagedFileError
@@ -152,7 +152,7 @@ def test_a_failing_stage_is_one_line_and_leaves_nothing_finished(case, monkeypat
 def test_simulation_file_keeps_values_beyond_float32(tmp_path):
     import numpy as np
 
-    from contact.results import SimulationResult, read_simulation, write_simulation
+    from contact.encoding import SimulationResult, read_simulation, write_simulation
 
     n, nb = 5, 3
     gap = np.full((n, nb), 0.01)
@@ -360,14 +360,14 @@ def test_a_disk_that_fills_during_a_run_is_two_lines_and_the_next_run_goes_on(
                 raise sqlite3.OperationalError("database or disk is full")
             return getattr(self._conn, name)
 
-    real_sqlite, real_atomic = driver.TaskDB._sqlite3, driver.atomic_path
+    real_sqlite, real_atomic = taskdb.TaskDB._sqlite3, driver.atomic_path
 
     def atomic(path):
         if full:
             raise OSError(errno.ENOSPC, "No space left on device")
         return real_atomic(path)
 
-    monkeypatch.setattr(driver.TaskDB, "_sqlite3",
+    monkeypatch.setattr(taskdb.TaskDB, "_sqlite3",
                         lambda self, name: FullConnection(real_sqlite(self, name)))
     monkeypatch.setattr(driver, "atomic_path", atomic)
     stages[2] = simulate.__class__(**{**simulate.__dict__, "run": fills_the_disk})

@@ -228,8 +228,9 @@ def show(cases: list[Case], *, as_json: bool = False, as_csv: bool = False,
          map_csv: bool = False) -> int:
     """``modalrub show`` of the loaded ``cases``: their results in words, or with
     ``as_json`` as JSON (one object per case and line), ``as_csv`` the sweeps as CSV,
-    ``map_csv`` the studies' maps as CSV (one header for all); 1 when a case has no
-    results (or none of what the form asks) or a damaged summary, else 0."""
+    ``map_csv`` the studies' maps as CSV (one header for all). Returns 1 when a case's
+    summary is damaged or, as JSON or CSV, when a case has none (or no sweep, or no map, for
+    the CSV), else 0."""
     from contact import guard
     from contact.results import ensemble_count, kick_bracket, verdict_source
     from modalrub import driver

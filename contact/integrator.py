@@ -106,8 +106,10 @@ def harmonic_order(values: list[np.ndarray]) -> np.ndarray:
 
 
 def _rows(rows: np.ndarray | None, m: int) -> np.ndarray:
-    """The kernel's copy of recovery rows: (r, m) contiguous, (0, m) for none."""
-    return np.ascontiguousarray(rows if rows is not None else np.zeros((0, m)), dtype=float)
+    """The kernel's copy of recovery rows (r, m), transposed: (m, r) contiguous, (m, 0) for
+    none."""
+    return np.ascontiguousarray((rows if rows is not None else np.zeros((0, m))).T,
+                                dtype=float)
 
 
 def _taken(s: StructureInterface, order: np.ndarray) -> StructureInterface:
@@ -197,7 +199,8 @@ class Integration:
         self._stress_peak = np.zeros(sum(0 if s.stress is None else s.stress_angles.size
                                          for s in structures))
         self._rotation = tuple(_rows(s.rotation, s.n_modes) for s in structures)
-        self._rotation_peak = np.zeros(sum(a.shape[0] for a in self._rotation))
+        self._rotation_peak = np.zeros(sum(a.shape[1] for a in self._rotation))
+        self._row_values = np.zeros(max(a.shape[1] for a in self._stress + self._rotation))
         # each mode's energy by blocks of a revolution (whole outputs), for the run's pattern
         revolution = 2 * np.pi / plan.speed if plan.speed > 0 else plan.n_steps * h / 100
         self._block_outputs = max(1, round(revolution / (plan.output_every * h)))
@@ -259,7 +262,7 @@ class Integration:
             rotation_disk=self._rotation[1], rotation_peak=self._rotation_peak,
             energy_blocks=self._blocks,
             block_samples=self._block_samples, block_outputs=self._block_outputs,
-            casing_point=np.zeros(k))
+            casing_point=np.zeros(k), row_values=self._row_values)
         schedule = self.schedule._replace(first=self.step, last=last, n_steps=self.end)
         args = (self.modes, self.blades, self.casing, self.law, schedule, output, self.work)
         if self._given is not None:  # the loop numba caches, in every process alike
@@ -304,8 +307,8 @@ class Integration:
                    status=_STATUS[self.status], stats=info,
                    energy=energy if keep else None,
                    mode_energy=mode_energy if plan.mode_energy else None,
-                   stress=np.where([a.shape[0] > 0 for a in self._stress], stress, np.nan),
-                   rotation=np.where([a.shape[0] > 0 for a in self._rotation], rotation,
+                   stress=np.where([a.shape[1] > 0 for a in self._stress], stress, np.nan),
+                   rotation=np.where([a.shape[1] > 0 for a in self._rotation], rotation,
                                      np.nan),
                    block_time=block_time, block_energy=blocks,
                    block_samples=self._block_samples[done].copy(), casing_point=casing_point)

@@ -92,7 +92,7 @@ Output = namedtuple("Output", ("every", "to_pair", "time", "q", "amplitude", "ga
                                "stress_peak", "rotation", "rotation_casing",
                                "rotation_disk", "rotation_peak",
                                "energy_blocks", "block_samples", "block_outputs",
-                               "casing_point"))
+                               "casing_point", "row_values"))
 """every : steps between outputs (at the run's steps 0, every, 2 every, ... and its last step,
 each in the call that reaches it first); to_pair : (4, m) projection to the pair coordinates;
 time (k,), q (k, 4), amplitude (k, 2), gap (k, N), force (k, N): this call's outputs, k at
@@ -107,14 +107,16 @@ contact forces, by friction and by the pulse, each step's generalised force time
 E - E_0 = pulse + normal + friction - damping, to round-off. mode_energy : (k, m) J, each
 mode's E_{n-1/2} at the outputs, or (0, m). stress (k, 2): Pa, the largest von Mises stress
 of the casing's and of the disk's stress points at every ``stress_every``-th output of the
-call (NaN at the others; 0 without stress rows); stress_casing (r_c, m_c), stress_disk (r_d,
-m_d): Pa per unit modal coordinate, the stress rows of the structures' P_c and P_d points
-(rom.interface.StructureInterface.stress; (0, m_c), (0, m_d) for none), stress_components
+call (NaN at the others; 0 without stress rows); stress_casing (m_c, r_c), stress_disk (m_d,
+r_d): Pa per unit modal coordinate, the stress rows of the structures' P_c and P_d points,
+transposed (rom.interface.StructureInterface.stress; (m_c, 0), (m_d, 0) for none),
+stress_components
 (2,) int: the rows per point of each (1: uniaxial, its von Mises stress |s|; 3: plane stress,
 sqrt(s_xx^2 - s_xx s_yy + s_yy^2 + 3 s_xy^2)); stress_peak (P_c + P_d,): the largest von
 Mises stress of each point at the outputs so far, raised in place (the run's, across calls).
-rotation (k, 2), rotation_casing (p_c, m_c), rotation_disk (p_d, m_d), rotation_peak
-(p_c + p_d,): the same for the rotation rows (rad; one row per point, |value|).
+rotation (k, 2), rotation_casing (m_c, p_c), rotation_disk (m_d, p_d), rotation_peak
+(p_c + p_d,): the same for the rotation rows (rad; one row per point, |value|); row_values
+(at least the most rows of the four) scratch for their values.
 energy_blocks (B, m) J, block_samples (B,): each mode's energy
 E_{n-1/2} summed, and the samples counted, over the run's blocks of ``block_outputs``
 outputs (block b holds the run's outputs b * block_outputs .. (b + 1) * block_outputs - 1,
@@ -163,28 +165,32 @@ def workspace(q0: np.ndarray, qm1: np.ndarray, n_casing: int, blades, n_points: 
 
 
 @njit(cache=True, fastmath={"reassoc", "contract", "nsz"})
-def _dot(rows, r, q, first):
-    s = 0.0
-    for l in range(rows.shape[1]):
-        s += rows[r, l] * q[first + l]
-    return s
-
-
-@njit(cache=True, fastmath={"reassoc", "contract", "nsz"})
-def _stress_rows(rows, components, q, first, peak, at):
+def _stress_rows(rows_t, components, q, first, peak, at, values):
     """The von Mises values of the points whose ``components`` rows each (1: |s|; 3: plane
-    stress s_xx, s_yy, s_xy) are rows @ q[first:first + rows.shape[1]]: each raises
-    peak[at + p]; returns the largest (0 without rows). Reassociated: the dot products
-    vectorise (what they feed is only these peaks, not the state)."""
+    stress s_xx, s_yy, s_xy) are rows @ q[first:first + m_s], from the rows transposed,
+    ``rows_t`` (m_s, r): each raises peak[at + p]; returns the largest (0 without rows).
+    ``values`` (r or more,) is scratch. The rows are summed mode by mode over all rows at
+    once (each mode's column contiguous: the loop vectorises however few the modes), and
+    reassociated: what they feed is only these peaks, not the state."""
+    r = rows_t.shape[1]
+    if r == 0:
+        return 0.0
+    vals = values[:r]
+    for i in range(r):
+        vals[i] = 0.0
+    for l in range(rows_t.shape[0]):
+        ql = q[first + l]
+        if ql != 0.0:
+            col = rows_t[l]
+            for i in range(r):
+                vals[i] += col[i] * ql
     top = 0.0
-    for p in range(rows.shape[0] // max(components, 1)):
+    for p in range(r // max(components, 1)):
         if components == 3:
-            sxx = _dot(rows, 3 * p, q, first)
-            syy = _dot(rows, 3 * p + 1, q, first)
-            sxy = _dot(rows, 3 * p + 2, q, first)
+            sxx, syy, sxy = vals[3 * p], vals[3 * p + 1], vals[3 * p + 2]
             s = np.sqrt(sxx * sxx - sxx * syy + syy * syy + 3.0 * sxy * sxy)
         else:
-            s = abs(_dot(rows, p, q, first))
+            s = abs(vals[p])
         if s > peak[at + p]:
             peak[at + p] = s
         if s > top:
@@ -211,16 +217,17 @@ def _record(k, index, t, window, modes, state, probe, output):
         output.q[k, r] = s
     if k % output.stress_every == 0:  # the rows cost (r_c m_c + r_d m_d): not every output
         cc, cd = output.stress_components[0], output.stress_components[1]
-        pc = output.stress_casing.shape[0] // max(cc, 1)
+        pc = output.stress_casing.shape[1] // max(cc, 1)
+        vals = output.row_values
         output.stress[k, 0] = _stress_rows(output.stress_casing, cc, q, 0,
-                                           output.stress_peak, 0)
+                                           output.stress_peak, 0, vals)
         output.stress[k, 1] = _stress_rows(output.stress_disk, cd, q, mc,
-                                           output.stress_peak, pc)
-        rc = output.rotation_casing.shape[0]
+                                           output.stress_peak, pc, vals)
+        rc = output.rotation_casing.shape[1]
         output.rotation[k, 0] = _stress_rows(output.rotation_casing, 1, q, 0,
-                                             output.rotation_peak, 0)
+                                             output.rotation_peak, 0, vals)
         output.rotation[k, 1] = _stress_rows(output.rotation_disk, 1, q, mc,
-                                             output.rotation_peak, rc)
+                                             output.rotation_peak, rc, vals)
     else:
         for i in range(2):
             output.stress[k, i] = np.nan
@@ -305,6 +312,9 @@ def integrate(modes, blades, casing, law, schedule, output, work):
     wcol, act = active.wcol, active.active
     m = q.shape[0]
     nb = g.shape[0]
+    # the correction's response: lagrange's own (h^2, the projected physical correction, or
+    # a), lcp's a
+    resp = response if method == LAGRANGE else amod
     qn_casing, qn_disk = qn[:mc], qn[mc:]  # views: loops from 0 (non-negative indices)
     audit = output.energy.shape[0] > 0
     contact_steps, blade_steps, failures, window = counts[0], counts[1], counts[2], counts[3]
@@ -403,14 +413,13 @@ def integrate(modes, blades, casing, law, schedule, output, work):
                 if first_failure < 0.0:
                     first_failure = t1
             for l in range(m):
-                # lagrange: its response (h^2, the projected physical correction, or a);
-                # lcp: a
-                b = response[l] if method == LAGRANGE else amod[l]
-                dq[l] = b * force[l]
-                qn[l] += dq[l]
-                if audit:  # the generalised force that moves q by dq is dq / a
-                    fnorm[l] *= b / amod[l]
-                    ffric[l] *= b / amod[l]
+                d = resp[l] * force[l]
+                dq[l] = d
+                qn[l] += d
+            if audit:  # the generalised force that moves q by dq is dq / a
+                for l in range(m):
+                    fnorm[l] *= resp[l] / amod[l]
+                    ffric[l] *= resp[l] / amod[l]
             # the integrated model's gaps after correction (beta frozen), for the statistics:
             # from the cached W columns where W is the integrated model's own response
             # (exact multipliers), else through the modal increment

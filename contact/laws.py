@@ -104,22 +104,15 @@ def _column(j, fc, fb, mu, eidx, hw, scratch, n, nb):
     x, wcol = scratch.xs, scratch.wcol
     e = eidx[j]
     e1 = e + 1 if e + 1 < n else 0
-    for r in range(2 * n):
-        x[r] = 0.0
-    for b in range(4):
-        if b == 0:
-            rr, tt = e, 2 * n + e
-        elif b == 1:
-            rr, tt = n + e, 3 * n + e
-        elif b == 2:
-            rr, tt = e1, 2 * n + e1
-        else:
-            rr, tt = n + e1, 3 * n + e1
-        hb = hw[j, b]
-        if hb == 0.0:
-            continue
-        for r in range(2 * n):
-            x[r] += hb * (fc[rr, r] + mu * fc[tt, r])
+    # the four rows (value and slope at e and e + 1) of the radial and of the tangential
+    # dofs, in one pass (rows as views: a contiguous, vectorised loop)
+    h0, h1, h2, h3 = hw[j, 0], hw[j, 1], hw[j, 2], hw[j, 3]
+    r0, r1, r2, r3 = fc[e], fc[n + e], fc[e1], fc[n + e1]
+    s0, s1, s2, s3 = fc[2 * n + e], fc[3 * n + e], fc[2 * n + e1], fc[3 * n + e1]
+    xv = x[:2 * n]
+    for r in range(xv.shape[0]):
+        xv[r] = (h0 * (r0[r] + mu * s0[r]) + h1 * (r1[r] + mu * s1[r])
+                 + h2 * (r2[r] + mu * s2[r]) + h3 * (r3[r] + mu * s3[r]))
     for i in range(nb):
         ei = eidx[i]
         ei1 = ei + 1 if ei + 1 < n else 0

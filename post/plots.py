@@ -22,9 +22,9 @@ from rom.bases import fold
 from rom.coincidence import KINDS
 from rom.interface import critical_speed
 
-__all__ = ["MOTION_COLORS", "campbell_lines", "figure_png", "plot_campbell",
-           "plot_contact_forces", "plot_energy_by_diameter", "plot_friction_forces",
-           "plot_gap_heatmap", "plot_gaps",
+__all__ = ["MOTION_COLORS", "campbell_lines", "figure_png", "figure_svg", "modal_envelope",
+           "plot_campbell", "plot_contact_forces", "plot_energy_by_diameter",
+           "plot_friction_forces", "plot_gap_heatmap", "plot_gaps",
            "plot_interaction_diagram", "plot_modal_coordinates", "plot_nodal_diameter_diagram",
            "plot_stress", "plot_study_map", "plot_sweep", "plot_zzenf", "zzenf_points"]
 
@@ -63,6 +63,16 @@ def figure_png(fig: Figure, *, dpi: float = 110) -> bytes:
     """The figure as PNG bytes."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
+    return buf.getvalue()
+
+
+def figure_svg(fig: Figure) -> bytes:
+    """The figure as SVG bytes: lines and text as vectors (text as paths, so that it looks the
+    same without the fonts), colour maps and spectrograms as embedded images; no date in the
+    metadata, so that the same figure gives the same bytes."""
+    buf = io.BytesIO()
+    with mpl.rc_context({"svg.hashsalt": "modalrub"}):  # the elements' ids, else random
+        fig.savefig(buf, format="svg", metadata={"Date": None})
     return buf.getvalue()
 
 
@@ -147,29 +157,83 @@ def plot_spectrogram(history: SimulationResult, *, frequencies: dict | None = No
     return fig
 
 
-def plot_modal_coordinates(history: SimulationResult, *, title: str = "") -> Figure:
-    """The four modal coordinates vs time: casing q_c1, q_c2 (top), disk q_b1, q_b2 (bottom).
+def modal_envelope(history: SimulationResult, *, window_revolutions: float = 1.0,
+                   min_windows: int = 40) -> tuple[np.ndarray, np.ndarray, float]:
+    """(edges (w + 1,) s, peaks (w, 4), window s): the largest |q| of each modal coordinate
+    over consecutive windows of ``window_revolutions`` rotor revolutions, or of a
+    ``min_windows``-th of the run when it holds fewer windows than that (a short run still
+    shows a trend); the last window takes the remainder (half a window to one and a half).
+    The envelope of the oscillation: what grows or decays."""
+    t = np.asarray(history.time, float)
+    span = float(t[-1] - t[0])
+    window = window_revolutions * 2 * np.pi / history.omega if history.omega > 0 else span
+    if span > 0 and span / window < min_windows:
+        window = span / min_windows
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 1.0
+    size = max(1, int(round(window / dt)))
+    starts = np.arange(0, t.size, size)
+    if starts.size > 1 and t.size - starts[-1] < size / 2:  # a short remainder joins the last
+        starts = starts[:-1]
+    peaks = np.maximum.reduceat(np.abs(np.asarray(history.q, float)), starts, axis=0)
+    edges = np.append(t[starts], t[-1])
+    return edges, peaks, size * dt
 
-    The paper's layout: one panel per coordinate, black lines, shared time axis.
+
+def _log_ticks(ax) -> None:
+    """Readable ticks on the log y axis of ``ax`` over its current limits, in plain numbers
+    ("0.005"): about a tenth of a decade apart within half a decade, 1, 1.5, 2, 3, 5 and 7
+    within a decade, 1, 2 and 5 per decade up to three decades; over more, one tick a decade
+    or fewer, in powers of ten."""
+    lo, hi = ax.get_ylim()
+    decades = np.log10(hi / lo) if lo > 0 and hi > lo else 0.0
+    if decades <= 3:
+        subs = ((1.0, 1.2, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0) if decades < 0.5 else
+                (1.0, 1.5, 2.0, 3.0, 5.0, 7.0) if decades < 1 else (1.0, 2.0, 5.0))
+        ax.yaxis.set_major_locator(mpl.ticker.LogLocator(subs=subs))
+        ax.yaxis.set_major_formatter(mpl.ticker.FuncFormatter(lambda x, _: f"{x:g}"))
+    else:
+        ax.yaxis.set_major_locator(mpl.ticker.LogLocator(numticks=7))
+        ax.yaxis.set_major_formatter(mpl.ticker.LogFormatterSciNotation())
+    ax.yaxis.set_minor_formatter(mpl.ticker.NullFormatter())
+
+
+def plot_modal_coordinates(history: SimulationResult, *, title: str = "",
+                           window_revolutions: float = 1.0) -> Figure:
+    """The envelopes of the four modal coordinates against time: casing q_c1, q_c2 (top),
+    disk q_b1, q_b2 (bottom), each the largest |q| of every window of ``window_revolutions``
+    revolutions (:func:`modal_envelope`), on a logarithmic scale shared by a structure's two
+    coordinates: an exponential growth or decay is a straight line, a sustained motion a
+    level one. (The raw coordinates oscillate hundreds of times a second: over a run of many
+    revolutions they fill their panels. Their frequencies are the spectrogram's,
+    :func:`plot_spectrogram`.)
+
+    Units: the coordinates are mass-normalised, kg^1/2 m (the interface moves by alpha q
+    metres, alpha the pattern's peak per unit coordinate).
     """
-    # mass-normalised coordinates: sqrt(kg) m (a displacement of alpha q metres at the
-    # interface, alpha the pattern's peak per unit coordinate)
-    labels = tuple(rf"${q}$ (kg$^{{1/2}}$ m)" for q in ("q_{c1}", "q_{c2}", "q_{b1}", "q_{b2}"))
+    edges, peaks, window = modal_envelope(history, window_revolutions=window_revolutions)
+    revolution = 2 * np.pi / history.omega if history.omega > 0 else np.inf
+    per = (("revolution" if window_revolutions == 1 else f"{window_revolutions:g} revolutions")
+           if abs(window - window_revolutions * revolution) < 0.01 * window
+           else f"{1e3 * window:.3g} ms")
+    names = ("q_{c1}", "q_{c2}", "q_{b1}", "q_{b2}")
     with mpl.rc_context(_STYLE):
         fig = _figure(7.0, 4.6)
-        axes = fig.subplots(2, 2, sharex=True)
+        axes = fig.subplots(2, 2, sharex=True, sharey="row")
         for i, ax in enumerate(axes.flat):
-            ax.plot(history.time, history.q[:, i], color="k")
-            ax.set_ylabel(labels[i])
-            ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 3))
-            ax.set_xlim(history.time[0], history.time[-1])
-        axes[0, 0].set_title("casing, mode 1")
-        axes[0, 1].set_title("casing, mode 2")
-        axes[1, 0].set_title("bladed disk, mode 1")
-        axes[1, 1].set_title("bladed disk, mode 2")
+            ax.stairs(np.where(peaks[:, i] > 0, peaks[:, i], np.nan), edges, color="k",
+                      lw=0.8, baseline=None)
+            ax.set_yscale("log")
+            ax.set_xlim(edges[0], edges[-1])
+            ax.set_title(("casing", "casing", "bladed disk", "bladed disk")[i]
+                         + f", mode {i % 2 + 1}: largest $|{names[i]}|$")
+            ax.grid(True, which="major", axis="y", color="0.88", lw=0.5)
+        for row in axes:
+            _log_ticks(row[0])
+            row[0].set_ylabel(r"$|q|$ (kg$^{1/2}$ m)")
         for ax in axes[1]:
             ax.set_xlabel("time (s)")
-        fig.suptitle(title or _history_title(history))
+        fig.suptitle(title or f"{_history_title(history)}: modal coordinates, the largest "
+                     f"|q| of each {per}")
     return fig
 
 
@@ -259,19 +323,40 @@ def _force_window(history: SimulationResult, focus: float) -> tuple[np.ndarray, 
     return sel, f" (all contact within {first:.3g} to {last:.3g} s)"
 
 
+def _force_unit(largest: float) -> tuple[float, str]:
+    """(factor, unit) that put forces up to ``largest`` newtons in plain numbers: N below
+    10 kN, kN below 10 MN, else MN; the axis labels carry the unit, never an offset ("1e5")."""
+    if largest >= 1e7:
+        return 1e-6, "MN"
+    if largest >= 1e4:
+        return 1e-3, "kN"
+    return 1.0, "N"
+
+
+def _plain(axis) -> None:
+    """Tick labels of ``axis`` in plain numbers: no offset, no scientific notation."""
+    formatter = mpl.ticker.ScalarFormatter(useOffset=False)
+    formatter.set_scientific(False)
+    axis.set_major_formatter(formatter)
+
+
 def _force_figure(history: SimulationResult, force: np.ndarray, *, total: str, largest: str,
                   title: str, columns: int, focus: float):
     """The force plots' layout: the sum over blades vs time (top) and a blade-by-time map of
-    each window's largest force (bottom). Returns (figure, top axes)."""
+    each window's largest force (bottom), both in the unit :func:`_force_unit` picks for the
+    sum (``total`` and ``largest`` are the labels without it). Returns (figure, top axes,
+    (factor, unit))."""
     sel, note = _force_window(history, focus)
     t, f = history.time[sel], force[sel]
+    factor, unit = _force_unit(float(f.sum(axis=1).max()) if f.size else 0.0)
+    f = factor * f
     fig = _figure(7.0, 4.6)
     top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(1, 1.3))
     top.plot(t, f.sum(axis=1), color="k")
-    top.set_ylabel(total)
+    top.set_ylabel(f"{total} ({unit})")
     top.set_xlim(t[0], t[-1])
     top.set_ylim(bottom=0.0)
-    top.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4))
+    _plain(top.yaxis)
     n = history.n_blades
     vmax = float(f.max()) if f.max() > 0 else 1.0
     image = bottom.imshow(_max_pool(f, columns).T, aspect="auto", origin="lower",
@@ -280,10 +365,10 @@ def _force_figure(history: SimulationResult, force: np.ndarray, *, total: str, l
     bottom.set_xlabel("time (s)")
     bottom.set_ylabel("blade")
     bottom.set_yticks(_blade_ticks(n))
-    cbar = fig.colorbar(image, ax=bottom, label=largest, pad=0.01, aspect=20)
-    cbar.formatter.set_powerlimits((-3, 4))
+    cbar = fig.colorbar(image, ax=bottom, label=f"{largest} ({unit})", pad=0.01, aspect=20)
+    _plain(cbar.ax.yaxis)
     top.set_title(f"{title}{note}")
-    return fig, top
+    return fig, top, (factor, unit)
 
 
 def _blade_ticks(n: int) -> list[int]:
@@ -297,13 +382,14 @@ def plot_contact_forces(history: SimulationResult, *, title: str = "",
     The map shows, for each of ``columns`` time windows, the largest force of the window
     (square-root colour scale, so that light impacts show beside heavy ones). When every
     contact falls within a fraction ``focus`` of the run (a few impacts after the pulse), the
-    time axis is narrowed to that period.
+    time axis is narrowed to that period. Forces are in N, kN or MN as their size asks
+    (:func:`_force_unit`), the unit in the labels: the axes carry no "1e5" offset.
     """
     with mpl.rc_context(_STYLE):
-        fig, _ = _force_figure(history, history.normal_force, total="total normal force (N)",
-                               largest="largest normal force (N)",
-                               title=title or f"{_history_title(history)}: contact forces",
-                               columns=columns, focus=focus)
+        fig, _, _ = _force_figure(history, history.normal_force, total="total normal force",
+                                  largest="largest normal force",
+                                  title=title or f"{_history_title(history)}: contact forces",
+                                  columns=columns, focus=focus)
     return fig
 
 
@@ -315,20 +401,20 @@ def plot_friction_forces(history: SimulationResult, *, tip_radius: float | None 
     laid out as :func:`plot_contact_forces`.
 
     ``tip_radius`` (m), when given, adds the braking torque on the disk, R_b sum_j F_t,j
-    (N m), as a second scale of the top panel. The dashed line is the total's mean over the
-    time shown.
+    (N m, or kN m and MN m with the forces' unit), as a second scale of the top panel. The
+    dashed line is the total's mean over the time shown.
     """
     mu = history.friction
     with mpl.rc_context(_STYLE):
-        fig, top = _force_figure(
-            history, history.tangential_force, total=r"total friction $\mu \Sigma F_n$ (N)",
-            largest="largest friction force (N)",
+        fig, top, (_, unit) = _force_figure(
+            history, history.tangential_force, total=r"total friction $\mu \Sigma F_n$",
+            largest="largest friction force",
             title=title or rf"{_history_title(history)}: friction, $\mu$ = {mu:g}",
             columns=columns, focus=focus)
         total = top.lines[0].get_ydata()
         mean = float(np.mean(total))
-        note = f"{mean:.3g} N" + (f", a braking torque of {tip_radius * mean:.3g} N m"
-                                  if tip_radius is not None and tip_radius > 0 else "")
+        note = f"{mean:.3g} {unit}" + (f", a braking torque of {tip_radius * mean:.3g} {unit} m"
+                                       if tip_radius is not None and tip_radius > 0 else "")
         top.axhline(mean, color=MOTION_COLORS["divergent"], lw=0.8, ls="--", label="mean")
         # said in the title: a legend would sit on the curve
         top.set_title(f"{top.get_title()}\nmean over the time shown (dashed): {note}")
@@ -336,8 +422,9 @@ def plot_friction_forces(history: SimulationResult, *, tip_radius: float | None 
             top.tick_params(axis="y", right=False)
             torque = top.secondary_yaxis("right", functions=(lambda f: tip_radius * f,
                                                               lambda m: m / tip_radius))
-            torque.set_ylabel("braking torque (N m)")
+            torque.set_ylabel(f"braking torque ({unit} m)")
             torque.tick_params(direction="in")
+            _plain(torque.yaxis)
     return fig
 
 
@@ -581,7 +668,9 @@ def plot_campbell(*, casing_ks: np.ndarray, casing_frequencies: np.ndarray,
     The retained k in full lines; the nodal diameters k - ``neighbours`` .. k + ``neighbours``
     that both structures have in lighter lines with their own crossings (a small circle). The
     engine orders EO n = n Omega, n = 1 .. ``engine_orders`` (default N, else 2k), in light
-    grey, EO k darker. The crossing of the disk's backward wave with the casing's forward wave,
+    grey, EO k darker, each numbered where it leaves the frame; where numbers would overlap,
+    EO k and then the lowest orders keep theirs (:func:`_thin_labels`, on the final layout).
+    The crossing of the disk's backward wave with the casing's forward wave,
     Omega_ct = (omega_c + omega_bd) / k, is circled in both frames; ``sweep_range`` (rad/s) is
     shaded and ``critical_speed_numerical`` drawn when given.
 
@@ -616,26 +705,27 @@ def plot_campbell(*, casing_ks: np.ndarray, casing_frequencies: np.ndarray,
     with mpl.rc_context(_STYLE):
         fig = _figure(7.6, 4.6)
         axes = fig.subplots(1, 2, sharey=True)
+        order_labels = []  # (axes, priority, annotation): thinned once the layout is set
         for ax, frame in zip(axes, ("fixed", "rotating"), strict=True):
-            placed: list[tuple[str, float]] = []
             for n in range(1, orders + 1):
                 strong = n == k
                 ax.plot(w, n * w, color="0.35" if strong else "0.82",
                         lw=0.9 if strong else 0.45, ls="-." if strong else "-", zorder=1,
                         label=f"engine order {k}" if strong else None)
                 # the order's number inside the frame where its line leaves it (top or right
-                # edge), when it does not crowd the previous number
+                # edge)
                 x_end = min(speed_range[1], top / n)
                 edge = "top" if x_end < speed_range[1] else "right"
-                at = x_end / np.ptp(speed_range) if edge == "top" else n * x_end / top
-                if not strong and any(e == edge and abs(a - at) < 0.04 for e, a in placed):
-                    continue
-                placed.append((edge, at))
-                ax.annotate(f"{n}", xy=(x_end, n * x_end),
-                            xytext=(-1, -1) if edge == "top" else (-2, -1),
-                            textcoords="offset points", fontsize=6.5,
-                            color="0.2" if strong else "0.5",
-                            ha="right" if edge == "right" else "center", va="top")
+                label = ax.annotate(f"{n}", xy=(x_end, n * x_end),
+                                    xytext=(-1, -1) if edge == "top" else (-2, -1),
+                                    textcoords="offset points", fontsize=6.5,
+                                    color="0.2" if strong else "0.5",
+                                    ha="right" if edge == "right" else "center", va="top",
+                                    gid="engine-order", zorder=6,
+                                    bbox={"boxstyle": "square,pad=0.05", "fc": "white",
+                                          "ec": "none", "alpha": 0.75})
+                # EO k first, then the low orders (which the disk's lowest families meet)
+                order_labels.append((ax, (not strong, n), label))
             for kk in others:
                 other = campbell_lines(omega_c=_lookup(casing_ks, casing_frequencies, kk),
                                        omega_bd=_lookup(disk_ks, disk_frequencies, kk), k=kk,
@@ -721,7 +811,26 @@ def plot_campbell(*, casing_ks: np.ndarray, casing_frequencies: np.ndarray,
             labels += col
         fig.legend(handles, labels, loc="outside lower center", ncols=3, handlelength=1.8,
                    columnspacing=1.0)
+        _thin_labels(fig, order_labels)
     return fig
+
+
+def _thin_labels(fig: Figure, labels: list, pad: float = 1.5) -> None:
+    """Hide the labels that would overlap one already kept, in order of priority: ``labels``
+    are (axes, priority, text) and are compared within their axes, on the figure's final
+    layout, their boxes grown by ``pad`` points."""
+    fig.draw_without_rendering()
+    renderer = fig.canvas.get_renderer()
+    grow = pad * fig.dpi / 72
+    kept: dict = {}
+    for ax, _, text in sorted(labels, key=lambda x: x[1]):
+        box = text.get_window_extent(renderer).expanded(1.0, 1.0)
+        box = mpl.transforms.Bbox.from_extents(box.x0 - grow, box.y0 - grow, box.x1 + grow,
+                                               box.y1 + grow)
+        if any(box.overlaps(other) for other in kept.get(ax, [])):
+            text.set_visible(False)
+        else:
+            kept.setdefault(ax, []).append(box)
 
 
 def zzenf_points(h_max: int, n_blades: int, speed: float) -> tuple[np.ndarray, np.ndarray]:
@@ -735,7 +844,7 @@ def zzenf_points(h_max: int, n_blades: int, speed: float) -> tuple[np.ndarray, n
 def plot_zzenf(*, disk_ks: np.ndarray, disk_families: np.ndarray, n_blades: int, speed: float,
                casing_ks: np.ndarray | None = None,
                casing_frequencies: np.ndarray | None = None, k: int | None = None,
-               speed_label: str = "") -> Figure:
+               speed_label: str = "", min_orders: int = 3) -> Figure:
     """ZZENF (SAFE) diagram in the disk's rotating frame: frequency (rad/s, Hz on the right)
     against nodal diameter 0 .. N/2.
 
@@ -743,29 +852,37 @@ def plot_zzenf(*, disk_ks: np.ndarray, disk_families: np.ndarray, n_blades: int,
     line per family (a 1D array: the lowest family only). The engine orders at ``speed``
     (rad/s) zig-zag across the nodal diameters (:func:`zzenf_points`): a crossing with a
     family is a resonance with a static excitation (an out-of-round casing) at that speed.
-    With the casing's lowest family (``casing_ks``, ``casing_frequencies``), its forward
-    h-waves are drawn as the disk sees them at ``speed``, |omega_c(h) - h Omega| on nodal
-    diameter fold(h) (filled: travelling against the rotation in the disk's frame); at
-    Omega_ct the casing's k point lands on the disk's lowest family at k (docs/model.md 1).
+    The frequency axis holds the families and at least ``min_orders`` engine orders, so that
+    the zig-zag shows even where the families lie below 2 Omega (the beam model's lowest
+    family at Omega_ct); it runs up to the last order inside the frame. With the casing's
+    lowest family (``casing_ks``, ``casing_frequencies``), its forward h-waves are drawn as
+    the disk sees them at ``speed``, |omega_c(h) - h Omega| on nodal diameter fold(h) (filled:
+    travelling against the rotation in the disk's frame); at Omega_ct the casing's k point
+    lands on the disk's lowest family at k (docs/model.md 1).
     """
     fam = np.asarray(disk_families, float)
     if fam.ndim == 1:
         fam = fam[:, None]
     ks = np.asarray(disk_ks)
     half = n_blades / 2
-    top = 1.08 * float(np.nanmax(fam))
+    # the frame: the families, and at least ``min_orders`` engine orders whole; the zig-zag
+    # stops at the last order inside it (every point drawn is in the frame)
+    families_top = 1.08 * float(np.nanmax(fam))
+    h_max = max(min_orders, int(families_top // speed)) if speed > 0 else 0
+    top = max(families_top, 1.05 * h_max * speed)
     with mpl.rc_context(_STYLE):
         fig = _figure(7.0, 4.8)
         ax = fig.subplots()
-        h_max = int(np.ceil(top / speed)) + 1 if speed > 0 else 0
         nd, freq = zzenf_points(h_max, n_blades, speed)
         ax.plot(nd, freq, color="0.55", lw=0.7, zorder=1,
-                label=rf"engine orders $h\Omega$ at $\Omega$ = {speed:.1f} rad/s")
-        for h in range(1, h_max + 1):  # the orders' numbers where they fall in the frame
-            if freq[h] < top:
-                ax.annotate(f"{h}", xy=(nd[h], freq[h]), xytext=(3, -1),
-                            textcoords="offset points", fontsize=6.5, color="0.45",
-                            ha="left", va="top")
+                label=rf"engine orders $h\Omega$ at $\Omega$ = {speed:.1f} rad/s, "
+                      f"h = 1 to {h_max}")
+        for h in range(1, h_max + 1):  # the orders' numbers at the zig-zag's corners, on
+            # the side away from the line: left of a rising stretch, right of a folded one
+            rising = h % n_blades < n_blades / 2
+            ax.annotate(f"{h}", xy=(nd[h], freq[h]), xytext=(-3, 1) if rising else (3, 1),
+                        textcoords="offset points", fontsize=6.5, color="0.45",
+                        ha="right" if rising else "left", va="bottom")
         shades = ("#b35806", "#e08214", "#8c6bb1", "#4d9221", "#01665e")
         markers = ("o", "s", "^", "D", "v")
         for j in range(fam.shape[1]):
@@ -861,6 +978,14 @@ def plot_sweep(sweep: SweepResult, *, critical_speed_analytic: float | None = No
     amplitude over each run's tail (not the maximum, which the starting pulse sets) and the
     contact fraction. Verdicts flagged near a threshold are drawn hollow.
 
+    Both axes are logarithmic, always: the tail amplitudes of one sweep span from a damped
+    run's micrometres to the divergence threshold, and the contact fractions from a few steps
+    of the starting pulse to every step, so that a linear axis would flatten one end or the
+    other, and a rule that chose the scale by the data's range would draw two sweeps of the
+    same machine differently. A zero (no motion left in the tail, no contact at all) has no
+    place on a log axis: it is drawn as a downward triangle on the panel's floor, a third of
+    its smallest positive value, and the legend says so.
+
     The critical speeds (rad/s) and the divergence threshold (m) are drawn when given (the
     threshold as a line when the amplitudes come within a tenth of it, else as a note); so
     are the structures' ``coincidences`` (rom.coincidence.Coincidence: dotted lines labelled
@@ -876,25 +1001,35 @@ def plot_sweep(sweep: SweepResult, *, critical_speed_analytic: float | None = No
         axes = fig.subplots(2, 1, sharex=True)
         panels = ((axes[0], 1e3 * sweep.tail_amplitude[order], "tail amplitude (mm)"),
                   (axes[1], 100 * sweep.contact_fraction[order], "contact (% of steps)"))
+        zeros = False
         for ax, val, label in panels:
+            positive = val[val > 0]
+            floor = positive.min() / 3 if positive.size else 1e-6
+            zero = ~(val > 0)
+            zeros |= bool(zero.any())
+            val = np.where(zero, floor, val)
+            ax.set_yscale("log")
+            ax.set_ymargin(0.18)  # room for the zones' labels under the lowest points
             ax.plot(omega, val, color="0.6", lw=0.7, zorder=1)
             for m in MOTIONS:
                 for hollow in (False, True):
-                    sel = np.array([s == m for s in motion]) & (low == hollow)
-                    if sel.any():
-                        ax.scatter(omega[sel], val[sel], s=24,
-                                   color="white" if hollow else MOTION_COLORS[m],
-                                   edgecolors=MOTION_COLORS[m] if hollow else "k",
-                                   linewidths=1.0 if hollow else 0.4, zorder=3)
+                    for at_floor in (False, True):
+                        sel = (np.array([s == m for s in motion]) & (low == hollow)
+                               & (zero == at_floor))
+                        if sel.any():
+                            ax.scatter(omega[sel], val[sel], s=24, marker="v" if at_floor
+                                       else "o", color="white" if hollow else MOTION_COLORS[m],
+                                       edgecolors=MOTION_COLORS[m] if hollow else "k",
+                                       linewidths=1.0 if hollow else 0.4, zorder=3,
+                                       clip_on=False)
+            if zero.any():
+                ax.set_ylim(bottom=floor / 1.6)
             if critical_speed_analytic is not None:
                 ax.axvline(critical_speed_analytic, color="k", lw=0.7, ls="-.",
                            label=rf"analytic $\Omega_{{ct}}$ = {critical_speed_analytic:.1f}")
             if critical_speed_numerical is not None:
                 ax.axvline(critical_speed_numerical, color=MOTION_COLORS["divergent"], lw=0.8,
                            ls="--", label=f"simulated {critical_speed_numerical:.1f}")
-            positive = val[val > 0]
-            if positive.size and positive.max() / positive.min() > 100:
-                ax.set_yscale("log")
             ax.set_ylabel(label)
         lo, hi = float(omega.min()), float(omega.max())
         pad = 0.02 * (hi - lo)
@@ -922,6 +1057,8 @@ def plot_sweep(sweep: SweepResult, *, critical_speed_analytic: float | None = No
         elif divergence_amplitude is not None:  # far above the data: say it, keep the scale
             extra.append(mpl.lines.Line2D([], [], ls="none", label=(
                 f"divergence threshold {1e3 * divergence_amplitude:g} mm (off scale)")))
+        for ax in axes:
+            _log_ticks(ax)
         axes[1].set_xlabel(r"rotation speed $\Omega$ (rad/s)")
         _rpm_axis(axes[0])
         fig.suptitle(f"speed sweep, {len(sweep)} speeds"
@@ -931,6 +1068,9 @@ def plot_sweep(sweep: SweepResult, *, critical_speed_analytic: float | None = No
                                     color=MOTION_COLORS[m], label=m.replace("_", " "))
                    for m in MOTIONS if m in sweep.motion]
         handles += axes[0].get_legend_handles_labels()[0] + extra
+        if zeros:
+            handles.append(mpl.lines.Line2D([], [], ls="none", marker="v", ms=5, mfc="white",
+                                            mec="k", label="zero (on the log axis's floor)"))
         fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 4),
                    handlelength=1.6, columnspacing=1.2)
     return fig
@@ -1076,12 +1216,38 @@ def _axis_values(values: Sequence) -> tuple[np.ndarray, list[str] | None]:
                                                  else str(v) for v in values]
 
 
+def _value_ticks(values: np.ndarray, most: int = 12) -> np.ndarray:
+    """Ticks for a map's key at its values only (sorted, distinct): the first, then each value
+    at least a ``most``-th of the span beyond the last one kept, and the last (which replaces
+    a kept value too close to it)."""
+    v = np.unique(np.asarray(values, float))
+    if v.size <= 2:
+        return v
+    gap = (v[-1] - v[0]) / most
+    kept = [v[0]]
+    for x in v[1:-1]:
+        if x - kept[-1] >= gap - 1e-12 * abs(gap):
+            kept.append(x)
+    if len(kept) > 1 and v[-1] - kept[-1] < gap - 1e-12 * abs(gap):
+        kept.pop()
+    return np.array([*kept, v[-1]])
+
+
+def _tick_label(value) -> str:
+    return str(value) if isinstance(value, int) else f"{value:g}"
+
+
 def plot_study_map(rows: Sequence[dict], keys: Sequence[str], *, title: str = "") -> Figure:
     """A study's map in the paper's style: the rotation speed across, the first varied key
     up, each run a cell coloured by its motion (hatched: a verdict near a threshold) spanning
     halfway to its neighbours, the runs as dots (an adaptive map's refinement shows), and the
     analytic Omega_ct of each value of the key as a line over it. A second varied key (and
     any further) gives one panel per combination of its values.
+
+    The key's axis has ticks at its values only (:func:`_value_ticks` thins them to about a
+    dozen): an integer key such as ``disk.n_blades`` shows no 22.5, a friction coefficient no
+    negative value; a string or boolean key is categorical, its values in order. The speed
+    axis is in rad/s with rpm along the top.
 
     ``rows`` are summary.json "map" rows: the varied keys by their dotted names, ``omega``
     (rad/s), ``motion``, ``confidence`` and ``critical_speed_analytic`` (rad/s).
@@ -1140,11 +1306,18 @@ def plot_study_map(rows: Sequence[dict], keys: Sequence[str], *, title: str = ""
                                        for k, v in zip(rest, pvalues, strict=True)))
         for ax in axes[n:]:
             ax.set_visible(False)
+        if ylabels is not None:  # categorical: every value, in order
+            ticks, labels = ypos, [ylabels[i] for i in order]
+        else:
+            ticks = _value_ticks(ypos)
+            labels = [_tick_label(next(v for v in yvalues if float(v) == t)) for t in ticks]
         for ax in axes[:n]:
-            if ylabels is not None:
-                ax.set_yticks(ypos, [ylabels[i] for i in order])
+            ax.set_yticks(ticks, labels)
+            ax.yaxis.set_minor_locator(mpl.ticker.NullLocator())
         for ax in axes[(nrows - 1) * cols:n]:
             ax.set_xlabel(r"rotation speed $\Omega$ (rad/s)")
+        for ax in axes[:min(cols, n)]:  # the speed in rpm along the top row
+            _rpm_axis(ax)
         for ax in axes[:n:cols]:
             ax.set_ylabel(ykey)
         handles = [mpl.patches.Patch(color=MOTION_COLORS[m], label=m.replace("_", " "))

@@ -1,4 +1,6 @@
-"""The case report: one self-contained HTML page (images embedded as data URIs, no network).
+"""The case report: one self-contained HTML page (images embedded as data URIs, no network);
+the report stage also writes each image beside it, as PNG (or GIF) and, for the plots, SVG
+(:meth:`ReportImage.files`), and the page links them.
 
 :func:`build_report` only lays out what it is given: the figures are already rendered (PNG or
 GIF bytes), the numbers already computed. The page holds the key results, the frequency table,
@@ -9,6 +11,7 @@ from __future__ import annotations
 
 import base64
 import html
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -21,6 +24,7 @@ from post.plots import MOTION_COLORS
 __all__ = ["Parameter", "ReportImage", "build_report", "history_speeds"]
 
 _MIME = {"png": "image/png", "gif": "image/gif"}
+_SAFE_KEY = re.compile(r"[A-Za-z0-9._-]+")
 
 
 @dataclass(frozen=True)
@@ -31,7 +35,9 @@ class ReportImage:
     title, caption : plain text.
     data : the encoded image (PNG or GIF bytes).
     kind : "png" or "gif".
-    key : a short identifier, used as the element id (``fig-<key>``).
+    key : a short identifier, used as the element id (``fig-<key>``) and the files' name.
+    svg : the same figure as SVG, when it is a drawing (the plots; not the 3D renders and
+        their animations, which are raster images).
     """
 
     group: str
@@ -40,15 +46,27 @@ class ReportImage:
     caption: str
     data: bytes
     kind: str = "png"
+    svg: bytes | None = None
 
     def __post_init__(self):
         if self.kind not in _MIME:
             raise ValueError(f"ReportImage {self.key!r}: kind must be one of {tuple(_MIME)}")
         if not self.data:
             raise ValueError(f"ReportImage {self.key!r}: no image data")
+        if not _SAFE_KEY.fullmatch(self.key):
+            raise ValueError(f"ReportImage {self.key!r}: a key is letters, digits, '.', '_' "
+                             "and '-' (it names files)")
 
     def data_uri(self) -> str:
         return f"data:{_MIME[self.kind]};base64,{base64.b64encode(self.data).decode('ascii')}"
+
+    def files(self) -> dict[str, bytes]:
+        """{file name: bytes} of the image as files beside the page: ``fig-<key>.png`` (or
+        ``.gif``), the bytes the page embeds, and ``fig-<key>.svg`` when there is an SVG."""
+        out = {f"fig-{self.key}.{self.kind}": self.data}
+        if self.svg:
+            out[f"fig-{self.key}.svg"] = self.svg
+        return out
 
 
 @dataclass(frozen=True)
@@ -82,6 +100,8 @@ figcaption { color: #444; font-size: 0.92em; max-width: 900px; }
 .gifs { display: flex; flex-wrap: wrap; gap: 1.5em; }
 nav a { margin-right: 1em; }
 p.why { color: #333; font-style: italic; }
+.files { white-space: nowrap; }
+.files a { margin-left: 0.3em; }
 """
 
 
@@ -271,15 +291,22 @@ def _provenance(provenance: Mapping[str, Mapping]) -> str:
     return "".join(out)
 
 
-def _image(img: ReportImage) -> str:
+def _image(img: ReportImage, links: bool = False) -> str:
+    files = ""
+    if links:  # the files beside the page, by relative links
+        files = (' <span class="files">Files: ' + ", ".join(
+            f'<a href="{_e(name)}">{_e(name.rsplit(".", 1)[1].upper())}</a>'
+            for name in img.files()) + "</span>")
     return (f'<figure id="fig-{_e(img.key)}"><img src="{img.data_uri()}" alt="{_e(img.title)}">'
-            f"<figcaption><b>{_e(img.title)}.</b> {_e(img.caption)}</figcaption></figure>")
+            f"<figcaption><b>{_e(img.title)}.</b> {_e(img.caption)}{files}</figcaption>"
+            "</figure>")
 
 
 def build_report(*, title: str, results: Mapping, images: Sequence[ReportImage],
                  parameters: Sequence[Parameter] = (), sweep: SweepResult | None = None,
                  provenance: Mapping[str, Mapping] | None = None,
-                 notes: Sequence[str] = (), group_notes: Mapping[str, str] | None = None) -> str:
+                 notes: Sequence[str] = (), group_notes: Mapping[str, str] | None = None,
+                 links: bool = False) -> str:
     """The report page as a string.
 
     Parameters
@@ -296,6 +323,8 @@ def build_report(*, title: str, results: Mapping, images: Sequence[ReportImage],
     notes : remarks shown at the top (what is missing and why).
     group_notes : {group: text} shown under a group's heading (e.g. why a time history's
         speed was chosen).
+    links : each caption links the image's files (:meth:`ReportImage.files`) by their names,
+        for a page written beside them (the report stage writes them).
     """
     parts = [f"<h1>{_e(title)}</h1>",
              '<p class="sub">modalrub case report: bladed disk / casing modal interaction '
@@ -329,9 +358,10 @@ def build_report(*, title: str, results: Mapping, images: Sequence[ReportImage],
             parts.append(f'<p class="why">{_e(group_notes[group])}</p>')
         members = [i for i in images if i.group == group]
         gifs = [i for i in members if i.kind == "gif"]
-        parts += [_image(i) for i in members if i.kind != "gif"]
+        parts += [_image(i, links) for i in members if i.kind != "gif"]
         if gifs:
-            parts.append('<div class="gifs">' + "".join(_image(i) for i in gifs) + "</div>")
+            parts.append('<div class="gifs">' + "".join(_image(i, links) for i in gifs)
+                         + "</div>")
     if provenance:
         parts.append('<h2 id="provenance">Models and runs</h2>')
         parts.append(_provenance(provenance))

@@ -2,8 +2,11 @@
 
 Reads the modes files (frequencies, the retained pairs and their plot data) and the simulate
 stage's outputs (the sweep and the time histories); writes one self-contained page,
-out/report/index.html, with every image embedded. ``out/summary.json`` is the driver's and is
-rewritten after the run, so the report reads the stage files themselves, not the summary.
+out/report/index.html, with every image embedded, and each image beside it as a file,
+out/report/fig-<key>.png (the mode shapes' animations .gif) and, for every plot, the same
+figure as fig-<key>.svg; the page links them. Files of figures the report no longer draws
+are removed. ``out/summary.json`` is the driver's and is rewritten after the run, so the
+report reads the stage files themselves, not the summary.
 """
 
 from __future__ import annotations
@@ -113,6 +116,7 @@ def _load_map(case: Case):
 
 def _map_image(case: Case, study_map: dict):
     import post
+    from post.plots import figure_svg
 
     info = study_map["study"]
     keys = info["keys"]
@@ -127,9 +131,10 @@ def _map_image(case: Case, study_map: dict):
                "dashed line is the analytic critical speed Ωct = (ωc + ωbd)/k of each "
                "value" + ("" if len(keys) == 1 else
                           f" (one panel per value of {', '.join(keys[1:])})") + ".")
+    figure = post.plot_study_map(study_map["map"], keys)
     return post.ReportImage(group="Study", key="map", title=f"Map over {', '.join(keys)}",
-                            caption=caption,
-                            data=post.figure_png(post.plot_study_map(study_map["map"], keys)))
+                            caption=caption, data=post.figure_png(figure),
+                            svg=figure_svg(figure))
 
 
 def _image_count(case: Case, sweep, histories) -> int:
@@ -164,6 +169,7 @@ def _has_stress(sweep) -> bool:
 def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: None):
     """Every figure of the report, in order; ``tick()`` is called after each one."""
     import post
+    from post.plots import figure_svg
 
     k = results["nodal_diameter"]
     ct = results["critical_speed_analytic"]
@@ -176,7 +182,7 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
 
     def fig(group, key, title, caption, figure):
         add(post.ReportImage(group=group, key=key, title=title, caption=caption,
-                             data=post.figure_png(figure)))
+                             data=post.figure_png(figure), svg=figure_svg(figure)))
 
     fig("Diagrams", "nodal-diameter", "Nodal-diameter diagram",
         "Lowest natural frequency of each nodal diameter k for the casing and the bladed disk "
@@ -303,8 +309,11 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
         group = _history_group(h, tag)
         label = f"{omega:.2f} rad/s" + (f", {h.motion.replace('_', ' ')}" if h.motion else "")
         fig(group, f"q-{omega:.2f}", f"Modal coordinates, {label}",
-            "The four modal coordinates: casing q_c1, q_c2 and bladed disk q_b1, q_b2 (disk in "
-            "the rotating frame).", post.plot_modal_coordinates(h))
+            "The envelopes of the four modal coordinates, casing q_c1, q_c2 and bladed disk "
+            "q_b1, q_b2 (disk in the rotating frame; mass-normalised, kg^1/2 m): the largest "
+            "|q| of each revolution, on a logarithmic scale, so that an exponential growth or "
+            "decay is a straight line and a sustained motion a level one. Their frequencies "
+            "are the spectrograms'.", post.plot_modal_coordinates(h))
         fig(group, f"gaps-{omega:.2f}", f"Blade-tip gaps, {label}",
             "Gap of every blade (1 to N) against time: black is contact (gap 0), warm an open "
             "gap, blue would be a penetration. Top: the whole run, each column the smallest gap "
@@ -323,7 +332,8 @@ def _images(case: Case, disk, casing, results, sweep, histories, tick=lambda: No
             post.plot_spectrogram(h, frequencies=sweep.info.get("group_frequencies"),
                                   n_blades=case.disk.n_blades))
         fig(group, f"forces-{omega:.2f}", f"Contact forces, {label}",
-            "Total normal contact force and the force on each blade over time.",
+            "Total normal contact force and the force on each blade over time (N, kN or MN "
+            "as the forces' size asks).",
             post.plot_contact_forces(h))
         fig(group, f"friction-{omega:.2f}", f"Friction forces, {label}",
             f"Tangential (friction) force F_t = μ F_n, μ = {h.friction:g}, pure sliding: it "
@@ -448,11 +458,26 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False) -> dict:
     why = {_history_group(h, tag): f"Why this speed: {reason}." for h, tag, reason in histories}
     page = post.build_report(title=case.name, results=results, images=images,
                              parameters=_parameters(case), sweep=sweep, provenance=provenance,
-                             notes=notes, group_notes=why)
+                             notes=notes, group_notes=why, links=True)
     target = outputs(case)[0]
+    _write_figures(target.parent, images)  # before the page, which links them
     with atomic_path(target) as tmp:
         Path(tmp).write_text(page, encoding="utf-8")
     return {}
+
+
+def _write_figures(where: Path, images) -> None:
+    """Each image's files (ReportImage.files: fig-<key>.png or .gif, and .svg) in ``where``,
+    each written atomically; fig-* files of figures no longer drawn are removed."""
+    files = {}
+    for image in images:
+        files.update(image.files())
+    for name, data in files.items():
+        with atomic_path(where / name) as tmp:
+            Path(tmp).write_bytes(data)
+    for old in where.glob("fig-*"):
+        if old.is_file() and old.name not in files:
+            old.unlink(missing_ok=True)
 
 
 def inputs(case: Case):

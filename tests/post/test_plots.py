@@ -10,6 +10,7 @@ import pytest
 from PIL import Image
 
 import post
+from post.plots import modal_envelope
 from tests.post.synthetic import OMEGA_BD, OMEGA_C, K, N, make_history
 
 DPI = 80
@@ -97,24 +98,34 @@ def test_sweep_points_coloured_by_motion(sweep):
     by_color = {}
     for c in ax.collections:
         rgb = tuple(np.round(c.get_facecolor()[0][:3], 3))
-        by_color[rgb] = sorted(c.get_offsets()[:, 0])
+        by_color.setdefault(rgb, []).extend(c.get_offsets()[:, 0])
     import matplotlib.colors as mcolors
     for motion in set(sweep.motion):
         rgb = tuple(np.round(mcolors.to_rgb(post.MOTION_COLORS[motion]), 3))
         expected = sorted(w for w, m in zip(sweep.omega, sweep.motion, strict=True)
                           if m == motion)
-        assert by_color[rgb] == pytest.approx(expected)
-    # the motion level: the tail amplitude in mm (not the pulse-set maximum), sorted by speed
+        assert sorted(by_color[rgb]) == pytest.approx(expected)
+    # the motion level: the tail amplitude in mm (not the pulse-set maximum), sorted by speed;
+    # the synthetic damped runs' zero on the log axis's floor, a third of the smallest value
+    amp = 1e3 * sweep.tail_amplitude
     line = ax.lines[0]
-    assert line.get_ydata() == pytest.approx(1e3 * sweep.tail_amplitude)
+    assert line.get_ydata() == pytest.approx(np.where(amp > 0, amp, amp[amp > 0].min() / 3))
     assert fig.axes[1].lines[0].get_ydata() == pytest.approx(100 * sweep.contact_fraction)
 
 
-def test_modal_coordinates_draw_the_data(history):
+def test_modal_coordinates_draw_the_envelopes(history):
+    # each panel: the largest |q| of each window (one revolution, or a 40th of a short run)
     fig = post.plot_modal_coordinates(history)
-    axes = fig.axes[:4]
-    for i, ax in enumerate(axes):
-        assert ax.lines[0].get_ydata() == pytest.approx(history.q[:, i])
+    edges, peaks, window = modal_envelope(history)
+    assert window == pytest.approx(0.12 / 40, rel=0.05)  # 0.12 s: 6.3 revolutions only
+    t = history.time
+    for i, ax in enumerate(fig.axes[:4]):
+        assert ax.get_yscale() == "log" and not ax.lines
+        values, drawn_edges, _ = ax.patches[0].get_data()
+        assert drawn_edges == pytest.approx(edges) and values == pytest.approx(peaks[:, i])
+        for j in (0, 17, len(values) - 1):
+            inside = (t >= edges[j]) & ((t < edges[j + 1]) if j < len(values) - 1 else True)
+            assert values[j] == pytest.approx(np.abs(history.q[inside, i]).max())
 
 
 def test_gaps_one_line_per_blade_in_mm(history):
@@ -248,8 +259,9 @@ def test_zzenf_families_zigzag_and_the_casing_at_the_critical_speed(casing, disk
     h = np.arange(len(nd))
     assert f == pytest.approx(h * ct)
     assert list(nd) == [min(x % N, N - x % N) for x in h]
-    assert max(nd) == N // 2 and nd[N // 2 + 2] == N // 2 - 2  # folds back at N/2
-    assert f[-1] >= families.max()  # it climbs through every family drawn
+    assert max(nd) == N // 2 and nd[N // 2 + 1] == N // 2 - 1  # folds back at N/2
+    # it climbs through every family drawn, up to the last order inside the frame
+    assert f[-1] <= ax.get_ylim()[1] < f[-1] + ct and f[-1] + ct >= families.max()
     nd, _ = post.zzenf_points(2 * N + 3, N, 1.0)
     assert nd[N] == 0 and nd[N + 3] == 3 and nd[2 * N - 1] == 1  # and again at N, 3N/2
     # the casing's k wave seen from the disk lands on the disk's lowest family at Omega_ct

@@ -78,10 +78,16 @@ def stage_reports():
 def test_report_stage_writes_one_self_contained_page(stage_reports):
     case = stage_reports["sweep"]
     out = case.out / "report"
-    # no temporaries left; the kept renders (report._RENDERS) beside the page
-    assert sorted(p.name for p in out.iterdir()) == [report._RENDERS, "index.html"]
-    assert not [p for p in (out / report._RENDERS).iterdir() if p.suffix != ".bin"]
+    # no temporaries left; the kept renders (report._RENDERS) and each figure's files beside
+    # the page: PNG (the animations GIF) and, for the plots, SVG; the 3D renders have none
     page = (out / "index.html").read_text()
+    keys = re.findall(r'<figure id="fig-([^"]+)">', page)
+    raster = {"shape-disk", "shape-casing", "wave-disk", "wave-casing"}
+    files = [f"fig-{k}.{'gif' if k.startswith('wave-') else 'png'}" for k in keys] + \
+        [f"fig-{k}.svg" for k in keys if k not in raster]
+    assert sorted(p.name for p in out.iterdir()) == sorted(
+        [report._RENDERS, "index.html", *files])
+    assert not [p for p in (out / report._RENDERS).iterdir() if p.suffix != ".bin"]
     srcs = re.findall(r'<img src="([^"]+)"', page)
     # 5 diagrams + 2 pair images + 2 GIFs + 5 figures for each of outputs.histories runs
     assert len(srcs) == 5 + 2 + 2 + 5 * case.outputs.histories

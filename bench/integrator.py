@@ -6,6 +6,10 @@ sustained contact, on the case's modal interface (its ``[rom]`` basis) or, with 
 beam-full``, on the full-order reference (every beam mode); ``--basis KIND --max-frequency
 W`` times another basis; ``--all-methods`` adds the other two contact treatments; ``--sweep``
 the wall time and peak memory of a sweep of the case's speeds with ``--jobs`` workers.
+The free run's line also gives ``floor_steps_per_second``, a minimal compiled loop of the
+same scheme on the same modes, step and outputs (the recurrence, the norms that tell no blade
+can touch, the pair coordinates and the largest radial displacement at each output), timed in
+the same process, and ``of_floor``, the run's steps/s over it.
 
     .venv/bin/python bench/integrator.py --json [--model beam-full] [--basis family]
         [--all-methods] [--sweep --jobs 2] [--scheme exact --steps-per-passage 400]
@@ -26,7 +30,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from contact.integrator import simulate  # noqa: E402
+import numpy as np  # noqa: E402
+from numba import njit  # noqa: E402
+
+from contact.integrator import Integration, simulate  # noqa: E402
 from contact.plan import METHODS, RunSettings, make_plan, pulse_amplitude, time_step  # noqa: E402
 from contact.sweep import run_sweep  # noqa: E402
 from modalrub.loading import load_case  # noqa: E402
@@ -54,6 +61,68 @@ def _face(case, *, model: str, basis: str | None, max_frequency: float):
     return read_interface(case.out / "rom.npz")
 
 
+@njit(cache=True)
+def _floor_loop(n_steps, every, amod, c1, c2, q, qp, qn, bound, g0, to_pair, casing, disk, mc,
+                out):
+    """The least a free run of the same scheme does: each mode's recurrence, the norms that
+    tell no blade can touch, and at every ``every``-th step the pair coordinates and the
+    largest radial displacement of the casing's points and of the blade tips (dense rows)."""
+    m = q.shape[0]
+    k = 0
+    near = 0
+    for step in range(n_steps):
+        if step % every == 0 and k < out.shape[0]:
+            for r in range(4):
+                s = 0.0
+                for l in range(m):
+                    s += to_pair[r, l] * q[l]
+                out[k, r] = s
+            top = 0.0
+            for i in range(casing.shape[0]):
+                s = 0.0
+                for l in range(mc):
+                    s += casing[i, l] * q[l]
+                top = max(top, abs(s))
+            for j in range(disk.shape[0]):
+                s = 0.0
+                for l in range(m - mc):
+                    s += disk[j, l] * q[mc + l]
+                top = max(top, abs(s))
+            out[k, 4] = top
+            k += 1
+        for l in range(m):
+            qn[l] = amod[l] * (c1[l] * q[l] + c2[l] * qp[l])
+        nc = 0.0
+        nd = 0.0
+        for l in range(mc):
+            nc += qn[l] * qn[l]
+        for l in range(mc, m):
+            nd += qn[l] * qn[l]
+        if bound[0] * np.sqrt(nc) + bound[1] * np.sqrt(nd) >= g0:
+            near += 1  # a blade could touch: the floor counts it, and goes on
+        for l in range(m):
+            qp[l] = q[l]
+            q[l] = qn[l]
+    return k, near
+
+
+def _floor(face, plan, steps: int) -> float:
+    """Steps/s of :func:`_floor_loop` on the run's own modes, step and output interval, from
+    the run's start (the yardstick of the free run)."""
+    run = Integration(face, plan)
+    md, st = run.modes, run.work.state
+    casing = np.ascontiguousarray(run.face.casing.radial, dtype=float)
+    disk = np.ascontiguousarray(run.face.disk.radial, dtype=float)
+    every = plan.output_every
+    out = np.zeros((steps // every + 2, 5))
+    args = (md.amod, md.c1, md.c2, st.q.copy(), st.qp.copy(), np.zeros_like(st.q),
+            run.schedule.bound, plan.clearance, run._to_pair, casing, disk, md.n_casing, out)
+    _floor_loop(10, every, *args)  # compile / load
+    t0 = time.perf_counter()
+    _floor_loop(steps, every, *args)
+    return steps / (time.perf_counter() - t0)
+
+
 def _steps_per_second(face, settings: RunSettings, *, reach: float, hold: bool,
                       duration: float) -> dict:
     """One timed run at SPEED. ``hold``: the force on q_c1 lasts the whole run, with the
@@ -76,7 +145,12 @@ def _steps_per_second(face, settings: RunSettings, *, reach: float, hold: bool,
     run = simulate(face, make_plan(face, duration=duration, **kw))
     wall = time.perf_counter() - t0
     st = run.stats
-    return {"steps_per_second": st["steps"] / wall, "steps": st["steps"], "step": h,
+    extra = {}
+    if not hold:  # the free run against the least a loop of its scheme does
+        floor = _floor(face, make_plan(face, duration=duration, **kw), int(st["steps"]))
+        extra = {"floor_steps_per_second": floor,
+                 "of_floor": st["steps"] / wall / floor}
+    return {"steps_per_second": st["steps"] / wall, **extra, "steps": st["steps"], "step": h,
             "contact_fraction": st["contact_steps"] / max(st["steps"], 1),
             "blades_in_contact_per_contact_step":
                 st["blade_contact_steps"] / max(st["contact_steps"], 1),

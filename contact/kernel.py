@@ -33,6 +33,16 @@ call covers), the outputs (:data:`Output`) and one workspace made by :func:`work
 also holds the state (q_n, q_{n-1}, the run's counts and peaks): a run may be integrated in
 several calls, each continuing where the last stopped. No I/O, no Python per step; all
 outputs go into preallocated arrays.
+
+How it is compiled. Every function of the loop (here, contact.fields, contact.laws) is
+compiled without reference counting (numba's ``_nrt=False``): the arrays belong to the caller
+for the whole call and nothing in the loop allocates one (numba refuses to compile an
+allocation there), while counting would take and drop a reference, two atomic operations, at
+each access to a group's array and at each view. The calls of every step and output (the gap
+pass, the record, the "lagrange" law and the modal force) are inlined into the loop
+(``inline="always"``), and take its floating-point flags; the rarer ones ("lcp", "penalty")
+stay calls. Measured on the full order in sustained contact, reference counting was a fifth
+of the time, and half of it on the two-mode pair (docs/contact.md 6).
 """
 
 from __future__ import annotations
@@ -152,8 +162,8 @@ def workspace(q0: np.ndarray, qm1: np.ndarray, n_casing: int, blades, n_points: 
                     work=np.zeros(4), counts=np.zeros(len(COUNT_NAMES), dtype=np.int64),
                     peaks=peaks),
         probe=Probe(eidx=np.zeros(nb, dtype=np.int64), hw=np.zeros((nb, 4)), g=np.empty(nb),
-                    ub=np.zeros(nb), vt=np.zeros(nb), ydisk=np.zeros(nb), vn=np.zeros(n),
-                    dvn=np.zeros(n), ycas=np.zeros(n)),
+                    ub=np.zeros(nb), vt=np.zeros(nb), ydisk=np.zeros((2, nb)),
+                    vn=np.zeros(n), dvn=np.zeros(n), ycas=np.zeros((2, n))),
         forces=Forces(lam=np.zeros(nb), force=np.zeros(m), fnorm=np.zeros(m),
                       ffric=np.zeros(m), fext=np.zeros(m), dq=np.zeros(m), dg=np.zeros(nb)),
         active=Active(active=np.zeros(nb + 1, dtype=np.int64),
@@ -164,7 +174,7 @@ def workspace(q0: np.ndarray, qm1: np.ndarray, n_casing: int, blades, n_points: 
                       gtall=gtall))
 
 
-@njit(cache=True, fastmath={"reassoc", "contract", "nsz"})
+@njit(cache=True, _nrt=False, fastmath={"reassoc", "contract", "nsz"}, inline="always")
 def _stress_rows(rows_t, components, q, first, peak, at, values):
     """The von Mises values of the points whose ``components`` rows each (1: |s|; 3: plane
     stress s_xx, s_yy, s_xy) are rows @ q[first:first + m_s], from the rows transposed,
@@ -175,15 +185,14 @@ def _stress_rows(rows_t, components, q, first, peak, at, values):
     r = rows_t.shape[1]
     if r == 0:
         return 0.0
-    vals = values[:r]
+    vals = values
     for i in range(r):
         vals[i] = 0.0
     for l in range(rows_t.shape[0]):
         ql = q[first + l]
         if ql != 0.0:
-            col = rows_t[l]
             for i in range(r):
-                vals[i] += col[i] * ql
+                vals[i] += rows_t[l, i] * ql
     top = 0.0
     for p in range(r // max(components, 1)):
         if components == 3:
@@ -198,13 +207,13 @@ def _stress_rows(rows_t, components, q, first, peak, at, values):
     return top
 
 
-@njit(cache=True)
-def _record(k, index, t, window, modes, state, probe, output):
-    """Output sample k of the call, the run's output ``index``, of the state at time t from
-    the probe's gaps and fields (the pair coordinates, the largest radial displacements, the
+@njit(cache=True, _nrt=False, inline="always")
+def _record(k, index, t, window, modes, q, qp, state, probe, output):
+    """Output sample k of the call, the run's output ``index``, of the state q_n = q,
+    q_{n-1} = qp at time t from the probe's gaps and fields (the pair coordinates, the largest radial displacements, the
     force averaged over the last ``window`` steps, the energy audit, the stress peaks, the
     modes' energy by block); returns the (casing, disk) amplitudes."""
-    q, qp, fsum = state.q, state.qp, state.fsum
+    fsum = state.fsum
     g, ub, vn = probe.g, probe.ub, probe.vn
     omega, kx, mc = modes.omega, modes.kx, modes.n_casing
     m = q.shape[0]
@@ -279,7 +288,7 @@ def _record(k, index, t, window, modes, state, probe, output):
 _FAST = {"nsz", "arcp", "contract", "reassoc"}
 
 
-@njit(cache=True, fastmath=_FAST)
+@njit(cache=True, _nrt=False, fastmath=_FAST)
 def integrate(modes, blades, casing, law, schedule, output, work):
     """Integrate steps ``schedule.first`` .. ``schedule.last`` from the state in ``work``;
     fill ``output`` at the output steps they reach (module docstring; the groups' fields:
@@ -315,7 +324,6 @@ def integrate(modes, blades, casing, law, schedule, output, work):
     # the correction's response: lagrange's own (h^2, the projected physical correction, or
     # a), lcp's a
     resp = response if method == LAGRANGE else amod
-    qn_casing, qn_disk = qn[:mc], qn[mc:]  # views: loops from 0 (non-negative indices)
     audit = output.energy.shape[0] > 0
     contact_steps, blade_steps, failures, window = counts[0], counts[1], counts[2], counts[3]
     pen_active = counts[4] != 0  # penalty: forces of the current state are non-zero
@@ -338,7 +346,7 @@ def integrate(modes, blades, casing, law, schedule, output, work):
             gaps(q, t, mc, g0, speed, theta, rtip, ang0, dfields, cfields, probe)
             # the run's output index: steps 0, every, 2 every, ..., then the last step
             amp_c, amp_d = _record(n_out, (step + out_every - 1) // out_every, t, window,
-                                   modes, state, probe, output)
+                                   modes, q, qp, state, probe, output)
             window = 0
             n_out += 1
             if amp_c > max_cas:
@@ -371,6 +379,7 @@ def integrate(modes, blades, casing, law, schedule, output, work):
             for l in range(m):
                 v = amod[l] * (c1[l] * q[l] + c2[l] * qp[l] + fext[l])
                 qn[l] = v if abs(v) > _TINY else 0.0
+        qn_casing, qn_disk = qn[:mc], qn[mc:]  # views: loops from 0 (non-negative indices)
         nc = 0.0
         for l in range(qn_casing.shape[0]):
             nc += qn_casing[l] * qn_casing[l]
@@ -466,10 +475,20 @@ def integrate(modes, blades, casing, law, schedule, output, work):
             acc[1] += normal
             acc[2] += friction
             acc[3] += pulsed
-        for l in range(m):
-            qp[l] = q[l]
-            q[l] = qn[l]
+        q, qp, qn = qn, q, qp  # the three buffers turn: no copy
         step += 1
+    # q_n and q_{n-1} back into the state's own arrays: each step turned (q, q_{n-1}, next)
+    # from the buffers (A, B, C) to (C, A, B)
+    turns = (step - first) % 3
+    a, b, c = state.q, state.qp, state.qn
+    if turns == 1:  # q_n in C, q_{n-1} in A
+        for l in range(m):
+            b[l] = a[l]
+            a[l] = c[l]
+    elif turns == 2:  # q_n in B, q_{n-1} in C
+        for l in range(m):
+            a[l] = b[l]
+            b[l] = c[l]
     counts[0], counts[1], counts[2], counts[3] = contact_steps, blade_steps, failures, window
     counts[4] = 1 if pen_active else 0
     peaks[0], peaks[1], peaks[2], peaks[3], peaks[4] = max_pen, max_cas, max_disk, max_lam, \

@@ -55,7 +55,7 @@ Sweeps = namedtuple("Sweeps", ("cand", "diag", "gnall", "gtall"))
 (their disk parts set once: they do not change)."""
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False, inline="always")
 def _solve_dense(a, b, k):
     """Solve the leading k x k block of a x = b in place (partial pivoting); False if singular."""
     for c in range(k):
@@ -89,7 +89,7 @@ def _solve_dense(a, b, k):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False, inline="always")
 def _column(j, fc, fb, mu, eidx, hw, scratch, n, nb):
     """Cache column j of W (all rows) in scratch.wcol[:, j] (an :data:`Active`), from F's
     blocks fc, fb and blade j's stored element and weights (eidx, hw).
@@ -122,7 +122,7 @@ def _column(j, fc, fb, mu, eidx, hw, scratch, n, nb):
     have[j] = True
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False, inline="always")
 def _lagrange(g, eidx, hw, fc, fb, mu, lam, scratch, n, tol):
     """Active-set solve of W_AA lambda_A = -g_A with lambda >= 0 and no new penetration.
 
@@ -191,7 +191,7 @@ def _lagrange(g, eidx, hw, fc, fb, mu, lam, scratch, n, tol):
     return 1
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _lcp_diagonal(gn, gt, amod, mu):
     """W_jj of the reduced problem; the frictionless value when friction makes it small."""
     d = 0.0
@@ -202,7 +202,7 @@ def _lcp_diagonal(gn, gt, amod, mu):
     return dn if d <= 1e-3 * dn else d
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _lcp(mc, amod, mu, iters, tol, probe, disk_fields, casing_fields, casing_dirs, forces,
          sweeps):
     """Projected Gauss-Seidel for lambda >= 0, w = g + W lambda >= 0, lambda w = 0 with the
@@ -270,7 +270,7 @@ def _lcp(mc, amod, mu, iters, tol, probe, disk_fields, casing_fields, casing_dir
     return 1
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False, inline="always")
 def correct_lagrange(mc, law, probe, casing_dirs, blade_dirs, forces, scratch, audit):
     """The "lagrange" law: the active-set multipliers (:func:`_lagrange`) and the modal force
     sum_j lambda_j (G_N,j + mu G_T,j) (forces.force), with its normal and friction parts for
@@ -294,7 +294,7 @@ def correct_lagrange(mc, law, probe, casing_dirs, blade_dirs, forces, scratch, a
     return failures
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def correct_lcp(mc, amod, law, probe, disk_fields, casing_fields, casing_dirs, forces, sweeps,
                 audit):
     """The "lcp" law: the reduced complementarity (:func:`_lcp`), the modal force and, for the
@@ -313,7 +313,7 @@ def correct_lcp(mc, amod, law, probe, disk_fields, casing_fields, casing_dirs, f
     return failures
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def penalty_force(mc, mu, probe, casing_dirs, blade_dirs, forces):
     """The "penalty" law's force of the current step, lambda_j (G_N,j + mu G_T,j) from the
     multipliers of the previous gaps, added to forces.fext (and its parts to fnorm, ffric)."""

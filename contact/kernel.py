@@ -210,9 +210,10 @@ def _stress_rows(rows_t, components, q, first, peak, at, values):
 @njit(cache=True, _nrt=False, inline="always")
 def _record(k, index, t, window, modes, q, qp, state, probe, output):
     """Output sample k of the call, the run's output ``index``, of the state q_n = q,
-    q_{n-1} = qp at time t from the probe's gaps and fields (the pair coordinates, the largest radial displacements, the
-    force averaged over the last ``window`` steps, the energy audit, the stress peaks, the
-    modes' energy by block); returns the (casing, disk) amplitudes."""
+    q_{n-1} = qp at time t from the probe's gaps and fields (the pair coordinates, the
+    largest radial displacements, the force averaged over the last ``window`` steps, the
+    energy audit, the stress peaks, the modes' energy by block); returns the (casing, disk)
+    amplitudes."""
     fsum = state.fsum
     g, ub, vn = probe.g, probe.ub, probe.vn
     omega, kx, mc = modes.omega, modes.kx, modes.n_casing

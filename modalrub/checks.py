@@ -90,6 +90,7 @@ def check_consistency(path, case: Case) -> None:
                         f"got {m.nodal_diameter}")
     _check_geometry(path, case)
     _check_materials(path, case)
+    _check_calibration(path, case)
     st = case.study
     if st.kick != "single" and st.grid:
         raise CaseError(path, "study.kick", "expected 'single' with a study grid (a map's "
@@ -152,6 +153,24 @@ def check_rim_speed(path, case: Case, speeds) -> None:
         raise CaseError(path, _top_speed_key(case), "expected a rim speed Omega "
                         f"disk.tip_radius of at most {MAX_TIP_SPEED:g} m/s (no blade survives "
                         f"more), got {given}{top:g} rad/s ({rim:.3g} m/s)")
+
+
+def _check_calibration(path, case: Case) -> None:
+    """[calibration]: one target per nodal diameter, each an integer of its own, at least 2
+    (whether it is below N/2 is checked by ``modalrub calibrate``, which uses them)."""
+    cal = case.calibration
+    ks = cal.nodal_diameters
+    bad = [k for k in ks if not (float(k).is_integer() and k >= 2)]
+    if not ks or bad:
+        raise CaseError(path, "calibration.nodal_diameters", "expected a non-empty list of "
+                        f"integers >= 2, got {format_value(ks)}")
+    if len(set(ks)) != len(ks):
+        raise CaseError(path, "calibration.nodal_diameters", "expected each nodal diameter "
+                        f"once, got {format_value(ks)}")
+    if len(cal.targets) != len(ks):
+        raise CaseError(path, "calibration.targets", f"expected {len(ks)} critical speeds, "
+                        "one per calibration.nodal_diameters, got "
+                        f"{format_value(cal.targets)}")
 
 
 def _check_geometry(path, case: Case) -> None:

@@ -6,6 +6,7 @@
     modalrub clean CASE...
     modalrub show CASE... [--json | --csv | --map-csv]     (modalrub.show)
     modalrub export CASE... [--speed RAD_S] [--frames N]
+    modalrub calibrate CASE [--targets K=OMEGA,...] [--out PATH]   (modalrub.calibration)
     modalrub schema [--output FILE]
 
 Exit status: 0 success; 2 a bad case file or bad arguments (``modalrub.errors.InputError``),
@@ -26,7 +27,8 @@ from pathlib import Path
 from modalrub.errors import CaseError, InputError, internal_error, wants_traceback
 from modalrub.loading import load_case
 from modalrub.pipeline import ORDER
-from modalrub.schema import Case, reference_markdown
+from modalrub.reference import reference_markdown
+from modalrub.schema import Case
 
 __all__ = ["main"]
 
@@ -167,6 +169,12 @@ def _cmd_export(args) -> int:
     return 0
 
 
+def _cmd_calibrate(args) -> int:
+    from modalrub.calibration import command
+
+    return command(load_case(args.case), targets=args.targets, out=args.out)
+
+
 def _cmd_schema(args) -> int:
     text = reference_markdown()
     if args.output:
@@ -239,6 +247,24 @@ def _parser() -> argparse.ArgumentParser:
                         "middle of the sweep)")
     e.add_argument("--frames", type=int, default=200, help="time frames of the series")
     e.set_defaults(func=_cmd_export)
+
+    k = sub.add_parser("calibrate", help="fit a beam case's disk springs to critical speeds",
+                       description="Fit the beam model's three disk springs (root "
+                                   "tangential, root rotational, root-to-root coupling) so "
+                                   "that the critical speeds Omega_ct(k) of the case's own "
+                                   "geometry match targets, and write the case with them and "
+                                   "a [calibration] record to a new file "
+                                   "(docs/calibration.md).")
+    k.add_argument("case", help="case directory (holding case.toml) or file")
+    k.add_argument("--targets", metavar="K=OMEGA,...", default=None,
+                   help="critical speeds in rad/s by nodal diameter, e.g. "
+                        "3=301.56,4=343.58,5=390.37 (default: the case's "
+                        "calibration.nodal_diameters and calibration.targets, the paper's "
+                        "unless the case sets them)")
+    k.add_argument("--out", "-o", metavar="PATH", default=None,
+                   help="the file to write (default: CASE/case.calibrated.toml; the case's "
+                        "own case.toml only when named here)")
+    k.set_defaults(func=_cmd_calibrate)
 
     m = sub.add_parser("schema", help="the case.toml reference",
                        description="Print every case.toml key with its type, unit, default, "

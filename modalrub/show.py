@@ -7,8 +7,9 @@ the case and the code as they are now (``modalrub.driver.status``): a result a r
 replace is said to be stale. In words: the frequencies and critical speeds, the basis, the
 motion at each swept speed, the rubbing patterns, the coincidences, the peak stresses and
 rotations against the case's ``[limits]``, which model gave the verdicts, a study's map,
-the warnings and the provenance. ``--csv`` gives the sweep rows (:func:`_sweep_csv`),
-``--map-csv`` a study's map (``modalrub.stages.study.map_csv``).
+the warnings (among them, springs fitted for another N, blade length or lean than the case's:
+``modalrub.calibration.springs_warning``) and the provenance. ``--csv`` gives the sweep rows
+(:func:`_sweep_csv`), ``--map-csv`` a study's map (``modalrub.stages.study.map_csv``).
 """
 
 from __future__ import annotations
@@ -234,6 +235,7 @@ def show(cases: list[Case], *, as_json: bool = False, as_csv: bool = False,
     from contact import guard
     from contact.results import ensemble_count, kick_bracket, verdict_source
     from modalrub import driver
+    from modalrub.calibration import springs_warning
     from rom.files import DamagedFileError
 
     header, code = True, 0
@@ -241,6 +243,9 @@ def show(cases: list[Case], *, as_json: bool = False, as_csv: bool = False,
     maps: list = []  # --map-csv: (case, summary), written once all are read (one header)
     for case in cases:
         path = driver.summary_path(case)
+        springs = springs_warning(case)  # fitted for another geometry (docs/calibration.md)
+        if springs and data:  # stdout is data
+            print(f"modalrub: {case.name}: {springs}", file=sys.stderr)
         if not path.is_file():
             if data:  # stdout is data: say it on stderr, and fail
                 print(f"modalrub: {case.name}: no results yet (run: modalrub run "
@@ -248,6 +253,8 @@ def show(cases: list[Case], *, as_json: bool = False, as_csv: bool = False,
                 code = 1
                 continue
             print(f"{case.name}: no results yet (run: modalrub run {case.directory})")
+            if springs:
+                print(f"  {springs}")
             for line in guard.warnings(guard.setup_of_case(case)):
                 print(f"  {line}")
             continue
@@ -304,6 +311,8 @@ def show(cases: list[Case], *, as_json: bool = False, as_csv: bool = False,
         if stale:
             print(f"  STALE: {_stale_text(stale)}: what follows was computed before that "
                   f"change; modalrub run {case.directory} brings it up to date")
+        if springs:
+            print(f"  {springs}")
         missing = [n for n, st in s.get("stages", {}).items() if st != "up to date"]
         if missing:
             print(f"  not up to date: {', '.join(missing)}")

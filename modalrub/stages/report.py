@@ -31,7 +31,8 @@ def outputs(case: Case):
 def _parameters(case: Case):
     from post import Parameter
 
-    skip = {"fem"} if case.model.type != "fem" else {"beam"}
+    # [calibration] is a record no stage reads (its changes rerun nothing)
+    skip = {"fem", "calibration"} if case.model.type != "fem" else {"beam", "calibration"}
     rows = []
     for name in SECTIONS:
         if name in skip:
@@ -487,6 +488,7 @@ def inputs(case: Case):
         (study.outputs(case)[:1] if case.study.grid else [])
 
 
-# the page lists every case key, so any section change redraws it
-STAGE = Stage(name="report", sections=tuple(SECTIONS), packages=("post", "rom", "contact"),
-              inputs=inputs, outputs=outputs, run=run)
+# the page lists every case key, so any section change redraws it (but [calibration]'s, a
+# record the page does not list)
+STAGE = Stage(name="report", sections=tuple(n for n in SECTIONS if n != "calibration"),
+              packages=("post", "rom", "contact"), inputs=inputs, outputs=outputs, run=run)

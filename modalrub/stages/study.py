@@ -590,7 +590,9 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False,
     return fragment
 
 
-# every section but the outputs, and the map's keys ("study" alone leaves them out)
-STAGE = Stage(name="study", sections=tuple(n for n in SECTIONS if n not in ("outputs", "limits")) +
+# every section but the outputs, the limits and the calibration record, and the map's keys
+# ("study" alone leaves them out)
+STAGE = Stage(name="study", sections=tuple(n for n in SECTIONS
+                                           if n not in ("outputs", "limits", "calibration")) +
               ("study.grid",), packages=("meshing", "beam", "fem", "rom", "contact"),
               inputs=lambda case: [], outputs=outputs, run=run, distributed=True)

@@ -9,7 +9,7 @@ import pytest
 
 from modalrub.cli import main
 
-COMMANDS = ["run", "status", "clean", "show", "export", "schema"]
+COMMANDS = ["run", "status", "clean", "show", "export", "calibrate", "schema"]
 
 
 def _modalrub(*args, cwd=None):

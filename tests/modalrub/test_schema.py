@@ -8,7 +8,8 @@ import pytest
 from modalrub.checks import check_run_size
 from modalrub.errors import CaseError
 from modalrub.loading import load_case, parse_case
-from modalrub.schema import SECTIONS, reference_markdown
+from modalrub.reference import reference_markdown
+from modalrub.schema import SECTIONS
 
 ROOT = Path(__file__).resolve().parents[2]
 

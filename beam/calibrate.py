@@ -4,10 +4,11 @@ With the geometry, the materials and the stiff radial root spring fixed, the thr
 springs of :func:`beam.bladed_disk` (root tangential, root rotational, root-to-root
 coupling) are found by least squares on the relative errors of the bladed disk's lowest
 frequency omega_bd(k) against k Omega_ct(k) - omega_c(k) (the casing ring's omega_c is fixed
-by its own geometry), in log space from (1e6, 1e5, 1e6); the result is rounded to three
-significant digits and the critical speeds Omega_ct = (omega_c + omega_bd) / k computed
-again with the rounded springs. :func:`fit_springs` is the fit; ``docs/scripts/
-calibrate_beam.py`` and ``modalrub calibrate`` call it.
+by its own geometry), in log space from (1e6, 1e5, 1e6) (or from other starts: the problem
+has local minima); the result is rounded to three significant digits and the critical speeds
+Omega_ct = (omega_c + omega_bd) / k computed again with the rounded springs.
+:func:`fit_springs` is the fit; ``docs/scripts/calibrate_beam.py`` and ``modalrub calibrate``
+call it.
 """
 
 from __future__ import annotations

@@ -155,8 +155,10 @@ def fitted_case(case: Case, fit, target: Path, text: str | None = None) -> tuple
 
 def _number(value: float, digits: int) -> str:
     """A spring as the paper cases spell it: 1.67e5."""
-    text = f"{value:.{digits}g}"
-    return text.replace("e+0", "e").replace("e+", "e").replace("e-0", "e-")
+    mantissa, exponent = f"{value:.{digits - 1}e}".split("e")
+    if "." in mantissa:
+        mantissa = mantissa.rstrip("0").rstrip(".")
+    return f"{mantissa}e{int(exponent)}"
 
 
 _SECTION = re.compile(r"^\s*\[\s*([A-Za-z0-9_.\"' -]+?)\s*\]\s*(#.*)?$")
@@ -252,18 +254,22 @@ def command(case: Case, *, targets: str | None, out: str | None) -> int:
     spec, text = fitted_case(case, fit, target, case.path.read_text(encoding="utf-8"))
     write_text(target, text)
     d, b = case.disk, case.beam
-    was = ", ".join(f"{getattr(b, k):.3g}" for k in _SPRINGS)
+    was = ", ".join(_number(getattr(b, k), 8) for k in _SPRINGS)
     print(f"{case.name}: disk springs fitted for N = {d.n_blades}, blade length "
           f"{d.blade_length:g} m, lean {d.lean:g}, curvature {d.curvature:g}")
-    t, r, cpl = fit.springs
-    print(f"  root_tangential_stiffness = {t:g} N/m, root_rotational_stiffness = {r:g} "
-          f"N m/rad, coupling_stiffness = {cpl:g} N/m (were {was})")
+    t, r, cpl = (_number(v, fit.digits) for v in fit.springs)
+    print(f"  root_tangential_stiffness = {t} N/m, root_rotational_stiffness = {r} N m/rad,")
+    print(f"  coupling_stiffness = {cpl} N/m (the case's: {was})")
     print("     k  target (rad/s)  achieved (rad/s)    error")
     for k, w, tg in zip(fit.ks, fit.critical_speeds, fit.targets, strict=True):
         print(f"  {k:4d} {tg:15.2f} {w:17.2f}  {100 * (w / tg - 1):+7.3f}%")
     print(f"  residual {100 * fit.residual:.3g}% (springs rounded to {fit.digits} digits; "
           f"{100 * fit.fit_residual:.2g}% before rounding), {fit.evaluations} evaluations")
-    print(f"  written: {target}")
+    try:  # as the user would type it, from here
+        shown = target.resolve().relative_to(Path.cwd())
+    except ValueError:
+        shown = target
+    print(f"  written: {shown}")
     return 0
 
 

@@ -47,7 +47,7 @@ def test_calibrate_reaches_the_targets_of_a_short_case(tmp_path, capsys):
     out = capsys.readouterr().out
     written = d / "case.calibrated.toml"
     assert (d / "case.toml").read_text() == text  # the case's own file untouched
-    assert f"written: {written}" in out
+    assert f"written: {written}" in out  # tmp_path lies outside the working folder
     after = _critical_speeds(written, ks)
     assert np.max(np.abs(after / targets - 1)) <= calibration.TOLERANCE
     for k, w in zip(ks, after, strict=True):  # the achieved speeds it prints are these

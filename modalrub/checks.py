@@ -14,9 +14,9 @@ from modalrub.errors import CaseError
 from modalrub.schema import LINKED_KEYS, Case, expected, format_value
 
 __all__ = ["MAX_CRITICAL_FRACTION", "MAX_OUTPUT_BYTES", "MAX_STEPS", "MAX_SWEEP_BYTES",
-           "MAX_TIP_SPEED", "STEPS_PER_SECOND", "WAVE_SPEED_RANGE", "check_consistency",
-           "check_map_size", "check_rim_speed", "check_run_size", "check_value",
-           "did_you_mean"]
+           "MAX_TIP_SPEED", "STEPS_PER_SECOND", "STEP_RATES", "WAVE_SPEED_RANGE",
+           "check_consistency", "check_map_size", "check_rim_speed", "check_run_size",
+           "check_value", "did_you_mean", "sweep_estimate"]
 
 # Bounds of what a case may ask for (refused up front, with the estimate)
 MAX_TIP_SPEED = 2000.0  # m/s rim speed; fan tips run at about 500 m/s
@@ -27,6 +27,11 @@ MAX_SWEEP_BYTES = 16 * 1024**3  # result files of a whole sweep (of a whole map 
 MAX_REFINE_LEVELS = 20  # bisections of an adaptive map's widest coarse interval (1e6-fold)
 MAX_STEPS = 1e10  # time steps of a whole sweep
 STEPS_PER_SECOND = 1.5e5  # the default basis's rate on one core, for the time estimate
+# Steps/s of one worker in sustained contact and free (bench/integrator.py's medians on the
+# beam model, a 2-core machine): the range of the estimate printed before a long sweep
+STEP_RATES = {"pair": (2.0e6, 4.0e6), "craig-bampton": (3.5e5, 2.7e6),
+              "full order": (2.3e5, 1.2e6)}
+ANNOUNCE_SECONDS = 30.0  # a sweep estimated to take longer is announced before it starts
 
 
 def check_value(path, dotted: str, value: Any, typ, meta: dict):
@@ -300,6 +305,36 @@ def check_map_size(path, case: Case, estimates: list[dict]) -> None:
         raise CaseError(path, "study.grid", f"the map would write {_bytes(disk)} of results "
                         f"({what}; bound {_bytes(MAX_SWEEP_BYTES)}); fewer values or speeds, "
                         "or lower time.revolutions or time.output_rate")
+
+
+def sweep_estimate(basis: str, n_modes: int, steps: list[int], capped: list[int], *,
+                   jobs: int, runs: float = 1.0) -> str | None:
+    """The line said before a sweep that may take longer than ANNOUNCE_SECONDS, or None:
+    its speeds, its planned time steps (``steps`` per speed at the requested length, up to
+    ``capped`` if every run extends to settle; times ``runs`` per speed, a kick search's or
+    ensemble's) and a time range on ``jobs`` workers, from every step free at the basis's
+    free rate to every step capped at its rate in sustained contact (:data:`STEP_RATES`;
+    a basis not listed takes the full order's)."""
+    contact, free = STEP_RATES.get(basis, STEP_RATES["full order"])
+    workers = max(1, min(jobs, len(steps)))
+    planned, most = runs * sum(steps), runs * sum(capped)
+    low, high = planned / free / workers, most / contact / workers
+    if high < ANNOUNCE_SECONDS:
+        return None
+    up_to = "" if most <= planned else f", up to {most:.2g} if every run extends to settle"
+    speeds = f"{len(steps)} speed{'s' if len(steps) > 1 else ''}"
+    return (f"{speeds} on {basis} ({n_modes} modes): {planned:.2g} time steps"
+            f"{up_to}; about {_about(low)} to {_about(high)} on {workers} worker"
+            f"{'s' if workers > 1 else ''} (free at {free:.2g} steps/s per worker to "
+            f"contact throughout at {contact:.2g}, this project's bench figures)")
+
+
+def _about(seconds: float) -> str:
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 5400:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
 
 
 def _bytes(n: float) -> str:

@@ -20,7 +20,7 @@ from xml.sax.saxutils import quoteattr
 import meshio
 import numpy as np
 
-from contact.results import SimulationResult
+from contact import SimulationResult
 from rom.modes import StructureModes
 
 __all__ = ["write_pair", "write_tip_series"]

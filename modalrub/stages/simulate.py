@@ -15,10 +15,10 @@ import shutil
 import sys
 
 from contact import guard, simulation_filename
-from contact.plan import RunSettings, SchemeUnfit, StepTooLarge, plan_run
+from contact.plan import RunSettings, SchemeUnfit, StepTooLarge, base_steps, plan_run
 from contact.results import write_sweep
 from contact.sweep import KickEnsemble, KickSearch, run_sweep
-from modalrub.checks import check_rim_speed, check_run_size
+from modalrub.checks import check_rim_speed, check_run_size, kick_runs, sweep_estimate
 from modalrub.errors import CaseError
 from modalrub.schema import Case
 from modalrub.stages import Stage, modes, rom
@@ -95,9 +95,10 @@ def settings(case: Case) -> RunSettings:
                        scheme=t.scheme, max_extension=t.max_extension)
 
 
-def check(case: Case, face, run: RunSettings) -> None:
+def check(case: Case, face, run: RunSettings) -> list:
     """Refuse, before anything runs, a sweep that is absurd in steps, memory or disk, or whose
-    pulse is not a finite force (CaseError naming the key; OSError for a disk too full)."""
+    pulse is not a finite force (CaseError naming the key; OSError for a disk too full).
+    Returns the speeds' run plans (contact.plan.plan_run)."""
     swept = speeds(case, face)
     check_rim_speed(case.path, case, swept)  # at load too, unless the speeds are relative
     try:
@@ -120,6 +121,18 @@ def check(case: Case, face, run: RunSettings) -> None:
         raise OSError(errno.ENOSPC, f"the sweep needs about "
                       f"{estimate['disk_bytes'] / 2**20:.3g} MiB of disk, "
                       f"{free / 2**20:.3g} MiB free")
+    return plans
+
+
+def announce(case: Case, face, run: RunSettings, plans: list, jobs: int,
+             then: str = "") -> None:
+    """Say on stderr, before a sweep that may be long starts, its planned steps and a time
+    range (modalrub.checks.sweep_estimate); ``then``: what follows it."""
+    basis = "full order" if face.model == "beam-full" else face.basis
+    line = sweep_estimate(basis, face.n_modes, [base_steps(p, run) for p in plans],
+                          [p.n_steps for p in plans], jobs=jobs, runs=kick_runs(case))
+    if line is not None:
+        print(f"simulate: {line}{then}", file=sys.stderr, flush=True)
 
 
 def kick(case: Case) -> dict:
@@ -149,7 +162,7 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False,
     speeds an interrupted run of the same sweep finished are kept (contact.sweep.run_sweep's
     resume)."""
     face = read_interface(rom.outputs(case)[0])
-    check(case, face, settings(case))
+    plans = check(case, face, settings(case))
     engine = None
     if scheduler is not None:
         from contact.engine import DaskEngine
@@ -160,6 +173,7 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False,
         if checks_reference(case):
             sweep = _checked(case, face, **how)
         else:
+            announce(case, face, settings(case), plans, jobs)
             sweep = run_sweep(face, settings(case), speeds(case, face),
                               directory=case.out / "sim", **how, **kick(case))
     finally:
@@ -202,14 +216,16 @@ def _checked(case: Case, face, **how):
 
     reference = full_interface(*(read_modes(p) for p in modes.outputs(case)))
     ref = reference_settings(case)
-    check(case, reference, ref)
+    plans = check(case, reference, ref)
     swept = speeds(case, face)
     scheme = (f"exact propagator, {ref.steps_per_passage} steps per passage"
               if ref.scheme == "exact" else "central differences")
     names = (face.basis, f"full order ({reference.n_modes} modes, {scheme})")
     ratio = step_ratio(reference, ref, face, settings(case), swept)
     note = {"step_ratio": ratio, "direct_ratio": case.rom.auto_direct_ratio}
+    jobs = how["jobs"]
     if ratio <= case.rom.auto_direct_ratio:
+        announce(case, reference, ref, plans, jobs)
         return direct_sweep(reference, ref, swept, directory=case.out / "sim", names=names,
                             note=note, **how, **kick(case))
     if list(swept) != sorted(swept):
@@ -217,6 +233,8 @@ def _checked(case: Case, face, **how):
                         "rom.basis = 'auto' when it checks the basis (a speed's neighbours "
                         f"are checked: the full order needs {ratio:.3g} times its steps, more "
                         f"than rom.auto_direct_ratio = {case.rom.auto_direct_ratio:g})")
+    announce(case, face, settings(case), [plan_run(face, settings(case), w) for w in swept],
+             jobs, then="; then the full order at the speeds it checks")
     return checked_sweep(face, reference, settings(case), ref, swept,
                          directory=case.out / "sim", tolerance=case.rom.auto_tolerance,
                          names=names, note=note, **how, **kick(case))

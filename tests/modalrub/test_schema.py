@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from modalrub.checks import check_run_size
+from modalrub.checks import STEP_RATES, check_run_size, sweep_estimate
 from modalrub.errors import CaseError
 from modalrub.loading import load_case, parse_case
 from modalrub.reference import reference_markdown
@@ -144,6 +144,26 @@ def test_run_size_with_the_derived_steps():
     # at most time.max_extension (2) times 200 revolutions at 300 rad/s, in steps of 2.4 us
     assert estimate["steps"][0] == pytest.approx(2 * 200 * 2 * math.pi / 300 / 2.4e-6)
     assert estimate["disk_bytes"] < 1e9
+
+
+def test_the_estimate_before_a_sweep_brackets_its_time_by_the_bench_rates():
+    contact, free = STEP_RATES["craig-bampton"]
+    # 21 speeds of 1e7 steps, up to 2e7 each: on 2 workers, from 21e7 / free / 2 s (every
+    # step free, the requested length) to 42e7 / contact / 2 s (every step in contact, capped)
+    line = sweep_estimate("craig-bampton", 201, [10**7] * 21, [2 * 10**7] * 21, jobs=2)
+    low, high = 21e7 / free / 2, 42e7 / contact / 2
+    assert line.startswith("21 speeds on craig-bampton (201 modes): 2.1e+08 time steps, up to "
+                           "4.2e+08 if every run extends to settle; about ")
+    assert f"about {low:.0f} s to {high / 60:.0f} min on 2 workers" in line
+    # a kick ensemble's five runs per speed count five times; one speed keeps one worker busy
+    five = sweep_estimate("pair", 2, [10**8], [10**8], jobs=2, runs=5)
+    assert five.startswith("1 speed on pair (2 modes): 5e+08 time steps; about ")
+    assert "on 1 worker (" in five
+    # a sweep that cannot take ANNOUNCE_SECONDS is not announced; an unknown basis is costed
+    # as the full order
+    assert sweep_estimate("craig-bampton", 201, [1000] * 3, [2000] * 3, jobs=2) is None
+    assert sweep_estimate("cutoff", 500, [10**8], [10**8], jobs=1) == sweep_estimate(
+        "full order", 500, [10**8], [10**8], jobs=1).replace("full order", "cutoff")
 
 
 def test_speeds_range_and_list():

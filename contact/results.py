@@ -41,8 +41,8 @@ from contact.encoding import (
 from contact.limits import LIMIT_FIELDS
 from rom.files import DamagedFileError, read_npz
 
-__all__ = ["RESUME_FILE", "Row", "SweepResult", "ensemble_count", "kick_bracket",
-           "read_sweep", "simulation_filename", "verdict_source", "write_sweep"]
+__all__ = ["RESUME_FILE", "Row", "SweepResult", "ensemble_count", "kick_bracket", "read_sweep",
+           "share_interval", "simulation_filename", "verdict_source", "write_sweep"]
 
 CONFIDENCES = ("high", "low")
 
@@ -70,11 +70,26 @@ def kick_bracket(low, high) -> str:
     return f"{low:g} to {high:g}"
 
 
+def share_interval(count: int, members: int, z: float = 1.959964) -> tuple[float, float]:
+    """The Wilson score interval (95% for the default ``z``) of a share ``count`` of
+    ``members`` runs: (p + z^2 / 2n -+ z sqrt(p (1 - p) / n + z^2 / 4n^2)) / (1 + z^2 / n),
+    within [0, 1] and never empty, unlike p -+ z sqrt(p (1 - p) / n) at 0 or n of n."""
+    n = members
+    p = count / n
+    mid, half = p + z * z / (2 * n), z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return max(0.0, (mid - half) / (1 + z * z / n)), min(1.0, (mid + half) / (1 + z * z / n))
+
+
 def ensemble_count(share, members) -> str:
-    """The kick ensemble's outcome in words, "3 of 5" (Row.rub_share, rub_members; "-" where
-    not run)."""
+    """The kick ensemble's outcome in words with the share's 95% interval,
+    "3 of 5 (0.23-0.88)" (Row.rub_share, rub_members; :func:`share_interval`; "-" where not
+    run)."""
     members = int(members or 0)
-    return f"{round(float(share) * members)} of {members}" if members > 0 else "-"
+    if members <= 0:
+        return "-"
+    count = round(float(share) * members)
+    low, high = share_interval(count, members)
+    return f"{count} of {members} ({low:.2f}-{high:.2f})"
 
 
 RESUME_FILE = ".finished.json"

@@ -194,19 +194,24 @@ def interacts_at(face: ModalInterface, settings: RunSettings, speed: float, reac
 
 @dataclass(frozen=True)
 class KickEnsemble:
-    """The kicks of study.kick = "ensemble": the speed's own, scaled by 1 -+ ``spread`` and
-    1 -+ ``spread`` / 2 (:data:`ENSEMBLE_MEMBERS` in all)."""
+    """The kicks of study.kick = "ensemble": ``members`` (odd, :data:`ENSEMBLE_MEMBERS` by
+    default) evenly spaced over the speed's own scaled by 1 -+ ``spread``, the speed's own in
+    the middle."""
 
     spread: float
+    members: int = ENSEMBLE_MEMBERS
 
     def __post_init__(self):
         if not 0 < self.spread < 1:
             raise ValueError("KickEnsemble: expected 0 < spread < 1")
+        if self.members < 3 or self.members % 2 == 0:
+            raise ValueError("KickEnsemble: expected an odd number of members, at least 3")
 
     def factors(self) -> tuple[float, ...]:
-        """The kicks over the speed's own, ascending (1.0 the middle)."""
-        s = self.spread
-        return (1.0 - s, 1.0 - s / 2, 1.0, 1.0 + s / 2, 1.0 + s)
+        """The kicks over the speed's own, ascending (1.0 the middle; for five, 1 -+ spread
+        and 1 -+ spread / 2)."""
+        s, half = self.spread, (self.members - 1) // 2
+        return tuple(1.0 + s * ((i - half) / half) for i in range(self.members))
 
 
 @dataclass(frozen=True)

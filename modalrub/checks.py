@@ -9,7 +9,7 @@ import difflib
 import math
 from typing import Any
 
-from contact.plan import ENSEMBLE_MEMBERS, passage_step, run_duration
+from contact.plan import passage_step, run_duration
 from modalrub.errors import CaseError
 from modalrub.schema import LINKED_KEYS, Case, expected, format_value
 
@@ -225,11 +225,11 @@ def _check_materials(path, case: Case) -> None:
 
 
 def kick_runs(case: Case) -> float:
-    """Runs per speed: 1, with study.kick = "ensemble" its five, or with "threshold" the
-    bisection's at most."""
+    """Runs per speed: 1, with study.kick = "ensemble" its kick_members, or with "threshold"
+    the bisection's at most."""
     st = case.study
     if st.kick == "ensemble":
-        return float(ENSEMBLE_MEMBERS)
+        return float(st.kick_members)
     if st.kick != "threshold":
         return 1.0
     width = max(st.kick_max - st.kick_min, st.kick_tolerance)

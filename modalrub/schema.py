@@ -340,9 +340,9 @@ class Study:
                     "(pulse reach, in clearances) that makes it interact, bracketed by "
                     "bisection between kick_min and kick_max (summary.json's kick_low and "
                     "kick_high, show, the report; about 2 + log2((kick_max - kick_min) / "
-                    "kick_tolerance) more runs per speed); 'ensemble': each speed also runs "
-                    "at four more kicks, the case's scaled by 1 -+ kick_spread and 1 -+ "
-                    "kick_spread / 2, and gives the share of the five that interact "
+                    "kick_tolerance) more runs per speed); 'ensemble': each speed runs at "
+                    "kick_members kicks evenly spaced over the case's scaled by 1 -+ "
+                    "kick_spread, and gives the share that interact with its 95% interval "
                     "(summary.json's rub_share, show, the report; the answer that converges "
                     "with the mesh where the single kick's verdict does not, docs/contact.md "
                     "2.8)",
@@ -350,6 +350,10 @@ class Study:
     kick_spread: float = key(0.1, "-", "'ensemble': the largest relative change of the kick "
                              "in the ensemble (0.1: kicks of 0.9, 0.95, 1, 1.05 and 1.1 times "
                              "the case's)", low=0, low_open=True, high=0.9)
+    kick_members: int = key(5, "-", "'ensemble': how many kicks, odd so that the case's own is "
+                            "one (5: the case's and 1 -+ kick_spread, 1 -+ kick_spread / 2; "
+                            "9 resolves the share to about 0.17, docs/contact.md 2.8)",
+                            choices=(3, 5, 7, 9, 11, 13, 15, 17, 19, 21))
     kick_min: float = key(1.0, "-", "lower end of the kick-threshold search, in clearances "
                           "(below 1 the pulse alone does not close the gap)", low=0,
                           low_open=True)

@@ -361,14 +361,14 @@ def show(cases: list[Case], *, as_json: bool = False, as_csv: bool = False,
             print("    Omega (rad/s)    (rpm)  motion             tail amplitude (mm)  "
                   "contact (% of steps)   rev" + ("  kick threshold (clearances)"
                                                   if kicks else "") +
-                  ("  rubs at (of the kick ensemble)" if shares else "") + "  confidence")
+                  ("  rubs at, of the kicks (95% interval)" if shares else "") +
+                  "  confidence")
             for r in s["sweep"]:
                 conf = r.get("confidence", "high")
                 kick = f"  {kick_bracket(r.get('kick_low'), r.get('kick_high')):>27}" \
                     if kicks else ""
                 if shares:
-                    kick += f"  {ensemble_count(r.get('rub_share'), r.get('rub_members')):>20}" \
-                        + " " * 10
+                    kick += f"  {ensemble_count(r.get('rub_share'), r.get('rub_members')):>37}"
                 print(f"    {r['omega']:13.2f} {r['omega'] * _RPM:8.0f}  {r['motion']:<18} "
                       f"{1e3 * r.get('tail_amplitude', float('nan')):19.4g}  "
                       f"{100 * r['contact_fraction']:19.3f}%  "

@@ -233,7 +233,7 @@ def _sweep_table(sweep: SweepResult) -> str:
             "<th>max disk amplitude (mm)</th><th>contact fraction (%)</th>"
             "<th>growth rate (1/s)</th><th>revolutions run</th>"
             + ("<th>kick threshold (clearances)</th>" if kicks else "")
-            + ("<th>rubs at (of the kick ensemble)</th>" if shares else "")
+            + ("<th>rubs at, of the kicks (95% interval)</th>" if shares else "")
             + "<th class='l'>rubbing pattern: blade harmonics of the tail's gaps; of its "
               "contact forces</th><th class='l'>confidence</th></tr>")
     order = np.argsort(sweep.omega, kind="stable")

@@ -140,7 +140,7 @@ def kick(case: Case) -> dict:
     for a single kick)."""
     st = case.study
     if st.kick == "ensemble":
-        return {"kick": KickEnsemble(spread=st.kick_spread)}
+        return {"kick": KickEnsemble(spread=st.kick_spread, members=st.kick_members)}
     if st.kick != "threshold":
         return {}
     return {"kick": KickSearch(low=st.kick_min, high=st.kick_max, tolerance=st.kick_tolerance)}

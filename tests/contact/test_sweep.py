@@ -286,6 +286,12 @@ def test_the_kick_ensemble_is_the_share_of_its_runs_done_by_hand(face):
     assert (r.motion != "damped") == hand[2]  # the row's own verdict is the middle kick's
     with pytest.raises(ValueError, match="spread"):
         KickEnsemble(spread=1.0)
+    # nine members: evenly spaced by spread / 4, the speed's own in the middle
+    nine = KickEnsemble(spread=0.1, members=9).factors()
+    assert nine == pytest.approx([0.9 + 0.025 * i for i in range(9)], abs=1e-15)
+    assert nine[4] == 1.0
+    with pytest.raises(ValueError, match="odd"):
+        KickEnsemble(spread=0.1, members=4)
 
 
 def test_an_interrupted_sweep_goes_on_where_it_stopped(tmp_path, face):

@@ -332,7 +332,7 @@ def test_kick_ensemble_in_summary_show_csv_and_refused_with_a_grid(tmp_path):
         assert row["rub_members"] == 5 and round(5 * row["rub_share"]) == 5 * row["rub_share"]
         assert 0.0 <= row["rub_share"] <= 1.0
     show = _modalrub("show", str(case))
-    assert show.returncode == 0 and "rubs at (of the kick ensemble)" in show.stdout
+    assert show.returncode == 0 and "rubs at, of the kicks (95% interval)" in show.stdout
     table = list(csv.DictReader(io.StringIO(_modalrub("show", "--csv", str(case)).stdout)))
     assert [float(t["rub_share"]) for t in table] == [r["rub_share"] for r in rows]
     (case / "case.toml").write_text(CHEAP.replace("[study]", "[study]\nkick = \"ensemble\"")

@@ -166,6 +166,15 @@ def test_the_estimate_before_a_sweep_brackets_its_time_by_the_bench_rates():
         "full order", 500, [10**8], [10**8], jobs=1).replace("full order", "cutoff")
 
 
+def test_the_kick_ensembles_size_is_odd_and_counts_in_the_run_size():
+    from modalrub.checks import kick_runs
+
+    case = parse_case('[study]\nkick = "ensemble"\nkick_members = 9\n')
+    assert kick_runs(case) == 9.0 and kick_runs(parse_case('[study]\nkick = "ensemble"\n')) == 5
+    with pytest.raises(CaseError, match="study.kick_members: expected one of"):
+        parse_case("[study]\nkick_members = 4\n", "cases/x/case.toml")
+
+
 def test_speeds_range_and_list():
     case = parse_case("[study]\nspeed_start = 300.0\nspeed_stop = 400.0\nspeed_count = 5\n")
     assert case.speeds() == (300.0, 325.0, 350.0, 375.0, 400.0)

@@ -18,7 +18,7 @@ import math
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
-from contact.plan import METHODS, SCHEMES
+from contact.plan import ENSEMBLE_MEMBERS, METHODS, SCHEMES
 from rom.bases import BASIS_KINDS
 from rom.files import content_digest
 
@@ -350,7 +350,7 @@ class Study:
     kick_spread: float = key(0.1, "-", "'ensemble': the largest relative change of the kick "
                              "in the ensemble (0.1: kicks of 0.9, 0.95, 1, 1.05 and 1.1 times "
                              "the case's)", low=0, low_open=True, high=0.9)
-    kick_members: int = key(5, "-", "'ensemble': how many kicks, odd so that the case's own is "
+    kick_members: int = key(ENSEMBLE_MEMBERS, "-", "'ensemble': how many kicks, odd so that the case's own is "
                             "one (5: the case's and 1 -+ kick_spread, 1 -+ kick_spread / 2; "
                             "9 resolves the share to about 0.17, docs/contact.md 2.8)",
                             choices=(3, 5, 7, 9, 11, 13, 15, 17, 19, 21))

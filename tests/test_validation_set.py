@@ -39,20 +39,37 @@ def test_discriminating_speeds_and_auto_rule_by_hand():
     assert not escalated and verdicts == ref and len(sample) < len(ref)
 
 
-def test_documented_kick_ensemble_is_the_one_the_recorded_runs_give():
+def test_documented_kick_ensembles_are_the_ones_the_recorded_runs_give():
     v = _script()
-    speeds, runs = v.ensemble()
-    assert len(speeds) == 13 and all(len(runs[c][i]) == len(v.ENSEMBLE)
-                                     for c in runs for i in range(13))
-    assert v.ensemble_table(speeds, runs) in (ROOT / "docs" / "contact.md").read_text()
-    assert v._outside(3, 1, 2) == "+1" and v._outside(0, 1, 2) == "-1" and \
-        v._outside(2, 2, 2) == "0"
-
-
-def test_documented_k5_kick_ensemble_is_the_one_the_recorded_runs_give():
-    v = _script()
-    speeds, runs = v.ensemble(v.ENSEMBLE_K5, v.ENSEMBLE_K5_MODELS)
-    assert len(speeds) == 13
-    table = v.ensemble_table(speeds, runs, v.ENSEMBLE_K5_MODELS)
     text = (ROOT / "docs" / "contact.md").read_text()
-    assert table.replace("\n", "\n  ") in text
+    for name in v.ENSEMBLES.values():
+        speeds, runs = v.ensemble(name)
+        assert len(speeds) == 13 and all(len(runs[c][i]) == len(v.KICKS)
+                                         for c in runs for i in range(13))
+        assert v.ensemble_table(speeds, runs) in text
+    assert v.ensemble_summary() in text
+
+
+def test_exact_homogeneity_test_against_fisher_and_by_hand():
+    import pytest
+    from scipy.stats import fisher_exact
+
+    v = _script()
+    # two groups: Fisher's exact test (scipy.stats.fisher_exact, two-sided)
+    for a, b in ((0, 9), (2, 7), (3, 5), (4, 4), (1, 0)):
+        _, ref = fisher_exact([[a, 9 - a], [b, 9 - b]])
+        assert v.homogeneity([a, b], 9) == pytest.approx(ref, rel=1e-9)
+    # three groups of 2 runs, 1 interacting in all: the tables (a, b, c) with a + b + c = 1
+    # (3 of them, each C(2,1) / C(6,1) = 1/3) and none less probable: p = 1
+    assert v.homogeneity([1, 0, 0], 2) == pytest.approx(1.0)
+    # (2, 0, 0) of 2 each, total 2: P = 1/15 for each of (2,0,0), (0,2,0), (0,0,2) and
+    # 4/15 for each of (1,1,0), (1,0,1), (0,1,1): p = 3/15
+    assert v.homogeneity([2, 0, 0], 2) == pytest.approx(3 / 15)
+    # the Wilson interval (contact.results.share_interval) of 0 of 27 starts at 0 and of 27 of 27 ends at 1; of 9 of 27
+    # it holds 1/3, 2 z sqrt(p q / n + z^2 / 4 n^2) / (1 + z^2 / n) wide: z = 1.96, p = 1/3,
+    # n = 27: 2 x 1.96 x sqrt(0.008230 + 0.001317) / 1.14228 = 0.3353
+    from contact.results import share_interval
+
+    assert share_interval(0, 27)[0] == 0.0 and share_interval(27, 27)[1] == 1.0
+    lo, hi = share_interval(9, 27)
+    assert lo < 1 / 3 < hi and hi - lo == pytest.approx(0.3353, abs=2e-4)

@@ -32,6 +32,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from contact.checked import check_sample  # noqa: E402
+from contact.results import share_interval  # noqa: E402
 
 DATA = ROOT / "docs" / "data"
 REFERENCE, DEFAULT = "full-exact-800", "default"
@@ -135,57 +136,119 @@ def tables(res) -> str:
     return "\n".join(lines)
 
 
-# the kick ensemble of the paper's k = 4 sweep: the case's derived pulse of 2 clearances and
-# 10% and 5% either side (excitation.pulse_reach), each in four models
-ENSEMBLE = {1.8: "reference-n22-k4-reach1.8.jsonl", 1.9: "reference-n22-k4-reach1.9.jsonl",
-            2.0: "reference-n22-k4.jsonl", 2.1: "reference-n22-k4-reach2.1.jsonl",
-            2.2: "reference-n22-k4-reach2.2.jsonl"}
+# the kick ensemble: nine kicks around the case's derived pulse of 2 clearances, 1.8 to 2.2
+# by 0.05 (excitation.pulse_reach), on the paper's k = 4 sweep and on N = 22, k = 5 (0.85 to
+# 1.15 Omega_ct), each in the reference's three discretisations and the default; one file per
+# sweep (every row records its reach in "set")
+KICKS = (1.8, 1.85, 1.9, 1.95, 2.0, 2.05, 2.1, 2.15, 2.2)
+ENSEMBLES = {"N22 k4": "ensemble-n22-k4.jsonl", "N22 k5": "ensemble-n22-k5.jsonl"}
 ENSEMBLE_MODELS = {"full-exact-800": "paper mesh", "full-blade20-exact-800": "blade20",
                    "full-casing80-exact-800": "casing80", DEFAULT: "default"}
-# the same kicks on N = 22, k = 5 (0.85 to 1.15 Omega_ct), in the same four models
-ENSEMBLE_K5 = {1.8: "reference-n22-k5-reach1.8.jsonl", 1.9: "reference-n22-k5-reach1.9.jsonl",
-               2.0: "reference-n22-k5.jsonl", 2.1: "reference-n22-k5-reach2.1.jsonl",
-               2.2: "reference-n22-k5-reach2.2.jsonl"}
-ENSEMBLE_K5_MODELS = ENSEMBLE_MODELS
+LEVEL = 0.05  # the exact test's level: converged where one rub probability is not rejected
 
 
-def ensemble(files=None, models=None):
-    """(speeds, {model: [the classes at each kick of ``files`` (ENSEMBLE), per speed]}) for
-    the configurations ``models`` (ENSEMBLE_MODELS)."""
-    files, models = files or ENSEMBLE, models or ENSEMBLE_MODELS
+def ensemble(name: str, models=None, kicks=KICKS):
+    """(speeds, {model: [the classes at each of ``kicks``, per speed]}) of one sweep's file
+    of ENSEMBLES, for the configurations ``models`` (ENSEMBLE_MODELS)."""
+    models = models or ENSEMBLE_MODELS
     cell = {}
-    for reach, name in files.items():
-        for line in (DATA / name).read_text().splitlines():
-            r = json.loads(line)
-            if r["config"] in models and r["revolutions"] == 50.0:
-                cell[(r["config"], r["omega"], reach)] = r["settled"]
+    for line in (DATA / name).read_text().splitlines():
+        r = json.loads(line)
+        if r["config"] in models and r["revolutions"] == 50.0:
+            cell[(r["config"], r["omega"], r["set"]["excitation.pulse_reach"])] = r["settled"]
     speeds = sorted({w for (_, w, _) in cell})
-    return speeds, {c: [[cell[(c, w, k)] for k in files] for w in speeds] for c in models}
+    return speeds, {c: [[cell[(c, w, k)] for k in kicks] for w in speeds] for c in models}
 
 
-def _outside(n: int, lo: int, hi: int) -> str:
-    return "0" if lo <= n <= hi else f"{n - hi:+d}" if n > hi else f"{n - lo:+d}"
+def homogeneity(counts: list[int], n: int) -> float:
+    """p-value of the exact test (Freeman-Halton: Fisher's test of a k x 2 table) that the
+    groups' ``counts`` of ``n`` runs each come from one probability: the conditional
+    probability, given the total, of the tables no more probable than the one observed."""
+    from math import comb
+
+    total, k = sum(counts), len(counts)
+
+    def prob(c):
+        out = 1.0
+        for x in c:
+            out *= comb(n, x)
+        return out / comb(n * k, total)
+
+    def tables(k, left):
+        if k == 1:
+            if left <= n:
+                yield (left,)
+            return
+        for x in range(min(n, left) + 1):
+            for rest in tables(k - 1, left - x):
+                yield (x, *rest)
+
+    p_obs = prob(counts)
+    return min(1.0, sum(p for c in tables(k, total) if (p := prob(c)) <= p_obs * (1 + 1e-7)))
+
+
+def ensemble_analysis(speeds, runs, models=None):
+    """Per speed: the count that interacts per model, the reference's spread, the exact test
+    across the reference's discretisations (converged where p >= LEVEL), the pooled share
+    with its Wilson interval, and the default's count against the pooled reference (Fisher's
+    exact test, scipy.stats.fisher_exact)."""
+    from scipy.stats import fisher_exact
+
+    models = models or ENSEMBLE_MODELS
+    refs = [c for c in models if c != DEFAULT]
+    out = []
+    for i, w in enumerate(speeds):
+        n = len(runs[refs[0]][i])
+        count = {c: sum(interacting(m) for m in runs[c][i]) for c in models}
+        ref = [count[c] for c in refs]
+        pooled = sum(ref)
+        p = homogeneity(ref, n)
+        d = count[DEFAULT]
+        _, p_default = fisher_exact([[d, n - d], [pooled, n * len(refs) - pooled]])
+        low, high = share_interval(pooled, n * len(refs))
+        call = "never" if pooled == 0 else "always" if pooled == n * len(refs) else \
+            "mostly" if low > 0.5 else "rarely" if high < 0.5 else "about half"
+        out.append({"omega": w, "n": n, "count": count, "spread": (min(ref), max(ref)),
+                    "p": p, "converged": p >= LEVEL, "pooled": pooled,
+                    "share": pooled / (n * len(refs)), "interval": (low, high), "call": call,
+                    "p_default": p_default, "default_agrees": p_default >= LEVEL})
+    return out
 
 
 def ensemble_table(speeds, runs, models=None) -> str:
     """Markdown: per speed and model, the classes at the kicks (ascending) and the count that
-    interact; the spread of the reference's three discretisations; whether it is converged
-    (spread at most one run of the five) and how many runs the default's count lies outside
-    that spread (0: inside)."""
+    interacts; the reference's spread, the exact test's p across its three discretisations
+    and whether it is converged (p >= LEVEL); the pooled share with its 95% interval and what
+    it says (never, rarely: the interval below 1/2, about half, mostly: above, always); the
+    default's p against it."""
     models = models or ENSEMBLE_MODELS
-    refs = [c for c in models if c != DEFAULT]
     head = ("| Omega (rad/s) | " + " | ".join(models.values()) +
-            " | reference spread | converged | default outside by |")
-    lines = [head, "|---|" + "---|" * (len(models) + 3)]
-    for i, w in enumerate(speeds):
-        count = {c: sum(interacting(m) for m in runs[c][i]) for c in models}
-        lo, hi = min(count[c] for c in refs), max(count[c] for c in refs)
-        cells = [f"{''.join(ABBREV[m] for m in runs[c][i])} ({count[c]}/5)"
+            " | reference spread | p, one probability | converged | reference share (95%) |"
+            " rubs | default: p against it |")
+    lines = [head, "|---|" + "---|" * (len(models) + 6)]
+    for i, a in enumerate(ensemble_analysis(speeds, runs, models)):
+        n, (lo, hi) = a["n"], a["spread"]
+        cells = [f"{''.join(ABBREV[m] for m in runs[c][i])} ({a['count'][c]}/{n})"
                  for c in models]
-        lines.append(f"| {w:g} | " + " | ".join(cells) + f" | {lo}-{hi} | "
-                     f"{('yes' if hi - lo <= 1 else 'no') if len(refs) > 1 else 'one mesh'} | "
-                     f"{_outside(count[DEFAULT], lo, hi)} |")
+        lo_i, hi_i = a["interval"]
+        lines.append(f"| {a['omega']:g} | " + " | ".join(cells) + f" | {lo}-{hi} | "
+                     f"{a['p']:.2f} | {'yes' if a['converged'] else '**no**'} | "
+                     f"{a['share']:.2f} ({lo_i:.2f}-{hi_i:.2f}) | {a['call']} | "
+                     f"{a['p_default']:.2f}"
+                     f"{'' if a['default_agrees'] else ' **differs**'} |")
     return "\n".join(lines)
+
+
+def ensemble_summary() -> str:
+    """The counts over both sweeps: converged speeds (the exact test, and a spread of at most
+    two runs of nine), the default inside the reference's uncertainty."""
+    res = [a for name in ENSEMBLES.values() for a in ensemble_analysis(*ensemble(name))]
+    conv = [a for a in res if a["converged"]]
+    tight = sum(a["spread"][1] - a["spread"][0] <= 2 for a in res)
+    agree = sum(a["default_agrees"] for a in conv)
+    return (f"converged (p >= {LEVEL:g}) at {len(conv)} of {len(res)} speeds; a spread of "
+            f"at most 2 of 9 at {tight} of {len(res)}; the default (Craig-Bampton) within "
+            f"the converged reference's uncertainty at {agree} of {len(conv)}")
 
 
 def plot(res, path: Path) -> None:
@@ -237,9 +300,12 @@ def main(argv=None) -> int:
     res = analyse()
     print(tables(res))
     print()
-    print(ensemble_table(*ensemble()))
+    for label, name in ENSEMBLES.items():
+        print()
+        print(f"{label}:")
+        print(ensemble_table(*ensemble(name)))
     print()
-    print(ensemble_table(*ensemble(ENSEMBLE_K5, ENSEMBLE_K5_MODELS), ENSEMBLE_K5_MODELS))
+    print(ensemble_summary())
     plot(res, Path(a.plot))
     return 0
 

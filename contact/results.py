@@ -77,7 +77,9 @@ def share_interval(count: int, members: int, z: float = 1.959964) -> tuple[float
     n = members
     p = count / n
     mid, half = p + z * z / (2 * n), z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-    return max(0.0, (mid - half) / (1 + z * z / n)), min(1.0, (mid + half) / (1 + z * z / n))
+    low, high = (mid - half) / (1 + z * z / n), (mid + half) / (1 + z * z / n)
+    # the ends exactly where the formula reaches them (0 of n, n of n), not to round-off
+    return (0.0 if count == 0 else max(0.0, low)), (1.0 if count == n else min(1.0, high))
 
 
 def ensemble_count(share, members) -> str:

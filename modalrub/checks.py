@@ -13,10 +13,10 @@ from contact.plan import passage_step, run_duration
 from modalrub.errors import CaseError
 from modalrub.schema import LINKED_KEYS, Case, expected, format_value
 
-__all__ = ["MAX_CRITICAL_FRACTION", "MAX_OUTPUT_BYTES", "MAX_STEPS", "MAX_SWEEP_BYTES",
-           "MAX_TIP_SPEED", "STEPS_PER_SECOND", "STEP_RATES", "WAVE_SPEED_RANGE",
-           "check_consistency", "check_map_size", "check_rim_speed", "check_run_size",
-           "check_value", "did_you_mean", "sweep_estimate"]
+__all__ = ["ANNOUNCE_SECONDS", "MAX_CRITICAL_FRACTION", "MAX_OUTPUT_BYTES", "MAX_STEPS",
+           "MAX_SWEEP_BYTES", "MAX_TIP_SPEED", "STEPS_PER_SECOND", "STEP_RATES",
+           "WAVE_SPEED_RANGE", "check_consistency", "check_map_size", "check_rim_speed",
+           "check_run_size", "check_value", "did_you_mean", "sweep_estimate"]
 
 # Bounds of what a case may ask for (refused up front, with the estimate)
 MAX_TIP_SPEED = 2000.0  # m/s rim speed; fan tips run at about 500 m/s
@@ -224,14 +224,17 @@ def _check_materials(path, case: Case) -> None:
                             f"{name}.density = {sec.density:g}")
 
 
-def kick_runs(case: Case) -> float:
+def kick_runs(case: Case, *, fewest: bool = False) -> float:
     """Runs per speed: 1, with study.kick = "ensemble" its kick_members, or with "threshold"
-    the bisection's at most."""
+    the bisection's at most (with ``fewest``: the speed's own run and the bracket's top, where
+    a search stops when it is damped there)."""
     st = case.study
     if st.kick == "ensemble":
         return float(st.kick_members)
     if st.kick != "threshold":
         return 1.0
+    if fewest:
+        return 2.0
     width = max(st.kick_max - st.kick_min, st.kick_tolerance)
     return 1.0 + 2.0 + math.ceil(math.log2(width / st.kick_tolerance))
 
@@ -308,20 +311,26 @@ def check_map_size(path, case: Case, estimates: list[dict]) -> None:
 
 
 def sweep_estimate(basis: str, n_modes: int, steps: list[int], capped: list[int], *,
-                   jobs: int, runs: float = 1.0) -> str | None:
+                   jobs: int, runs: tuple[float, float] = (1.0, 1.0)) -> str | None:
     """The line said before a sweep that may take longer than ANNOUNCE_SECONDS, or None:
     its speeds, its planned time steps (``steps`` per speed at the requested length, up to
-    ``capped`` if every run extends to settle; times ``runs`` per speed, a kick search's or
-    ensemble's) and a time range on ``jobs`` workers, from every step free at the basis's
-    free rate to every step capped at its rate in sustained contact (:data:`STEP_RATES`;
-    a basis not listed takes the full order's)."""
+    ``capped`` if every run extends to settle; ``runs`` per speed, the fewest and the most: a
+    kick search's or ensemble's, made one after another) and a time range on ``jobs``
+    workers: every step free at the basis's free rate, the fewest runs, to every step capped
+    at its rate in sustained contact, the most runs (:data:`STEP_RATES`; a basis not listed
+    takes the full order's). A speed is one worker's: the sweep takes at least its longest
+    speed."""
     contact, free = STEP_RATES.get(basis, STEP_RATES["full order"])
     workers = max(1, min(jobs, len(steps)))
-    planned, most = runs * sum(steps), runs * sum(capped)
-    low, high = planned / free / workers, most / contact / workers
+    fewest, most_runs = runs
+    planned, most = fewest * sum(steps), most_runs * sum(capped)
+    low = max(planned / workers, fewest * max(steps)) / free
+    high = max(most / workers, most_runs * max(capped)) / contact
     if high < ANNOUNCE_SECONDS:
         return None
-    up_to = "" if most <= planned else f", up to {most:.2g} if every run extends to settle"
+    up_to = "" if most <= planned else \
+        f", up to {most:.2g} if every run extends to settle" + \
+        (" and every kick is run" if most_runs > fewest else "")
     speeds = f"{len(steps)} speed{'s' if len(steps) > 1 else ''}"
     return (f"{speeds} on {basis} ({n_modes} modes): {planned:.2g} time steps"
             f"{up_to}; about {_about(low)} to {_about(high)} on {workers} worker"

@@ -348,11 +348,12 @@ class Study:
                     "2.8)",
                     choices=("single", "threshold", "ensemble"))
     kick_spread: float = key(0.1, "-", "'ensemble': the largest relative change of the kick "
-                             "in the ensemble (0.1: kicks of 0.9, 0.95, 1, 1.05 and 1.1 times "
-                             "the case's)", low=0, low_open=True, high=0.9)
-    kick_members: int = key(ENSEMBLE_MEMBERS, "-", "'ensemble': how many kicks, odd so that the case's own is "
-                            "one (5: the case's and 1 -+ kick_spread, 1 -+ kick_spread / 2; "
-                            "9 resolves the share to about 0.17, docs/contact.md 2.8)",
+                             "in the ensemble (0.1: kicks from 0.9 to 1.1 times the case's)",
+                             low=0, low_open=True, high=0.9)
+    kick_members: int = key(ENSEMBLE_MEMBERS, "-", "'ensemble': how many kicks, odd so that "
+                            "the case's own is one (5: the case's and 1 -+ kick_spread, "
+                            "1 -+ kick_spread / 2; the standard error of a share near 1/2 is "
+                            "0.22 with 5 runs, 0.17 with 9: docs/contact.md 2.8 uses 9)",
                             choices=(3, 5, 7, 9, 11, 13, 15, 17, 19, 21))
     kick_min: float = key(1.0, "-", "lower end of the kick-threshold search, in clearances "
                           "(below 1 the pulse alone does not close the gap)", low=0,

@@ -368,7 +368,7 @@ def show(cases: list[Case], *, as_json: bool = False, as_csv: bool = False,
                 kick = f"  {kick_bracket(r.get('kick_low'), r.get('kick_high')):>27}" \
                     if kicks else ""
                 if shares:
-                    kick += f"  {ensemble_count(r.get('rub_share'), r.get('rub_members')):>37}"
+                    kick += f"  {ensemble_count(r.get('rub_share'), r.get('rub_members')):>36}"
                 print(f"    {r['omega']:13.2f} {r['omega'] * _RPM:8.0f}  {r['motion']:<18} "
                       f"{1e3 * r.get('tail_amplitude', float('nan')):19.4g}  "
                       f"{100 * r['contact_fraction']:19.3f}%  "

@@ -59,3 +59,4 @@ def test_a_failing_cell_is_named_and_nothing_is_written(tmp_path):
     assert json.loads(path.read_text()) == nb
     # a cell's last expression is its shown value, and what it prints is kept
     assert run.run_cell("print('a')\n1 + 1", {}) == ("a\n", 2)
+    assert run.run_cell("1 + 1;", {}) == ("", None)

@@ -44,10 +44,12 @@ def test_documented_kick_ensembles_are_the_ones_the_recorded_runs_give():
     text = (ROOT / "docs" / "contact.md").read_text()
     for name in v.ENSEMBLES.values():
         speeds, runs = v.ensemble(name)
-        assert len(speeds) == 13 and all(len(runs[c][i]) == len(v.KICKS)
+        assert len(speeds) == 13 and all(len(runs[c][i]) == 9  # nine kicks
                                          for c in runs for i in range(13))
         assert v.ensemble_table(speeds, runs) in text
     assert v.ensemble_summary() in text
+    # the earlier build's runs against these, as the prose says it (lines wrapped)
+    assert v.build_changes() in " ".join(text.split())
 
 
 def test_exact_homogeneity_test_against_fisher_and_by_hand():
@@ -65,11 +67,13 @@ def test_exact_homogeneity_test_against_fisher_and_by_hand():
     # (2, 0, 0) of 2 each, total 2: P = 1/15 for each of (2,0,0), (0,2,0), (0,0,2) and
     # 4/15 for each of (1,1,0), (1,0,1), (0,1,1): p = 3/15
     assert v.homogeneity([2, 0, 0], 2) == pytest.approx(3 / 15)
-    # the Wilson interval (contact.results.share_interval) of 0 of 27 starts at 0 and of 27 of 27 ends at 1; of 9 of 27
-    # it holds 1/3, 2 z sqrt(p q / n + z^2 / 4 n^2) / (1 + z^2 / n) wide: z = 1.96, p = 1/3,
-    # n = 27: 2 x 1.96 x sqrt(0.008230 + 0.001317) / 1.14228 = 0.3353
+    # the Wilson interval (contact.results.share_interval) of 0 of n starts at 0 and of n of
+    # n ends at 1; of 9 of 27
+    # it holds 1/3, 2 z sqrt(p q / n + z^2 / 4 n^2) / (1 + z^2 / n) wide: z = 1.96,
+    # p = 1/3, n = 27: 2 x 1.96 x sqrt(0.008230 + 0.001317) / 1.14228 = 0.3353
     from contact.results import share_interval
 
-    assert share_interval(0, 27)[0] == 0.0 and share_interval(27, 27)[1] == 1.0
+    assert all(share_interval(0, n)[0] == 0.0 and share_interval(n, n)[1] == 1.0
+               for n in range(1, 100))  # exactly, at every size (19 of 19 is not, by formula)
     lo, hi = share_interval(9, 27)
     assert lo < 1 / 3 < hi and hi - lo == pytest.approx(0.3353, abs=2e-4)

@@ -59,7 +59,9 @@ def run_cell(code: str, namespace: dict) -> tuple[str, object]:
     or None)."""
     tree = ast.parse(code)
     last = None
-    if tree.body and isinstance(tree.body[-1], ast.Expr):
+    # a last expression is shown unless the cell ends with ";", as in Jupyter
+    if tree.body and isinstance(tree.body[-1], ast.Expr) and \
+            not code.rstrip().endswith(";"):
         last = ast.Expression(tree.body.pop().value)
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):

@@ -136,20 +136,29 @@ def tables(res) -> str:
     return "\n".join(lines)
 
 
-# the kick ensemble: nine kicks around the case's derived pulse of 2 clearances, 1.8 to 2.2
-# by 0.05 (excitation.pulse_reach), on the paper's k = 4 sweep and on N = 22, k = 5 (0.85 to
-# 1.15 Omega_ct), each in the reference's three discretisations and the default; one file per
-# sweep (every row records its reach in "set")
-KICKS = (1.8, 1.85, 1.9, 1.95, 2.0, 2.05, 2.1, 2.15, 2.2)
-ENSEMBLES = {"N22 k4": "ensemble-n22-k4.jsonl", "N22 k5": "ensemble-n22-k5.jsonl"}
+# the kick ensemble: nine kicks around each sweep's own (its derived pulse's reach times 0.9 to
+# 1.1 by 0.025, excitation.pulse_reach: 1.8 to 2.2 clearances around the default 2), each in
+# the reference's three discretisations and the default; one file per sweep (every row records
+# its reach in "set"); the two first sweeps are those of 2.6, the others those of 2.7 that rub
+ENSEMBLES = {"N22 k4": "ensemble-n22-k4.jsonl", "N22 k5": "ensemble-n22-k5.jsonl",
+             "N22 k4, kick 3": "ensemble-n22-k4-kick3.jsonl",
+             "N22 k4, mu 0": "ensemble-n22-k4-mu0.jsonl",
+             "N22 k4, lean 0.5": "ensemble-n22-k4-lean0.5.jsonl",
+             "N22 k5, kick 4": "ensemble-n22-k5-kick4.jsonl"}
 ENSEMBLE_MODELS = {"full-exact-800": "paper mesh", "full-blade20-exact-800": "blade20",
-                   "full-casing80-exact-800": "casing80", DEFAULT: "default"}
+                   "full-casing80-exact-800": "casing80", DEFAULT: "Craig-Bampton"}
+# the same runs at five of the kicks made on an earlier build of the compiled loop (its
+# round-off changed, nothing else): the 2-clearance runs of 2.6 and the other four kicks'
+EARLIER_BUILD = {sweep: {reach: f"reference-n22-{sweep}{'' if reach == 2.0 else f'-reach{reach:g}'}"
+                         ".jsonl" for reach in (1.8, 1.9, 2.0, 2.1, 2.2)}
+                 for sweep in ("k4", "k5")}
 LEVEL = 0.05  # the exact test's level: converged where one rub probability is not rejected
 
 
-def ensemble(name: str, models=None, kicks=KICKS):
-    """(speeds, {model: [the classes at each of ``kicks``, per speed]}) of one sweep's file
-    of ENSEMBLES, for the configurations ``models`` (ENSEMBLE_MODELS)."""
+def ensemble(name: str, models=None, kicks=None):
+    """(speeds, {model: [the classes at each of ``kicks`` (every reach the file holds, in
+    ascending order, by default), per speed]}) of one sweep's file of ENSEMBLES, for the
+    configurations ``models`` (ENSEMBLE_MODELS)."""
     models = models or ENSEMBLE_MODELS
     cell = {}
     for line in (DATA / name).read_text().splitlines():
@@ -157,6 +166,7 @@ def ensemble(name: str, models=None, kicks=KICKS):
         if r["config"] in models and r["revolutions"] == 50.0:
             cell[(r["config"], r["omega"], r["set"]["excitation.pulse_reach"])] = r["settled"]
     speeds = sorted({w for (_, w, _) in cell})
+    kicks = kicks or sorted({k for (_, _, k) in cell})
     return speeds, {c: [[cell[(c, w, k)] for k in kicks] for w in speeds] for c in models}
 
 
@@ -219,12 +229,12 @@ def ensemble_table(speeds, runs, models=None) -> str:
     """Markdown: per speed and model, the classes at the kicks (ascending) and the count that
     interacts; the reference's spread, the exact test's p across its three discretisations
     and whether it is converged (p >= LEVEL); the pooled share with its 95% interval and what
-    it says (never, rarely: the interval below 1/2, about half, mostly: above, always); the
-    default's p against it."""
+    it says (never, rarely: the interval below 1/2, about half, mostly: above, always);
+    Craig-Bampton's p against it."""
     models = models or ENSEMBLE_MODELS
     head = ("| Omega (rad/s) | " + " | ".join(models.values()) +
             " | reference spread | p, one probability | converged | reference share (95%) |"
-            " rubs | default: p against it |")
+            " rubs | Craig-Bampton: p against it |")
     lines = [head, "|---|" + "---|" * (len(models) + 6)]
     for i, a in enumerate(ensemble_analysis(speeds, runs, models)):
         n, (lo, hi) = a["n"], a["spread"]
@@ -232,23 +242,49 @@ def ensemble_table(speeds, runs, models=None) -> str:
                  for c in models]
         lo_i, hi_i = a["interval"]
         lines.append(f"| {a['omega']:g} | " + " | ".join(cells) + f" | {lo}-{hi} | "
-                     f"{a['p']:.2f} | {'yes' if a['converged'] else '**no**'} | "
+                     f"{_p(a['p'])} | {'yes' if a['converged'] else '**no**'} | "
                      f"{a['share']:.2f} ({lo_i:.2f}-{hi_i:.2f}) | {a['call']} | "
-                     f"{a['p_default']:.2f}"
+                     f"{_p(a['p_default'])}"
                      f"{'' if a['default_agrees'] else ' **differs**'} |")
     return "\n".join(lines)
 
 
+def _p(p: float) -> str:
+    """A p-value: two decimals, three below 0.1 (0.048, not 0.05, next to the 5% level)."""
+    return f"{p:.3f}" if p < 0.1 else f"{p:.2f}"
+
+
 def ensemble_summary() -> str:
-    """The counts over both sweeps: converged speeds (the exact test, and a spread of at most
-    two runs of nine), the default inside the reference's uncertainty."""
+    """The counts over the sweeps of ENSEMBLES: converged speeds (the exact test, and a spread
+    of at most two runs of nine), Craig-Bampton inside the reference's uncertainty."""
     res = [a for name in ENSEMBLES.values() for a in ensemble_analysis(*ensemble(name))]
     conv = [a for a in res if a["converged"]]
     tight = sum(a["spread"][1] - a["spread"][0] <= 2 for a in res)
     agree = sum(a["default_agrees"] for a in conv)
-    return (f"converged (p >= {LEVEL:g}) at {len(conv)} of {len(res)} speeds; a spread of "
-            f"at most 2 of 9 at {tight} of {len(res)}; the default (Craig-Bampton) within "
-            f"the converged reference's uncertainty at {agree} of {len(conv)}")
+    return (f"converged (one probability not rejected at p >= {LEVEL:g}) at {len(conv)} of "
+            f"{len(res)} speeds; a spread of at most 2 of 9 at {tight} of {len(res)}; "
+            f"Craig-Bampton not distinguished from the converged reference at {agree} of "
+            f"{len(conv)}")
+
+
+def build_changes() -> str:
+    """The runs of EARLIER_BUILD against the same runs in ENSEMBLES: how many classes changed
+    between sustained and divergent, and between damped and interacting."""
+    total = swapped = flipped = 0
+    for sweep, files in EARLIER_BUILD.items():
+        _, now = ensemble(ENSEMBLES[f"N22 {sweep}"], kicks=list(files))
+        speeds = ensemble(ENSEMBLES[f"N22 {sweep}"])[0]
+        for j, name in enumerate(files.values()):
+            before = {(r["config"], r["omega"]): r["settled"] for r in
+                      map(json.loads, (DATA / name).read_text().splitlines())}
+            for c in ENSEMBLE_MODELS:
+                for i, w in enumerate(speeds):
+                    a, b = before[(c, w)], now[c][i][j]
+                    total += 1
+                    flipped += interacting(a) != interacting(b)
+                    swapped += a != b and interacting(a) == interacting(b)
+    return (f"of the {total} runs in both, {swapped} changed between sustained and divergent "
+            f"and {flipped} between damped and interacting")
 
 
 def plot(res, path: Path) -> None:
@@ -306,6 +342,7 @@ def main(argv=None) -> int:
         print(ensemble_table(*ensemble(name)))
     print()
     print(ensemble_summary())
+    print(build_changes())
     plot(res, Path(a.plot))
     return 0
 

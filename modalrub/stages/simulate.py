@@ -130,7 +130,8 @@ def announce(case: Case, face, run: RunSettings, plans: list, jobs: int,
     range (modalrub.checks.sweep_estimate); ``then``: what follows it."""
     basis = "full order" if face.model == "beam-full" else face.basis
     line = sweep_estimate(basis, face.n_modes, [base_steps(p, run) for p in plans],
-                          [p.n_steps for p in plans], jobs=jobs, runs=kick_runs(case))
+                          [p.n_steps for p in plans], jobs=jobs,
+                          runs=(kick_runs(case, fewest=True), kick_runs(case)))
     if line is not None:
         print(f"simulate: {line}{then}", file=sys.stderr, flush=True)
 

@@ -147,6 +147,8 @@ def test_run_size_with_the_derived_steps():
 
 
 def test_the_estimate_before_a_sweep_brackets_its_time_by_the_bench_rates():
+    from modalrub.checks import _about as about  # its durations' wording
+
     contact, free = STEP_RATES["craig-bampton"]
     # 21 speeds of 1e7 steps, up to 2e7 each: on 2 workers, from 21e7 / free / 2 s (every
     # step free, the requested length) to 42e7 / contact / 2 s (every step in contact, capped)
@@ -154,11 +156,19 @@ def test_the_estimate_before_a_sweep_brackets_its_time_by_the_bench_rates():
     low, high = 21e7 / free / 2, 42e7 / contact / 2
     assert line.startswith("21 speeds on craig-bampton (201 modes): 2.1e+08 time steps, up to "
                            "4.2e+08 if every run extends to settle; about ")
-    assert f"about {low:.0f} s to {high / 60:.0f} min on 2 workers" in line
-    # a kick ensemble's five runs per speed count five times; one speed keeps one worker busy
-    five = sweep_estimate("pair", 2, [10**8], [10**8], jobs=2, runs=5)
+    assert f"about {about(low)} to {about(high)} on 2 workers" in line
+    # a speed is one worker's: one speed of 1e8 steps at 5 kicks takes 5e8 steps on one
+    # worker however many there are; a threshold search's 2 to 8 runs bound the range
+    five = sweep_estimate("pair", 2, [10**8], [10**8], jobs=2, runs=(5, 5))
     assert five.startswith("1 speed on pair (2 modes): 5e+08 time steps; about ")
     assert "on 1 worker (" in five
+    three = sweep_estimate("pair", 2, [10**8] * 3, [10**8] * 3, jobs=2, runs=(2, 8))
+    p_contact, p_free = STEP_RATES["pair"]
+    # low: 6e8 steps over 2 workers, but at least one speed's 2e8; high: 24e8 over 2 workers
+    assert f"about {about(3e8 / p_free)} to {about(12e8 / p_contact)}" in three
+    assert "up to 2.4e+09 if every run extends to settle and every kick is run" in three
+    uneven = sweep_estimate("pair", 2, [10**9, 10**6], [10**9, 10**6], jobs=2)
+    assert f"to {about(1e9 / p_contact)} on" in uneven  # the longest speed, not the mean
     # a sweep that cannot take ANNOUNCE_SECONDS is not announced; an unknown basis is costed
     # as the full order
     assert sweep_estimate("craig-bampton", 201, [1000] * 3, [2000] * 3, jobs=2) is None
@@ -170,7 +180,12 @@ def test_the_kick_ensembles_size_is_odd_and_counts_in_the_run_size():
     from modalrub.checks import kick_runs
 
     case = parse_case('[study]\nkick = "ensemble"\nkick_members = 9\n')
-    assert kick_runs(case) == 9.0 and kick_runs(parse_case('[study]\nkick = "ensemble"\n')) == 5
+    assert kick_runs(case) == kick_runs(case, fewest=True) == 9.0
+    assert kick_runs(parse_case('[study]\nkick = "ensemble"\n')) == 5
+    # a threshold search: the speed's run, the bracket's top, at most its bottom and the
+    # bisection's log2(3 / 0.125) = 4.6 -> 5 halvings (kick_min 1, kick_max 4)
+    search = parse_case('[study]\nkick = "threshold"\n')
+    assert (kick_runs(search, fewest=True), kick_runs(search)) == (2.0, 1.0 + 2.0 + 5.0)
     with pytest.raises(CaseError, match="study.kick_members: expected one of"):
         parse_case("[study]\nkick_members = 4\n", "cases/x/case.toml")
 

@@ -26,11 +26,13 @@ MAX_OUTPUT_BYTES = 2 * 1024**3  # outputs one speed keeps in memory
 MAX_SWEEP_BYTES = 16 * 1024**3  # result files of a whole sweep (of a whole map too)
 MAX_REFINE_LEVELS = 20  # bisections of an adaptive map's widest coarse interval (1e6-fold)
 MAX_STEPS = 1e10  # time steps of a whole sweep
-STEPS_PER_SECOND = 1.5e5  # the default basis's rate on one core, for the time estimate
-# Steps/s of one worker in sustained contact and free (bench/integrator.py's medians on the
-# beam model, a 2-core machine): the range of the estimate printed before a long sweep
-STEP_RATES = {"pair": (2.0e6, 4.0e6), "craig-bampton": (3.5e5, 2.7e6),
-              "full order": (2.3e5, 1.2e6)}
+# Steps/s of one worker in sustained contact and free: bench/integrator.py's medians on the
+# beam model (docs/contact.md 6; the full order with the exact propagator, as rom.basis =
+# "auto" runs it), the range of the estimate printed before a long sweep
+STEP_RATES = {"pair": (3.0e6, 3.2e6), "craig-bampton": (5.2e5, 3.0e6),
+              "full order": (2.8e5, 2.1e6)}
+# the rate of the time a refused sweep would take: the default's verdicts in contact
+STEPS_PER_SECOND = STEP_RATES["full order"][0]
 ANNOUNCE_SECONDS = 30.0  # a sweep estimated to take longer is announced before it starts
 
 

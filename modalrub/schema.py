@@ -211,7 +211,7 @@ class Rom:
                                    "(76 of 78) and at 31% of the damped ones, so it saves time "
                                    "only on sweeps damped almost everywhere; on the paper's "
                                    "machine the full order needs 2.3 times the steps and its "
-                                   "sweep takes 3.1 times as long (docs/contact.md 2.6)",
+                                   "sweep takes 1.8 times as long (docs/contact.md 2.6)",
                                    low=0.0)
     max_frequency: float = key(1e4, "rad/s", "highest mode kept by 'cutoff' and 'family'",
                                low=0, low_open=True)

@@ -272,8 +272,7 @@ def build_changes() -> str:
     between sustained and divergent, and between damped and interacting."""
     total = swapped = flipped = 0
     for sweep, files in EARLIER_BUILD.items():
-        _, now = ensemble(ENSEMBLES[f"N22 {sweep}"], kicks=list(files))
-        speeds = ensemble(ENSEMBLES[f"N22 {sweep}"])[0]
+        speeds, now = ensemble(ENSEMBLES[f"N22 {sweep}"], kicks=list(files))
         for j, name in enumerate(files.values()):
             before = {(r["config"], r["omega"]): r["settled"] for r in
                       map(json.loads, (DATA / name).read_text().splitlines())}

@@ -172,7 +172,7 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False,
         how = {"jobs": jobs, "progress": progress, "engine": engine,
                "resume": resume_key(case)}
         if checks_reference(case):
-            sweep = _checked(case, face, **how)
+            sweep = _checked(case, face, plans, **how)
         else:
             announce(case, face, settings(case), plans, jobs)
             sweep = run_sweep(face, settings(case), speeds(case, face),
@@ -208,25 +208,25 @@ def run(case: Case, *, jobs: int = 1, progress: bool = False,
     return out
 
 
-def _checked(case: Case, face, **how):
+def _checked(case: Case, face, plans: list, **how):
     """rom.basis = "auto" on the beam model: the full order at every speed when it needs at
     most rom.auto_direct_ratio times the basis's steps, else the sweep on the basis checked
-    against it (contact.checked)."""
+    against it (contact.checked); ``plans``: the basis's run plans (:func:`check`)."""
     from contact.checked import checked_sweep, direct_sweep
     from rom import full_interface, read_modes
 
     reference = full_interface(*(read_modes(p) for p in modes.outputs(case)))
     ref = reference_settings(case)
-    plans = check(case, reference, ref)
+    reference_plans = check(case, reference, ref)
     swept = speeds(case, face)
     scheme = (f"exact propagator, {ref.steps_per_passage} steps per passage"
               if ref.scheme == "exact" else "central differences")
     names = (face.basis, f"full order ({reference.n_modes} modes, {scheme})")
-    ratio = step_ratio(reference, ref, face, settings(case), swept)
+    ratio = step_ratio(reference_plans, plans)
     note = {"step_ratio": ratio, "direct_ratio": case.rom.auto_direct_ratio}
     jobs = how["jobs"]
     if ratio <= case.rom.auto_direct_ratio:
-        announce(case, reference, ref, plans, jobs)
+        announce(case, reference, ref, reference_plans, jobs)
         return direct_sweep(reference, ref, swept, directory=case.out / "sim", names=names,
                             note=note, **how, **kick(case))
     if list(swept) != sorted(swept):
@@ -234,19 +234,18 @@ def _checked(case: Case, face, **how):
                         "rom.basis = 'auto' when it checks the basis (a speed's neighbours "
                         f"are checked: the full order needs {ratio:.3g} times its steps, more "
                         f"than rom.auto_direct_ratio = {case.rom.auto_direct_ratio:g})")
-    announce(case, face, settings(case), [plan_run(face, settings(case), w) for w in swept],
-             jobs, then="; then the full order at the speeds it checks")
+    announce(case, face, settings(case), plans, jobs,
+             then="; then the full order at the speeds it checks")
     return checked_sweep(face, reference, settings(case), ref, swept,
                          directory=case.out / "sim", tolerance=case.rom.auto_tolerance,
                          names=names, note=note, **how, **kick(case))
 
 
-def step_ratio(reference, reference_run: RunSettings, face, run: RunSettings, swept) -> float:
+def step_ratio(reference_plans: list, plans: list) -> float:
     """How many times the basis's steps the full order needs over the sweep (the planned
-    steps of every speed's run, extensions included)."""
-    def steps(f, r):
-        return sum(plan_run(f, r, w).n_steps for w in swept)
-    return steps(reference, reference_run) / steps(face, run)
+    steps of every speed's run, extensions included; the speeds' run plans of each, the same
+    speeds: the two interfaces share the pairs that set Omega_ct)."""
+    return sum(p.n_steps for p in reference_plans) / sum(p.n_steps for p in plans)
 
 
 STAGE = Stage(name="simulate", sections=("model", "rom", "rom.auto", "contact",
